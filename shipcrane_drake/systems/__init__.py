@@ -1,0 +1,1 @@
+"""The blocks of the thesis's control diagram, one Drake LeafSystem each."""
