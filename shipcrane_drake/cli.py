@@ -1,0 +1,95 @@
+"""The ``shipcrane`` command line.
+
+Commands:
+    shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
+                                                        gravity torques, J_i)
+    shipcrane generate-urdf [--out DIR]                 rewrite urdf/ from the
+                                                        parameter files
+
+Input errors end with a one-line message and exit code 2 (``--debug`` shows
+the traceback).
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import __version__
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for: reported without a traceback."""
+
+
+def _cmd_summary(args) -> int:
+    from .model import PayloadError
+    from .model_summary import format_summary, payloads_for_summary, summarize
+
+    payloads = args.payload or payloads_for_summary()
+    try:
+        summaries = [summarize(p, pose=args.pose) for p in payloads]
+    except (PayloadError, ValueError) as error:
+        raise UsageError(str(error)) from error
+    print(format_summary(summaries))
+    return 0
+
+
+def _cmd_generate_urdf(args) -> int:
+    from .urdf_generator import REPO_URDF_DIR, write_urdf_dir
+
+    for path in write_urdf_dir(Path(args.out) if args.out else REPO_URDF_DIR):
+        print(f"wrote {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="shipcrane",
+        description=(
+            "Simulate and design the position controller of the Garretson (2005) "
+            "heavy-lift shipboard manipulator on Drake."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"shipcrane_drake {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    summary = commands.add_parser(
+        "summary", help="masses, pose gravity torques and effective inertias per payload"
+    )
+    summary.add_argument(
+        "--payload",
+        action="append",
+        help="payload name (heavy, light, none); repeat for several (default: all)",
+    )
+    summary.add_argument("--pose", default="A", help="named pose (default: A)")
+    summary.set_defaults(func=_cmd_summary)
+
+    urdf = commands.add_parser("generate-urdf", help="regenerate the URDF files from the parameters")
+    urdf.add_argument("--out", help="output folder (default: the repository's urdf/)")
+    urdf.set_defaults(func=_cmd_generate_urdf)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return args.func(args)
+    except UsageError as error:
+        if args.debug:
+            raise
+        print(f"shipcrane: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("shipcrane: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

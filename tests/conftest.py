@@ -1,0 +1,24 @@
+import numpy as np
+import pytest
+from pydrake.multibody.plant import MultibodyPlant
+
+from shipcrane_drake import add_manipulator
+from shipcrane_drake.parameters import manipulator_parameters
+
+
+def make_plant(payload="heavy", time_step=0.0):
+    """A finalized plant with the arm and ``payload``, and a default context."""
+    plant = MultibodyPlant(time_step)
+    arm = add_manipulator(plant, payload)
+    plant.Finalize()
+    return plant, arm, plant.CreateDefaultContext()
+
+
+@pytest.fixture
+def params():
+    return manipulator_parameters()
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20050408)  # the thesis's signature date
