@@ -1,0 +1,150 @@
+"""Configuration of the control diagram (what `build_diagram` builds).
+
+A dataclass tree, YAML-friendly (``pydrake.common.yaml.yaml_load_typed``),
+with every default the thesis fixes or that we chose (docs/model.md).
+``DiagramConfig.validate()`` lists every problem at once, naming the field.
+"""
+
+import dataclasses
+import math
+from dataclasses import field
+from typing import List, Optional
+
+import numpy as np
+
+from .parameters import NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
+from .ship_motion import ShipMotionSpec
+from .systems.joystick import CommandSegment
+
+
+class ConfigError(ValueError):
+    """One or more problems in a configuration; ``problems`` lists them."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = list(problems)
+        super().__init__("invalid configuration:\n  - " + "\n  - ".join(self.problems))
+
+
+GAIN_CHOICES = ("auto", "heavy", "light")
+
+
+@dataclasses.dataclass
+class DiagramConfig:
+    """Everything that selects the plant, the controller and the switches.
+
+    Attributes:
+        payload: "heavy", "light" (Table A.3) or "none"; ignored when
+            ``custom_payload`` is given.
+        custom_payload: a user payload (mass, COM, inertia in link-6 frame).
+        gains: "auto" (gain schedule by payload mass, Sec. 2.4.2), "heavy"
+            (Table B.1) or "light" (Table B.2).
+        start_pose: a named pose of manipulator.yaml (e.g. "A"), used when
+            ``start_q`` is empty.
+        start_q: start joint positions, deg (m for joint 3).
+        commands: the operator's segments (JoystickRateSource).
+        plant_time_step_s: the discrete MultibodyPlant's step.
+        controller_period_s: the servo period of every controller block.
+        log_period_s: sampling period of the logged signals.
+        friction_compensation: torque loops (joints 1-3) and Friedland-Park
+            estimators (joints 4-6) on; off = open-loop motor commands.
+        plant_friction: simulate joint friction (off = frictionless plant).
+        friction_table: "reading" or "as_printed" Table C.2 (docs/model.md).
+        ship_motion: the deck's motion; None = fixed base (no deck at all).
+        ship_compensation: use the base sensors in the feed-forward (Eq. 3.4);
+            off = upright gravity only (Eq. 3.2).
+        singularity_condition_limit: the Jacobian condition number above which
+            Cartesian steps are refused (Sec. 2.3.3).
+        ik_path_correction_gain: 1/s, keeps FK(q_desired) on the commanded path.
+    """
+
+    payload: str = "heavy"
+    custom_payload: Optional[PayloadSpec] = None
+    gains: str = "auto"
+    start_pose: str = "A"
+    start_q: List[float] = field(default_factory=list)
+    commands: List[CommandSegment] = field(default_factory=list)
+    plant_time_step_s: float = 1e-3
+    controller_period_s: float = 1e-3
+    log_period_s: float = 0.01
+    friction_compensation: bool = True
+    plant_friction: bool = True
+    friction_table: str = "reading"
+    ship_motion: Optional[ShipMotionSpec] = None
+    ship_compensation: bool = True
+    singularity_condition_limit: float = 100.0
+    ik_path_correction_gain: float = 10.0
+
+    # ---- derived -----------------------------------------------------------
+    def payload_choice(self):
+        """What to pass to ``add_manipulator``."""
+        return self.custom_payload if self.custom_payload is not None else self.payload
+
+    def start_configuration(self) -> np.ndarray:
+        """q0 in SI units (rad, m for joint 3)."""
+        params = manipulator_parameters()
+        if self.start_q:
+            values = np.asarray(self.start_q, dtype=float)
+            return np.where(params.is_prismatic(), values, np.deg2rad(values))
+        return params.pose(self.start_pose)
+
+    def validate(self) -> "DiagramConfig":
+        """Raises ConfigError listing every problem (field, value, what is allowed)."""
+        from .model import PayloadError, resolve_payload
+
+        params = manipulator_parameters()
+        problems = []
+        try:
+            resolve_payload(self.payload_choice())
+        except PayloadError as error:
+            problems.append(str(error))
+        if self.gains not in GAIN_CHOICES:
+            problems.append(f"gains: {self.gains!r} is not one of {list(GAIN_CHOICES)}")
+        if self.friction_table not in ("reading", "as_printed"):
+            problems.append(
+                f"friction_table: {self.friction_table!r} is not one of ['reading', 'as_printed']"
+            )
+        for name in ("plant_time_step_s", "controller_period_s", "log_period_s"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or not 0 < value <= 1.0:
+                problems.append(f"{name}: {value} must be in (0, 1] s")
+        if self.singularity_condition_limit <= 1 or not math.isfinite(self.singularity_condition_limit):
+            problems.append(
+                f"singularity_condition_limit: {self.singularity_condition_limit} must be a finite number > 1"
+            )
+        if not 0 <= self.ik_path_correction_gain * self.controller_period_s < 1:
+            problems.append(
+                f"ik_path_correction_gain: {self.ik_path_correction_gain} 1/s must be in "
+                f"[0, 1/controller_period_s)"
+            )
+        if self.start_q:
+            if len(self.start_q) != NUM_JOINTS or not all(math.isfinite(v) for v in self.start_q):
+                problems.append(f"start_q: {self.start_q} must be {NUM_JOINTS} finite numbers (deg, m for joint 3)")
+            else:
+                q = self.start_configuration()
+                lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
+                for i in np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12)):
+                    row = params.dh.rows[i]
+                    unit = "m" if row.prismatic else "deg"
+                    problems.append(
+                        f"start_q[{i}]: joint {i + 1} at {self.start_q[i]} {unit} is outside Table A.1's "
+                        f"range [{row.lower}, {row.upper}] {unit}"
+                    )
+        else:
+            try:
+                params.pose(self.start_pose)
+            except ValueError as error:
+                problems.append(str(error).replace("pose:", "start_pose:"))
+        for i, segment in enumerate(self.commands):
+            problems += segment.validate(f"commands[{i}]")
+        if self.ship_motion is not None:
+            try:
+                self.ship_motion.validate()
+            except ValueError as error:
+                problems.append(str(error))
+        if problems:
+            raise ConfigError(problems)
+        return self
+
+
+def known_gain_sets() -> list[str]:
+    return [g.name for g in controller_parameters().gain_sets]

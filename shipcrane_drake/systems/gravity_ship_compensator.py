@@ -1,0 +1,81 @@
+"""GravityShipCompensator: gravity and ship-motion feed-forward, Eq. 3.2-3.4."""
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ..controller_model import ControllerModel
+
+
+def rotation_world_to_base(pitch: float, roll: float) -> np.ndarray:
+    """R(theta_pitch, theta_roll) of Eq. 3.3: maps world vectors into base coordinates.
+
+    Eq. 4.1 writes it R_x(theta_roll) R_y(theta_pitch): pitch about the base y
+    axis, roll about the base x axis (yaw neglected, Sec. 3.3).
+    """
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cr, sr = np.cos(roll), np.sin(roll)
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return Rx @ Ry
+
+
+class GravityShipCompensator(LeafSystem):
+    """Feed-forward tau = -G'(q) (R(pitch, roll) g + a_ship), Eq. 3.2-3.4.
+
+    Quasi-static (Sec. 3.3): no rotational-acceleration, centripetal or
+    Coriolis terms. G'(q) comes from the controller's own model of the arm and
+    payload (which may differ from the simulated plant). a_ship is the field
+    change that the base's translational acceleration a_base causes in base
+    coordinates: a_ship = -a_base (d'Alembert; Eq. 4.1 adds it to gravity).
+    With ``ship_compensation=False`` the tilt and acceleration inputs are
+    ignored and the field is the upright g of Eq. 3.2.
+
+    Input ports:
+        q_measured (6): rad (m, joint 3).
+        base_tilt (2): inclinometers [pitch, roll], rad.
+        base_acceleration (3): the base origin's translational acceleration,
+            base coordinates, gravity excluded, m/s^2.
+    Output port (state, no feedthrough):
+        tau_gravity (6): N m (N, joint 3).
+    """
+
+    def __init__(
+        self,
+        controller_model: ControllerModel,
+        gravity_m_s2: float,
+        period_s: float = 1e-3,
+        ship_compensation: bool = True,
+    ):
+        super().__init__()
+        if not np.isfinite(period_s) or period_s <= 0:
+            raise ValueError(f"GravityShipCompensator: period_s = {period_s} must be > 0 (s)")
+        self.model = controller_model
+        self.g_world = np.array([0.0, 0.0, -float(gravity_m_s2)])
+        self.ship_compensation = bool(ship_compensation)
+        self._q = self.DeclareVectorInputPort("q_measured", 6)
+        self._tilt = self.DeclareVectorInputPort("base_tilt", 2)
+        self._accel = self.DeclareVectorInputPort("base_acceleration", 3)
+        self._state = self.DeclareDiscreteState(6)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
+        self.DeclareStateOutputPort("tau_gravity", self._state)
+
+    def field_in_base(self, tilt, acceleration) -> np.ndarray:
+        """R(pitch, roll) g + a_ship (Eq. 3.4), m/s^2 in base coordinates."""
+        if not self.ship_compensation:
+            return self.g_world
+        return rotation_world_to_base(tilt[0], tilt[1]) @ self.g_world - np.asarray(acceleration)
+
+    def feedforward(self, q, tilt=(0.0, 0.0), acceleration=(0.0, 0.0, 0.0)) -> np.ndarray:
+        return -self.model.gravity_matrix(q) @ self.field_in_base(tilt, acceleration)
+
+    def set_initial_state(self, context, q0) -> None:
+        """Starts with the upright-gravity feed-forward at q0 (no start-up jump)."""
+        context.SetDiscreteState(self._state, self.feedforward(q0))
+
+    def _update(self, context, discrete_state):
+        q = self._q.Eval(context)
+        if self.ship_compensation:
+            tau = self.feedforward(q, self._tilt.Eval(context), self._accel.Eval(context))
+        else:
+            tau = self.feedforward(q)
+        discrete_state.get_mutable_vector(self._state).SetFromVector(tau)
