@@ -25,7 +25,32 @@ class ConfigError(ValueError):
         super().__init__("invalid configuration:\n  - " + "\n  - ".join(self.problems))
 
 
-GAIN_CHOICES = ("auto", "heavy", "light")
+GAIN_CHOICES = ("auto", "heavy", "light", "custom")
+
+
+@dataclasses.dataclass
+class PidGains:
+    """User PID gains of Eq. 2.11 for joints 1-6 (used with gains: custom)."""
+
+    kp: List[float] = field(default_factory=list)
+    ki: List[float] = field(default_factory=list)
+    kd1: List[float] = field(default_factory=list)
+    kd2: List[float] = field(default_factory=list)
+
+    def validate(self, where: str = "custom_gains") -> list[str]:
+        problems = []
+        for name in ("kp", "ki", "kd1", "kd2"):
+            values = getattr(self, name)
+            if len(values) != NUM_JOINTS:
+                problems.append(f"{where}.{name}: {len(values)} values given, {NUM_JOINTS} needed (joints 1-6)")
+            elif not all(math.isfinite(v) and v >= 0 for v in values):
+                problems.append(f"{where}.{name}: {values} must be finite and >= 0")
+        if not problems and not all(v > 0 for v in self.kp):
+            problems.append(f"{where}.kp: {self.kp} must be > 0 for every joint")
+        return problems
+
+    def as_dict(self) -> dict:
+        return {name: np.asarray(getattr(self, name), dtype=float) for name in ("kp", "ki", "kd1", "kd2")}
 
 
 @dataclasses.dataclass
@@ -37,7 +62,8 @@ class DiagramConfig:
             ``custom_payload`` is given.
         custom_payload: a user payload (mass, COM, inertia in link-6 frame).
         gains: "auto" (gain schedule by payload mass, Sec. 2.4.2), "heavy"
-            (Table B.1) or "light" (Table B.2).
+            (Table B.1), "light" (Table B.2) or "custom" (``custom_gains``).
+        custom_gains: PID gains for joints 1-6 when gains is "custom".
         start_pose: a named pose of manipulator.yaml (e.g. "A"), used when
             ``start_q`` is empty.
         start_q: start joint positions, deg (m for joint 3).
@@ -60,6 +86,7 @@ class DiagramConfig:
     payload: str = "heavy"
     custom_payload: Optional[PayloadSpec] = None
     gains: str = "auto"
+    custom_gains: Optional[PidGains] = None
     start_pose: str = "A"
     start_q: List[float] = field(default_factory=list)
     commands: List[CommandSegment] = field(default_factory=list)
@@ -99,6 +126,11 @@ class DiagramConfig:
             problems.append(str(error))
         if self.gains not in GAIN_CHOICES:
             problems.append(f"gains: {self.gains!r} is not one of {list(GAIN_CHOICES)}")
+        if self.gains == "custom":
+            if self.custom_gains is None:
+                problems.append("custom_gains: required when gains is 'custom'")
+            else:
+                problems += self.custom_gains.validate()
         if self.friction_table not in ("reading", "as_printed"):
             problems.append(
                 f"friction_table: {self.friction_table!r} is not one of ['reading', 'as_printed']"

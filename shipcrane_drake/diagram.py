@@ -135,10 +135,12 @@ def _named(builder, system, name):
 
 
 def _gains(config: DiagramConfig, payload_spec) -> dict:
+    if config.gains == "custom":
+        return config.custom_gains.as_dict()
     if config.gains == "auto":
         mass = 0.0 if payload_spec is None else payload_spec.mass_kg
-        return gains_for_payload(mass)
-    return gains_for_payload(config.gains)
+        return gains_for_payload(mass)._asdict()
+    return gains_for_payload(config.gains)._asdict()
 
 
 def build_diagram(config: DiagramConfig) -> tuple[Diagram, DiagramHandles]:

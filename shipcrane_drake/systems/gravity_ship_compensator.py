@@ -1,28 +1,18 @@
 """GravityShipCompensator: gravity and ship-motion feed-forward, Eq. 3.2-3.4."""
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from ..controller_model import ControllerModel
-
-
-def rotation_world_to_base(pitch: float, roll: float) -> np.ndarray:
-    """R(theta_pitch, theta_roll) of Eq. 3.3: maps world vectors into base coordinates.
-
-    Eq. 4.1 writes it R_x(theta_roll) R_y(theta_pitch): pitch about the base y
-    axis, roll about the base x axis (yaw neglected, Sec. 3.3).
-    """
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cr, sr = np.cos(roll), np.sin(roll)
-    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    return Rx @ Ry
+from ..ship_motion import R_BW
 
 
 class GravityShipCompensator(LeafSystem):
     """Feed-forward tau = -G'(q) (R(pitch, roll) g + a_ship), Eq. 3.2-3.4.
 
-    Quasi-static (Sec. 3.3): no rotational-acceleration, centripetal or
+    R(pitch, roll) maps level-frame vectors into base coordinates
+    (``ship_motion.R_BW``; the conventions against Eq. 4.1 are in
+    ship_motion's docstring). Quasi-static (Sec. 3.3): no rotational-acceleration, centripetal or
     Coriolis terms. G'(q) comes from the controller's own model of the arm and
     payload (which may differ from the simulated plant). a_ship is the field
     change that the base's translational acceleration a_base causes in base
@@ -63,7 +53,7 @@ class GravityShipCompensator(LeafSystem):
         """R(pitch, roll) g + a_ship (Eq. 3.4), m/s^2 in base coordinates."""
         if not self.ship_compensation:
             return self.g_world
-        return rotation_world_to_base(tilt[0], tilt[1]) @ self.g_world - np.asarray(acceleration)
+        return R_BW(tilt[0], tilt[1]) @ self.g_world - np.asarray(acceleration)
 
     def feedforward(self, q, tilt=(0.0, 0.0), acceleration=(0.0, 0.0, 0.0)) -> np.ndarray:
         return -self.model.gravity_matrix(q) @ self.field_in_base(tilt, acceleration)

@@ -1,0 +1,125 @@
+"""Runs a built diagram with Drake's Simulator and collects what it logged.
+
+``simulate(config)`` builds, initializes and advances the diagram in chunks
+(so a progress callback can show simulated time and ETA, and Ctrl-C stops
+cleanly with what was computed so far), then returns a ``SimulationResult``
+whose ``signals`` map each logged signal to (times, values).
+"""
+
+import dataclasses
+import time
+from typing import Callable, Optional
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from .config import DiagramConfig
+from .diagram import LOGGED_SIGNALS, DiagramHandles, build_diagram
+
+ProgressCallback = Callable[[float, float, float], None]  # (sim time, end time, wall s)
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    config: DiagramConfig
+    handles: DiagramHandles
+    signals: dict  # name -> (t (n,), values (n, width))
+    sim_time_s: float
+    wall_time_s: float
+    completed: bool
+    stop_reason: str = ""
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+
+    def signal(self, name: str):
+        """(t, values) of one logged signal."""
+        return self.signals[name]
+
+    def units(self) -> dict:
+        return {name: spec[2] for name, spec in LOGGED_SIGNALS.items()}
+
+
+def end_time(config: DiagramConfig, duration_s: Optional[float]) -> float:
+    if duration_s is not None:
+        return float(duration_s)
+    total = sum(segment.total_s for segment in config.commands)
+    return total if total > 0 else 1.0
+
+
+def simulate(
+    config: DiagramConfig,
+    duration_s: Optional[float] = None,
+    progress: Optional[ProgressCallback] = None,
+    chunk_s: float = 1.0,
+) -> SimulationResult:
+    """Builds the diagram of ``config`` and simulates it to ``duration_s``.
+
+    Args:
+        duration_s: simulated time; default: the end of the operator's commands.
+        progress: called after each chunk with (t, t_end, wall seconds so far).
+        chunk_s: simulated seconds between progress calls.
+    """
+    diagram, handles = build_diagram(config)
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    handles.initialize(diagram, context)
+    simulator.Initialize()
+    t_end = end_time(config, duration_s)
+    completed, reason = True, ""
+    start = time.perf_counter()
+    try:
+        t = 0.0
+        while t < t_end - 1e-12:
+            t = min(t + chunk_s, t_end)
+            simulator.AdvanceTo(t)
+            if progress is not None:
+                progress(t, t_end, time.perf_counter() - start)
+    except KeyboardInterrupt:
+        completed, reason = False, "interrupted (Ctrl-C)"
+    wall = time.perf_counter() - start
+    return SimulationResult(
+        config=config,
+        handles=handles,
+        signals=handles.logs(context),
+        sim_time_s=context.get_time(),
+        wall_time_s=wall,
+        completed=completed,
+        stop_reason=reason,
+    )
+
+
+def end_effector_poses(handles: DiagramHandles, q_samples: np.ndarray):
+    """(positions (n, 3), rotations (n, 3, 3)) of the end-effector in base coordinates.
+
+    Uses the controller's model, which equals the plant's geometry (kinematic
+    parameters are exact, Sec. 4.2 assumption 1).
+    """
+    positions = np.empty((len(q_samples), 3))
+    rotations = np.empty((len(q_samples), 3, 3))
+    for i, q in enumerate(q_samples):
+        X = handles.controller_model.end_effector_pose(q)
+        positions[i] = X.translation()
+        rotations[i] = X.rotation().matrix()
+    return positions, rotations
+
+
+def tracking_errors(result: SimulationResult):
+    """(t, translational error m, orientation error deg) against the commanded path.
+
+    Translational error: distance between the end-effector and the commanded
+    Cartesian path (the integral of the operator's command, `x_reference`).
+    Orientation error: the angle of R_ref^T R (the single rotation between the
+    commanded and the actual end-effector orientation), in degrees.
+    """
+    t, state = result.signals["joint_state"]
+    _, x_ref = result.signals["x_reference"]
+    n = min(len(t), len(x_ref))
+    positions, rotations = end_effector_poses(result.handles, state[:n, :6])
+    p_ref = x_ref[:n, 0:3]
+    R_ref = x_ref[:n, 3:12].reshape(-1, 3, 3)
+    translational = np.linalg.norm(positions - p_ref, axis=1)
+    relative = np.einsum("nji,njk->nik", R_ref, rotations)
+    cos_angle = np.clip((np.trace(relative, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+    return t[:n], translational, np.rad2deg(np.arccos(cos_angle))
