@@ -3,6 +3,8 @@
 Commands:
     shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
                                                         gravity torques, J_i)
+    shipcrane feasibility [--payload P] [--pose NAME]   friction feasibility
+    shipcrane diagram [--out DIR]                       Graphviz export
     shipcrane generate-urdf [--out DIR]                 rewrite urdf/ from the
                                                         parameter files
 
@@ -44,6 +46,31 @@ def _cmd_generate_urdf(args) -> int:
     return 0
 
 
+def _cmd_diagram(args) -> int:
+    from .diagram_export import REPO_DIAGRAM_DIR, write_diagrams
+
+    paths = write_diagrams(Path(args.out) if args.out else REPO_DIAGRAM_DIR)
+    for path in paths:
+        print(f"wrote {path}")
+    if not any(p.suffix == ".svg" for p in paths):
+        print("Graphviz's `dot` is not installed: only the .dot was written "
+              "(Debian/Ubuntu: apt-get install graphviz)")
+    return 0
+
+
+def _cmd_feasibility(args) -> int:
+    from .feasibility import pose_feasibility
+    from .model import PayloadError
+
+    try:
+        for payload in args.payload or ["heavy", "light"]:
+            print(pose_feasibility(payload, args.pose, args.speed).text())
+            print()
+    except (PayloadError, ValueError) as error:
+        raise UsageError(str(error)) from error
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shipcrane",
@@ -70,6 +97,18 @@ def build_parser() -> argparse.ArgumentParser:
     urdf = commands.add_parser("generate-urdf", help="regenerate the URDF files from the parameters")
     urdf.add_argument("--out", help="output folder (default: the repository's urdf/)")
     urdf.set_defaults(func=_cmd_generate_urdf)
+
+    diagram = commands.add_parser("diagram", help="write the Graphviz export of the control diagram")
+    diagram.add_argument("--out", help="output folder (default: the repository's diagrams/)")
+    diagram.set_defaults(func=_cmd_diagram)
+
+    feasibility = commands.add_parser(
+        "feasibility", help="largest net joint torque vs the gravity load, per Table C.2 reading"
+    )
+    feasibility.add_argument("--payload", action="append", help="payload (default: heavy and light)")
+    feasibility.add_argument("--pose", default="A", help="named pose (default: A)")
+    feasibility.add_argument("--speed", type=float, default=0.0, help="joint speed, rad/s (default 0: breakaway)")
+    feasibility.set_defaults(func=_cmd_feasibility)
     return parser
 
 

@@ -143,8 +143,10 @@ def _gains(config: DiagramConfig, payload_spec) -> dict:
     return gains_for_payload(config.gains)._asdict()
 
 
-def build_diagram(config: DiagramConfig) -> tuple[Diagram, DiagramHandles]:
+def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram, DiagramHandles]:
     """Builds the full simulation diagram of ``config`` (validated first).
+
+    ``logging=False`` leaves out the signal loggers (for the Graphviz export).
 
     Returns:
         (diagram, handles). Call ``handles.initialize(diagram, context)`` on a
@@ -322,7 +324,7 @@ def build_diagram(config: DiagramConfig) -> tuple[Diagram, DiagramHandles]:
 
     # Logging.
     loggers = {}
-    for name, (role, port_name, _, _) in LOGGED_SIGNALS.items():
+    for name, (role, port_name, _, _) in (LOGGED_SIGNALS.items() if logging else ()):
         if role == "base_sensors":
             port = tilt if name == "base_tilt" else accel
         elif role == "plant_state":

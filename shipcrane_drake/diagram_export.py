@@ -3,8 +3,9 @@
 ``shipcrane diagram`` writes ``diagrams/position_control.dot`` (always) and
 ``diagrams/position_control.svg`` (when Graphviz's ``dot`` is installed) for
 the full diagram of the ship-motion configuration, which holds every block.
-Drake names Graphviz nodes after memory addresses; they are renamed to stable
-ids so the committed file changes only when the diagram does. The SVG carries
+Drake names Graphviz nodes after system ids, a process-wide counter; they are
+renumbered by first appearance so the committed file changes only when the
+diagram does. The SVG carries
 the SHA-256 of the .dot it was rendered from, so a test can tell it is current
 without needing Graphviz.
 """
@@ -29,20 +30,27 @@ def review_config() -> DiagramConfig:
     return DiagramConfig(payload="heavy", ship_motion=thesis_ship_motion())
 
 
+_GRAPHVIZ_ID = re.compile(r"\b(s|cluster|_)(\d+)(?=(?:in|out|diagram|subsystems)?\b)")
+
+
 def _stable_ids(dot: str) -> str:
+    """Renumbers Drake's system ids (a process-wide counter) by first appearance."""
     ids = {}
 
     def rename(match):
-        raw = match.group(0)
-        if raw not in ids:
-            ids[raw] = f"s{len(ids)}"
-        return ids[raw]
+        number = ids.setdefault(match.group(2), str(len(ids)))
+        return match.group(1) + number
 
-    return re.sub(r"\b\d{6,}\b", rename, dot)
+    lines = _GRAPHVIZ_ID.sub(rename, dot).split("\n")
+    # Drake lists the edges in an unspecified order: sort them in place.
+    edge_rows = [i for i, line in enumerate(lines) if "->" in line]
+    for i, line in zip(edge_rows, sorted(lines[i] for i in edge_rows)):
+        lines[i] = line
+    return "\n".join(lines)
 
 
 def graphviz_source(max_depth: int = 1) -> str:
-    diagram, _ = build_diagram(review_config())
+    diagram, _ = build_diagram(review_config(), logging=False)
     dot = diagram.GetGraphvizString(max_depth=max_depth, options={"plant/split": "I/O"})
     return _stable_ids(dot)
 

@@ -1,0 +1,237 @@
+"""Friedland-Park adaptive friction estimation, joints 4-6 (Garretson 2005, Sec. 3.6)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from .joint_pid import (
+    own_context,
+    positive_scalar_argument,
+    scalar_or_vector_argument,
+    vector_argument,
+)
+
+__all__ = ["FriedlandParkEstimator", "mean_slope_of_power"]
+
+
+def mean_slope_of_power(v0, v1, mu):
+    r"""(|v1|^mu - |v0|^mu) / (v1 - v0), elementwise; mu |v|^(mu-1) sgn(v) if v1 = v0.
+
+    This is the mean of d|v|^mu/dv = mu |v|^(mu-1) sgn(v) over a linear sweep
+    of v from v0 to v1 (so the integral of it over one period T is T times
+    this value). Near v1 = v0 the difference quotient would cancel; there the
+    derivative at the midpoint is used (relative error below 1e-11).
+    """
+    v0 = np.asarray(v0, dtype=float)
+    v1 = np.asarray(v1, dtype=float)
+    mu = np.broadcast_to(np.asarray(mu, dtype=float), v0.shape)
+    dv = v1 - v0
+    scale = np.maximum(np.abs(v0), np.abs(v1))
+    near = np.abs(dv) <= 1e-6 * scale
+    vm = 0.5 * (v0 + v1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        quotient = (np.abs(v1) ** mu - np.abs(v0) ** mu) / np.where(near, 1.0, dv)
+        derivative = np.where(vm == 0.0, 0.0,
+                              mu * np.abs(vm) ** (mu - 1.0) * np.sign(vm))
+    return np.where(near, derivative, quotient)
+
+
+class FriedlandParkEstimator(LeafSystem):
+    r"""Friedland-Park estimator of the Coulomb friction magnitude (Eq. 3.15-3.22).
+
+    Model (Fig. 3.8): J q-ddot = tau_applied - a sgn(q-dot), with the applied
+    torque tau_applied = tau_PID + a_hat sgn(q-dot) (Eq. 3.16-3.17). The
+    estimate is (per joint, gains k >= 0, mu > 0 of Table B.5, J the effective
+    joint inertia)::
+
+        a_hat = z - J k |q-dot|^mu                                  (Eq. 3.18)
+        z-dot = k mu |q-dot|^(mu-1) tau_PID sgn(q-dot)              (Eq. 3.20)
+
+    so that e = a - a_hat obeys e-dot = a-dot - k mu |q-dot|^(mu-1) e
+    (Eq. 3.22): for a constant a the error decays while the joint moves.
+
+    **Discretisation** (period T). At each update t_k the block samples
+    v[k] = v_measured and tau[k] = tau_pid. It integrates Eq. 3.20 over the
+    past period [t_{k-1}, t_k] assuming, as in a sampled-data loop, that the
+    torque read at t_{k-1} was held over that period (zero-order hold) and
+    that v moved linearly between its samples (constant net torque)::
+
+        z[k] = z[k-1] + tau[k-1] k T (|v[k]|^mu - |v[k-1]|^mu) / (v[k] - v[k-1])
+
+    (:func:`mean_slope_of_power`; it becomes k mu |v|^(mu-1) sgn(v) T when
+    v[k] = v[k-1]). For the joint model above, with the torques held over the
+    period and sgn(v) constant in it, the velocity is indeed linear and this
+    is the exact integral, for any mu; a_hat[k] = z[k] - J k |v[k]|^mu then
+    changes over the period by exactly h[k] e_applied, where
+    h[k] = k T |(|v[k]|^mu - |v[k-1]|^mu)/(v[k] - v[k-1])| (= k mu |v|^(mu-1) T
+    for a steady v) and e_applied = a - a_hat is the error of the estimate
+    that was applied during the period: Eq. 3.22's decay term integrated
+    exactly. In a loop the estimate applied over a period is one or two
+    samples old (e[k+1] = e[k] - h e[k-1] or e[k-2]), so h must stay well
+    below 1/4 for the decay to follow Eq. 3.22 (the one-sample-old loop turns
+    oscillatory at h = 1/4 and is unstable above h = 1, the two-samples-old
+    one above h = 0.62); with Table B.5 (k <= 500, mu = 2) and T = 1 ms,
+    h = 1/4 is |v| = 0.25 rad/s. For smaller h the digital decay is faster
+    than Eq. 3.22's by about 1.5 h^2 per sample in the exponent.
+
+    At rest, sgn(v) of a tiny velocity still applies the full +-a_hat
+    (Eq. 3.17 as written; no deadband is applied).
+
+    The exactness needs ``v_measured`` to be the velocity the torques act on
+    and ``tau_pid`` the torque held over the following period (true when the
+    torque source and the plant are discrete at this period, e.g. a discrete
+    MultibodyPlant). A lagged velocity (such as the Eq. 2.10 filter output)
+    or a torque read one period late adds an O(T) or O(lag) error.
+
+    **Start.** The first update takes its samples as the previous ones and
+    sets z = a_hat0 + J k |v|^mu (a_hat0 = 0, or the value of
+    :meth:`set_initial_estimate`), so the estimate starts at a_hat0 whatever
+    the initial velocity.
+
+    **Contact mode (Sec. 3.7).** Input ``contact_mode`` (optional, 1 value,
+    >= 0.5 means contact; unconnected means 0) deactivates the adaptation:
+    a_hat is frozen (z is not integrated). With the optional input
+    ``friction_feedforward`` (a fitted friction model, signed, N m)
+    connected, the ``friction_estimate`` output becomes ff + b, where b is
+    set on entry so that the output does not jump (b = previous output - ff)
+    and then decays as exp(-t / ``handover_time_constant_s``); without it the
+    output stays a_hat_frozen sgn(v). On leaving contact the adaptation
+    resumes from the value being output (a_hat = (ff + b) sgn(v) if a
+    feed-forward was used and v != 0, else the frozen a_hat) by resetting
+    z = a_hat + J k |v|^mu, so neither switch makes a jump.
+    ``friction_magnitude`` shows the frozen a_hat during contact.
+
+    Input ports (n = len(k); 3 for joints 4-6):
+        v_measured (n): joint velocity, rad/s
+        tau_pid (n): the PID torque of Eq. 3.20 (without the friction
+            compensation, gravity or ship-motion feed-forward), N m
+        friction_feedforward (n, optional): fitted friction model, N m
+        contact_mode (1, optional): >= 0.5 freezes the adaptation
+    Output ports (state outputs, held between updates):
+        friction_magnitude (n): a_hat, N m
+        friction_estimate (n): a_hat sgn(v), the Eq. 3.17 compensation to add
+            to the commanded torque, N m
+
+    Args:
+        k: Table B.5 gain, n values, finite and >= 0 (k = 0: no adaptation).
+        mu: Table B.5 exponent, n values, finite and > 0.
+        inertia: effective joint inertia J (diag M(q)), n values > 0, kg m^2.
+        period: sampling period T, s (> 0, finite).
+        handover_time_constant_s: decay time of the contact-mode hand-over
+            offset, s, scalar or n values in (0, inf] (inf: hold). The
+            default, 0.1 s, is this module's choice (not the thesis's).
+    """
+
+    def __init__(self, k, mu, inertia, period, *, handover_time_constant_s=0.1):
+        super().__init__()
+        self._k = vector_argument("k", k)
+        n = self._k.size
+        self._mu = vector_argument("mu", mu, n, size_from="k", positive=True)
+        self._inertia = vector_argument("inertia", inertia, n, size_from="k", positive=True)
+        self._period = positive_scalar_argument("period", period)
+        tau_b = scalar_or_vector_argument("handover_time_constant_s",
+                                          handover_time_constant_s, n, size_from="k",
+                                          allow_inf=True, positive=True)
+        self._handover_decay = np.exp(-self._period / tau_b)
+        self._n = n
+
+        self._a_hat_index = self.DeclareDiscreteState(n)
+        self._estimate_index = self.DeclareDiscreteState(n)
+        self._z_index = self.DeclareDiscreteState(n)
+        self._v_prev_index = self.DeclareDiscreteState(n)
+        self._tau_prev_index = self.DeclareDiscreteState(n)
+        self._offset_index = self.DeclareDiscreteState(n)
+        self._flags_index = self.DeclareDiscreteState(2)  # [started, contact at last update]
+
+        self._v = self.DeclareVectorInputPort("v_measured", n)
+        self._tau = self.DeclareVectorInputPort("tau_pid", n)
+        self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
+        self._contact = self.DeclareVectorInputPort("contact_mode", 1)
+        self.DeclareStateOutputPort("friction_magnitude", self._a_hat_index)
+        self.DeclareStateOutputPort("friction_estimate", self._estimate_index)
+
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+    # ---- properties -------------------------------------------------------
+    @property
+    def num_joints(self) -> int:
+        return self._n
+
+    @property
+    def period_s(self) -> float:
+        return self._period
+
+    def _w(self, v):
+        """J k |v|^mu, the Eq. 3.18 term."""
+        return self._inertia * self._k * np.abs(v) ** self._mu
+
+    def set_initial_estimate(self, context, a_hat, v=None) -> None:
+        """Start the estimate at ``a_hat`` (N m); z follows at the first update.
+
+        ``v``: the initial joint velocity (rad/s), if known; the
+        ``friction_estimate`` output before the first update is then
+        a_hat sgn(v) (else 0). ``context``: this system's or a root context
+        containing it.
+        """
+        a_hat = vector_argument("a_hat", a_hat, self._n, nonnegative=False)
+        sign = np.zeros(self._n) if v is None else np.sign(
+            vector_argument("v", v, self._n, nonnegative=False))
+        context = own_context(self, context)
+        state = context.get_mutable_discrete_state()
+        state.get_mutable_vector(self._a_hat_index).SetFromVector(a_hat)
+        state.get_mutable_vector(self._estimate_index).SetFromVector(a_hat * sign)
+        state.get_mutable_vector(self._flags_index).SetFromVector([0.0, 0.0])
+
+    # ---- the update -------------------------------------------------------
+    def _update(self, context, discrete_state):
+        n = self._n
+        xd = context.get_discrete_state()
+        a_hat = xd.get_vector(self._a_hat_index).CopyToVector()
+        estimate_prev = xd.get_vector(self._estimate_index).CopyToVector()
+        z = xd.get_vector(self._z_index).CopyToVector()
+        v_prev = xd.get_vector(self._v_prev_index).CopyToVector()
+        tau_prev = xd.get_vector(self._tau_prev_index).CopyToVector()
+        offset = xd.get_vector(self._offset_index).CopyToVector()
+        started, contact_prev = (f > 0.5 for f in xd.get_vector(self._flags_index).CopyToVector())
+
+        v = self._v.Eval(context)
+        tau = self._tau.Eval(context)
+        has_ff = self._feedforward.HasValue(context)
+        ff = self._feedforward.Eval(context) if has_ff else np.zeros(n)
+        contact = bool(self._contact.HasValue(context)
+                       and self._contact.Eval(context)[0] >= 0.5)
+        sign = np.sign(v)
+
+        if not contact:
+            if not started:
+                z = a_hat + self._w(v)
+            elif contact_prev:
+                # Leaving contact: resume from the compensation being output.
+                if has_ff:
+                    a_hat = np.where(sign != 0.0, (ff + offset) * sign, a_hat)
+                z = a_hat + self._w(v)
+            else:
+                z = z + tau_prev * self._k * self._period * mean_slope_of_power(
+                    v_prev, v, self._mu)
+            a_hat = z - self._w(v)
+            estimate = a_hat * sign
+        else:
+            # a_hat frozen; z is recomputed from it on leaving contact.
+            if has_ff:
+                if not contact_prev:
+                    offset = (estimate_prev if started else np.zeros(n)) - ff
+                else:
+                    offset = offset * self._handover_decay
+                estimate = ff + offset
+            else:
+                estimate = a_hat * sign
+
+        discrete_state.get_mutable_vector(self._a_hat_index).SetFromVector(a_hat)
+        discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
+        discrete_state.get_mutable_vector(self._z_index).SetFromVector(z)
+        discrete_state.get_mutable_vector(self._v_prev_index).SetFromVector(v)
+        discrete_state.get_mutable_vector(self._tau_prev_index).SetFromVector(tau)
+        discrete_state.get_mutable_vector(self._offset_index).SetFromVector(offset)
+        discrete_state.get_mutable_vector(self._flags_index).SetFromVector(
+            [1.0, float(contact)])

@@ -1,0 +1,314 @@
+"""The joint PID controller of Garretson (2005), Sec. 2.4.1, as a digital system.
+
+The control law is Eq. 2.11, with the "low-pass derivative" of Eq. 2.10
+applied to both the desired and the measured joint positions, and the
+integral anti-windup of Eq. 2.12 (limits of Table B.3 on K_I * integral).
+
+This module also holds the argument checks shared by the controller blocks of
+``shipcrane_drake.systems`` (:func:`vector_argument`,
+:func:`positive_scalar_argument`, :func:`bool_argument`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+__all__ = [
+    "JointPidController",
+    "vector_argument",
+    "positive_scalar_argument",
+    "bool_argument",
+    "scalar_or_vector_argument",
+    "own_context",
+]
+
+
+# --------------------------------------------------------------------------
+# Argument checks (shared by the blocks of this package)
+# --------------------------------------------------------------------------
+def vector_argument(
+    name: str,
+    value,
+    size: Optional[int] = None,
+    *,
+    size_from: str = "",
+    allow_inf: bool = False,
+    positive: bool = False,
+    nonnegative: bool = True,
+) -> np.ndarray:
+    """``value`` as a 1-D float array, or a ValueError naming ``name``.
+
+    ``size``: the required length (None: any length >= 1; ``size_from`` names
+    the argument the length comes from, for the message). Entries must be
+    finite (``allow_inf``: +inf allowed), and >= 0 (``nonnegative``) or > 0
+    (``positive``).
+    """
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a vector of numbers, got {value!r}") from None
+    if array.ndim == 0:
+        raise ValueError(
+            f"{name}: expected a vector"
+            + (f" of {size} values" if size is not None else "")
+            + f", got the scalar {value!r}"
+        )
+    if array.ndim != 1:
+        raise ValueError(f"{name}: expected a 1-D vector, got shape {array.shape}")
+    if size is None and array.size == 0:
+        raise ValueError(f"{name}: expected at least one value, got an empty vector")
+    if size is not None and array.size != size:
+        origin = f" (the length of {size_from})" if size_from else ""
+        raise ValueError(f"{name}: expected {size} values{origin}, got {array.size}: {value!r}")
+    if np.any(np.isnan(array)):
+        raise ValueError(f"{name}: NaN is not allowed, got {value!r}")
+    if allow_inf:
+        if np.any(array == -np.inf):
+            raise ValueError(f"{name}: -inf is not allowed, got {value!r}")
+    elif not np.all(np.isfinite(array)):
+        raise ValueError(f"{name}: values must be finite, got {value!r}")
+    if positive and np.any(array <= 0):
+        raise ValueError(f"{name}: values must be > 0, got {value!r}")
+    if nonnegative and np.any(array < 0):
+        raise ValueError(f"{name}: values must be >= 0, got {value!r}")
+    return array.copy()
+
+
+def positive_scalar_argument(name: str, value, *, allow_inf: bool = False) -> float:
+    """``value`` as a float > 0 (finite unless ``allow_inf``), or a ValueError."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: expected a number > 0, got {value!r}")
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number > 0, got {value!r}") from None
+    if math.isnan(number) or not number > 0 or (math.isinf(number) and not allow_inf):
+        allowed = "(0, inf]" if allow_inf else "(0, inf), finite"
+        raise ValueError(f"{name}: must be in {allowed}, got {value!r}")
+    return number
+
+
+def own_context(system, context):
+    """``system``'s own context, given it or a root (diagram) context holding it."""
+    try:
+        system.ValidateContext(context)
+        return context
+    except RuntimeError:
+        return system.GetMyMutableContextFromRoot(context)
+
+
+def scalar_or_vector_argument(name: str, value, size: int, *, size_from: str = "",
+                              allow_inf: bool = False, positive: bool = False) -> np.ndarray:
+    """A scalar (broadcast to ``size``) or a vector of ``size``, checked as above."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: expected a number or a vector, got {value!r}")
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number or a vector, got {value!r}") from None
+    if array.ndim == 0:
+        array = np.full(size, float(array))
+    checked = vector_argument(name, array, size, size_from=size_from,
+                              allow_inf=allow_inf, positive=positive)
+    return checked
+
+
+def bool_argument(name: str, value) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name}: expected True or False, got {value!r}")
+    return bool(value)
+
+
+# --------------------------------------------------------------------------
+# The controller
+# --------------------------------------------------------------------------
+class JointPidController(LeafSystem):
+    r"""Modified PID of Eq. 2.11 with the Eq. 2.10 filter and Eq. 2.12 anti-windup.
+
+    Continuous law (Laplace domain, per joint, e = q_desired - q_measured)::
+
+        tau_PID = Kp e + KI (1/s) e + KD1 F(s) q_desired - KD2 F(s) q_measured
+        F(s)    = a s / (s + a),  a = filter_pole_rad_s          (Eq. 2.10)
+
+    which is Eq. 2.11 rearranged (KD1 F(s)(q_d - q_m) + (KD1 - KD2) F(s) q_m).
+    The integral term obeys Eq. 2.12: with I = KI * integral(e), I is frozen
+    when I = +S and e > 0 or I = -S and e < 0; it never leaves [-S, S].
+
+    **Discretisation** (period T, samples q[k] = q(kT)). All of it is the
+    exact discretisation for an input that is *linear between samples*
+    (first-order / "triangle" hold, the interpolation ``scipy.signal.lsim``
+    uses), so for ramps the samples equal the continuous response exactly:
+
+    * derivative filter (ramp-invariant form of a s/(s+a)): the filtered
+      velocity is a first-order lag of the slope, and the slope is constant
+      over each interval, so with phi = exp(-a T)::
+
+          v[k] = phi v[k-1] + (1 - phi) (q[k] - q[k-1]) / T
+
+      (The zero-order-hold discretisation would instead read a ramp's
+      velocity too high by a T / (1 - exp(-a T)), 5 % at 1 ms.) A sampled
+      step is read as a ramp over the preceding period: v jumps to
+      (1 - phi)/T per unit step instead of a, then decays as exp(-a t).
+    * integral (trapezoidal rule, exact for e linear over the period), then
+      Eq. 2.12 as a clamp::
+
+          I[k] = clip(I[k-1] + KI T (e[k-1] + e[k]) / 2,  -S, +S)
+
+      Clamping is Eq. 2.12's rule in discrete time: at +S a positive error
+      leaves I at +S (frozen), a negative one unwinds it at once; an
+      increment that would cross the limit stops at it, so a sustained
+      error holds KI * integral at exactly S.
+    * output: tau[k] = Kp e[k] + I[k] + KD1 vd[k] - KD2 vm[k].
+
+    The update runs at t = kT (periodic discrete update, offset 0) on the
+    inputs sampled at that instant; the outputs are the stored results
+    (state outputs, no direct feedthrough), held until the next update.
+
+    **Start.** On its first update the controller takes the sampled
+    positions as the previous samples (zero filtered velocity, no integral
+    step), so starting at rest gives no derivative kick even from a default
+    context. :meth:`set_initial_state` sets the same explicitly (and any
+    initial velocity or integral torque).
+
+    Input ports (n = len(kp); n = 6 for the arm):
+        q_desired  (n): desired joint positions, rad (m for the prismatic joint 3)
+        q_measured (n): measured joint positions, rad (m)
+    Output ports:
+        tau_pid         (n): Eq. 2.11 effort, N m (N for joint 3)
+        v_filtered      (n): Eq. 2.10 filtered velocity of q_measured, rad/s (m/s)
+        integral_torque (n): KI * integral(e), the Eq. 2.12-limited term, N m (N)
+
+    Args:
+        kp, ki, kd1, kd2: gains, n values each, finite and >= 0 (Tables B.1/B.2;
+            N m/rad, N m/(rad s), N m s/rad; per metre for joint 3).
+        integral_limit: S of Eq. 2.12, n values >= 0 (Table B.3); +inf means
+            no limit.
+        filter_pole_rad_s: a of Eq. 2.10 (> 0, finite), rad/s.
+        period_s: sampling period T (> 0, finite), s.
+    """
+
+    def __init__(self, kp, ki, kd1, kd2, integral_limit, filter_pole_rad_s, period_s):
+        super().__init__()
+        self._kp = vector_argument("kp", kp)
+        n = self._kp.size
+        self._ki = vector_argument("ki", ki, n, size_from="kp")
+        self._kd1 = vector_argument("kd1", kd1, n, size_from="kp")
+        self._kd2 = vector_argument("kd2", kd2, n, size_from="kp")
+        self._limit = vector_argument(
+            "integral_limit", integral_limit, n, size_from="kp", allow_inf=True
+        )
+        self._pole = positive_scalar_argument("filter_pole_rad_s", filter_pole_rad_s)
+        self._period = positive_scalar_argument("period_s", period_s)
+        self._n = n
+        self._phi = math.exp(-self._pole * self._period)
+
+        # Discrete state groups.
+        self._tau_index = self.DeclareDiscreteState(n)
+        self._vm_index = self.DeclareDiscreteState(n)
+        self._integral_index = self.DeclareDiscreteState(n)
+        self._vd_index = self.DeclareDiscreteState(n)
+        self._qd_prev_index = self.DeclareDiscreteState(n)
+        self._qm_prev_index = self.DeclareDiscreteState(n)
+        self._started_index = self.DeclareDiscreteState(1)  # 0: no sample taken yet
+
+        self._q_desired = self.DeclareVectorInputPort("q_desired", n)
+        self._q_measured = self.DeclareVectorInputPort("q_measured", n)
+        self.DeclareStateOutputPort("tau_pid", self._tau_index)
+        self.DeclareStateOutputPort("v_filtered", self._vm_index)
+        self.DeclareStateOutputPort("integral_torque", self._integral_index)
+
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+    # ---- properties -------------------------------------------------------
+    @property
+    def num_joints(self) -> int:
+        return self._n
+
+    @property
+    def period_s(self) -> float:
+        return self._period
+
+    def gains(self):
+        """(kp, ki, kd1, kd2, integral_limit) as copies."""
+        return (self._kp.copy(), self._ki.copy(), self._kd1.copy(), self._kd2.copy(),
+                self._limit.copy())
+
+    # ---- state helpers ----------------------------------------------------
+    def set_initial_state(
+        self,
+        context,
+        q_measured,
+        q_desired=None,
+        v_measured=None,
+        v_desired=None,
+        integral_torque=None,
+    ) -> None:
+        """The state just before the first update, for a start at these values.
+
+        ``q_measured`` (and ``q_desired``, default equal) are the positions at
+        t = 0, ``v_measured`` / ``v_desired`` the filtered velocities (default
+        0: at rest, so no derivative kick). The previous samples are set to
+        q - v T, as if the joint had been moving at v, so the update at t = 0
+        keeps v. The integral term starts at ``integral_torque`` (default 0,
+        clamped to +-S), and the stored output is made consistent
+        (Kp e + I + KD1 vd - KD2 vm). ``context`` may be this system's context
+        or a diagram context that contains it.
+        """
+        n = self._n
+        qm = vector_argument("q_measured", q_measured, n, nonnegative=False)
+        qd = qm if q_desired is None else vector_argument(
+            "q_desired", q_desired, n, nonnegative=False)
+        vm = np.zeros(n) if v_measured is None else vector_argument(
+            "v_measured", v_measured, n, nonnegative=False)
+        vd = np.zeros(n) if v_desired is None else vector_argument(
+            "v_desired", v_desired, n, nonnegative=False)
+        integral = np.zeros(n) if integral_torque is None else vector_argument(
+            "integral_torque", integral_torque, n, nonnegative=False)
+        integral = np.clip(integral, -self._limit, self._limit)
+        context = self._own_context(context)
+        state = context.get_mutable_discrete_state()
+        state.get_mutable_vector(self._qm_prev_index).SetFromVector(qm - vm * self._period)
+        state.get_mutable_vector(self._qd_prev_index).SetFromVector(qd - vd * self._period)
+        state.get_mutable_vector(self._vm_index).SetFromVector(vm)
+        state.get_mutable_vector(self._vd_index).SetFromVector(vd)
+        state.get_mutable_vector(self._integral_index).SetFromVector(integral)
+        state.get_mutable_vector(self._tau_index).SetFromVector(
+            self._kp * (qd - qm) + integral + self._kd1 * vd - self._kd2 * vm
+        )
+        state.get_mutable_vector(self._started_index).SetAtIndex(0, 1.0)
+
+    def _own_context(self, context):
+        return own_context(self, context)
+
+    # ---- the update -------------------------------------------------------
+    def _update(self, context, discrete_state):
+        qd = self._q_desired.Eval(context)
+        qm = self._q_measured.Eval(context)
+        e = qd - qm
+        xd = context.get_discrete_state()
+        started = xd.get_vector(self._started_index).GetAtIndex(0) > 0.5
+        vd = xd.get_vector(self._vd_index).CopyToVector()
+        vm = xd.get_vector(self._vm_index).CopyToVector()
+        integral = xd.get_vector(self._integral_index).CopyToVector()
+        if started:
+            qd_prev = xd.get_vector(self._qd_prev_index).CopyToVector()
+            qm_prev = xd.get_vector(self._qm_prev_index).CopyToVector()
+            T, phi = self._period, self._phi
+            vd = phi * vd + (1.0 - phi) * (qd - qd_prev) / T
+            vm = phi * vm + (1.0 - phi) * (qm - qm_prev) / T
+            e_prev = qd_prev - qm_prev
+            integral = np.clip(
+                integral + self._ki * T * 0.5 * (e_prev + e), -self._limit, self._limit
+            )
+        tau = self._kp * e + integral + self._kd1 * vd - self._kd2 * vm
+        discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
+        discrete_state.get_mutable_vector(self._vm_index).SetFromVector(vm)
+        discrete_state.get_mutable_vector(self._vd_index).SetFromVector(vd)
+        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(integral)
+        discrete_state.get_mutable_vector(self._qd_prev_index).SetFromVector(qd)
+        discrete_state.get_mutable_vector(self._qm_prev_index).SetFromVector(qm)
+        discrete_state.get_mutable_vector(self._started_index).SetAtIndex(0, 1.0)

@@ -1,0 +1,289 @@
+"""Load-cell torque control of joints 1-3 (Garretson 2005, Sec. 3.5, Table B.4)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from .joint_pid import (
+    bool_argument,
+    own_context,
+    positive_scalar_argument,
+    scalar_or_vector_argument,
+    vector_argument,
+)
+
+__all__ = ["TorqueController"]
+
+
+class TorqueController(LeafSystem):
+    r"""PI torque loops on the load cells of joints 1-3 (Eq. 3.11-3.14), digital.
+
+    **The analogue loop (Fig. 3.5/3.6).** Per joint, at the motor shaft:
+    the desired motor torque is tau_d / N (N = ``joint_ratio``, joint effort
+    per motor torque); the load cell gives the delivered torque
+    tau_meas = F_lc / rho (rho = ``screw_ratio`` = 2 pi r / L, Eq. 3.11), and
+    Eq. 3.12 says tau_meas = tau_motor - tau_friction. The PI law Eq. 3.13,
+    tau_motor = (Kp + Ki/s)(tau_d/N - tau_meas), closed around this gives
+    Eq. 3.14, tau_meas/tau_d(motor side) = (Kp s + Ki)/((Kp+1) s + Ki), and
+    rejects friction as -s/((Kp+1)s + Ki). In the analogue loop the load cell
+    sits in an algebraic loop with the command.
+
+    **Why not the naive digital PI.** Sampling the load cell and applying
+    Eq. 3.13 to it puts a one-sample delay into that algebraic loop:
+    tau[k] = Kp (tau_d - tau[k-1] + ...) has a pole at z = -Kp, unstable
+    for the Kp = 2 of Table B.4.
+
+    **The exact closed-loop digital form used here.** The controller knows
+    the command it issued. From the latest load-cell sample F[k], which
+    reflects the command issued ``load_cell_delay_samples`` = d periods
+    earlier, it measures the friction (Eq. 3.12 solved for tau_friction)::
+
+        f_hat[k] = tau_motor[k-d] - F[k] / rho                 (output port)
+
+    (positive when friction takes torque away from a positive command: the
+    negative of a signed friction torque added to the motor torque).
+
+    It then predicts the torque the new command will deliver,
+    tau_meas[k] = tau_motor[k] - f_hat[k], and solves Eq. 3.13 implicitly for
+    the new command, discretised by backward Euler (s -> (1 - z^-1)/T),
+    with I the integral term (motor N m)::
+
+        dtau[k]  = tau_d[k]/N - tau_meas[k] = tau_d[k]/N + f_hat[k] - tau_motor[k]
+        I[k]     = I[k-1] + Ki T dtau[k]
+        tau_motor[k] = Kp dtau[k] + I[k]
+        =>  tau_motor[k] = (G (tau_d[k]/N + f_hat[k]) + I[k-1]) / (1 + G),
+            G = Kp + Ki T.
+
+    Without friction f_hat = 0 and the loop is Eq. 3.14 discretised by
+    backward Euler: tau_meas/tau_d = (Kp (1 - z^-1) + Ki T) /
+    ((Kp + 1)(1 - z^-1) + Ki T), one real pole at (Kp+1)/(Kp+1+Ki T), inside
+    (0, 1) for all Kp, Ki >= 0. A unit step gives
+    1 - p^k / (1 + G) against the continuous 1 - exp(-Ki t/(Kp+1))/(Kp+1);
+    the difference is first order in T (at most about Ki T/(Kp+1)^2, 1.1 %
+    at 1 ms with Table B.4). A constant friction is rejected as the
+    continuous loop's -s/((Kp+1)s + Ki), backward-Euler discretised, after
+    the d-sample measurement delay.
+
+    **Timing.** d = 1 (default) is right when the load-cell signal at t_k is
+    computed from the command being applied at t_k (e.g. a feedthrough
+    transmission/friction block between this controller and the plant).
+    d = 2 fits a load cell that is a sampled output of a discrete plant
+    updated at the same period (the force of the step t_{k-1} -> t_k, caused
+    by the command issued at t_{k-2}). If d is set too small, the command
+    changes of the last periods leak into f_hat (f_hat = f + tau[k-1] -
+    tau[k-2] for d = 1 against a true delay of 2): the loop still converges
+    (checked for true delays 2 and 3 with Table B.4 at 1 ms) but rings
+    (unit step: peak 1.15 after 2 ms, oscillating for some 20 ms, instead
+    of the smooth first-order Eq. 3.14). If d is set too LARGE the loop is unstable
+    (d = 2 against a true delay of 1 diverges), so when in doubt use the
+    smaller value. Until d commands have been issued (or
+    :meth:`set_initial_state` was called) f_hat is taken as 0.
+
+    **Friction compensation off** (``enabled=False``): tau_motor =
+    tau_d / N, open loop, whatever the contact/feed-forward inputs; f_hat is
+    still measured and output.
+
+    **Feed-forward / contact mode (Sec. 3.7).** Input ``contact_mode``
+    (optional, 1 value; >= 0.5 means contact, unconnected means 0). In
+    contact mode the load-cell feedback is not used for the command:
+
+        tau_motor[k] = tau_d[k]/N + ff[k] + b[k]
+
+    with ff the optional ``friction_feedforward`` input (a fitted friction
+    model, motor-side N m; unconnected means 0) and b an offset set on
+    entering contact so that the friction compensation tau_motor - tau_d/N
+    does not jump (b = (tau_motor - tau_d/N)[k-1] - ff[k]). With ff connected
+    b then decays as exp(-t / ``handover_time_constant_s``), handing over to
+    the model smoothly; with ff unconnected b is held, i.e. the last
+    compensation is frozen. Meanwhile the PI integral is back-calculated
+    every sample, I[k] = tau_motor[k] - Kp dtau[k] (the PI's own relation),
+    so on leaving contact the PI resumes from the current command without a
+    jump (bumpless both ways; needs Ki > 0, with Ki = 0 the P law has no
+    memory and I is kept at 0).
+
+    Input ports (n = len(kp); 3 for joints 1-3):
+        tau_desired (n): desired joint effort, N m (joints 1-2), N (joint 3)
+        load_cell_force (n): load-cell (screw) force, N
+        friction_feedforward (n, optional): motor-side friction model, N m
+        contact_mode (1, optional): >= 0.5 selects the feed-forward mode
+    Output ports (state outputs, held between updates):
+        tau_motor (n): motor-shaft torque command, N m
+        tau_friction_measured (n): f_hat, the motor-side friction the load
+            cells reveal (Eq. 3.12), N m
+
+    Args:
+        kp, ki: Table B.4 gains, n values, finite and >= 0 (dimensionless;
+            1/s for ki).
+        joint_ratio: N, joint effort per motor torque, n values > 0
+            (``friction_parameters().transmission.joint_ratio()``).
+        screw_ratio: rho = 2 pi r / L, screw force per motor torque, 1/m, n
+            values > 0 (``...transmission.screw_ratio()``).
+        period_s: sampling period T, s (> 0, finite).
+        enabled: friction compensation on (True) or open loop (False).
+        load_cell_delay_samples: d, an integer >= 1 (see Timing).
+        handover_time_constant_s: decay time of the hand-over offset b, s,
+            scalar or n values in (0, inf] (inf: hold); default (Kp+1)/Ki,
+            the torque loop's own closed-loop time constant.
+    """
+
+    def __init__(
+        self,
+        kp,
+        ki,
+        joint_ratio,
+        screw_ratio,
+        period_s,
+        enabled=True,
+        *,
+        load_cell_delay_samples=1,
+        handover_time_constant_s=None,
+    ):
+        super().__init__()
+        self._kp = vector_argument("kp", kp)
+        n = self._kp.size
+        self._ki = vector_argument("ki", ki, n, size_from="kp")
+        self._joint_ratio = vector_argument(
+            "joint_ratio", joint_ratio, n, size_from="kp", positive=True)
+        self._screw_ratio = vector_argument(
+            "screw_ratio", screw_ratio, n, size_from="kp", positive=True)
+        self._period = positive_scalar_argument("period_s", period_s)
+        self._enabled = bool_argument("enabled", enabled)
+        if (isinstance(load_cell_delay_samples, bool)
+                or not isinstance(load_cell_delay_samples, (int, np.integer))
+                or load_cell_delay_samples < 1):
+            raise ValueError(
+                "load_cell_delay_samples: expected an integer >= 1, got "
+                f"{load_cell_delay_samples!r}")
+        self._delay = int(load_cell_delay_samples)
+        if handover_time_constant_s is None:
+            safe_ki = np.where(self._ki > 0, self._ki, 1.0)
+            tau_b = np.where(self._ki > 0, (self._kp + 1.0) / safe_ki, np.inf)
+        else:
+            tau_b = scalar_or_vector_argument(
+                "handover_time_constant_s", handover_time_constant_s, n,
+                size_from="kp", allow_inf=True, positive=True)
+        self._handover_decay = np.exp(-self._period / tau_b)
+        self._n = n
+        self._gain = self._kp + self._ki * self._period  # G of the docstring
+
+        d = self._delay
+        self._tau_index = self.DeclareDiscreteState(n)
+        self._friction_index = self.DeclareDiscreteState(n)
+        self._integral_index = self.DeclareDiscreteState(n)
+        self._history_index = self.DeclareDiscreteState(n * d)  # newest first
+        self._tau_dm_prev_index = self.DeclareDiscreteState(n)
+        self._offset_index = self.DeclareDiscreteState(n)
+        # [number of valid history samples, contact mode at last update, started]
+        self._flags_index = self.DeclareDiscreteState(3)
+
+        self._tau_desired = self.DeclareVectorInputPort("tau_desired", n)
+        self._load_cell = self.DeclareVectorInputPort("load_cell_force", n)
+        self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
+        self._contact = self.DeclareVectorInputPort("contact_mode", 1)
+        self.DeclareStateOutputPort("tau_motor", self._tau_index)
+        self.DeclareStateOutputPort("tau_friction_measured", self._friction_index)
+
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+    # ---- properties -------------------------------------------------------
+    @property
+    def num_joints(self) -> int:
+        return self._n
+
+    @property
+    def period_s(self) -> float:
+        return self._period
+
+    @property
+    def enabled(self) -> bool:
+        return self._enabled
+
+    @property
+    def load_cell_delay_samples(self) -> int:
+        return self._delay
+
+    def closed_loop_pole(self) -> np.ndarray:
+        """z-plane pole of the digital loop, (Kp+1)/(Kp+1+Ki T), per joint."""
+        return (self._kp + 1.0) / (self._kp + 1.0 + self._ki * self._period)
+
+    # ---- state helpers ----------------------------------------------------
+    def set_initial_state(self, context, tau_desired, tau_motor=None) -> None:
+        """Start in steady state at the desired JOINT effort ``tau_desired``.
+
+        ``tau_desired``: joint side, like the input port (N m for joints 1-2,
+        N for joint 3). ``tau_motor``: the motor command to start from (motor
+        N m), default tau_desired / N (no friction compensation yet). The
+        command history is filled with tau_motor (so the first friction
+        measurement is valid), the PI integral is set to the steady state that
+        holds it (I = tau_motor for Ki > 0), and the previous desired motor
+        torque to tau_desired / N. ``context``: this system's or a root
+        context containing it.
+        """
+        n = self._n
+        tau_dm = vector_argument("tau_desired", tau_desired, n,
+                                 nonnegative=False) / self._joint_ratio
+        tau = tau_dm if tau_motor is None else vector_argument(
+            "tau_motor", tau_motor, n, nonnegative=False)
+        context = own_context(self, context)
+        state = context.get_mutable_discrete_state()
+        state.get_mutable_vector(self._tau_index).SetFromVector(tau)
+        state.get_mutable_vector(self._friction_index).SetFromVector(np.zeros(n))
+        state.get_mutable_vector(self._integral_index).SetFromVector(
+            np.where(self._ki > 0, tau, 0.0))
+        state.get_mutable_vector(self._history_index).SetFromVector(
+            np.tile(tau, self._delay))
+        state.get_mutable_vector(self._tau_dm_prev_index).SetFromVector(tau_dm)
+        state.get_mutable_vector(self._offset_index).SetFromVector(np.zeros(n))
+        state.get_mutable_vector(self._flags_index).SetFromVector(
+            [float(self._delay), 0.0, 1.0])
+
+    # ---- the update -------------------------------------------------------
+    def _update(self, context, discrete_state):
+        n, d = self._n, self._delay
+        xd = context.get_discrete_state()
+        tau_prev = xd.get_vector(self._tau_index).CopyToVector()
+        integral = xd.get_vector(self._integral_index).CopyToVector()
+        history = xd.get_vector(self._history_index).CopyToVector()
+        tau_dm_prev = xd.get_vector(self._tau_dm_prev_index).CopyToVector()
+        offset = xd.get_vector(self._offset_index).CopyToVector()
+        valid, contact_prev, started = xd.get_vector(self._flags_index).CopyToVector()
+        contact_prev = contact_prev > 0.5
+        started = started > 0.5
+
+        tau_dm = self._tau_desired.Eval(context) / self._joint_ratio
+        load_cell = self._load_cell.Eval(context)
+        if valid >= d:
+            friction = history[(d - 1) * n:] - load_cell / self._screw_ratio
+        else:
+            friction = np.zeros(n)
+        has_ff = self._feedforward.HasValue(context)
+        ff = self._feedforward.Eval(context) if has_ff else np.zeros(n)
+        contact = bool(self._contact.HasValue(context)
+                       and self._contact.Eval(context)[0] >= 0.5)
+
+        if not self._enabled:
+            tau = tau_dm.copy()
+        elif not contact:
+            G = self._gain
+            tau = (G * (tau_dm + friction) + integral) / (1.0 + G)
+            integral = integral + self._ki * self._period * (tau_dm + friction - tau)
+        else:
+            if not contact_prev:
+                offset = (tau_prev - tau_dm_prev) - ff if started else np.zeros(n)
+            elif has_ff:
+                offset = offset * self._handover_decay
+            tau = tau_dm + ff + offset
+            # Back-calculation: the PI state that would give this command.
+            integral = np.where(
+                self._ki > 0, tau - self._kp * (tau_dm + friction - tau), 0.0)
+
+        history = np.concatenate([tau, history[: (d - 1) * n]])
+        discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
+        discrete_state.get_mutable_vector(self._friction_index).SetFromVector(friction)
+        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(integral)
+        discrete_state.get_mutable_vector(self._history_index).SetFromVector(history)
+        discrete_state.get_mutable_vector(self._tau_dm_prev_index).SetFromVector(tau_dm)
+        discrete_state.get_mutable_vector(self._offset_index).SetFromVector(offset)
+        discrete_state.get_mutable_vector(self._flags_index).SetFromVector(
+            [min(valid + 1.0, float(d)), float(contact), 1.0])

@@ -1,0 +1,125 @@
+"""The assembled position-control diagram: structure, closed loop, switches."""
+
+import numpy as np
+import pytest
+
+from shipcrane_drake.config import ConfigError, DiagramConfig, PidGains
+from shipcrane_drake.diagram import LOGGED_SIGNALS, build_diagram
+from shipcrane_drake.kinematics import DhKinematics
+from shipcrane_drake.model import arm_tool
+from shipcrane_drake.simulation import simulate, tracking_errors
+from shipcrane_drake.systems.joystick import CommandSegment
+
+BLOCKS = [
+    "JoystickRateSource",
+    "ResolvedRateIK",
+    "JointPidController",
+    "GravityShipCompensator",
+    "TorqueController",
+    "FriedlandParkEstimator",
+    "JointFrictionPlant",
+]
+
+
+def system_names(diagram):
+    return {system.get_name() for system in diagram.GetSystems()}
+
+
+def test_every_thesis_block_is_a_named_system():
+    diagram, handles = build_diagram(DiagramConfig())
+    names = system_names(diagram)
+    for block in BLOCKS:
+        assert block in names
+    assert "ShipMotionDriver" not in names  # fixed base: no deck, no driver
+    assert handles.deck is None
+
+
+def test_ship_motion_adds_the_deck_and_its_driver():
+    from shipcrane_drake.ship_motion import thesis_ship_motion
+
+    diagram, handles = build_diagram(DiagramConfig(ship_motion=thesis_ship_motion()))
+    assert "ShipMotionDriver" in system_names(diagram)
+    assert handles.deck is not None
+
+
+def hold(config: DiagramConfig, seconds: float):
+    result = simulate(config, duration_s=seconds)
+    t, translational, orientation = tracking_errors(result)
+    return result, t, translational, orientation
+
+
+def test_holds_pose_a_with_the_heavy_payload():
+    """Compensation on: the end-effector drifts < 0.5 mm in 10 s."""
+    result, t, translational, orientation = hold(DiagramConfig(payload="heavy"), 10.0)
+    assert result.completed
+    assert translational.max() < 0.5e-3, translational.max()
+    assert orientation.max() < 0.05, orientation.max()
+
+
+def test_short_cartesian_move_tracks_the_commanded_path():
+    move = CommandSegment(name="up", mode="cartesian", duration_s=3.0, settle_s=2.0, translation_m=[0.0, 0.05, 0.1])
+    result = simulate(DiagramConfig(payload="light", commands=[move]))
+    t, translational, orientation = tracking_errors(result)
+    # The end of the commanded path is where the operator's command integrates to.
+    _, x_ref = result.signals["x_reference"]
+    start = x_ref[0, :3]
+    np.testing.assert_allclose(x_ref[-1, :3] - start, [0.0, 0.05, 0.1], atol=1e-4)
+    # Light-task target of Table 4.3 holds with a wide margin on such a short move.
+    assert translational.max() < 0.025
+    assert translational[-1] < 1e-3  # settled after 2 s
+
+
+def test_ik_jacobian_matches_finite_differences_of_the_fk(rng):
+    _, handles = build_diagram(DiagramConfig(payload="light"))
+    dh = DhKinematics(arm_tool("light").a6_m)
+    model = handles.controller_model
+    q = handles.q0 + 0.05 * rng.standard_normal(6)
+    J = model.jacobian(q)
+    step = 1e-6
+    X0 = dh.end_effector_pose(q)
+    for j in range(6):
+        dq = np.zeros(6)
+        dq[j] = step
+        X1 = dh.end_effector_pose(q + dq)
+        linear = (X1[:3, 3] - X0[:3, 3]) / step
+        dR = (X1[:3, :3] - X0[:3, :3]) / step @ X0[:3, :3].T
+        angular = np.array([dR[2, 1], dR[0, 2], dR[1, 0]])
+        np.testing.assert_allclose(J[3:, j], linear, atol=1e-5)
+        np.testing.assert_allclose(J[:3, j], angular, atol=1e-5)
+
+
+def test_every_logged_signal_is_returned_with_its_width():
+    result = simulate(DiagramConfig(payload="light"), duration_s=0.2)
+    assert set(result.signals) == set(LOGGED_SIGNALS)
+    t, state = result.signals["joint_state"]
+    assert state.shape == (len(t), 12)
+    assert result.signals["load_cell_force"][1].shape[1] == 3
+    assert result.signals["friction_estimate"][1].shape[1] == 3
+
+
+@pytest.mark.parametrize(
+    "config, field",
+    [
+        (DiagramConfig(payload="anvil"), "unknown payload 'anvil'"),
+        (DiagramConfig(controller_period_s=-1e-3), "controller_period_s"),
+        (DiagramConfig(plant_time_step_s=0.0), "plant_time_step_s"),
+        (DiagramConfig(gains="medium"), "gains"),
+        (DiagramConfig(gains="custom", custom_gains=PidGains(kp=[1.0] * 5, ki=[1.0] * 6, kd1=[1.0] * 6, kd2=[1.0] * 6)), "custom_gains.kp"),
+        (DiagramConfig(gains="custom", custom_gains=PidGains(kp=[1.0] * 6, ki=[-1.0] * 6, kd1=[1.0] * 6, kd2=[1.0] * 6)), "custom_gains.ki"),
+        (DiagramConfig(start_q=[0, -90, 2.0, 90, 30, 0]), "start_q[2]"),
+        (DiagramConfig(start_pose="Q"), "start_pose"),
+        (DiagramConfig(friction_table="printed"), "friction_table"),
+        (DiagramConfig(commands=[CommandSegment(duration_s=-1.0)]), "commands[0].duration_s"),
+    ],
+)
+def test_builder_refuses_bad_configuration_naming_the_field(config, field):
+    with pytest.raises(ConfigError) as info:
+        build_diagram(config)
+    assert field in str(info.value)
+
+
+def test_all_problems_are_reported_at_once():
+    config = DiagramConfig(payload="anvil", gains="medium", log_period_s=0.0)
+    with pytest.raises(ConfigError) as info:
+        config.validate()
+    assert len(info.value.problems) == 3
