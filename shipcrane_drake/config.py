@@ -78,6 +78,14 @@ class DiagramConfig:
         ship_motion: the deck's motion; None = fixed base (no deck at all).
         ship_compensation: use the base sensors in the feed-forward (Eq. 3.4);
             off = upright gravity only (Eq. 3.2).
+        bristle_stiffness_number: c = sqrt(sigma0 / J) h of the stick/slip
+            friction element (friction.py): larger is stiffer presliding.
+            0.3 keeps the presliding deflection 9x smaller than friction.py's
+            default 0.1, whose soft bristles let joint 4 hunt at rest.
+        bristle_damping_ratio: the bristle's zeta. With c = 0.3, zeta = 0.3
+            keeps the sampled stick loop stable for stick-mode inertia
+            ratios up to 8 (the arm's are < 4 with the apparent inertias;
+            ``friction.bristle_loop_spectral_radius``).
         singularity_condition_limit: the Jacobian condition number above which
             Cartesian steps are refused (Sec. 2.3.3).
         ik_path_correction_gain: 1/s, keeps FK(q_desired) on the commanded path.
@@ -98,6 +106,8 @@ class DiagramConfig:
     friction_table: str = "reading"
     ship_motion: Optional[ShipMotionSpec] = None
     ship_compensation: bool = True
+    bristle_stiffness_number: float = 0.3
+    bristle_damping_ratio: float = 0.3
     singularity_condition_limit: float = 100.0
     ik_path_correction_gain: float = 10.0
 

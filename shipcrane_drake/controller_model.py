@@ -60,6 +60,11 @@ class ControllerModel:
         )
         return self.total_mass_kg * J_com.T
 
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q) of Eq. 2.14 (6x6)."""
+        self._set(q)
+        return self.plant.CalcMassMatrix(self._context)
+
     def effective_inertia(self, q) -> np.ndarray:
         """diag M(q) (Sec. 2.4.3): kg m^2, kg for joint 3."""
         self._set(q)

@@ -38,6 +38,7 @@ from pydrake.systems.primitives import (
 
 from .config import DiagramConfig
 from .controller_model import ControllerModel
+from .friction import apparent_inertia
 from .gain_schedule import gains_for_payload
 from .model import add_manipulator, resolve_payload
 from .parameters import (
@@ -245,9 +246,13 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
         builder,
         JointFrictionPlant(
             period_s=config.plant_time_step_s,
-            joint_inertia=inertia,
+            # The bristles' stiffness rule needs the inertia each joint shows
+            # with the others free, 1/diag(M^-1), not diag M (friction.py).
+            joint_inertia=apparent_inertia(controller_model.mass_matrix(q0)),
             friction_enabled=config.plant_friction,
             sigma_set=config.friction_table,
+            stiffness_number=config.bristle_stiffness_number,
+            damping_ratio=config.bristle_damping_ratio,
         ),
         "JointFrictionPlant",
     )

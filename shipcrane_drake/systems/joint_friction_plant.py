@@ -1,0 +1,312 @@
+"""Actuators, transmissions and joint friction of all six joints (Sec. 3.4, 3.5.1).
+
+One vectorised Drake ``LeafSystem`` between the motor commands and the joint
+efforts that a ``MultibodyPlant`` applies; see :class:`JointFrictionPlant`.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from .. import friction as fr
+from ..parameters import NUM_JOINTS, FrictionParameters, friction_parameters
+
+_NUM_SCREW = 3  # joints 1-3 are driven through roller screws
+_SIGMA_SETS = ("reading", "as_printed")
+_MAX_PERIOD_S = 0.1
+
+# Discrete state layout (one group).
+_Z = slice(0, NUM_JOINTS)  # bristle deflection, friction side (motor rad for 1-3)
+_ZDOT = slice(NUM_JOINTS, 2 * NUM_JOINTS)  # its mean elastic rate over the last step
+_FLOAD = slice(2 * NUM_JOINTS, 2 * NUM_JOINTS + _NUM_SCREW)  # |load cell| used, N
+_STATE_SIZE = 2 * NUM_JOINTS + _NUM_SCREW
+
+
+def _real(name, value):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}: expected a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+    return value
+
+
+class JointFrictionPlant(LeafSystem):
+    """Motors, transmissions and simulated friction of joints 1-6.
+
+    Garretson (2005): friction models of Sec. 3.4 (Eq. 3.8-3.10, Table C.1,
+    C.2), screw transmissions and load cells of Sec. 3.5.1 (Eq. 3.11, 3.12).
+    The curves are simulated with the elasto-plastic stick/slip element of
+    :mod:`shipcrane_drake.friction` (Dupont et al. 2002), whose steady state
+    at a constant slip speed is exactly Eq. 3.9 / 3.10.
+
+    Joints 1-3 (screw-driven; N = ``transmission.joint_ratio()``, joint
+    effort per motor torque; 2 pi r / L = ``transmission.screw_ratio()``):
+    the motor turns at ``N v``; the friction ``f_m`` acts at the motor shaft
+    (Eq. 3.9, whose F_load is the absolute load-cell force, sampled at each
+    update, i.e. the reading under which the last friction output acted);
+    the load cell sits beyond the friction (Eq. 3.12):
+    ``F = (tau_motor + f_m) 2 pi r / L``; the joint gets
+    ``tau_joint = N (tau_motor + f_m)``.
+
+    Joints 4-6 (direct drive): ``tau_joint = tau_motor + f``, f from
+    Eq. 3.10 evaluated with the commanded motor torque.
+
+    Input ports:
+      - ``tau_motor`` (6): joints 1-3: N m at the motor shaft; joints 4-6:
+        N m at the joint (direct drive).
+      - ``joint_state`` (12): q (rad; m for joint 3) then v (rad/s; m/s),
+        e.g. a discrete MultibodyPlant's state output.
+
+    Output ports (``tau_joint`` and ``load_cell_force`` are direct feedthrough
+    from ``tau_motor``; none is from ``joint_state``, which acts through the
+    discrete state, one period later):
+      - ``tau_joint`` (6): generalised force for the MultibodyPlant's
+        actuation input (N m; N for the prismatic joint 3).
+      - ``tau_friction`` (6): signed friction at the joint (N m; N), i.e.
+        ``N f_m`` for joints 1-3.
+      - ``tau_friction_motor`` (6): signed friction at the motor shaft (N m)
+        for joints 1-3; same as ``tau_friction`` for joints 4-6.
+      - ``load_cell_force`` (3): axial force at the load cells of joints 1-3
+        (N), Eq. 3.12.
+      - ``bristle_deflection`` (6): elastic presliding deflection of the
+        friction element seen at the joint (rad; m): diagnostic.
+
+    Args (keyword only):
+      period_s: update period of the friction state, s, in (0, 0.1].
+      joint_inertia: the 6 effective joint inertias (kg m^2; kg for joint 3)
+        that set the bristle stiffness and damping
+        (``friction.bristle_parameters``; joints 1-3 use J / N^2 at the motor
+        shaft). For the coupled arm pass the APPARENT inertias
+        ``friction.apparent_inertia(M(q))`` = 1 / diag(M^-1) at the working
+        pose, not diag M: with diag M the coupled stick modes can leave the
+        stable range (``friction.stick_coupling_factor``). For independent
+        1-DOF joints both are the joint's inertia.
+      friction_enabled: False gives the frictionless plant: tau_joint =
+        N tau_motor (joints 1-3), tau_motor (4-6); load cells read
+        tau_motor 2 pi r / L.
+      sigma_set: Table C.2 set, "reading" (default) or "as_printed".
+      elastic_ratio: z_ba / z_ss of the stick region, in (1/3, 1).
+      stiffness_number: c = sqrt(sigma0 / J) h, in (0, 0.5].
+      damping_ratio: zeta of the bristle, in [0, 2].
+      parameters: a ``FrictionParameters`` (default: ``friction_parameters()``).
+    """
+
+    def __init__(
+        self,
+        *,
+        period_s=1e-3,
+        joint_inertia=None,
+        friction_enabled=True,
+        sigma_set="reading",
+        elastic_ratio=fr.DEFAULT_ELASTIC_RATIO,
+        stiffness_number=fr.DEFAULT_STIFFNESS_NUMBER,
+        damping_ratio=fr.DEFAULT_DAMPING_RATIO,
+        parameters: FrictionParameters | None = None,
+    ):
+        super().__init__()
+        period_s = _real("period_s", period_s)
+        if not 0.0 < period_s <= _MAX_PERIOD_S:
+            raise ValueError(
+                f"period_s: must be in (0, {_MAX_PERIOD_S}] s, got {period_s!r}"
+            )
+        if joint_inertia is None:
+            raise ValueError(
+                f"joint_inertia: required, {NUM_JOINTS} positive effective joint "
+                "inertias (kg m^2, kg for joint 3), e.g. friction.apparent_inertia(M(q))"
+            )
+        try:
+            inertia = np.array(joint_inertia, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"joint_inertia: expected {NUM_JOINTS} positive finite numbers, "
+                f"got {joint_inertia!r}"
+            ) from None
+        if inertia.shape != (NUM_JOINTS,) or not (
+            np.all(np.isfinite(inertia)) and np.all(inertia > 0.0)
+        ):
+            raise ValueError(
+                f"joint_inertia: expected {NUM_JOINTS} positive finite numbers "
+                f"(kg m^2, kg for joint 3), got {joint_inertia!r}"
+            )
+        if not isinstance(friction_enabled, (bool, np.bool_)):
+            raise ValueError(
+                f"friction_enabled: expected True or False, got {friction_enabled!r}"
+            )
+        if sigma_set not in _SIGMA_SETS:
+            raise ValueError(
+                f"sigma_set: must be one of {list(_SIGMA_SETS)}, got {sigma_set!r}"
+            )
+        elastic_ratio = _real("elastic_ratio", elastic_ratio)
+        if not 1.0 / 3.0 < elastic_ratio < 1.0:
+            raise ValueError(
+                f"elastic_ratio: must be in (1/3, 1), got {elastic_ratio!r}"
+            )
+        stiffness_number = _real("stiffness_number", stiffness_number)
+        if not 0.0 < stiffness_number <= 0.5:
+            raise ValueError(
+                f"stiffness_number: must be in (0, 0.5], got {stiffness_number!r}"
+            )
+        damping_ratio = _real("damping_ratio", damping_ratio)
+        if not 0.0 <= damping_ratio <= 2.0:
+            raise ValueError(
+                f"damping_ratio: must be in [0, 2], got {damping_ratio!r}"
+            )
+        radius = max(
+            fr.bristle_loop_spectral_radius(stiffness_number, damping_ratio, 1.0, sampling)
+            for sampling in fr.SAMPLINGS
+        )
+        if radius >= 1.0:
+            raise ValueError(
+                f"stiffness_number, damping_ratio: ({stiffness_number}, "
+                f"{damping_ratio}) make the sampled stick loop unstable even at "
+                f"the nominal inertia (spectral radius {radius:.3f} >= 1); lower either"
+            )
+        if parameters is None:
+            parameters = friction_parameters()
+        if not isinstance(parameters, FrictionParameters):
+            raise ValueError(
+                f"parameters: expected a FrictionParameters, got {type(parameters).__name__}"
+            )
+
+        self.period_s = period_s
+        self.friction_enabled = bool(friction_enabled)
+        self.sigma_set = sigma_set
+        self.elastic_ratio = elastic_ratio
+
+        # ---- parameters, all read from friction.yaml ----------------------
+        ld = parameters.load_dependent
+        self._alpha1, self._alpha2, self._alpha3 = (
+            [float(x) for x in ld.alpha1],
+            [float(x) for x in ld.alpha2],
+            [float(x) for x in ld.alpha3],
+        )
+        self._beta1, self._beta2, self._beta3 = (
+            [float(x) for x in ld.beta1],
+            [float(x) for x in ld.beta2],
+            [float(x) for x in ld.beta3],
+        )
+        sigmas = parameters.torque_dependent.sigma_set(sigma_set).as_arrays()
+        self._sigma1, self._sigma2, self._sigma3, self._sigma4 = (
+            [float(x) for x in s] for s in sigmas
+        )
+        transmission = parameters.transmission
+        self.screw_ratio = np.asarray(transmission.screw_ratio(), dtype=float)
+        # Joint effort per motor torque (and motor speed per joint speed).
+        self.joint_ratio = np.concatenate(
+            [np.asarray(transmission.joint_ratio(), dtype=float), np.ones(3)]
+        )
+        self.joint_inertia = inertia
+        # Inertia seen on the friction side: J / N^2 at the motor shaft.
+        friction_side_inertia = inertia / self.joint_ratio**2
+        self.sigma0, self.sigma1 = fr.bristle_parameters(
+            friction_side_inertia, period_s, stiffness_number, damping_ratio
+        )
+        # Per-joint constants packed for the update loop (state layout: z at
+        # [j], elastic rate at [6 + j], |F_load| at [12 + j]; v at [6 + j] of
+        # joint_state).
+        s0, s1, n = self.sigma0.tolist(), self.sigma1.tolist(), self.joint_ratio.tolist()
+        self._screw_joints = tuple(
+            (j, n[j], s0[j], s1[j], float(self.screw_ratio[j]), self._alpha1[j],
+             self._alpha2[j], self._alpha3[j], self._beta1[j], self._beta2[j], self._beta3[j])
+            for j in range(_NUM_SCREW)
+        )
+        self._direct_joints = tuple(
+            (j, s0[j], self._sigma1[k], self._sigma2[k], self._sigma3[k], self._sigma4[k])
+            for k, j in enumerate(range(_NUM_SCREW, NUM_JOINTS))
+        )
+        self._neg_s0 = -self.sigma0
+        self._neg_s1 = -self.sigma1
+
+        # ---- ports and state ---------------------------------------------
+        self._tau_port = self.DeclareVectorInputPort("tau_motor", NUM_JOINTS)
+        self._state_port = self.DeclareVectorInputPort("joint_state", 2 * NUM_JOINTS)
+        self._xd_index = self.DeclareDiscreteState(_STATE_SIZE)
+        tau_ticket = self.input_port_ticket(self._tau_port.get_index())
+        prerequisites = {tau_ticket, self.xd_ticket()}
+        self.DeclareVectorOutputPort(
+            "tau_joint", NUM_JOINTS, self._calc_tau_joint, prerequisites
+        )
+        self.DeclareVectorOutputPort(
+            "tau_friction", NUM_JOINTS, self._calc_tau_friction, {self.xd_ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "tau_friction_motor",
+            NUM_JOINTS,
+            self._calc_tau_friction_motor,
+            {self.xd_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "load_cell_force", _NUM_SCREW, self._calc_load_cell, prerequisites
+        )
+        self.DeclareVectorOutputPort(
+            "bristle_deflection",
+            NUM_JOINTS,
+            self._calc_bristle_deflection,
+            {self.xd_ticket()},
+        )
+        if self.friction_enabled:
+            self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
+
+    # ------------------------------------------------------------------
+    def _friction_motor(self, context):
+        """Signed friction on the friction side (motor for 1-3), from the state."""
+        x = context.get_discrete_state(self._xd_index).get_value()
+        return self._neg_s0 * x[_Z] + self._neg_s1 * x[_ZDOT]
+
+    def _calc_tau_friction_motor(self, context, output):
+        output.SetFromVector(self._friction_motor(context))
+
+    def _calc_tau_friction(self, context, output):
+        output.SetFromVector(self.joint_ratio * self._friction_motor(context))
+
+    def _calc_tau_joint(self, context, output):
+        tau = self._tau_port.Eval(context)
+        output.SetFromVector(self.joint_ratio * (tau + self._friction_motor(context)))
+
+    def _calc_load_cell(self, context, output):
+        tau = self._tau_port.Eval(context)[:_NUM_SCREW]
+        f = self._friction_motor(context)[:_NUM_SCREW]
+        output.SetFromVector(self.screw_ratio * (tau + f))
+
+    def _calc_bristle_deflection(self, context, output):
+        x = context.get_discrete_state(self._xd_index).get_value()
+        output.SetFromVector(x[_Z] / self.joint_ratio)
+
+    def _update(self, context, discrete_state):
+        """One period of the bristles, exact for the sampled velocity held."""
+        tau = self._tau_port.Eval(context).tolist()
+        v = self._state_port.Eval(context).tolist()
+        x = context.get_discrete_state(self._xd_index).get_value().tolist()
+        h = self.period_s
+        rho = self.elastic_ratio
+        exp = math.exp
+        step = fr.elastoplastic_update_scalar
+        new = x[:]  # python floats, written back once
+        for j, n, s0, s1, screw, a1, a2, a3, b1, b2, b3 in self._screw_joints:
+            z = x[j]
+            speed_signed = n * v[6 + j]  # motor speed
+            speed = abs(speed_signed)
+            # Eq. 3.12: the load cell sits beyond the motor-side friction.
+            f_load = abs((tau[j] - s0 * z - s1 * x[6 + j]) * screw)
+            new[12 + j] = f_load
+            # Eq. 3.9 with Eq. 3.8, at the motor speed.
+            magnitude = (a2 + a1 * f_load) * (b1 + b2 * exp(-b3 * speed)) + a3 * speed
+            new[j], new[6 + j] = step(z, speed_signed, magnitude / s0, h, rho)
+        for j, s0, q1, q2, q3, q4 in self._direct_joints:
+            speed_signed = v[6 + j]
+            t = tau[j]
+            # Eq. 3.10 with the commanded motor torque.
+            magnitude = (1.0 + q1 * abs(speed_signed)) * (q2 + q3 * abs(t) + q4 * t * t)
+            new[j], new[6 + j] = step(x[j], speed_signed, magnitude / s0, h, rho)
+        discrete_state.get_mutable_vector(self._xd_index).SetFromVector(new)
+
+    # ------------------------------------------------------------------
+    def bristle_state(self, context):
+        """(z on the friction side, its elastic rate, |F_load| used) from a context."""
+        x = context.get_discrete_state(self._xd_index).get_value()
+        return x[_Z].copy(), x[_ZDOT].copy(), x[_FLOAD].copy()
