@@ -54,6 +54,36 @@ class PidGains:
 
 
 @dataclasses.dataclass
+class ContactConfig:
+    """Contact intervals (Sec. 3.7) and the fitted friction model used in them.
+
+    Attributes:
+        intervals_s: [[start, end], ...] of contact, s.
+        fitted_sigma: Eq. 4.3 parameters [sigma1..sigma4] for joints 4, 5, 6
+            (e.g. from the friction-extraction study); empty = no feed-forward,
+            the estimators' last compensation is held instead.
+        include_torque_loops: also freeze the load-cell loops of joints 1-3
+            (the thesis: possible, "not fundamentally necessary").
+    """
+
+    intervals_s: List[List[float]] = field(default_factory=list)
+    fitted_sigma: List[List[float]] = field(default_factory=list)
+    include_torque_loops: bool = False
+
+    def validate(self, where: str = "contact") -> list[str]:
+        problems = []
+        for i, pair in enumerate(self.intervals_s):
+            if len(pair) != 2 or not all(math.isfinite(v) for v in pair) or pair[1] <= pair[0] or pair[0] < 0:
+                problems.append(f"{where}.intervals_s[{i}]: {pair} must be [start, end] with 0 <= start < end (s)")
+        if self.fitted_sigma:
+            if len(self.fitted_sigma) != 3 or any(len(row) != 4 for row in self.fitted_sigma):
+                problems.append(f"{where}.fitted_sigma: {self.fitted_sigma} must be 3 rows (joints 4-6) of 4 numbers")
+            elif not all(math.isfinite(v) and v >= 0 for row in self.fitted_sigma for v in row):
+                problems.append(f"{where}.fitted_sigma: {self.fitted_sigma} must be finite and >= 0")
+        return problems
+
+
+@dataclasses.dataclass
 class DiagramConfig:
     """Everything that selects the plant, the controller and the switches.
 
@@ -78,6 +108,8 @@ class DiagramConfig:
         ship_motion: the deck's motion; None = fixed base (no deck at all).
         ship_compensation: use the base sensors in the feed-forward (Eq. 3.4);
             off = upright gravity only (Eq. 3.2).
+        contact: contact intervals, in which the estimators are frozen and
+            replaced by a fitted model (Sec. 3.7); None = never in contact.
         bristle_stiffness_number: c = sqrt(sigma0 / J) h of the stick/slip
             friction element (friction.py): larger is stiffer presliding.
             0.3 keeps the presliding deflection 9x smaller than friction.py's
@@ -106,6 +138,7 @@ class DiagramConfig:
     friction_table: str = "reading"
     ship_motion: Optional[ShipMotionSpec] = None
     ship_compensation: bool = True
+    contact: Optional[ContactConfig] = None
     bristle_stiffness_number: float = 0.3
     bristle_damping_ratio: float = 0.3
     singularity_condition_limit: float = 100.0
@@ -178,6 +211,8 @@ class DiagramConfig:
                 problems.append(str(error).replace("pose:", "start_pose:"))
         for i, segment in enumerate(self.commands):
             problems += segment.validate(f"commands[{i}]")
+        if self.contact is not None:
+            problems += self.contact.validate()
         if self.ship_motion is not None:
             try:
                 self.ship_motion.validate()

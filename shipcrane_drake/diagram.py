@@ -48,6 +48,7 @@ from .parameters import (
     manipulator_parameters,
 )
 from .ship_motion import add_ship_deck, connect_ship_motion
+from .systems.contact_mode import ContactModeSchedule, FittedFrictionFeedforward
 from .systems.friedland_park import FriedlandParkEstimator
 from .systems.gravity_ship_compensator import GravityShipCompensator
 from .systems.joint_friction_plant import JointFrictionPlant
@@ -326,6 +327,19 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
         friction_plant.GetOutputPort("load_cell_force"), torque_controller.GetInputPort("load_cell_force")
     )
     builder.Connect(friction_plant.GetOutputPort("tau_joint"), plant.get_actuation_input_port(arm))
+
+    # Contact mode (Sec. 3.7): freeze the estimators, feed a fitted model forward.
+    if config.contact is not None and config.contact.intervals_s:
+        schedule = _named(builder, ContactModeSchedule(config.contact.intervals_s), "ContactModeSchedule")
+        builder.Connect(schedule.get_output_port(), estimator.GetInputPort("contact_mode"))
+        if config.contact.include_torque_loops:
+            builder.Connect(schedule.get_output_port(), torque_controller.GetInputPort("contact_mode"))
+        if config.contact.fitted_sigma:
+            fitted = _named(builder, FittedFrictionFeedforward(config.contact.fitted_sigma), "FittedFrictionFeedforward")
+            builder.Connect(v_split.get_output_port(1), fitted.GetInputPort("v_measured"))
+            builder.Connect(desired_split.get_output_port(1), fitted.GetInputPort("tau_motor"))
+            builder.Connect(fitted.get_output_port(), estimator.GetInputPort("friction_feedforward"))
+        systems["contact_schedule"] = schedule
 
     # Logging.
     loggers = {}

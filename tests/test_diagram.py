@@ -123,3 +123,58 @@ def test_all_problems_are_reported_at_once():
     with pytest.raises(ConfigError) as info:
         config.validate()
     assert len(info.value.problems) == 3
+
+
+def test_ship_motion_compensation_reduces_the_drift_of_a_held_pose():
+    from shipcrane_drake.ship_motion import thesis_ship_motion
+
+    drift = {}
+    for compensate in (True, False):
+        config = DiagramConfig(payload="light", ship_motion=thesis_ship_motion(), ship_compensation=compensate)
+        _, _, translational, _ = hold(config, 8.0)
+        drift[compensate] = translational.max()
+    assert drift[True] < 0.5 * drift[False], drift
+
+
+def test_contact_mode_switches_without_a_torque_jump():
+    from shipcrane_drake.config import ContactConfig
+    from shipcrane_drake.feasibility import table_c2_variant
+
+    sigma = np.array(table_c2_variant("reading")).T.tolist()  # rows: joints 4-6
+    move = CommandSegment(name="turn", mode="joint", duration_s=3.0, joint_delta=[0, 0, 0, 0.05, 0.1, 0.2])
+    config = DiagramConfig(
+        payload="light",
+        commands=[move],
+        log_period_s=1e-3,
+        contact=ContactConfig(intervals_s=[[1.0, 2.0]], fitted_sigma=sigma),
+    )
+    result = simulate(config)
+    t, tau_motor = result.signals["tau_motor"]
+    steps = np.abs(np.diff(tau_motor[:, 3:6], axis=0))
+    typical = np.percentile(steps, 99, axis=0)
+    for switch in (1.0, 2.0):
+        i = np.searchsorted(t, switch)
+        around = steps[i - 3 : i + 3].max(axis=0)
+        assert np.all(around <= 3 * typical + 1.0), (switch, around, typical)
+    # Frozen during contact: the estimator's a-hat does not adapt.
+    _, magnitude = result.signals["friction_magnitude"]
+    inside = (t > 1.05) & (t < 1.95)
+    assert np.ptp(magnitude[inside], axis=0).max() < 1e-9
+
+
+def test_feasibility_check_reports_which_table_c2_reading_can_do_the_task():
+    from shipcrane_drake.feasibility import largest_net_torque, pose_feasibility, table_c2_variant
+    from shipcrane_drake.friction import torque_dependent_magnitude
+
+    report = pose_feasibility("heavy", "A")
+    assert report.required[3] == pytest.approx(8652, rel=1e-3)
+    assert report.feasible["reading"].all()
+    assert not report.feasible["as_printed"].any()  # sigma3 = 1.66: nothing moves
+    assert not report.feasible["sigma4_as_printed"][0]  # joint 4 cannot hold the heavy payload
+    assert report.net_max["sigma4_as_printed"][0] == pytest.approx(2600, rel=0.01)  # seed-notes
+    # The closed form equals a brute-force search over Eq. 3.10 at breakaway.
+    s1, s2, s3, s4 = table_c2_variant("sigma4_as_printed")
+    tau = np.linspace(0, 50000, 200001)
+    for j in range(3):
+        brute = np.max(tau - torque_dependent_magnitude(1e-12, tau, s1[j], s2[j], s3[j], s4[j]))
+        assert largest_net_torque(s2, s3, s4)[j] == pytest.approx(brute, rel=1e-6)
