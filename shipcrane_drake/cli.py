@@ -1,6 +1,9 @@
 """The ``shipcrane`` command line.
 
 Commands:
+    shipcrane list                                      bundled scenarios
+    shipcrane run SCENARIO|FILE [--out DIR] ...         run one study
+    shipcrane validate FILE                             check a scenario file
     shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
                                                         gravity torques, J_i)
     shipcrane feasibility [--payload P] [--pose NAME]   friction feasibility
@@ -71,6 +74,37 @@ def _cmd_feasibility(args) -> int:
     return 0
 
 
+def _cmd_list(args) -> int:
+    from .cli_run import list_scenarios
+
+    print(list_scenarios())
+    return 0
+
+
+def _cmd_validate(args) -> int:
+    from .cli_run import validate_file
+
+    problems = validate_file(args.file)
+    if problems:
+        print(f"{args.file}: {len(problems)} problem(s):", file=sys.stderr)
+        for problem in problems:
+            print(f"  - {problem}", file=sys.stderr)
+        return EXIT_USAGE
+    print(f"{args.file}: valid")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from .cli_run import InputError, run_scenario_command
+    from .config import ConfigError
+    from .scenario import ScenarioError
+
+    try:
+        return run_scenario_command(args)
+    except (InputError, ConfigError, ScenarioError) as error:
+        raise UsageError(str(error)) from error
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shipcrane",
@@ -93,6 +127,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     summary.add_argument("--pose", default="A", help="named pose (default: A)")
     summary.set_defaults(func=_cmd_summary)
+
+    listing = commands.add_parser("list", help="the bundled scenarios, one line each")
+    listing.set_defaults(func=_cmd_list)
+
+    run = commands.add_parser("run", help="run a scenario: metrics.json, timeseries.npz, figures")
+    run.add_argument("scenario", metavar="SCENARIO|FILE", help="a bundled scenario name or a .yaml file")
+    run.add_argument("--variant", help="which variant of the scenario (default: the first)")
+    run.add_argument("--out", help="output folder (default: out/SCENARIO/VARIANT)")
+    run.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    run.add_argument("--no-friction-compensation", action="store_true", help="torque loops and estimators off")
+    run.add_argument("--frictionless", action="store_true", help="plant without joint friction")
+    run.add_argument("--no-ship-compensation", action="store_true", help="gravity feed-forward only (Eq. 3.2)")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field, e.g. diagram.payload=light")
+    run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    run.set_defaults(func=_cmd_run)
+
+    validate = commands.add_parser("validate", help="check a scenario file and explain every problem")
+    validate.add_argument("file", metavar="FILE", help="a scenario .yaml file (or a bundled name)")
+    validate.set_defaults(func=_cmd_validate)
 
     urdf = commands.add_parser("generate-urdf", help="regenerate the URDF files from the parameters")
     urdf.add_argument("--out", help="output folder (default: the repository's urdf/)")

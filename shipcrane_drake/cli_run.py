@@ -1,0 +1,164 @@
+"""The scenario commands of the ``shipcrane`` CLI: list, validate, run.
+
+Kept apart from ``cli.py`` (argument parsing) so each stays readable.
+"""
+
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from .outputs import write_run
+from .scenario import Scenario, ScenarioError, bundled_scenarios, load_scenario
+
+
+class InputError(ValueError):
+    """A user input problem: reported in one message, exit code 2."""
+
+
+def apply_override(scenario: Scenario, assignment: str) -> None:
+    """``--set KEY=VALUE``: KEY a dotted path into the scenario (e.g. diagram.payload)."""
+    if "=" not in assignment:
+        raise InputError(f"--set {assignment!r}: expected KEY=VALUE, e.g. diagram.payload=light")
+    key, text = assignment.split("=", 1)
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise InputError(f"--set {key}: cannot read the value {text!r}: {error}") from error
+    target = scenario
+    parts = key.split(".")
+    for depth, part in enumerate(parts):
+        if not dataclasses.is_dataclass(target):
+            raise InputError(f"--set {key}: {'.'.join(parts[:depth])} is not a group of fields")
+        names = [f.name for f in dataclasses.fields(target)]
+        if part not in names:
+            where = ".".join(parts[:depth]) or "scenario"
+            raise InputError(f"--set {key}: {where} has no field {part!r}; its fields are {names}")
+        if depth < len(parts) - 1:
+            child = getattr(target, part)
+            if child is None:
+                raise InputError(f"--set {key}: {'.'.join(parts[:depth + 1])} is not set in this scenario")
+            target = child
+    current = getattr(target, parts[-1])
+    if isinstance(current, bool) and not isinstance(value, bool):
+        raise InputError(f"--set {key}: expected true or false, got {text!r}")
+    if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if current is not None and not isinstance(value, type(current)) and not (current == [] and isinstance(value, list)):
+        raise InputError(f"--set {key}: expected a {type(current).__name__}, got {text!r}")
+    setattr(target, parts[-1], value)
+
+
+def list_scenarios() -> str:
+    lines = []
+    for name in bundled_scenarios():
+        scenario = load_scenario(name)
+        variants = ", ".join(v.name for v in scenario.variants)
+        lines.append(f"{name:<22} {scenario.study:<11} {scenario.description}  [variants: {variants}]")
+    return "\n".join(lines)
+
+
+def validate_file(name_or_path: str) -> list[str]:
+    """Every problem of a scenario file (empty list: valid)."""
+    try:
+        scenario = load_scenario(name_or_path)
+    except FileNotFoundError as error:
+        return [str(error)]
+    except ScenarioError as error:
+        return error.problems
+    return scenario.problems()
+
+
+class Progress:
+    """One status line: simulated time, real-time factor, ETA."""
+
+    def __init__(self, label: str, stream=sys.stderr):
+        self.label = label
+        self.stream = stream
+        self.interactive = stream.isatty()
+        self._last = 0.0
+
+    def __call__(self, t: float, t_end: float, wall: float) -> None:
+        rate = t / wall if wall > 0 else 0.0
+        eta = (t_end - t) / rate if rate > 0 else float("inf")
+        line = f"{self.label}: {t:6.1f} / {t_end:.1f} s simulated, {rate:4.1f}x real time, ETA {eta:5.0f} s"
+        now = time.monotonic()
+        if self.interactive:
+            self.stream.write("\r" + line)
+            if t >= t_end:
+                self.stream.write("\n")
+        elif t >= t_end or now - self._last > 10:
+            self.stream.write(line + "\n")
+            self._last = now
+        self.stream.flush()
+
+
+def metrics_table(metrics: dict) -> str:
+    lines = [
+        f"{metrics['scenario']} [{metrics['variant']}]: payload {metrics['payload_kg']:.1f} kg, "
+        f"{metrics['sim_time_s']:.1f} s simulated in {metrics['wall_time_s']:.1f} s "
+        f"({metrics['realtime_factor']:.1f}x real time)",
+        f"{'segment':<16}{'peak trans.':>13}{'target':>9}{'peak orient.':>14}{'target':>9}  ok",
+    ]
+    for seg in metrics["segments"]:
+        tt = "-" if seg["target_translational_m"] is None else f"{100 * seg['target_translational_m']:.1f} cm"
+        to = "-" if seg["target_orientation_deg"] is None else f"{seg['target_orientation_deg']:.1f} deg"
+        ok = "-" if seg["meets_target"] is None else ("yes" if seg["meets_target"] else "NO")
+        lines.append(
+            f"{seg['name']:<16}{100 * seg['peak_translational_error_m']:>10.2f} cm{tt:>9}"
+            f"{seg['peak_orientation_error_deg']:>10.2f} deg{to:>9}  {ok}"
+        )
+    lines.append(
+        f"{'all':<16}{100 * metrics['peak_translational_error_m']:>10.2f} cm  (mean "
+        f"{100 * metrics['mean_translational_error_m']:.2f} cm)"
+    )
+    for key, label, scale, unit in (
+        ("max_final_error_m", "max final error", 1000, "mm"),
+        ("mean_final_error_m", "mean final error", 1000, "mm"),
+        ("peak_axis_error_m", "peak error along the axis", 1000, "mm"),
+        ("mean_percent_error", "mean Eq. 4.4 error", 1, "%"),
+    ):
+        if key in metrics:
+            lines.append(f"{label}: {scale * metrics[key]:.3f} {unit}")
+    lines.append(f"meets targets: {'yes' if metrics['meets_targets'] else 'NO'}")
+    return "\n".join(lines)
+
+
+def run_scenario_command(args) -> int:
+    """``shipcrane run``: returns the exit code (0 ran, 1 ran but missed targets)."""
+    from .studies import run_study
+
+    try:
+        scenario = load_scenario(args.scenario)
+    except FileNotFoundError as error:
+        raise InputError(str(error)) from error
+    for assignment in args.set or []:
+        apply_override(scenario, assignment)
+    problems = scenario.problems()
+    if problems:
+        raise InputError(f"scenario {scenario.name!r} is not valid:\n  - " + "\n  - ".join(problems))
+    variant = scenario.variant(args.variant) if args.variant else scenario.variants[0]
+    config = scenario.diagram_config(variant)
+    if args.no_friction_compensation:
+        config.friction_compensation = False
+    if args.frictionless:
+        config.plant_friction = False
+    if args.no_ship_compensation:
+        config.ship_compensation = False
+    out = Path(args.out) if args.out else Path("out") / scenario.name / variant.name
+    if out.exists() and any(out.iterdir()) and not args.overwrite:
+        raise InputError(f"--out {out}: the folder exists and is not empty; pass --overwrite or choose another")
+    run = run_study(scenario, variant, config=config, progress=Progress(f"{scenario.name} [{variant.name}]"))
+    written = write_run(run, out)
+    if not args.no_plots:
+        from .plots.run_figures import save_run_figures
+
+        written += save_run_figures(run, out)
+    print(metrics_table(run.metrics))
+    print(f"wrote {len(written)} files to {out}/")
+    if not run.result.completed:
+        print(f"run stopped early: {run.result.stop_reason}; results so far were written", file=sys.stderr)
+        return 130
+    return 0 if run.metrics["meets_targets"] else 1

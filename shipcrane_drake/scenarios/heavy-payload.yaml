@@ -1,0 +1,34 @@
+# Sec. 4.3.1: the representative heavy-payload task (3000 lb), A-F.
+# The trajectory figure (Fig. 4.2) is lost; rebuilt from the text (docs/studies.md):
+# base coordinates: x along the boom at pose A, y lateral, z up.
+name: heavy-payload
+description: "3000 lb payload: reposition from A, turn joint 5, then insert (E-F)"
+study: "Sec. 4.3.1"
+analysis: tracking
+thesis_result: heavy-payload
+diagram:
+  payload: heavy
+  gains: auto
+  start_pose: A
+  commands:
+    # "Payload is lowered approximately 0.1 meters vertically in 2 seconds."
+    - {name: A-B, mode: cartesian, duration_s: 2.0, translation_m: [0.0, 0.0, -0.1]}
+    # "translated diagonally up and to the side (approximately 0.6 meters total).
+    #  8 seconds of motion followed by 2 seconds of settling time." 45 deg up/sideways.
+    - {name: B-C, mode: cartesian, duration_s: 8.0, settle_s: 2.0, translation_m: [0.0, 0.4243, 0.4243]}
+    # "Joint 5 is rotated 60 deg (axis of joints 4 and 6 are now perpendicular)." (q5 30 -> 90 deg)
+    - {name: C-D, mode: joint, duration_s: 8.0, settle_s: 2.0, joint_delta: [0, 0, 0, 0, 1.0471975511965976, 0]}
+    # "translated laterally 0.127 meters (5 inches) in 4 seconds and then raised
+    #  vertically 0.102 meters (4 inches) in 4 seconds followed by 2 seconds of settling"
+    - {name: D-E lateral, mode: cartesian, duration_s: 4.0, translation_m: [0.0, 0.127, 0.0]}
+    - {name: D-E raise, mode: cartesian, duration_s: 4.0, settle_s: 2.0, translation_m: [0.0, 0.0, 0.102]}
+    # "raised an additional 0.025 meters (1 inch) vertically. 5 seconds of motion
+    #  followed by 4 seconds of settling time." The insertion.
+    - {name: E-F, mode: cartesian, duration_s: 5.0, settle_s: 4.0, translation_m: [0.0, 0.0, 0.025]}
+segment_targets:
+  - {target: heavy_a_to_e, segments: [A-B, B-C, C-D, D-E lateral, D-E raise]}
+  - {target: heavy_insertion, segments: [E-F]}
+variants:
+  - {name: compensated, description: "friction compensation on (the thesis's design)"}
+  - {name: no-friction-compensation, description: "torque loops and estimators off", friction_compensation: false}
+  - {name: frictionless, description: "plant without joint friction", plant_friction: false}

@@ -1,0 +1,18 @@
+# Sec. 4.3.5: the light-payload task on a moving deck (Tables 4.6-4.7).
+name: ship-motion
+description: "light-payload task with the worst-case ship motions, compensated and not"
+commands_from: light-payload   # the same operator commands
+study: "Sec. 4.3.5"
+analysis: tracking
+thesis_result: ship-motion
+ship_motion: thesis
+diagram:
+  payload: light
+  gains: auto
+  start_pose: A
+segment_targets:
+  - {target: light_all, segments: [A-B, B-C, C-D, D-E, E-F]}
+variants:
+  - {name: compensated, description: "ship motion, compensated (Eq. 3.4)"}
+  - {name: uncompensated, description: "ship motion, gravity feed-forward only (Eq. 3.2)", ship_compensation: false}
+  - {name: no-ship-motion, description: "fixed base", ship_motion: none}
