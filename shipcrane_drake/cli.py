@@ -4,6 +4,7 @@ Commands:
     shipcrane list                                      bundled scenarios
     shipcrane run SCENARIO|FILE [--out DIR] ...         run one study
     shipcrane validate FILE                             check a scenario file
+    shipcrane report [--out DIR]                        every study -> report.md
     shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
                                                         gravity torques, J_i)
     shipcrane feasibility [--payload P] [--pose NAME]   friction feasibility
@@ -105,6 +106,18 @@ def _cmd_run(args) -> int:
         raise UsageError(str(error)) from error
 
 
+def _cmd_report(args) -> int:
+    from .cli_run import InputError
+    from .report import run_report
+
+    try:
+        return run_report(
+            Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study
+        )
+    except InputError as error:
+        raise UsageError(str(error)) from error
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shipcrane",
@@ -142,6 +155,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field, e.g. diagram.payload=light")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     run.set_defaults(func=_cmd_run)
+
+    report = commands.add_parser("report", help="run every study and comparison; write DIR/report.md")
+    report.add_argument("--out", default="out/report", help="output folder (default: out/report)")
+    report.add_argument("--jobs", type=int, default=None, help="parallel processes (default: the number of cores)")
+    report.add_argument("--quick", action="store_true", help="shortened runs (for a smoke test), not the thesis's")
+    report.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    report.add_argument("--study", action="append", help="only this scenario (repeatable)")
+    report.set_defaults(func=_cmd_report)
 
     validate = commands.add_parser("validate", help="check a scenario file and explain every problem")
     validate.add_argument("file", metavar="FILE", help="a scenario .yaml file (or a bundled name)")

@@ -22,10 +22,15 @@ The steps (:func:`extract_friction_model` runs them all)
    :func:`filter_estimates`, :func:`kept_mask`):
 
    * near-zero speed removed: a sample is "moving" when
-     ``|qdot| >= min_speed`` (default :data:`DEFAULT_MIN_SPEED` = 5 mrad/s).
+     ``|qdot| >= min_speed`` (default :data:`DEFAULT_MIN_SPEED` = 10 mrad/s,
+     i.e. 3-10 % of the 0.1-0.3 rad/s peaks of the wrist joints).
      The Friedland-Park error decays at the rate ``k mu |qdot|^(mu-1)``
      (Eq. 3.22), which vanishes at rest: there the estimate is frozen or
-     drifts, and ``sgn(qdot)`` of Eq. 3.15 is undefined;
+     drifts, and ``sgn(qdot)`` of Eq. 3.15 is undefined. With the thesis's
+     joint-6 gains (k = 400, mu = 2, Table B.5) the estimator's time constant
+     ``1 / (k mu |qdot|)`` is 125 ms at 10 mrad/s and grows without bound
+     below; the few samples of a move below 10 mrad/s (where it starts and
+     stops) are the least converged ones;
    * learning transient removed: the estimator converges only while the
      joint moves, so the transient is measured in MOVING time. The samples
      before the cumulative moving time (time with ``|qdot| >= min_speed``)
@@ -47,7 +52,19 @@ The steps (:func:`extract_friction_model` runs them all)
      "none": no filter. The Butterworth and median filters need a uniform
      sample time (checked to 1 %).
 
-   The kept samples are ``moving & (t >= learning_end) & finite``.
+   * optional lag correction (NOT in the thesis; off by default): the
+     Friedland-Park estimate is a first-order lag of the true magnitude
+     with the rate ``lambda = k mu |qdot|^(mu-1)`` (Eq. 3.21-3.22 give
+     ``d a_hat/dt = lambda (a - a_hat)``), so with the designer's gains known
+     ``a ~ a_hat + (d a_hat/dt) / lambda`` (:func:`lag_corrected`, rate from
+     :func:`friedland_park_rate` or any per-sample array). The derivative is
+     taken of the filtered estimate (``numpy.gradient``). Without it the
+     lag biases the fit (peaks cut, decelerations held high): sigma1 comes
+     out low and sigma2 high, by an amount that grows with ``(omega / lambda)^2``
+     for moves of angular frequency ``omega``.
+
+   The kept samples are ``moving & (t >= learning_end) & finite`` (and a
+   positive rate where the lag is corrected).
 4. Fit (:func:`fit_sigmas`): ``scipy.optimize.least_squares`` ("trf",
    bounds ``sigma >= 0``) of the magnitude of Eq. 4.3,
    ``(1 + s1 |qdot|)(s2 + s3 |tau| + s4 tau^2)``, to the filtered estimates
@@ -109,7 +126,7 @@ from scipy import optimize, signal
 
 from shipcrane_drake.friction import torque_dependent_magnitude
 
-DEFAULT_MIN_SPEED = 5e-3
+DEFAULT_MIN_SPEED = 1e-2
 """rad/s: samples with ``|qdot|`` below this are "near zero velocity"."""
 
 DEFAULT_LEARNING_TIME_S = 3.0
@@ -152,6 +169,10 @@ class FrictionExtraction:
     """bool per sample: ``|qdot| >= min_speed``."""
     filtered_estimate: np.ndarray
     """the filtered ``a_hat`` (N m), every sample."""
+    fit_target: np.ndarray
+    """what the fit matches (N m): ``filtered_estimate``, lag-corrected when
+    ``estimator_rate`` was given (NaN where that rate is not > 0)."""
+    lag_corrected: bool
     predicted_friction: np.ndarray
     """model magnitude (N m), every sample (sign it with ``-sgn(qdot)``)."""
     error_percent: Optional[np.ndarray]
@@ -322,8 +343,37 @@ def filter_estimates(
     return np.median(windows, axis=1)
 
 
+def friedland_park_rate(qdot, k, mu):
+    """Convergence rate ``k mu |qdot|^(mu - 1)`` (1/s) of Eq. 3.22 per sample."""
+    speed = np.abs(np.asarray(qdot, dtype=float))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rate = k * mu * speed ** (mu - 1.0)
+    return np.where(speed > 0, rate, 0.0 if mu > 1 else np.inf)
+
+
+def lag_corrected(t, estimate, rate):
+    """Undo the estimator's first-order lag: ``estimate + (d estimate/dt) / rate``.
+
+    ``rate`` (1/s): scalar or per sample (e.g. :func:`friedland_park_rate`).
+    NaN where the rate is not finite and > 0. Use on a filtered estimate.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(estimate, dtype=float)
+    rate = np.broadcast_to(np.asarray(rate, dtype=float), y.shape)
+    if y.size < 2:
+        raise ValueError("lag correction needs at least 2 samples")
+    slope = np.gradient(y, t)
+    good = np.isfinite(rate) & (rate > 0)
+    out = np.full(y.shape, np.nan)
+    out[good] = y[good] + slope[good] / rate[good]
+    return out
+
+
 def kept_mask(t, qdot, filtered_estimate, tau_motor, min_speed, learning_end):
-    """Step 3 together: moving, at or after ``learning_end``, all signals finite."""
+    """Step 3 together: moving, at or after ``learning_end``, all signals finite.
+
+    ``filtered_estimate``: the fit target (filtered, maybe lag-corrected).
+    """
     t = np.asarray(t, dtype=float)
     finite = (
         np.isfinite(np.asarray(filtered_estimate, dtype=float))
@@ -507,6 +557,7 @@ def extract_friction_model(
     cutoff_hz=DEFAULT_CUTOFF_HZ,
     filter_order=DEFAULT_FILTER_ORDER,
     median_window_s=DEFAULT_MEDIAN_WINDOW_S,
+    estimator_rate=None,
     initial_guess=None,
     relative=False,
     loss="linear",
@@ -517,8 +568,10 @@ def extract_friction_model(
 
     ``learning_end`` (absolute time, s) overrides the moving-time rule of
     ``learning_time_s``. ``initial_guess`` (4,) replaces the data-driven
-    guess. Raises ValueError when fewer than ``min_samples`` (>= 4) samples
-    are kept.
+    guess. ``estimator_rate`` (1/s, scalar or per sample, e.g.
+    ``friedland_park_rate(qdot, k, mu)``) switches the lag correction on.
+    Raises ValueError when fewer than ``min_samples`` (>= 4) samples are
+    kept.
     """
     t, qdot, tau_motor, a_hat, true = _as_signals(t, qdot, tau_motor, a_hat, true_friction)
     min_samples = max(int(min_samples), NUM_SIGMAS)
@@ -529,7 +582,11 @@ def extract_friction_model(
         learn_end = float(learning_end)
         learning_time_s = None
     filtered = filter_estimates(t, a_hat, filter_kind, cutoff_hz, filter_order, median_window_s)
-    kept = kept_mask(t, qdot, filtered, tau_motor, min_speed, learn_end)
+    if estimator_rate is None:
+        target = filtered
+    else:
+        target = lag_corrected(t, filtered, estimator_rate)
+    kept = kept_mask(t, qdot, target, tau_motor, min_speed, learn_end)
     n_kept = int(kept.sum())
     if n_kept < min_samples:
         rule = (
@@ -544,7 +601,7 @@ def extract_friction_model(
             f"(of {t.size} samples, {int(moving.sum())} moving)"
         )
 
-    speed_k, tau_k, y_k = np.abs(qdot[kept]), tau_motor[kept], filtered[kept]
+    speed_k, tau_k, y_k = np.abs(qdot[kept]), tau_motor[kept], target[kept]
     if initial_guess is None:
         guess = initial_guess_from_data(speed_k, tau_k, y_k)
         guess_rule = "grid-nnls"
@@ -584,6 +641,8 @@ def extract_friction_model(
         kept=kept,
         moving=moving,
         filtered_estimate=filtered,
+        fit_target=target,
+        lag_corrected=estimator_rate is not None,
         predicted_friction=predicted,
         error_percent=error,
         evaluation_mask=evaluation,

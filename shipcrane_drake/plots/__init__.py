@@ -1,0 +1,1 @@
+"""Figures of the thesis reproduced from the package's results (matplotlib, no pyplot state)."""
