@@ -415,7 +415,10 @@ def initial_guess_from_data(qdot, tau_motor, estimate, scale=None):
     best = None
     for s1 in grid:
         factor = 1.0 + s1 * speed
-        coeffs, _ = optimize.nnls(basis * factor[:, None], y)
+        # NNLS on the QR-reduced system: same minimiser as the tall one, 3 x 3.
+        q, r = np.linalg.qr(basis * factor[:, None])
+        qty = q.T @ y
+        coeffs, _ = optimize.nnls(r, qty)
         residual = float(np.sum((basis @ coeffs * factor - y) ** 2))
         if best is None or residual < best[0]:
             best = (residual, s1, coeffs)

@@ -227,9 +227,12 @@ def test_butterworth_filter_is_zero_phase_and_smooths(record, extraction):
     r = extraction
     assert (r.filter_kind, r.cutoff_hz, r.filter_order) == ("butter", 2.0, 2)
     kept = r.kept
-    noise_raw = np.std(a_hat[kept] - true[kept])
-    noise_filtered = np.std(r.filtered_estimate[kept] - true[kept])
-    assert noise_filtered < 0.5 * noise_raw
+    # The 10 N m white noise is what the filter takes out ...
+    assert np.std((a_hat - r.filtered_estimate)[kept]) == pytest.approx(10.0, rel=0.2)
+    # ... leaving a smooth estimate (second differences 100 times smaller).
+    triple = kept[2:] & kept[1:-1] & kept[:-2]
+    curvature_filtered = np.diff(r.filtered_estimate, 2)[triple]
+    assert np.std(curvature_filtered) < 0.01 * np.std(np.diff(a_hat, 2)[triple])
     # Zero phase: a slow sinusoid comes out without delay.
     s = np.sin(2 * np.pi * 0.1 * t)
     out = fx.filter_estimates(t, s, "butter", 2.0, 2)
