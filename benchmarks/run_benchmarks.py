@@ -178,7 +178,14 @@ def install_profiler():
     filled while simulating (exclusive times: a callback's nested callbacks of
     other systems are subtracted from it).
     """
+    # Import everything that binds onto LeafSystem first (pydrake refuses to
+    # add overloads to a patched attribute later).
+    import pydrake.all  # noqa: F401
     from pydrake.systems import framework
+
+    import shipcrane_drake.diagram  # noqa: F401
+    import shipcrane_drake.ship_motion as ship_motion
+    import shipcrane_drake.simulation  # noqa: F401
 
     timings = collections.defaultdict(lambda: [0, 0.0])
     stack = []
@@ -237,8 +244,6 @@ def install_profiler():
         return original_producer(*args, **kwargs)
 
     framework.ValueProducer = producer
-    import shipcrane_drake.ship_motion as ship_motion  # imported ValueProducer by name
-
     if hasattr(ship_motion, "ValueProducer"):
         ship_motion.ValueProducer = producer
     return timings

@@ -260,6 +260,9 @@ def sample_period(t) -> float:
     return h
 
 
+DEFAULT_MIN_EXCITATION = 5.0
+
+
 def moving_mask(qdot, min_speed=DEFAULT_MIN_SPEED):
     """Step 3a: True where ``|qdot| >= min_speed`` (and finite)."""
     speed = np.abs(np.asarray(qdot, dtype=float))
@@ -288,6 +291,28 @@ def learning_end_time(t, moving, learning_time_s=DEFAULT_LEARNING_TIME_S) -> flo
     # The sample after the one that completes the learning time is the first kept.
     i = reached[0] + 1
     return float(t[i]) if i < t.size else float("inf")
+
+
+def converged_mask(t, qdot, k, mu, min_speed=DEFAULT_MIN_SPEED, min_excitation=DEFAULT_MIN_EXCITATION):
+    """Step 3c: True where the estimator has converged since the joint last rested.
+
+    By Eq. 3.22 an estimate error decays as exp(-E), E the running integral of
+    k mu |qdot|^(mu-1) dt. E restarts whenever |qdot| < ``min_speed`` (near
+    rest the estimator learns nothing, while the friction it tracks changes),
+    and a sample is kept once E >= ``min_excitation`` (5: any earlier error
+    is down to e^-5 = 0.7 %). This removes the learning transient of every
+    motion, not only the first.
+    """
+    t = np.asarray(t, dtype=float)
+    speed = np.abs(np.asarray(qdot, dtype=float))
+    rate = float(k) * float(mu) * np.power(np.maximum(speed, 1e-300), float(mu) - 1.0)
+    dt = np.diff(t, prepend=t[0])
+    excitation = np.zeros_like(t)
+    total = 0.0
+    for i in range(t.size):
+        total = 0.0 if speed[i] < min_speed else total + rate[i] * dt[i]
+        excitation[i] = total
+    return excitation >= min_excitation
 
 
 def filter_estimates(
@@ -566,6 +591,8 @@ def extract_friction_model(
     loss="linear",
     f_scale=1.0,
     min_samples=DEFAULT_MIN_SAMPLES,
+    estimator_gains=None,
+    min_excitation=None,
 ) -> FrictionExtraction:
     """Sec. 4.3.6, steps 1-5, on one joint's record (module docstring).
 
@@ -573,8 +600,10 @@ def extract_friction_model(
     ``learning_time_s``. ``initial_guess`` (4,) replaces the data-driven
     guess. ``estimator_rate`` (1/s, scalar or per sample, e.g.
     ``friedland_park_rate(qdot, k, mu)``) switches the lag correction on.
-    Raises ValueError when fewer than ``min_samples`` (>= 4) samples are
-    kept.
+    ``estimator_gains`` = (k, mu) of the joint's Friedland-Park estimator
+    (Table B.5) adds :func:`converged_mask` (``min_excitation``, default 5)
+    to step 3. Raises ValueError when fewer than ``min_samples`` (>= 4)
+    samples are kept.
     """
     t, qdot, tau_motor, a_hat, true = _as_signals(t, qdot, tau_motor, a_hat, true_friction)
     min_samples = max(int(min_samples), NUM_SIGMAS)
@@ -590,6 +619,9 @@ def extract_friction_model(
     else:
         target = lag_corrected(t, filtered, estimator_rate)
     kept = kept_mask(t, qdot, target, tau_motor, min_speed, learn_end)
+    if estimator_gains is not None:
+        excitation = DEFAULT_MIN_EXCITATION if min_excitation is None else float(min_excitation)
+        kept &= converged_mask(t, qdot, estimator_gains[0], estimator_gains[1], min_speed, excitation)
     n_kept = int(kept.sum())
     if n_kept < min_samples:
         rule = (

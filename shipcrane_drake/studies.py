@@ -232,5 +232,9 @@ def torque_dependent_magnitude(qdot, tau, *sigma):
 def _friction_extraction(scenario, result):
     from .friction_extraction import extract_friction_model
 
+    from .parameters import controller_parameters
+
     arrays = extraction_arrays(scenario, result)
-    return extract_friction_model(**arrays)
+    fp = controller_parameters().friedland_park
+    j = scenario.friction_extraction.joint - 4
+    return extract_friction_model(**arrays, estimator_gains=(fp.k[j], fp.mu[j]))
