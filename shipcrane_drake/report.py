@@ -105,6 +105,9 @@ def apply_quick(scenario, variant) -> list[str]:
         if variant.max_segments is not None and variant.max_segments > QUICK_REPEATABILITY_MOVES:
             changes.append(f"max_segments {variant.max_segments} -> {QUICK_REPEATABILITY_MOVES}")
             variant.max_segments = QUICK_REPEATABILITY_MOVES
+        # a little past the last settling, so that its final sample is logged
+        config = scenario.diagram_config(variant)
+        scenario.duration_s = scenario.duration_for(config) + 2 * config.log_period_s
         return changes
     cap = QUICK_EXTRACTION_DURATION_S if scenario.analysis == "friction_extraction" else QUICK_DURATION_S
     full = scenario.duration_for(scenario.diagram_config(variant))
@@ -197,6 +200,7 @@ class ReportProgress:
         self.running = {}  # job id -> [label, t, t_end]
         self.start = time.monotonic()
         self._last_status = 0.0
+        self._closed = False
         self._lock = threading.Lock()
 
     def elapsed(self) -> str:
@@ -234,7 +238,8 @@ class ReportProgress:
     def _write_line(self, line: str) -> None:
         if self.interactive:
             self.stream.write("\r\033[K" + line + "\n")
-            self._draw()
+            if not self._closed:
+                self._draw()
         else:
             self.stream.write(line + "\n")
         self.stream.flush()
@@ -258,6 +263,7 @@ class ReportProgress:
                 self.stream.flush()
 
     def close(self) -> None:
+        self._closed = True
         if self.interactive:
             self.stream.write("\r\033[K")
             self.stream.flush()
@@ -293,9 +299,9 @@ def _plan(out_dir: Path, studies: Optional[list[str]]) -> list[Job]:
         if unknown:
             raise InputError(f"--study {', '.join(unknown)}: not a bundled scenario; bundled are {sorted(bundled)}")
         names = [n for n in names if n in set(studies)]
+    scenarios = sorted(((name, load_scenario(name)) for name in names), key=lambda p: (_section_key(p[1].study), p[0]))
     jobs = []
-    for name in names:
-        scenario = load_scenario(name)
+    for name, scenario in scenarios:
         for variant in scenario.variants:
             try:
                 estimate = sum(c.total_s for c in scenario.diagram_config(variant).commands)
@@ -303,6 +309,12 @@ def _plan(out_dir: Path, studies: Optional[list[str]]) -> list[Job]:
                 estimate = 0.0
             jobs.append(Job(len(jobs), name, variant.name, out_dir / name / variant.name, estimate))
     return jobs
+
+
+def _section_key(study: str) -> tuple:
+    """'Sec. 4.3.10' -> (4, 3, 10): thesis order; unnumbered last."""
+    numbers = re.findall(r"\d+", study or "")
+    return tuple(int(n) for n in numbers) if numbers else (float("inf"),)
 
 
 def _drain(progress_queue, display: ReportProgress, jobs_by_id: dict, started: set) -> None:
@@ -414,7 +426,8 @@ class Document:
                 lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows]
                 out.append("\n".join(lines))
             elif kind == "img":
-                out.append(f"![{block[2]}]({block[1]})\n\n*{block[2]}*")
+                alt = block[2].replace("[", "(").replace("]", ")")
+                out.append(f"![{alt}]({block[1]})\n\n*{block[2]}*")
             elif kind == "pre":
                 out.append("```\n" + block[1] + "\n```")
         return "\n\n".join(out) + "\n"
@@ -621,12 +634,15 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
         if "ship_uncompensated" in roles:
             unc = results_by_variant[roles["ship_uncompensated"]]["metrics"]
             ratio = _ratio(unc["peak_translational_error_m"], none["peak_translational_error_m"])
+            seg_ratio, seg_name = _segment_ratio(none, unc)
             findings.append(_finding(
                 study, "uncompensated ship motion vs no ship motion",
                 "'without compensation, the peak tracking error is nearly doubled' (Fig. 4.13): ratio ~2",
                 f"peak {_cm(unc['peak_translational_error_m'])} vs {_cm(none['peak_translational_error_m'])}: "
-                f"{_x(ratio)} (mean ratio {_x(_ratio(unc['mean_translational_error_m'], none['mean_translational_error_m']))})",
-                "peak ratio within 1.5-2.5", None if ratio is None else 1.5 <= ratio <= 2.5, {"peak_ratio": ratio}))
+                f"{_x(ratio)} (mean ratio {_x(_ratio(unc['mean_translational_error_m'], none['mean_translational_error_m']))}, "
+                f"largest per-segment peak ratio {_x(seg_ratio)} in {seg_name})",
+                "peak ratio within 1.5-2.5", None if ratio is None else 1.5 <= ratio <= 2.5,
+                {"peak_ratio": ratio, "max_segment_ratio": seg_ratio, "max_segment": seg_name}))
         peak_ratio = _ratio(base["peak_translational_error_m"], none["peak_translational_error_m"])
         mean_ratio = _ratio(base["mean_translational_error_m"], none["mean_translational_error_m"])
         ok = None if peak_ratio is None or mean_ratio is None else (
@@ -764,8 +780,6 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
                 thesis_text = f"{_cm(thesis.peak_translational_m)} peak ({thesis.source})"
                 if scenario.analysis == "resolution":
                     thesis_text = f"< {_mm(thesis.peak_translational_m)} ({thesis.source})"
-            elif thesis.note:
-                thesis_text = f"{thesis.note} ({thesis.source})"
         if not present:
             row(label, f"{_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target.source})",
                 thesis_text, "not reached in this run", None)

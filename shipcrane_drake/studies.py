@@ -90,8 +90,9 @@ def _repeatability_metrics(scenario, config, result):
     for name, _, end in segment_windows(config):
         if not name.startswith("back-"):
             continue
+        # The sample at (or just before, within one log period) the end of settling.
         i = min(np.searchsorted(t, end - 1e-9), len(t) - 1)
-        if t[i] + 1e-6 < end - 1e-3 and i == len(t) - 1:
+        if t[i] < end - config.log_period_s - 1e-9:
             break  # the run stopped before this move settled
         finals.append(float(np.linalg.norm(model.end_effector_pose(state[i, :6]).translation() - start)))
     target = thesis_results().targets["repeatability_mean"]

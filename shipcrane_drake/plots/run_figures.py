@@ -56,13 +56,13 @@ THESIS_FIGURES = {
     "heavy-payload": {
         "path": "Fig. 4.2",
         "translational_error": "Fig. 4.3",
-        "joint_positions": "Fig. 4.4 (joint 5)",
+        "joint_positions": "Fig. 4.4: joint 5",
         "comparison_translational_error": "Fig. 4.5",
     },
     "light-payload": {
         "path": "Fig. 4.6",
         "translational_error": "Fig. 4.7",
-        "joint_positions": "Fig. 4.8 (joints 1, 5, 6)",
+        "joint_positions": "Fig. 4.8: joints 1, 5, 6",
     },
     "resolution": {"square_wave": "Fig. 4.9", "comparison_square_wave": "Fig. 4.9"},
     "repeatability": {
@@ -97,7 +97,7 @@ ANALOGOUS_FIGURES = {
 REPEATABILITY_CIRCLE_M = 0.003  # Sec. 4.3.4: "the mean position error is less than 3 mm"
 MAX_SEGMENT_LABELS = 14
 VARIANT_STYLES = ("-", "--", "-.", ":")
-VARIANT_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown")
+VARIANT_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:cyan")  # crimson: targets
 
 
 def thesis_figure(scenario: str, kind: str) -> str:
@@ -240,12 +240,20 @@ def _shade_segments(axes, segments, t_max, label_top=True):
         if (i % 2 == 0) if not many else (i % 4 in (0, 1)):
             axes.axvspan(start, end, color="0.9", zorder=0, lw=0)
         axes.axvline(start, color="0.75", lw=0.6, zorder=0)
-        if label_top and (not many or (seg["name"].startswith("out-") and int(seg["name"][4:]) % 5 in (0, 1))):
+        if label_top and (not many or _every_fifth_move(seg["name"])):
             text = seg["name"] if not many else seg["name"].replace("out-", "move ")
             axes.text(
                 0.5 * (start + end), 1.0, text, transform=axes.get_xaxis_transform(),
                 ha="center", va="bottom", fontsize=7, rotation=0 if len(segments) <= 8 else 60,
             )
+
+
+def _every_fifth_move(name: str) -> bool:
+    """'out-1', 'out-5', 'out-10', ...: the moves named on a crowded time axis."""
+    if not name.startswith("out-") or not name[4:].isdigit():
+        return False
+    k = int(name[4:])
+    return k == 1 or k % 5 == 0
 
 
 def _target_steps(axes, segments, key, scale, t_max, label):
@@ -564,20 +572,22 @@ def _resolution_target(segments):
 def _scatter_panels(fig, sets, title):
     """XY and XZ scatter (mm) of final offsets; ``sets`` = [(label, names, offsets, color, marker)]."""
     left, right = fig.subplots(1, 2)
+    extent = 1000 * REPEATABILITY_CIRCLE_M * 1.3  # the same scale in both panels
+    for _, _, offsets, _, _ in sets:
+        if len(offsets):
+            extent = max(extent, 1000 * float(np.abs(offsets).max()) * 1.15)
     for axes, (i, j), names in ((left, (0, 1), ("x", "y")), (right, (0, 2), ("x", "z"))):
         axes.add_patch(Circle((0, 0), 1000 * REPEATABILITY_CIRCLE_M, fill=False, color="crimson", ls="--",
                               label=f"{1000 * REPEATABILITY_CIRCLE_M:g} mm"))
         axes.plot([0], [0], "k+", ms=10, label="start point")
-        extent = 1000 * REPEATABILITY_CIRCLE_M * 1.3
         for label, move_names, offsets, color, marker in sets:
             if len(offsets) == 0:
                 continue
             axes.scatter(1000 * offsets[:, i], 1000 * offsets[:, j], color=color, marker=marker, s=22, label=label)
-            if len(sets) == 1 or len(offsets) <= 25:
+            if len(sets) == 1:  # numbers only where they stay readable
                 for name, p in zip(move_names, offsets):
                     axes.annotate(name, (1000 * p[i], 1000 * p[j]), fontsize=6, xytext=(2, 2),
                                   textcoords="offset points", color=color)
-            extent = max(extent, 1000 * float(np.abs(offsets[:, [i, j]]).max()) * 1.15)
         axes.set_xlim(-extent, extent)
         axes.set_ylim(-extent, extent)
         axes.set_aspect("equal")

@@ -1,0 +1,131 @@
+"""`shipcrane report` and the run figures: files written, refusals, findings.
+
+Kept fast: one quick report of the resolution study (two 8 s runs in two
+worker processes) and one 4 s run for the figures.
+"""
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from shipcrane_drake.cli_run import InputError
+from shipcrane_drake.report import Document, measure_findings, run_job, run_report
+from shipcrane_drake.scenario import load_scenario
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def assert_png(path: Path):
+    assert path.is_file(), path
+    with open(path, "rb") as stream:
+        assert stream.read(8) == PNG_MAGIC, path
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    code = run_report(out, jobs=2, quick=True, studies=["resolution"])
+    return out, code
+
+
+def test_quick_report_writes_report_summary_and_figures(quick_report):
+    out, code = quick_report
+    assert code == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["quick"] is True
+    assert [(j["scenario"], j["variant"], j["status"]) for j in summary["jobs"]] == [
+        ("resolution", "compensated", "ok"),
+        ("resolution", "no-friction-compensation", "ok"),
+    ]
+    for job in summary["jobs"]:
+        assert job["metrics"]["sim_time_s"] == pytest.approx(8.0)  # quick: cut to 8 s
+        assert (out / job["directory"] / "metrics.json").is_file()
+        for figure in job["figures"]:
+            assert_png(out / figure)
+    assert_png(out / "resolution" / "compensated" / "square_wave.png")
+    for name in ("comparison_translational_error.png", "comparison_square_wave.png"):
+        assert_png(out / "resolution" / name)
+    assert summary["summary_table"] and summary["findings"]
+    assert {f["finding"] for f in summary["findings"]} >= {
+        "resolution with compensation", "resolution without compensation"}
+
+    markdown = (out / "report.md").read_text()
+    assert "QUICK MODE" in markdown.splitlines()[0]
+    assert "| study | measure | target | thesis result | ours | pass | real-time factor |" in markdown
+    for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown):
+        assert not Path(image).is_absolute()
+        assert_png(out / image)
+    page = (out / "report.html").read_text()
+    assert page.startswith("<!DOCTYPE html>") and "<table>" in page
+    sources = re.findall(r'<img src="([^"]+)"', page)
+    assert sources and all((out / s).is_file() for s in sources)
+
+
+def test_non_empty_out_dir_is_refused_without_overwrite(tmp_path):
+    (tmp_path / "old.txt").write_text("keep me")
+    with pytest.raises(InputError, match="not empty.*--overwrite"):
+        run_report(tmp_path, quick=True, studies=["resolution"])
+    assert (tmp_path / "old.txt").read_text() == "keep me"
+    with pytest.raises(InputError, match="not a bundled scenario"):
+        run_report(tmp_path / "new", quick=True, studies=["no-such-study"])
+
+
+def test_a_failing_job_is_reported_not_raised(tmp_path):
+    result = run_job(0, "resolution", "no-such-variant", str(tmp_path / "job"), quick=True, redirect=False)
+    assert result["status"] == "failed" and "no-such-variant" in result["error"]
+    assert "Traceback" in result["traceback"]
+
+
+def test_save_run_figures_of_a_short_run(tmp_path):
+    from shipcrane_drake.outputs import load_run, write_run
+    from shipcrane_drake.plots.run_figures import save_record_figures, save_run_figures
+    from shipcrane_drake.studies import run_study
+
+    scenario = load_scenario("resolution")
+    scenario.duration_s = 4.0
+    run = run_study(scenario)
+    paths = save_run_figures(run, tmp_path)
+    names = {p.name for p in paths}
+    assert names == {"path_3d.png", "translational_error.png", "orientation_error.png", "joint_positions.png",
+                     "joint_errors.png", "square_wave.png"}
+    for path in paths:
+        assert_png(path)
+    # the same figures from the folder read back
+    write_run(run, tmp_path / "run")
+    again = save_record_figures(load_run(tmp_path / "run"))
+    assert {p.name for p in again} == names
+
+
+def _metrics(variant, peak, mean, **switches):
+    m = {"variant": variant, "peak_translational_error_m": peak, "mean_translational_error_m": mean,
+         "peak_orientation_error_deg": 0.5, "friction_compensation": True, "plant_friction": True,
+         "ship_motion": True, "ship_compensation": True, "meets_targets": peak < 0.025, "segments": []}
+    m.update(switches)
+    return {"metrics": m}
+
+
+def test_findings_are_measured_from_the_numbers():
+    scenario = load_scenario("ship-motion")
+    results = {
+        "compensated": _metrics("compensated", 0.015, 0.004),
+        "uncompensated": _metrics("uncompensated", 0.045, 0.010, ship_compensation=False),
+        "no-ship-motion": _metrics("no-ship-motion", 0.015, 0.004, ship_motion=False),
+    }
+    findings = {f["finding"]: f for f in measure_findings(scenario, results, {})}
+    unc = findings["uncompensated ship motion vs no ship motion"]
+    assert unc["numbers"]["peak_ratio"] == pytest.approx(3.0)
+    assert unc["reproduced"] is False  # 3x is not "nearly doubled": said so, with the number
+    assert "3.00x" in unc["ours"]
+    assert findings["compensated ship motion vs no ship motion"]["reproduced"] is True
+
+
+def test_document_renders_markdown_and_escaped_html():
+    doc = Document()
+    doc.heading(1, "Title <x>")
+    doc.table(["a", "b"], [["1 | 2", "**bold**"]])
+    doc.image("s/v/fig.png", "caption")
+    assert "| 1 \\| 2 | **bold** |" in doc.markdown()
+    page = doc.html("t")
+    assert "Title &lt;x&gt;" in page and "<strong>bold</strong>" in page and 'src="s/v/fig.png"' in page
