@@ -124,13 +124,15 @@ def _build_plant_alone(config):
     return simulator, info
 
 
-def _advance(simulator, t_end, chunk_s=1.0):
+def _advance(simulator, t_end, chunk_s=1.0, on_chunk=None):
     """Like simulation.simulate: AdvanceTo in 1 s chunks. Returns wall seconds."""
     start = time.perf_counter()
     t = 0.0
     while t < t_end - 1e-12:
         t = min(t + chunk_s, t_end)
         simulator.AdvanceTo(t)
+        if on_chunk is not None:
+            on_chunk()
     return time.perf_counter() - start
 
 
@@ -145,14 +147,18 @@ def run_case(case, seconds, profile=False):
     if case.startswith("d_"):
         simulator, info = _build_plant_alone(config)
         rss0 = _rss_kb()
-        wall = _advance(simulator, seconds)
+        marks = []
+        wall = _advance(simulator, seconds, on_chunk=lambda: marks.append(_rss_kb()))
+        rss_after_1s = marks[0] if marks else rss0
         sim = simulator.get_context().get_time()
         result.update(solver=info["solver"], note=f"arm drift {info['drift']():.1e} (no controller)")
     else:
         from shipcrane_drake.simulation import simulate
 
         rss0 = _rss_kb()
-        run = simulate(config, duration_s=seconds)
+        marks = []
+        run = simulate(config, duration_s=seconds, progress=lambda t, t_end, wall: marks.append(_rss_kb()))
+        rss_after_1s = marks[0] if marks else rss0
         wall, sim = run.wall_time_s, run.sim_time_s
         solver = run.handles.plant.get_discrete_contact_approximation()
         result.update(solver=str(solver).split(".")[-1], note="")
@@ -162,6 +168,7 @@ def run_case(case, seconds, profile=False):
         steps=round(sim / config.plant_time_step_s),
         peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         rss_growth_mb=(_rss_kb() - rss0) / 1024.0,
+        rss_growth_after_1s_mb=(_rss_kb() - rss_after_1s) / 1024.0,
     )
     if timings is not None:
         result["blocks"] = {key: (n, total) for key, (n, total) in timings.items()}
@@ -191,15 +198,16 @@ def install_profiler():
     stack = []
     clock = time.perf_counter
 
-    def wrap(system, fn, kind):
+    def wrap(system, fn, kind, what=""):
         ref = weakref.ref(system) if system is not None else None
         label = []
+        callback = what or getattr(fn, "__name__", "?")
 
         def timed(*args):
             if not label:
                 s = ref() if ref is not None else None
-                name = (s.get_name() or type(s).__name__) if s is not None else "?"
-                label.append((name, kind))
+                name = _path_name(s) if s is not None else "?"
+                label.append((name, kind, callback))
             t0 = clock()
             stack.append(0.0)
             try:
@@ -219,11 +227,13 @@ def install_profiler():
         original = getattr(framework.LeafSystem, method_name)
 
         def declare(self, *args, **kwargs):
+            # Output ports are named by the port, events by the callback.
+            what = str(args[0]) if kind == "outputs" and args else ""
             if kwarg in kwargs:
-                kwargs[kwarg] = wrap(self, kwargs[kwarg], kind)
+                kwargs[kwarg] = wrap(self, kwargs[kwarg], kind, what)
             elif len(args) > arg_index and callable(args[arg_index]):
                 args = list(args)
-                args[arg_index] = wrap(self, args[arg_index], kind)
+                args[arg_index] = wrap(self, args[arg_index], kind, what)
             return original(self, *args, **kwargs)
 
         setattr(framework.LeafSystem, method_name, declare)
@@ -240,13 +250,22 @@ def install_profiler():
     def producer(*args, **kwargs):
         calc = kwargs.get("calc")
         if calc is not None:
-            kwargs["calc"] = wrap(getattr(calc, "__self__", None), calc, "outputs")
+            kwargs["calc"] = wrap(getattr(calc, "__self__", None), calc, "outputs",
+                                  "cache " + getattr(calc, "__name__", "?"))
         return original_producer(*args, **kwargs)
 
     framework.ValueProducer = producer
     if hasattr(ship_motion, "ValueProducer"):
         ship_motion.ValueProducer = producer
     return timings
+
+
+def _path_name(system):
+    """The system's path below the root diagram ("JointFrictionPlant/friction_elements")."""
+    parts = [p for p in system.GetSystemPathname().split("::") if p]
+    if len(parts) > 1:
+        return "/".join(parts[1:])
+    return system.get_name() or type(system).__name__
 
 
 # --------------------------------------------------------------------------
@@ -266,6 +285,7 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=None, help="best of N timing runs [2]")
     parser.add_argument("--profile-seconds", type=float, default=None, help="profiled run length [5]")
     parser.add_argument("--no-profile", action="store_true")
+    parser.add_argument("--details", action="store_true", help="per-callback lines in the breakdown")
     args = parser.parse_args(argv)
     hold_s = args.seconds if args.seconds is not None else (4.0 if args.quick else 20.0)
     repeats = args.repeats if args.repeats is not None else (1 if args.quick else 2)
@@ -288,7 +308,7 @@ def main(argv=None):
         results[case] = best
 
     header = (f"{'case':32s} {'solver':8s} {'sim s':>6s} {'wall s':>7s} {'RTF':>7s} "
-              f"{'us/step':>8s} {'vs plant':>8s} {'peak RSS':>9s} {'RSS +':>7s}")
+              f"{'us/step':>8s} {'vs plant':>8s} {'peak RSS':>9s} {'RSS +':>7s} {'after 1 s':>9s}")
     print()
     print(header)
     print("-" * len(header))
@@ -301,10 +321,15 @@ def main(argv=None):
             p = results[PLANT_OF[case]]
             ratio = f"{(p['wall_s'] / p['steps']) / (r['wall_s'] / r['steps']):7.2f}x"
         print(f"{LABELS[case]:32s} {r['solver']:8s} {r['sim_s']:6.1f} {r['wall_s']:7.2f} {rtf:6.1f}x "
-              f"{us:8.1f} {ratio:>8s} {r['peak_rss_mb']:7.0f}MB {r['rss_growth_mb']:5.1f}MB"
+              f"{us:8.1f} {ratio:>8s} {r['peak_rss_mb']:7.0f}MB {r['rss_growth_mb']:5.1f}MB "
+              f"{r['rss_growth_after_1s_mb']:7.2f}MB"
               + (f"  {r['note']}" if r["note"] else ""))
     print("RTF: real-time factor (simulated s per wall s). vs plant: diagram speed / plant-alone "
-          "speed on the same base (1.0 = as fast as the plant alone).")
+          "speed on the same base (1.0 = as fast as the plant alone).\n"
+          "RSS +: resident-set growth over the run (first-step allocations, logs); after 1 s: the "
+          "growth from the end of the first simulated second on: the diagrams' 20 loggers\n"
+          "store ~0.1 MB per simulated second (more while their buffers double), the plant alone "
+          "logs nothing; a leak would show as more.")
 
     if args.no_profile:
         return results
@@ -313,14 +338,17 @@ def main(argv=None):
         r = _in_process(case, seconds, profile=True)
         steps = r["steps"]
         per_system = collections.defaultdict(dict)
-        for (name, kind), (n, total) in r["blocks"].items():
-            per_system[name][kind] = (n / steps, total / steps * 1e6)
+        details = collections.defaultdict(list)
+        for (name, kind, callback), (n, total) in r["blocks"].items():
+            calls, us = per_system[name].get(kind, (0.0, 0.0))
+            per_system[name][kind] = (calls + n / steps, us + total / steps * 1e6)
+            details[name].append((total / steps * 1e6, n / steps, callback))
         total_us = r["wall_s"] / steps * 1e6
         blocks_us = sum(v[1] for d in per_system.values() for v in d.values())
         print()
         print(f"Per-block cost, {LABELS[case]} (profiled {r['sim_s']:g} s, {total_us:.1f} us/step "
               f"with the timing wrappers)")
-        line = f"  {'system':28s} {'updates/step':>12s} {'us':>6s} {'outputs/step':>13s} {'us':>6s} {'total us':>9s}"
+        line = f"  {'system':38s} {'updates/step':>12s} {'us':>6s} {'outputs/step':>13s} {'us':>6s} {'total us':>9s}"
         print(line)
         print("  " + "-" * (len(line) - 2))
         order = sorted(per_system, key=lambda s: -sum(v[1] for v in per_system[s].values()))
@@ -328,9 +356,12 @@ def main(argv=None):
             d = per_system[name]
             u_n, u_us = d.get("update", (0.0, 0.0))
             o_n, o_us = d.get("outputs", (0.0, 0.0))
-            print(f"  {name:28s} {u_n:12.2f} {u_us:6.1f} {o_n:13.2f} {o_us:6.1f} {u_us + o_us:9.1f}")
-        print(f"  {'Python blocks, sum':28s} {'':12s} {'':6s} {'':13s} {'':6s} {blocks_us:9.1f}")
-        print(f"  {'rest (plant, framework, C++)':28s} {'':12s} {'':6s} {'':13s} {'':6s} "
+            print(f"  {name:38s} {u_n:12.2f} {u_us:6.1f} {o_n:13.2f} {o_us:6.1f} {u_us + o_us:9.1f}")
+            if args.details:
+                for us, calls, callback in sorted(details[name], reverse=True):
+                    print(f"      {callback:46s} {calls:5.2f}/step {us:6.1f} us")
+        print(f"  {'Python blocks, sum':38s} {'':12s} {'':6s} {'':13s} {'':6s} {blocks_us:9.1f}")
+        print(f"  {'rest (plant, framework, C++)':38s} {'':12s} {'':6s} {'':13s} {'':6s} "
               f"{total_us - blocks_us:9.1f}")
     return results
 

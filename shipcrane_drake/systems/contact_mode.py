@@ -35,12 +35,13 @@ class ContactModeSchedule(LeafSystem):
                 f"ContactModeSchedule: intervals_s = {intervals_s} must be [start, end] pairs with end > start"
             )
         self.intervals = intervals
+        self._pairs = tuple(map(tuple, intervals.tolist()))  # plain floats, read every step
         self.DeclareVectorOutputPort(
             "contact_mode", 1, self._calc, prerequisites_of_calc={self.time_ticket()}
         )
 
     def in_contact(self, t: float) -> bool:
-        return bool(np.any((self.intervals[:, 0] <= t) & (t < self.intervals[:, 1])))
+        return any(start <= t < end for start, end in self._pairs)
 
     def _calc(self, context, output: BasicVector):
         output.SetAtIndex(0, 1.0 if self.in_contact(context.get_time()) else 0.0)
@@ -71,7 +72,8 @@ class FittedFrictionFeedforward(LeafSystem):
         n = sigma.shape[0]
         self._v = self.DeclareVectorInputPort("v_measured", n)
         self._tau = self.DeclareVectorInputPort("tau_motor", n)
-        self.DeclareVectorOutputPort("friction_feedforward", n, self._calc)
+        self.DeclareVectorOutputPort(
+            "friction_feedforward", n, self._calc, {self.all_input_ports_ticket()})
 
     def _calc(self, context, output: BasicVector):
         friction = torque_dependent_friction(self._v.Eval(context), self._tau.Eval(context), *self.sigma)

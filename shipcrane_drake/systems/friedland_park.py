@@ -37,6 +37,27 @@ def mean_slope_of_power(v0, v1, mu):
     return np.where(near, derivative, quotient)
 
 
+def _mean_slope_of_power_scalar(v0, v1, mu, power0, power1, power_mid):
+    """:func:`mean_slope_of_power` for one joint, on Python floats.
+
+    ``power0``, ``power1``, ``power_mid``: |v0|^mu, |v1|^mu and
+    |(v0 + v1)/2|^(mu - 1), computed by the caller with numpy's power (so the
+    result is bit for bit the vectorised function's).
+    """
+    dv = v1 - v0
+    if abs(dv) <= 1e-6 * max(abs(v0), abs(v1)):
+        vm = 0.5 * (v0 + v1)
+        if vm == 0.0:
+            return 0.0
+        return mu * power_mid * (1.0 if vm > 0.0 else -1.0)
+    return (power1 - power0) / dv
+
+
+def _sign(v: float) -> float:
+    """np.sign on a float: 1, -1, 0 (+0.0 for -0.0 too), NaN stays NaN."""
+    return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else (0.0 if v == 0.0 else v))
+
+
 class FriedlandParkEstimator(LeafSystem):
     r"""Friedland-Park estimator of the Coulomb friction magnitude (Eq. 3.15-3.22).
 
@@ -136,22 +157,38 @@ class FriedlandParkEstimator(LeafSystem):
         self._handover_decay = np.exp(-self._period / tau_b)
         self._n = n
 
-        self._a_hat_index = self.DeclareDiscreteState(n)
+        # Discrete state: friction_estimate (its own group, a Drake state
+        # output port) and one group for the rest: a_hat (n) | z (n) |
+        # v_prev (n) | tau_prev (n) | offset (n) | [started, contact at the
+        # last update].
         self._estimate_index = self.DeclareDiscreteState(n)
-        self._z_index = self.DeclareDiscreteState(n)
-        self._v_prev_index = self.DeclareDiscreteState(n)
-        self._tau_prev_index = self.DeclareDiscreteState(n)
-        self._offset_index = self.DeclareDiscreteState(n)
-        self._flags_index = self.DeclareDiscreteState(2)  # [started, contact at last update]
+        self._internal_index = self.DeclareDiscreteState(5 * n + 2)
+        self._a_hat_slice = slice(0, n)
+        self._z_slice = slice(n, 2 * n)
+        self._v_prev_slice = slice(2 * n, 3 * n)
+        self._tau_prev_slice = slice(3 * n, 4 * n)
+        self._offset_slice = slice(4 * n, 5 * n)
 
         self._v = self.DeclareVectorInputPort("v_measured", n)
         self._tau = self.DeclareVectorInputPort("tau_pid", n)
         self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
         self._contact = self.DeclareVectorInputPort("contact_mode", 1)
-        self.DeclareStateOutputPort("friction_magnitude", self._a_hat_index)
+        self.DeclareVectorOutputPort(
+            "friction_magnitude", n, self._calc_magnitude,
+            {self.discrete_state_ticket(self._internal_index)})
         self.DeclareStateOutputPort("friction_estimate", self._estimate_index)
 
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+        # Plain-float constants of the update, per joint: (J k, k, mu) and the
+        # hand-over decay.
+        self._joint_constants = tuple(zip(
+            (self._inertia * self._k).tolist(), self._k.tolist(), self._mu.tolist()))
+        self._decay_list = self._handover_decay.tolist()
+        self._zeros = [0.0] * n
+        # Exponents of the one numpy power call per update: |v_prev|^mu,
+        # |v|^mu, |v_mid|^(mu - 1).
+        self._exponents = np.concatenate([self._mu, self._mu, self._mu - 1.0])
 
     # ---- properties -------------------------------------------------------
     @property
@@ -178,60 +215,74 @@ class FriedlandParkEstimator(LeafSystem):
         sign = np.zeros(self._n) if v is None else np.sign(
             vector_argument("v", v, self._n, nonnegative=False))
         context = own_context(self, context)
-        state = context.get_mutable_discrete_state()
-        state.get_mutable_vector(self._a_hat_index).SetFromVector(a_hat)
-        state.get_mutable_vector(self._estimate_index).SetFromVector(a_hat * sign)
-        state.get_mutable_vector(self._flags_index).SetFromVector([0.0, 0.0])
+        internal = context.get_discrete_state(self._internal_index).value().copy()
+        internal[self._a_hat_slice] = a_hat
+        internal[5 * self._n:] = [0.0, 0.0]
+        context.SetDiscreteState(self._internal_index, internal)
+        context.SetDiscreteState(self._estimate_index, a_hat * sign)
 
-    # ---- the update -------------------------------------------------------
+    # ---- output and the update ---------------------------------------------
+    def _calc_magnitude(self, context, output):
+        output.set_value(context.get_discrete_state(self._internal_index).value()[self._a_hat_slice])
+
     def _update(self, context, discrete_state):
+        # Plain floats, the same operations in the same order as the numpy
+        # form of the docstring (w(v) = J k |v|^mu, Eq. 3.18).
         n = self._n
-        xd = context.get_discrete_state()
-        a_hat = xd.get_vector(self._a_hat_index).CopyToVector()
-        estimate_prev = xd.get_vector(self._estimate_index).CopyToVector()
-        z = xd.get_vector(self._z_index).CopyToVector()
-        v_prev = xd.get_vector(self._v_prev_index).CopyToVector()
-        tau_prev = xd.get_vector(self._tau_prev_index).CopyToVector()
-        offset = xd.get_vector(self._offset_index).CopyToVector()
-        started, contact_prev = (f > 0.5 for f in xd.get_vector(self._flags_index).CopyToVector())
+        x = context.get_discrete_state(self._internal_index).value().tolist()
+        a_hat = x[self._a_hat_slice]
+        z = x[self._z_slice]
+        v_prev = x[self._v_prev_slice]
+        tau_prev = x[self._tau_prev_slice]
+        offset = x[self._offset_slice]
+        started, contact_prev = x[5 * n] > 0.5, x[5 * n + 1] > 0.5
 
-        v = self._v.Eval(context)
-        tau = self._tau.Eval(context)
+        v = self._v.Eval(context).tolist()
+        tau = self._tau.Eval(context).tolist()
         has_ff = self._feedforward.HasValue(context)
-        ff = self._feedforward.Eval(context) if has_ff else np.zeros(n)
+        ff = self._feedforward.Eval(context).tolist() if has_ff else self._zeros
         contact = bool(self._contact.HasValue(context)
                        and self._contact.Eval(context)[0] >= 0.5)
-        sign = np.sign(v)
+        sign = [_sign(vj) for vj in v]
 
         if not contact:
-            if not started:
-                z = a_hat + self._w(v)
-            elif contact_prev:
-                # Leaving contact: resume from the compensation being output.
-                if has_ff:
-                    a_hat = np.where(sign != 0.0, (ff + offset) * sign, a_hat)
-                z = a_hat + self._w(v)
-            else:
-                z = z + tau_prev * self._k * self._period * mean_slope_of_power(
-                    v_prev, v, self._mu)
-            a_hat = z - self._w(v)
-            estimate = a_hat * sign
+            new_a_hat = [0.0] * n
+            new_z = [0.0] * n
+            T = self._period
+            resume = contact_prev and has_ff
+            v_mid = [0.5 * (a + b) for a, b in zip(v_prev, v)]
+            # numpy's power (not math's: the two differ in the last bit).
+            powers = (np.abs(np.array(v_prev + v + v_mid)) ** self._exponents).tolist()
+            for j, (Jk, k, mu) in enumerate(self._joint_constants):
+                w = Jk * powers[n + j]
+                if not started:
+                    zj = a_hat[j] + w
+                elif contact_prev:
+                    # Leaving contact: resume from the compensation being output.
+                    a = (ff[j] + offset[j]) * sign[j] if resume and sign[j] != 0.0 else a_hat[j]
+                    zj = a + w
+                else:
+                    zj = z[j] + tau_prev[j] * k * T * _mean_slope_of_power_scalar(
+                        v_prev[j], v[j], mu, powers[j], powers[n + j], powers[2 * n + j])
+                new_z[j] = zj
+                new_a_hat[j] = zj - w
+            a_hat, z = new_a_hat, new_z
+            estimate = [a * s for a, s in zip(a_hat, sign)]
         else:
             # a_hat frozen; z is recomputed from it on leaving contact.
             if has_ff:
                 if not contact_prev:
-                    offset = (estimate_prev if started else np.zeros(n)) - ff
+                    if started:
+                        estimate_prev = context.get_discrete_state(self._estimate_index).value().tolist()
+                    else:
+                        estimate_prev = self._zeros
+                    offset = [e - f for e, f in zip(estimate_prev, ff)]
                 else:
-                    offset = offset * self._handover_decay
-                estimate = ff + offset
+                    offset = [b * decay for b, decay in zip(offset, self._decay_list)]
+                estimate = [f + b for f, b in zip(ff, offset)]
             else:
-                estimate = a_hat * sign
+                estimate = [a * s for a, s in zip(a_hat, sign)]
 
-        discrete_state.get_mutable_vector(self._a_hat_index).SetFromVector(a_hat)
-        discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
-        discrete_state.get_mutable_vector(self._z_index).SetFromVector(z)
-        discrete_state.get_mutable_vector(self._v_prev_index).SetFromVector(v)
-        discrete_state.get_mutable_vector(self._tau_prev_index).SetFromVector(tau)
-        discrete_state.get_mutable_vector(self._offset_index).SetFromVector(offset)
-        discrete_state.get_mutable_vector(self._flags_index).SetFromVector(
-            [1.0, float(contact)])
+        discrete_state.set_value(self._estimate_index, np.array(estimate))
+        discrete_state.set_value(self._internal_index, np.array(
+            a_hat + z + v + tau + offset + [1.0, float(contact)]))

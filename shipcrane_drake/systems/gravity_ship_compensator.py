@@ -1,5 +1,7 @@
 """GravityShipCompensator: gravity and ship-motion feed-forward, Eq. 3.2-3.4."""
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
@@ -48,6 +50,13 @@ class GravityShipCompensator(LeafSystem):
         self._state = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self.DeclareStateOutputPort("tau_gravity", self._state)
+        self._minus_g = float(self.g_world[2])
+        # Memos (pure functions, valid for any context): the field of the last
+        # sensor reading, and the feed-forward of the last (q, field). Holding
+        # still on a fixed base both repeat exactly and are not recomputed.
+        # Each memo is one (key, value) tuple, read and replaced whole.
+        self._field_memo = (None, None)
+        self._tau_memo = (None, None)
 
     def field_in_base(self, tilt, acceleration) -> np.ndarray:
         """R(pitch, roll) g + a_ship (Eq. 3.4), m/s^2 in base coordinates."""
@@ -62,10 +71,42 @@ class GravityShipCompensator(LeafSystem):
         """Starts with the upright-gravity feed-forward at q0 (no start-up jump)."""
         context.SetDiscreteState(self._state, self.feedforward(q0))
 
+    def _field(self, tilt, acceleration):
+        """``field_in_base`` of the sensor inputs (numpy arrays), memoised.
+
+        R(pitch, roll) g with g = [0, 0, -g] is -g times the last column of
+        R_BW, i.e. of the last row of R_WB = Ry(pitch) Rx(roll):
+        [-sin(pitch), cos(pitch) sin(roll), cos(pitch) cos(roll)]; the zero
+        terms of the matrix products add exactly nothing, so this equals
+        ``R_BW(pitch, roll) @ g_world`` with four fewer numpy calls.
+        """
+        key = (tilt.tobytes(), acceleration.tobytes())
+        memo = self._field_memo
+        if memo[0] == key:
+            return memo[1]
+        pitch, roll = tilt.tolist()
+        ax, ay, az = acceleration.tolist()
+        cp = math.cos(pitch)
+        minus_g = self._minus_g
+        field = np.array([
+            -math.sin(pitch) * minus_g - ax,
+            cp * math.sin(roll) * minus_g - ay,
+            cp * math.cos(roll) * minus_g - az,
+        ])
+        self._field_memo = (key, field)
+        return field
+
     def _update(self, context, discrete_state):
         q = self._q.Eval(context)
         if self.ship_compensation:
-            tau = self.feedforward(q, self._tilt.Eval(context), self._accel.Eval(context))
+            field = self._field(self._tilt.Eval(context), self._accel.Eval(context))
         else:
-            tau = self.feedforward(q)
-        discrete_state.get_mutable_vector(self._state).SetFromVector(tau)
+            field = self.g_world
+        key = (q.tobytes(), field.tobytes())
+        memo = self._tau_memo
+        if memo[0] == key:
+            tau = memo[1]
+        else:
+            tau = -self.model.gravity_matrix(q) @ field
+            self._tau_memo = (key, tau)
+        discrete_state.set_value(self._state, tau)

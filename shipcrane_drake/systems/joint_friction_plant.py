@@ -1,7 +1,11 @@
 """Actuators, transmissions and joint friction of all six joints (Sec. 3.4, 3.5.1).
 
-One vectorised Drake ``LeafSystem`` between the motor commands and the joint
-efforts that a ``MultibodyPlant`` applies; see :class:`JointFrictionPlant`.
+A Drake system between the motor commands and the joint efforts that a
+``MultibodyPlant`` applies; see :class:`JointFrictionPlant`. It is a small
+``Diagram``: one Python ``LeafSystem`` holds the friction elements (their
+state and its update), and the transmission arithmetic that runs every step
+on the motor command (``tau_joint``, ``load_cell_force``, ``tau_friction``)
+is done by Drake's C++ ``Adder``, ``Demultiplexer`` and ``Gain`` systems.
 """
 
 from __future__ import annotations
@@ -10,7 +14,8 @@ import math
 import numbers
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Adder, Demultiplexer, Gain
 
 from .. import friction as fr
 from ..parameters import NUM_JOINTS, FrictionParameters, friction_parameters
@@ -35,7 +40,7 @@ def _real(name, value):
     return value
 
 
-class JointFrictionPlant(LeafSystem):
+class JointFrictionPlant(Diagram):
     """Motors, transmissions and simulated friction of joints 1-6.
 
     Garretson (2005): friction models of Sec. 3.4 (Eq. 3.8-3.10, Table C.1,
@@ -108,7 +113,7 @@ class JointFrictionPlant(LeafSystem):
         damping_ratio=fr.DEFAULT_DAMPING_RATIO,
         parameters: FrictionParameters | None = None,
     ):
-        super().__init__()
+        Diagram.__init__(self)
         period_s = _real("period_s", period_s)
         if not 0.0 < period_s <= _MAX_PERIOD_S:
             raise ValueError(
@@ -222,66 +227,112 @@ class JointFrictionPlant(LeafSystem):
         self._neg_s0 = -self.sigma0
         self._neg_s1 = -self.sigma1
 
-        # ---- ports and state ---------------------------------------------
+        # ---- the diagram -------------------------------------------------
+        # tau_joint = N (tau_motor + f), load cells = (2 pi r / L) (tau_motor
+        # + f) of joints 1-3, tau_friction = N f, with f (friction side) the
+        # friction elements' state output: element-wise products and one sum,
+        # the same operations as the numpy expressions they replace.
+        builder = DiagramBuilder()
+        elements = builder.AddSystem(
+            _FrictionElements(
+                period_s=period_s,
+                elastic_ratio=elastic_ratio,
+                friction_enabled=self.friction_enabled,
+                screw_joints=self._screw_joints,
+                direct_joints=self._direct_joints,
+                neg_s0=self._neg_s0,
+                neg_s1=self._neg_s1,
+                joint_ratio=self.joint_ratio,
+            )
+        )
+        elements.set_name("friction_elements")
+        total = builder.AddSystem(Adder(2, NUM_JOINTS))
+        total.set_name("tau_motor_plus_friction")
+        transmissions = builder.AddSystem(Gain(self.joint_ratio))
+        transmissions.set_name("transmissions")
+        friction_at_joints = builder.AddSystem(Gain(self.joint_ratio))
+        friction_at_joints.set_name("friction_at_joints")
+        screw_split = builder.AddSystem(Demultiplexer([_NUM_SCREW, NUM_JOINTS - _NUM_SCREW]))
+        screw_split.set_name("screw_joints")
+        load_cells = builder.AddSystem(Gain(self.screw_ratio))
+        load_cells.set_name("load_cells")
+        friction = elements.GetOutputPort("friction")
+        builder.ExportInput(elements.GetInputPort("tau_motor"), "tau_motor")
+        builder.ConnectInput("tau_motor", total.get_input_port(0))
+        builder.ExportInput(elements.GetInputPort("joint_state"), "joint_state")
+        builder.Connect(friction, total.get_input_port(1))
+        builder.Connect(friction, friction_at_joints.get_input_port())
+        builder.Connect(total.get_output_port(), transmissions.get_input_port())
+        builder.Connect(total.get_output_port(), screw_split.get_input_port(0))
+        builder.Connect(screw_split.get_output_port(0), load_cells.get_input_port())
+        builder.ExportOutput(transmissions.get_output_port(), "tau_joint")
+        builder.ExportOutput(friction_at_joints.get_output_port(), "tau_friction")
+        builder.ExportOutput(friction, "tau_friction_motor")
+        builder.ExportOutput(load_cells.get_output_port(), "load_cell_force")
+        builder.ExportOutput(elements.GetOutputPort("bristle_deflection"), "bristle_deflection")
+        builder.BuildInto(self)
+        self._elements = elements
+
+    # ------------------------------------------------------------------
+    def bristle_state(self, context):
+        """(z on the friction side, its elastic rate, |F_load| used) from a context.
+
+        ``context``: this system's context, or a root context containing it.
+        """
+        try:
+            inner = self.GetSubsystemContext(self._elements, context)
+        except RuntimeError:
+            inner = self._elements.GetMyContextFromRoot(context)
+        x = inner.get_discrete_state(self._elements.state_index).get_value()
+        return x[_Z].copy(), x[_ZDOT].copy(), x[_FLOAD].copy()
+
+
+class _FrictionElements(LeafSystem):
+    """The friction elements of :class:`JointFrictionPlant` (its state and update).
+
+    Input ports ``tau_motor`` (6), ``joint_state`` (12); output ports
+    ``friction`` (6, the signed friction on the friction side, a state
+    output) and ``bristle_deflection`` (6).
+    """
+
+    def __init__(self, *, period_s, elastic_ratio, friction_enabled, screw_joints,
+                 direct_joints, neg_s0, neg_s1, joint_ratio):
+        super().__init__()
+        self.period_s = period_s
+        self.elastic_ratio = elastic_ratio
+        self._screw_joints = screw_joints
+        self._direct_joints = direct_joints
+        self._joint_ratio = joint_ratio
+        self._neg_s0_list = neg_s0.tolist()
+        self._neg_s1_list = neg_s1.tolist()
         self._tau_port = self.DeclareVectorInputPort("tau_motor", NUM_JOINTS)
         self._state_port = self.DeclareVectorInputPort("joint_state", 2 * NUM_JOINTS)
-        self._xd_index = self.DeclareDiscreteState(_STATE_SIZE)
-        tau_ticket = self.input_port_ticket(self._tau_port.get_index())
-        prerequisites = {tau_ticket, self.xd_ticket()}
-        self.DeclareVectorOutputPort(
-            "tau_joint", NUM_JOINTS, self._calc_tau_joint, prerequisites
-        )
-        self.DeclareVectorOutputPort(
-            "tau_friction", NUM_JOINTS, self._calc_tau_friction, {self.xd_ticket()}
-        )
-        self.DeclareVectorOutputPort(
-            "tau_friction_motor",
-            NUM_JOINTS,
-            self._calc_tau_friction_motor,
-            {self.xd_ticket()},
-        )
-        self.DeclareVectorOutputPort(
-            "load_cell_force", _NUM_SCREW, self._calc_load_cell, prerequisites
-        )
+        self.state_index = self.DeclareDiscreteState(_STATE_SIZE)
+        # The signed friction of the state above, -(sigma0 z + sigma1 w)
+        # (friction side), kept as its own group: the update computes it once
+        # and it is a state output port. It equals that expression of the
+        # state at all times, since only the update changes either (the model
+        # value is the expression at the zero state, -0.0).
+        self._friction_index = self.DeclareDiscreteState(neg_s0 * 0.0 + neg_s1 * 0.0)
+        self.DeclareStateOutputPort("friction", self._friction_index)
         self.DeclareVectorOutputPort(
             "bristle_deflection",
             NUM_JOINTS,
             self._calc_bristle_deflection,
-            {self.xd_ticket()},
+            {self.discrete_state_ticket(self.state_index)},
         )
-        if self.friction_enabled:
+        if friction_enabled:
             self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
 
-    # ------------------------------------------------------------------
-    def _friction_motor(self, context):
-        """Signed friction on the friction side (motor for 1-3), from the state."""
-        x = context.get_discrete_state(self._xd_index).get_value()
-        return self._neg_s0 * x[_Z] + self._neg_s1 * x[_ZDOT]
-
-    def _calc_tau_friction_motor(self, context, output):
-        output.SetFromVector(self._friction_motor(context))
-
-    def _calc_tau_friction(self, context, output):
-        output.SetFromVector(self.joint_ratio * self._friction_motor(context))
-
-    def _calc_tau_joint(self, context, output):
-        tau = self._tau_port.Eval(context)
-        output.SetFromVector(self.joint_ratio * (tau + self._friction_motor(context)))
-
-    def _calc_load_cell(self, context, output):
-        tau = self._tau_port.Eval(context)[:_NUM_SCREW]
-        f = self._friction_motor(context)[:_NUM_SCREW]
-        output.SetFromVector(self.screw_ratio * (tau + f))
-
     def _calc_bristle_deflection(self, context, output):
-        x = context.get_discrete_state(self._xd_index).get_value()
-        output.SetFromVector(x[_Z] / self.joint_ratio)
+        x = context.get_discrete_state(self.state_index).get_value()
+        output.set_value(x[_Z] / self._joint_ratio)
 
     def _update(self, context, discrete_state):
         """One period of the bristles, exact for the sampled velocity held."""
         tau = self._tau_port.Eval(context).tolist()
         v = self._state_port.Eval(context).tolist()
-        x = context.get_discrete_state(self._xd_index).get_value().tolist()
+        x = context.get_discrete_state(self.state_index).get_value().tolist()
         h = self.period_s
         rho = self.elastic_ratio
         exp = math.exp
@@ -303,10 +354,8 @@ class JointFrictionPlant(LeafSystem):
             # Eq. 3.10 with the commanded motor torque.
             magnitude = (1.0 + q1 * abs(speed_signed)) * (q2 + q3 * abs(t) + q4 * t * t)
             new[j], new[6 + j] = step(x[j], speed_signed, magnitude / s0, h, rho)
-        discrete_state.get_mutable_vector(self._xd_index).SetFromVector(new)
-
-    # ------------------------------------------------------------------
-    def bristle_state(self, context):
-        """(z on the friction side, its elastic rate, |F_load| used) from a context."""
-        x = context.get_discrete_state(self._xd_index).get_value()
-        return x[_Z].copy(), x[_ZDOT].copy(), x[_FLOAD].copy()
+        discrete_state.set_value(self.state_index, np.array(new))
+        discrete_state.set_value(self._friction_index, np.array([
+            a * z + b * w
+            for a, b, z, w in zip(self._neg_s0_list, self._neg_s1_list, new[_Z], new[_ZDOT])
+        ]))

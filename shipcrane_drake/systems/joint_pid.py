@@ -206,22 +206,38 @@ class JointPidController(LeafSystem):
         self._n = n
         self._phi = math.exp(-self._pole * self._period)
 
-        # Discrete state groups.
+        # Discrete state: tau_pid (its own group, a Drake state output port)
+        # and one group for the rest, laid out below (one read and two writes
+        # per update).
         self._tau_index = self.DeclareDiscreteState(n)
-        self._vm_index = self.DeclareDiscreteState(n)
-        self._integral_index = self.DeclareDiscreteState(n)
-        self._vd_index = self.DeclareDiscreteState(n)
-        self._qd_prev_index = self.DeclareDiscreteState(n)
-        self._qm_prev_index = self.DeclareDiscreteState(n)
-        self._started_index = self.DeclareDiscreteState(1)  # 0: no sample taken yet
+        self._internal_index = self.DeclareDiscreteState(5 * n + 1)
+        self._vd_slice = slice(0, n)
+        self._vm_slice = slice(n, 2 * n)
+        self._qd_prev_slice = slice(2 * n, 3 * n)
+        self._qm_prev_slice = slice(3 * n, 4 * n)
+        self._integral_slice = slice(4 * n, 5 * n)
+        self._started_offset = 5 * n  # 0: no sample taken yet
 
         self._q_desired = self.DeclareVectorInputPort("q_desired", n)
         self._q_measured = self.DeclareVectorInputPort("q_measured", n)
         self.DeclareStateOutputPort("tau_pid", self._tau_index)
-        self.DeclareStateOutputPort("v_filtered", self._vm_index)
-        self.DeclareStateOutputPort("integral_torque", self._integral_index)
+        internal = {self.discrete_state_ticket(self._internal_index)}
+        self.DeclareVectorOutputPort("v_filtered", n, self._calc_v_filtered, internal)
+        self.DeclareVectorOutputPort("integral_torque", n, self._calc_integral, internal)
 
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+        # Plain-float constants of the update (same values as the numpy forms:
+        # (1 - phi), ki T / 2 evaluated as (ki * T) * 0.5).
+        self._constants = tuple(
+            zip(
+                self._kp.tolist(),
+                ((self._ki * self._period) * 0.5).tolist(),
+                self._kd1.tolist(),
+                self._kd2.tolist(),
+                self._limit.tolist(),
+            )
+        )
 
     # ---- properties -------------------------------------------------------
     @property
@@ -270,45 +286,55 @@ class JointPidController(LeafSystem):
             "integral_torque", integral_torque, n, nonnegative=False)
         integral = np.clip(integral, -self._limit, self._limit)
         context = self._own_context(context)
-        state = context.get_mutable_discrete_state()
-        state.get_mutable_vector(self._qm_prev_index).SetFromVector(qm - vm * self._period)
-        state.get_mutable_vector(self._qd_prev_index).SetFromVector(qd - vd * self._period)
-        state.get_mutable_vector(self._vm_index).SetFromVector(vm)
-        state.get_mutable_vector(self._vd_index).SetFromVector(vd)
-        state.get_mutable_vector(self._integral_index).SetFromVector(integral)
-        state.get_mutable_vector(self._tau_index).SetFromVector(
-            self._kp * (qd - qm) + integral + self._kd1 * vd - self._kd2 * vm
+        internal = np.concatenate(
+            [vd, vm, qd - vd * self._period, qm - vm * self._period, integral, [1.0]]
         )
-        state.get_mutable_vector(self._started_index).SetAtIndex(0, 1.0)
+        context.SetDiscreteState(self._internal_index, internal)
+        context.SetDiscreteState(
+            self._tau_index, self._kp * (qd - qm) + integral + self._kd1 * vd - self._kd2 * vm
+        )
 
     def _own_context(self, context):
         return own_context(self, context)
 
-    # ---- the update -------------------------------------------------------
+    # ---- outputs and the update --------------------------------------------
+    def _calc_v_filtered(self, context, output):
+        output.set_value(context.get_discrete_state(self._internal_index).value()[self._vm_slice])
+
+    def _calc_integral(self, context, output):
+        output.set_value(context.get_discrete_state(self._internal_index).value()[self._integral_slice])
+
     def _update(self, context, discrete_state):
-        qd = self._q_desired.Eval(context)
-        qm = self._q_measured.Eval(context)
-        e = qd - qm
-        xd = context.get_discrete_state()
-        started = xd.get_vector(self._started_index).GetAtIndex(0) > 0.5
-        vd = xd.get_vector(self._vd_index).CopyToVector()
-        vm = xd.get_vector(self._vm_index).CopyToVector()
-        integral = xd.get_vector(self._integral_index).CopyToVector()
-        if started:
-            qd_prev = xd.get_vector(self._qd_prev_index).CopyToVector()
-            qm_prev = xd.get_vector(self._qm_prev_index).CopyToVector()
+        # Plain floats: the same operations, in the same order, as the numpy
+        # form in the class docstring (six joints: numpy's per-call overhead
+        # would dominate).
+        qd = self._q_desired.Eval(context).tolist()
+        qm = self._q_measured.Eval(context).tolist()
+        x = context.get_discrete_state(self._internal_index).value().tolist()
+        n = self._n
+        tau = [0.0] * n
+        new = x[:]
+        if x[self._started_offset] > 0.5:
             T, phi = self._period, self._phi
-            vd = phi * vd + (1.0 - phi) * (qd - qd_prev) / T
-            vm = phi * vm + (1.0 - phi) * (qm - qm_prev) / T
-            e_prev = qd_prev - qm_prev
-            integral = np.clip(
-                integral + self._ki * T * 0.5 * (e_prev + e), -self._limit, self._limit
-            )
-        tau = self._kp * e + integral + self._kd1 * vd - self._kd2 * vm
-        discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
-        discrete_state.get_mutable_vector(self._vm_index).SetFromVector(vm)
-        discrete_state.get_mutable_vector(self._vd_index).SetFromVector(vd)
-        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(integral)
-        discrete_state.get_mutable_vector(self._qd_prev_index).SetFromVector(qd)
-        discrete_state.get_mutable_vector(self._qm_prev_index).SetFromVector(qm)
-        discrete_state.get_mutable_vector(self._started_index).SetAtIndex(0, 1.0)
+            one_minus_phi = 1.0 - phi
+            for j, (kp, ki_half_T, kd1, kd2, limit) in enumerate(self._constants):
+                qdj, qmj = qd[j], qm[j]
+                qd_prev, qm_prev = x[2 * n + j], x[3 * n + j]
+                e = qdj - qmj
+                vd = phi * x[j] + one_minus_phi * (qdj - qd_prev) / T
+                vm = phi * x[n + j] + one_minus_phi * (qmj - qm_prev) / T
+                integral = x[4 * n + j] + ki_half_T * ((qd_prev - qm_prev) + e)
+                if integral < -limit:
+                    integral = -limit
+                elif integral > limit:
+                    integral = limit
+                tau[j] = kp * e + integral + kd1 * vd - kd2 * vm
+                new[j], new[n + j], new[4 * n + j] = vd, vm, integral
+        else:
+            for j, (kp, _, kd1, kd2, _) in enumerate(self._constants):
+                tau[j] = kp * (qd[j] - qm[j]) + x[4 * n + j] + kd1 * x[j] - kd2 * x[n + j]
+        new[2 * n : 3 * n] = qd
+        new[3 * n : 4 * n] = qm
+        new[self._started_offset] = 1.0
+        discrete_state.set_value(self._tau_index, np.array(tau))
+        discrete_state.set_value(self._internal_index, np.array(new))

@@ -5,6 +5,7 @@ Sec. 4.2 (the studies feed the time-derivative of a desired path, assumption 3:
 smooth commands).
 """
 
+import bisect
 import dataclasses
 from dataclasses import field
 from typing import List
@@ -98,10 +99,33 @@ class JoystickRateSource(LeafSystem):
             + [np.zeros(6)]
         )
         self._durations = np.array([s.duration_s for s in segments] + [1.0])
-        self.DeclareVectorOutputPort("cartesian_velocity", 6, self._calc_cartesian)
-        self.DeclareVectorOutputPort("joint_velocity", 6, self._calc_joint)
-        self.DeclareVectorOutputPort("mode", 1, self._calc_mode)
-        self.DeclareVectorOutputPort("segment_index", 1, self._calc_index)
+        # Per-step fast path (the IK reads two of these ports every step):
+        # plain-float segment table, the commands at zero speed (the same
+        # values, signed zeros included, as command * 0.0) and a one-entry
+        # memo of the last time located (the outputs depend on time only, so
+        # the memo is valid for any context).
+        self._num_segments = len(self.segments)
+        self._starts_list = self._starts.tolist()
+        self._durations_list = self._durations.tolist()
+        self._cartesian_at_rest = [row * 0.0 for row in self._cartesian]
+        self._joint_at_rest = [row * 0.0 for row in self._joint]
+        self._mode_list = self._mode.tolist()
+        self._memo = (None, (self._num_segments, 0.0))  # (t, located), replaced whole
+        # The outputs depend on time only; one that is the same at every time
+        # (no segment of its kind, a single mode, no segment at all) depends
+        # on nothing, so Drake computes it once instead of every step.
+        time_only = {self.time_ticket()}
+        constant = {self.nothing_ticket()}
+        has_cartesian = any(s.mode == "cartesian" for s in self.segments)
+        has_joint = any(s.mode == "joint" for s in self.segments)
+        single_mode = len(set(self._mode_list)) == 1
+        self.DeclareVectorOutputPort(
+            "cartesian_velocity", 6, self._calc_cartesian, time_only if has_cartesian else constant)
+        self.DeclareVectorOutputPort(
+            "joint_velocity", 6, self._calc_joint, time_only if has_joint else constant)
+        self.DeclareVectorOutputPort("mode", 1, self._calc_mode, constant if single_mode else time_only)
+        self.DeclareVectorOutputPort(
+            "segment_index", 1, self._calc_index, time_only if self.segments else constant)
 
     @property
     def end_time_s(self) -> float:
@@ -112,14 +136,22 @@ class JoystickRateSource(LeafSystem):
 
     def _locate(self, t: float):
         """(segment index, profile scale 1/s) at time t."""
-        k = int(np.searchsorted(self._starts, t, side="right")) - 1
-        if k >= len(self.segments) or k < 0:
-            return len(self.segments), 0.0
-        tau = t - self._starts[k]
-        T = self._durations[k]
-        if tau >= T:
-            return k, 0.0
-        return k, (1.0 - np.cos(2.0 * np.pi * tau / T)) / T
+        memo = self._memo
+        if t == memo[0]:
+            return memo[1]
+        n = self._num_segments
+        k = bisect.bisect_right(self._starts_list, t) - 1  # = searchsorted(side="right") - 1
+        if k >= n or k < 0:
+            result = (n, 0.0)
+        else:
+            tau = t - self._starts_list[k]
+            T = self._durations_list[k]
+            if tau >= T:
+                result = (k, 0.0)
+            else:
+                result = (k, (1.0 - np.cos(2.0 * np.pi * tau / T)) / T)
+        self._memo = (t, result)
+        return result
 
     def velocity_at(self, t: float):
         """(cartesian_velocity, joint_velocity, mode) at time t (numpy)."""
@@ -128,16 +160,16 @@ class JoystickRateSource(LeafSystem):
 
     def _calc_cartesian(self, context, output: BasicVector):
         k, scale = self._locate(context.get_time())
-        output.SetFromVector(self._cartesian[k] * scale)
+        output.set_value(self._cartesian[k] * scale if scale else self._cartesian_at_rest[k])
 
     def _calc_joint(self, context, output: BasicVector):
         k, scale = self._locate(context.get_time())
-        output.SetFromVector(self._joint[k] * scale)
+        output.set_value(self._joint[k] * scale if scale else self._joint_at_rest[k])
 
     def _calc_mode(self, context, output: BasicVector):
         k, _ = self._locate(context.get_time())
-        output.SetAtIndex(0, self._mode[k])
+        output.SetAtIndex(0, self._mode_list[k])
 
     def _calc_index(self, context, output: BasicVector):
         k, _ = self._locate(context.get_time())
-        output.SetAtIndex(0, -1.0 if k >= len(self.segments) else float(k))
+        output.SetAtIndex(0, -1.0 if k >= self._num_segments else float(k))

@@ -4,7 +4,11 @@ Sec. 2.3.1-2.3.3, Eq. 2.4-2.6: q-dot = J^-1 X-dot (Cartesian mode), or the
 joint command itself (direct joint control), integrated to q_desired.
 """
 
+import math
+import operator
+
 import numpy as np
+from numpy.linalg import _umath_linalg
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..controller_model import ControllerModel
@@ -59,7 +63,7 @@ class ResolvedRateIK(LeafSystem):
         cartesian_velocity (6): [angular rad/s; translational m/s], base coordinates.
         joint_velocity (6): rad/s (m/s, joint 3).
         mode (1): 0 Cartesian, 1 joint.
-    Output ports (state, no feedthrough):
+    Output ports (discrete state, no feedthrough):
         q_desired (6): rad (m, joint 3).
         v_desired (6): the rate actually integrated this step, rad/s (m/s).
         x_reference (12): commanded path: position (3, m), then R_ref row-major (9).
@@ -94,30 +98,41 @@ class ResolvedRateIK(LeafSystem):
         self._cart = self.DeclareVectorInputPort("cartesian_velocity", 6)
         self._joint = self.DeclareVectorInputPort("joint_velocity", 6)
         self._mode = self.DeclareVectorInputPort("mode", 1)
-        # State layout: q_d (6) | v_d (6) | p_ref (3) | R_ref (9) | status (2)
+        # Layout of `initial_state` (and of the outputs): q_d (6) | v_d (6) |
+        # p_ref (3) | R_ref (9) | status (2). Each output is its own discrete
+        # state group, so the four ports are Drake state output ports (no
+        # Python call when they are read).
         self._slices = {
             "q_desired": slice(0, 6),
             "v_desired": slice(6, 12),
             "x_reference": slice(12, 24),
             "status": slice(24, 26),
         }
-        self._state = self.DeclareDiscreteState(26)
+        self._groups = {
+            name: self.DeclareDiscreteState(sl.stop - sl.start) for name, sl in self._slices.items()
+        }
+        self._q_group = self._groups["q_desired"]
+        self._v_group = self._groups["v_desired"]
+        self._x_group = self._groups["x_reference"]
+        self._status_group = self._groups["status"]
         self.DeclarePeriodicDiscreteUpdateEvent(self.h, 0.0, self._update)
-        for name, sl in self._slices.items():
-            self.DeclareVectorOutputPort(
-                name,
-                sl.stop - sl.start,
-                self._make_output(sl),
-                prerequisites_of_calc={self.discrete_state_ticket(self._state)},
-            )
-
-    def _make_output(self, sl):
-        def calc(context, output: BasicVector):
-            output.SetFromVector(context.get_discrete_state(self._state).value()[sl])
-
-        return calc
+        for name, group in self._groups.items():
+            self.DeclareStateOutputPort(name, group)
+        self._lower_list = self.q_lower.tolist()
+        self._upper_list = self.q_upper.tolist()
+        # Memo of the last update (a pure function of the inputs and of q_d,
+        # X_ref: holding still, the same step repeats exactly and is not
+        # recomputed) and of the last Jacobian (the step's condition check at
+        # the new q_d is the next step's J(q_d)). Valid for any context.
+        # Each memo is one (key, value) tuple, read and replaced whole.
+        self._memo = (None, None)
+        self._jacobian_memo = (None, None)
+        # (positions as bytes, upper bound of sigma_max, lower bound of
+        # sigma_min) of the Jacobian there (see _condition_below_limit).
+        self._sv_bounds = None
 
     def initial_state(self, q0) -> np.ndarray:
+        """q_d | v_d | p_ref | R_ref | status (26) at rest at q0 with X_ref = FK(q0)."""
         q0 = np.asarray(q0, dtype=float)
         X = self.model.end_effector_pose(q0)
         state = np.zeros(26)
@@ -128,53 +143,155 @@ class ResolvedRateIK(LeafSystem):
 
     def set_initial_state(self, context, q0) -> None:
         """Starts at rest at q0 with X_ref = FK(q0). ``context`` is this system's."""
-        context.SetDiscreteState(self._state, self.initial_state(q0))
+        state = self.initial_state(q0)
+        for name, sl in self._slices.items():
+            context.SetDiscreteState(self._groups[name], state[sl])
 
     def condition_number(self, q) -> float:
         s = np.linalg.svd(self.model.jacobian(q), compute_uv=False)
         return np.inf if s[-1] == 0 else float(s[0] / s[-1])
 
+    def _jacobian_at(self, q, key):
+        memo = self._jacobian_memo
+        if memo[0] == key:
+            return memo[1]
+        J = self.model.jacobian(q)
+        self._jacobian_memo = (key, J)
+        return J
+
     def _update(self, context, discrete_state):
-        x = context.get_discrete_state(self._state).value()
-        q = x[0:6]
-        p_ref = x[12:15]
-        R_ref = x[15:24].reshape(3, 3)
-        new = x.copy()
-        new[24:26] = 0.0
+        xd = context.get_discrete_state()
+        q = xd.value(self._q_group)
+        x_ref = xd.value(self._x_group)
+        joint_mode = self._mode.Eval(context)[0] == MODE_JOINT
+        command = (self._joint if joint_mode else self._cart).Eval(context)
+        key = (joint_mode, command.tobytes(), q.tobytes(), x_ref.tobytes())
+        memo = self._memo
+        if memo[0] == key:
+            result = memo[1]
+        else:
+            result = self._step(joint_mode, command, q, key[2], x_ref)
+            self._memo = (key, result)
+        q_new, v_new, x_new, status = result
+        # The update buffer starts as a copy of the state: unchanged groups
+        # need not be written.
+        if q_new is not None:
+            discrete_state.set_value(self._q_group, q_new)
+        discrete_state.set_value(self._v_group, v_new)
+        if x_new is not None:
+            discrete_state.set_value(self._x_group, x_new)
+        discrete_state.set_value(self._status_group, status)
+
+    def _step(self, joint_mode, command, q, q_key, x_ref):
+        """(q_d, v_d, X_ref, status) after one period; None = unchanged."""
         h = self.h
-        if self._mode.Eval(context)[0] == MODE_JOINT:
-            qdot = self._joint.Eval(context)
+        if joint_mode:
+            qdot = command
             q_new = q + h * qdot
-            hit = ((q_new < self.q_lower) & (qdot < 0)) | ((q_new > self.q_upper) & (qdot > 0))
-            if np.any(hit):
-                new[25] = 1.0
+            status = _STATUS_CLEAR
+            if any(
+                (qi < lo and di < 0) or (qi > hi and di > 0)
+                for qi, di, lo, hi in zip(q_new.tolist(), qdot.tolist(), self._lower_list, self._upper_list)
+            ):
+                status = _STATUS_LIMIT
                 q_new = np.clip(q_new, self.q_lower, self.q_upper)
             X = self.model.end_effector_pose(q_new)
-            new[0:6] = q_new
-            new[6:12] = (q_new - q) / h
-            new[12:15] = X.translation()
-            new[15:24] = X.rotation().matrix().reshape(9)
+            x_new = np.concatenate([X.translation(), X.rotation().matrix().reshape(9)])
+            return q_new, (q_new - q) / h, x_new, status
+        V = command
+        V_list = V.tolist()
+        x_list = x_ref.tolist()
+        R_ref = x_ref[3:12].reshape(3, 3)
+        X = self.model.end_effector_pose(q).GetAsMatrix4()
+        R = X[:3, :3].copy()  # contiguous, as RotationMatrix.matrix() returns it
+        E = (R_ref @ R.T).tolist()  # orientation_error(R_ref, R), in floats below
+        p = X[:3, 3].tolist()
+        gain = self.gain
+        # V + gain e, e = [orientation error; p_ref - p] (same operations as
+        # the numpy form, element by element).
+        rhs = np.array([
+            V_list[0] + gain * (0.5 * (E[2][1] - E[1][2])),
+            V_list[1] + gain * (0.5 * (E[0][2] - E[2][0])),
+            V_list[2] + gain * (0.5 * (E[1][0] - E[0][1])),
+            V_list[3] + gain * (x_list[0] - p[0]),
+            V_list[4] + gain * (x_list[1] - p[1]),
+            V_list[5] + gain * (x_list[2] - p[2]),
+        ])
+        J = self._jacobian_at(q, q_key)
+        # gain * h (< 1) of the present path error is removed per step.
+        qdot = _solve(J, rhs)
+        q_new = q + h * qdot
+        q_list = q_new.tolist()
+        if any(map(operator.lt, q_list, self._lower_list)) or any(
+            map(operator.gt, q_list, self._upper_list)
+        ):
+            return None, _ZERO_RATE, None, _STATUS_LIMIT
+        if not self._condition_below_limit(J, q_key, q_new):
+            return None, _ZERO_RATE, None, _STATUS_SINGULAR
+        p_next = [x_list[0] + h * V_list[3], x_list[1] + h * V_list[4], x_list[2] + h * V_list[5]]
+        if V_list[0] == 0.0 and V_list[1] == 0.0 and V_list[2] == 0.0:
+            R_next = x_list[3:12]  # exp(0) R_ref = R_ref
         else:
-            V = self._cart.Eval(context)
-            p_next = p_ref + h * V[3:6]
-            R_next = rotation_exp(h * V[0:3]) @ R_ref
-            X = self.model.end_effector_pose(q)
-            error = np.concatenate(
-                [orientation_error(R_ref, X.rotation().matrix()), p_ref - X.translation()]
-            )
-            J = self.model.jacobian(q)
-            # gain * h (< 1) of the present path error is removed per step.
-            qdot = np.linalg.solve(J, V + self.gain * error)
-            q_new = q + h * qdot
-            if np.any(q_new < self.q_lower) or np.any(q_new > self.q_upper):
-                new[25] = 1.0
-                new[6:12] = 0.0
-            elif self.condition_number(q_new) > self.condition_limit:
-                new[24] = 1.0
-                new[6:12] = 0.0
-            else:
-                new[0:6] = q_new
-                new[6:12] = qdot
-                new[12:15] = p_next
-                new[15:24] = R_next.reshape(9)
-        discrete_state.get_mutable_vector(self._state).SetFromVector(new)
+            R_next = (rotation_exp(h * V[0:3]) @ R_ref).reshape(9).tolist()
+        return q_new, qdot, np.array(p_next + R_next), _STATUS_CLEAR
+
+    def _condition_below_limit(self, J, q_key, q_new) -> bool:
+        """condition_number(q_new) <= condition_limit, decided as the SVD decides it.
+
+        The SVD is skipped when a rigorous bound settles the question: by
+        Weyl's inequality each singular value moves by at most
+        ||J(q_new) - J(q)||_2 <= ||.||_F from bounds known for J(q) (from its
+        SVD, widened by 1e-12 sigma_max for the SVD's own rounding, or from
+        such a bound one step earlier). When the bound leaves the condition
+        number at least 1e-9 (relative) below the limit, the computed one is
+        below it too (its relative rounding error is of order 1e-16 times the
+        condition number); otherwise the SVD is computed and compared exactly
+        as before. The decision, hence every output, is the same as with the
+        SVD at every step.
+        """
+        key = q_new.tobytes()
+        J_new = self._jacobian_at(q_new, key)
+        bounds = self._sv_bounds
+        if bounds is not None and bounds[0] == q_key:
+            D = J_new - J
+            change = math.sqrt(float(np.vdot(D, D))) * (1.0 + 1e-12)
+            upper, lower = bounds[1] + change, bounds[2] - change
+            if lower > 0.0 and upper < self.condition_limit * lower * (1.0 - 1e-9):
+                self._sv_bounds = (key, upper, lower)
+                return True
+        s = _singular_values(J_new)
+        margin = 1e-12 * float(s[0])
+        self._sv_bounds = (key, float(s[0]) + margin, float(s[-1]) - margin)
+        condition = np.inf if s[-1] == 0 else float(s[0] / s[-1])
+        return not condition > self.condition_limit
+
+
+def _solve(A, b):
+    """np.linalg.solve(A, b) for one square A, without its per-call Python wrapper.
+
+    Calls the same LAPACK gufunc (so the result is bit for bit the same); a
+    singular A (non-finite result) goes through np.linalg.solve, which raises
+    its LinAlgError as before (after numpy's "invalid value" RuntimeWarning
+    of the first call: np.linalg's per-call errstate, which would silence
+    it, costs more than the solve).
+    """
+    x = _umath_linalg.solve1(A, b, signature="dd->d")
+    if not math.isfinite(x.sum()):  # NaN/inf anywhere (or an overflowing sum)
+        return np.linalg.solve(A, b)
+    return x
+
+
+def _singular_values(A):
+    """np.linalg.svd(A, compute_uv=False) (same gufunc; see `_solve`)."""
+    s = _umath_linalg.svd(A, signature="d->d")
+    if not math.isfinite(s.sum()):
+        return np.linalg.svd(A, compute_uv=False)
+    return s
+
+
+_STATUS_CLEAR = np.zeros(2)
+_STATUS_SINGULAR = np.array([1.0, 0.0])  # index STATUS_SINGULARITY_REFUSED
+_STATUS_LIMIT = np.array([0.0, 1.0])  # index STATUS_JOINT_LIMIT
+_ZERO_RATE = np.zeros(6)
+for _constant in (_STATUS_CLEAR, _STATUS_SINGULAR, _STATUS_LIMIT, _ZERO_RATE):
+    _constant.flags.writeable = False

@@ -168,23 +168,41 @@ class TorqueController(LeafSystem):
         self._gain = self._kp + self._ki * self._period  # G of the docstring
 
         d = self._delay
+        # Discrete state: tau_motor (its own group, a Drake state output port)
+        # and one group for the rest: friction (n) | integral (n) | command
+        # history (n d, newest first) | previous tau_d / N (n) | hand-over
+        # offset (n) | [number of valid history samples, contact mode at the
+        # last update, started].
         self._tau_index = self.DeclareDiscreteState(n)
-        self._friction_index = self.DeclareDiscreteState(n)
-        self._integral_index = self.DeclareDiscreteState(n)
-        self._history_index = self.DeclareDiscreteState(n * d)  # newest first
-        self._tau_dm_prev_index = self.DeclareDiscreteState(n)
-        self._offset_index = self.DeclareDiscreteState(n)
-        # [number of valid history samples, contact mode at last update, started]
-        self._flags_index = self.DeclareDiscreteState(3)
+        self._internal_index = self.DeclareDiscreteState(n * (4 + d) + 3)
+        self._friction_slice = slice(0, n)
+        self._integral_slice = slice(n, 2 * n)
+        self._history_slice = slice(2 * n, (2 + d) * n)
+        self._tau_dm_prev_slice = slice((2 + d) * n, (3 + d) * n)
+        self._offset_slice = slice((3 + d) * n, (4 + d) * n)
+        self._flags_slice = slice((4 + d) * n, (4 + d) * n + 3)
 
         self._tau_desired = self.DeclareVectorInputPort("tau_desired", n)
         self._load_cell = self.DeclareVectorInputPort("load_cell_force", n)
         self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
         self._contact = self.DeclareVectorInputPort("contact_mode", 1)
         self.DeclareStateOutputPort("tau_motor", self._tau_index)
-        self.DeclareStateOutputPort("tau_friction_measured", self._friction_index)
+        self.DeclareVectorOutputPort(
+            "tau_friction_measured", n, self._calc_friction_measured,
+            {self.discrete_state_ticket(self._internal_index)})
 
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+        # Plain-float constants of the update (the numpy forms' values:
+        # 1 + G, Ki T, hand-over decay; per joint).
+        self._joint_ratio_list = self._joint_ratio.tolist()
+        self._screw_ratio_list = self._screw_ratio.tolist()
+        self._pi_constants = tuple(zip(
+            self._gain.tolist(), (1.0 + self._gain).tolist(), (self._ki * self._period).tolist()))
+        self._kp_list = self._kp.tolist()
+        self._ki_positive = (self._ki > 0).tolist()
+        self._decay_list = self._handover_decay.tolist()
+        self._zeros = [0.0] * n
 
     # ---- properties -------------------------------------------------------
     @property
@@ -226,64 +244,74 @@ class TorqueController(LeafSystem):
         tau = tau_dm if tau_motor is None else vector_argument(
             "tau_motor", tau_motor, n, nonnegative=False)
         context = own_context(self, context)
-        state = context.get_mutable_discrete_state()
-        state.get_mutable_vector(self._tau_index).SetFromVector(tau)
-        state.get_mutable_vector(self._friction_index).SetFromVector(np.zeros(n))
-        state.get_mutable_vector(self._integral_index).SetFromVector(
-            np.where(self._ki > 0, tau, 0.0))
-        state.get_mutable_vector(self._history_index).SetFromVector(
-            np.tile(tau, self._delay))
-        state.get_mutable_vector(self._tau_dm_prev_index).SetFromVector(tau_dm)
-        state.get_mutable_vector(self._offset_index).SetFromVector(np.zeros(n))
-        state.get_mutable_vector(self._flags_index).SetFromVector(
-            [float(self._delay), 0.0, 1.0])
+        context.SetDiscreteState(self._tau_index, tau)
+        context.SetDiscreteState(self._internal_index, np.concatenate([
+            np.zeros(n),  # friction
+            np.where(self._ki > 0, tau, 0.0),  # integral
+            np.tile(tau, self._delay),  # history
+            tau_dm,
+            np.zeros(n),  # offset
+            [float(self._delay), 0.0, 1.0],
+        ]))
 
-    # ---- the update -------------------------------------------------------
+    # ---- output and the update ---------------------------------------------
+    def _calc_friction_measured(self, context, output):
+        output.set_value(context.get_discrete_state(self._internal_index).value()[self._friction_slice])
+
     def _update(self, context, discrete_state):
+        # Plain floats, the same operations in the same order as the numpy
+        # form of the class docstring.
         n, d = self._n, self._delay
-        xd = context.get_discrete_state()
-        tau_prev = xd.get_vector(self._tau_index).CopyToVector()
-        integral = xd.get_vector(self._integral_index).CopyToVector()
-        history = xd.get_vector(self._history_index).CopyToVector()
-        tau_dm_prev = xd.get_vector(self._tau_dm_prev_index).CopyToVector()
-        offset = xd.get_vector(self._offset_index).CopyToVector()
-        valid, contact_prev, started = xd.get_vector(self._flags_index).CopyToVector()
+        x = context.get_discrete_state(self._internal_index).value().tolist()
+        integral = x[self._integral_slice]
+        history = x[self._history_slice]
+        tau_dm_prev = x[self._tau_dm_prev_slice]
+        offset = x[self._offset_slice]
+        valid, contact_prev, started = x[self._flags_slice]
         contact_prev = contact_prev > 0.5
         started = started > 0.5
 
-        tau_dm = self._tau_desired.Eval(context) / self._joint_ratio
-        load_cell = self._load_cell.Eval(context)
+        tau_dm = [t / ratio for t, ratio in zip(
+            self._tau_desired.Eval(context).tolist(), self._joint_ratio_list)]
+        load_cell = self._load_cell.Eval(context).tolist()
         if valid >= d:
-            friction = history[(d - 1) * n:] - load_cell / self._screw_ratio
+            oldest = history[(d - 1) * n:]
+            friction = [h - f / rho for h, f, rho in zip(oldest, load_cell, self._screw_ratio_list)]
         else:
-            friction = np.zeros(n)
+            friction = self._zeros
         has_ff = self._feedforward.HasValue(context)
-        ff = self._feedforward.Eval(context) if has_ff else np.zeros(n)
+        ff = self._feedforward.Eval(context).tolist() if has_ff else self._zeros
         contact = bool(self._contact.HasValue(context)
                        and self._contact.Eval(context)[0] >= 0.5)
 
         if not self._enabled:
-            tau = tau_dm.copy()
+            tau = tau_dm
         elif not contact:
-            G = self._gain
-            tau = (G * (tau_dm + friction) + integral) / (1.0 + G)
-            integral = integral + self._ki * self._period * (tau_dm + friction - tau)
+            tau = [0.0] * n
+            new_integral = [0.0] * n
+            for j, (G, one_plus_G, ki_T) in enumerate(self._pi_constants):
+                reference = tau_dm[j] + friction[j]
+                tau_j = (G * reference + integral[j]) / one_plus_G
+                tau[j] = tau_j
+                new_integral[j] = integral[j] + ki_T * (reference - tau_j)
+            integral = new_integral
         else:
             if not contact_prev:
-                offset = (tau_prev - tau_dm_prev) - ff if started else np.zeros(n)
+                if started:
+                    tau_prev = context.get_discrete_state(self._tau_index).value().tolist()
+                    offset = [(a - b) - f for a, b, f in zip(tau_prev, tau_dm_prev, ff)]
+                else:
+                    offset = self._zeros
             elif has_ff:
-                offset = offset * self._handover_decay
-            tau = tau_dm + ff + offset
+                offset = [b * decay for b, decay in zip(offset, self._decay_list)]
+            tau = [t + f + b for t, f, b in zip(tau_dm, ff, offset)]
             # Back-calculation: the PI state that would give this command.
-            integral = np.where(
-                self._ki > 0, tau - self._kp * (tau_dm + friction - tau), 0.0)
+            integral = [
+                (t - kp * (r + f - t)) if positive else 0.0
+                for t, kp, r, f, positive in zip(tau, self._kp_list, tau_dm, friction, self._ki_positive)
+            ]
 
-        history = np.concatenate([tau, history[: (d - 1) * n]])
-        discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
-        discrete_state.get_mutable_vector(self._friction_index).SetFromVector(friction)
-        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(integral)
-        discrete_state.get_mutable_vector(self._history_index).SetFromVector(history)
-        discrete_state.get_mutable_vector(self._tau_dm_prev_index).SetFromVector(tau_dm)
-        discrete_state.get_mutable_vector(self._offset_index).SetFromVector(offset)
-        discrete_state.get_mutable_vector(self._flags_index).SetFromVector(
-            [min(valid + 1.0, float(d)), float(contact), 1.0])
+        discrete_state.set_value(self._tau_index, np.array(tau))
+        discrete_state.set_value(self._internal_index, np.array(
+            friction + integral + tau + history[: (d - 1) * n] + tau_dm + offset
+            + [min(valid + 1.0, float(d)), float(contact), 1.0]))
