@@ -21,14 +21,20 @@ its loggers), as a user runs them; wall time excludes building.
 Then a per-block breakdown of (a)-(c) from a profiled run: every Python
 callback (discrete updates, output-port and cache calculations) of every
 Python LeafSystem is timed (exclusive of the nested callbacks of other
-systems that its port evaluations trigger), per simulated step. "rest" is the
-profiled run's wall time minus the blocks': the plant, Drake's framework, the
-C++ primitives, the loggers and the C++ -> Python dispatch of the callbacks.
-The timing wrappers add ~0.5 us per callback, mostly to "rest".
+systems that its port evaluations trigger), per simulated step, leaving out
+the first simulated second (warm-up). "rest" is the profiled run's wall time
+minus the blocks': the plant, Drake's framework, the C++ primitives, the
+loggers and the C++ -> Python dispatch of the callbacks. The timing wrappers
+add ~0.5 us per callback, mostly to "rest". ``--details`` lists each callback.
+
+Wall times on a shared machine vary by tens of percent from run to run: the
+timing table is the best of ``--repeats`` runs; compare versions by running
+this script on each, or better, alternately.
 
 Usage:
     .venv/bin/python benchmarks/run_benchmarks.py            # 20 s holds, best of 2
     .venv/bin/python benchmarks/run_benchmarks.py --quick    # 4 s holds, 1 repeat
+    .venv/bin/python benchmarks/run_benchmarks.py --details  # per-callback lines
 """
 
 import argparse
@@ -157,9 +163,23 @@ def run_case(case, seconds, profile=False):
 
         rss0 = _rss_kb()
         marks = []
-        run = simulate(config, duration_s=seconds, progress=lambda t, t_end, wall: marks.append(_rss_kb()))
+        warm = {}
+
+        def progress(t, t_end, wall):
+            marks.append(_rss_kb())
+            if timings is not None and not warm and t < t_end:
+                # Profiles leave out the first simulated second (first-step
+                # allocations and cache fills).
+                warm.update(t=t, wall=wall, blocks={k: list(v) for k, v in timings.items()})
+
+        run = simulate(config, duration_s=seconds, progress=progress)
         rss_after_1s = marks[0] if marks else rss0
         wall, sim = run.wall_time_s, run.sim_time_s
+        if warm:
+            wall, sim = wall - warm["wall"], sim - warm["t"]
+            for key, (n, total) in warm["blocks"].items():
+                timings[key][0] -= n
+                timings[key][1] -= total
         solver = run.handles.plant.get_discrete_contact_approximation()
         result.update(solver=str(solver).split(".")[-1], note="")
     result.update(
@@ -280,16 +300,17 @@ def _in_process(case, seconds, profile=False):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="4 s holds, 2 s profiles, 1 repeat")
+    parser.add_argument("--quick", action="store_true", help="4 s holds, 3 s profiles, 1 repeat")
     parser.add_argument("--seconds", type=float, default=None, help="simulated s of (a), (b), (d) [20]")
     parser.add_argument("--repeats", type=int, default=None, help="best of N timing runs [2]")
-    parser.add_argument("--profile-seconds", type=float, default=None, help="profiled run length [5]")
+    parser.add_argument("--profile-seconds", type=float, default=None,
+                        help="profiled run length, of which the first second is warm-up [6]")
     parser.add_argument("--no-profile", action="store_true")
     parser.add_argument("--details", action="store_true", help="per-callback lines in the breakdown")
     args = parser.parse_args(argv)
     hold_s = args.seconds if args.seconds is not None else (4.0 if args.quick else 20.0)
     repeats = args.repeats if args.repeats is not None else (1 if args.quick else 2)
-    prof_s = args.profile_seconds if args.profile_seconds is not None else (2.0 if args.quick else 5.0)
+    prof_s = args.profile_seconds if args.profile_seconds is not None else (3.0 if args.quick else 6.0)
     move_s = min(MOVE_S, hold_s)
 
     import pydrake
@@ -334,7 +355,7 @@ def main(argv=None):
     if args.no_profile:
         return results
     for case in ("a_hold_fixed", "b_hold_ship", "c_cartesian_move"):
-        seconds = min(prof_s, move_s) if case == "c_cartesian_move" else prof_s
+        seconds = min(prof_s, MOVE_S) if case == "c_cartesian_move" else prof_s
         r = _in_process(case, seconds, profile=True)
         steps = r["steps"]
         per_system = collections.defaultdict(dict)
@@ -346,8 +367,8 @@ def main(argv=None):
         total_us = r["wall_s"] / steps * 1e6
         blocks_us = sum(v[1] for d in per_system.values() for v in d.values())
         print()
-        print(f"Per-block cost, {LABELS[case]} (profiled {r['sim_s']:g} s, {total_us:.1f} us/step "
-              f"with the timing wrappers)")
+        print(f"Per-block cost, {LABELS[case]} (profiled {r['sim_s']:g} s after 1 s of warm-up, "
+              f"{total_us:.1f} us/step with the timing wrappers)")
         line = f"  {'system':38s} {'updates/step':>12s} {'us':>6s} {'outputs/step':>13s} {'us':>6s} {'total us':>9s}"
         print(line)
         print("  " + "-" * (len(line) - 2))

@@ -16,7 +16,7 @@ Generated command segments:
 * ``repeatability`` (Sec. 4.3.4): ``count`` random out-and-back moves from
   the start point, seeded; each goes a random distance (uniform between 0.5
   and 1.5 of the mean departure) in a random 3D direction and back along the
-  same path, at the given peak speed, then settles.
+  same path, at the given peak speed (default trapezoid profile), then settles.
 * ``start_from``: begin where another scenario's commands leave the arm
   after a given segment (e.g. "near point D" of the heavy task), found by
   integrating its commands through the resolved-rate IK alone (kinematics,
@@ -37,7 +37,7 @@ from pydrake.common.yaml import yaml_load_typed
 from .config import ConfigError, DiagramConfig
 from .parameters import DATA_DIR
 from .ship_motion import ShipMotionSpec, thesis_ship_motion
-from .systems.joystick import CommandSegment, peak_speed
+from .systems.joystick import CommandSegment, duration_for_peak_speed, peak_speed
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 ANALYSES = ("tracking", "resolution", "repeatability", "friction_extraction")
@@ -352,7 +352,7 @@ def repeatability_commands(rp: Repeatability) -> list[CommandSegment]:
         direction = rng.standard_normal(3)
         direction /= np.linalg.norm(direction)
         distance = rp.mean_departure_m * rng.uniform(0.5, 1.5)
-        duration = 2.0 * distance / rp.peak_speed_m_s  # raised cosine: peak = 2 D / T
+        duration = duration_for_peak_speed(distance, rp.peak_speed_m_s)
         assert math.isclose(peak_speed(distance, duration), rp.peak_speed_m_s)
         out = (distance * direction).tolist()
         back = (-distance * direction).tolist()

@@ -7,6 +7,7 @@ smooth commands).
 
 import bisect
 import dataclasses
+import math
 from dataclasses import field
 from typing import List
 
@@ -27,8 +28,13 @@ class CommandSegment:
     angle, base coordinates) in ``duration_s``. ``mode`` "joint": move the
     joints by ``joint_delta`` (rad, m for joint 3) in ``duration_s``.
 
-    The velocity profile is a raised cosine, v(t) = D (1 - cos(2 pi t / T)) / T:
-    zero velocity and acceleration at both ends, peak 2 D / T at mid-motion.
+    ``profile`` "trapezoid" (default): how an operator moves a joystick —
+    deflect, hold, release: constant speed with raised-cosine ramps of
+    ``ramp_fraction`` of the motion time at each end; peak speed
+    D / ((1 - ramp_fraction) T). ``profile`` "cosine": a raised cosine over the
+    whole motion, v(t) = D (1 - cos(2 pi t / T)) / T, peak 2 D / T. Both have
+    zero velocity and acceleration at both ends (Sec. 4.2, assumption 3:
+    smooth commands). The thesis does not give the profile (docs/studies.md).
     """
 
     name: str = ""
@@ -38,10 +44,16 @@ class CommandSegment:
     translation_m: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     rotation_rad: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     joint_delta: List[float] = field(default_factory=lambda: [0.0] * 6)
+    profile: str = "trapezoid"
+    ramp_fraction: float = 0.25
 
     def validate(self, where: str = "segment") -> list[str]:
         """Problems with this segment, each naming the field (empty if none)."""
         problems = []
+        if self.profile not in PROFILES:
+            problems.append(f"{where}.profile: {self.profile!r} is not one of {list(PROFILES)}")
+        if not np.isfinite(self.ramp_fraction) or not 0.0 < self.ramp_fraction <= 0.5:
+            problems.append(f"{where}.ramp_fraction: {self.ramp_fraction} must be in (0, 0.5]")
         if self.mode not in MODES:
             problems.append(f"{where}.mode: {self.mode!r} is not one of {sorted(MODES)}")
         for name in ("duration_s", "settle_s"):
@@ -61,9 +73,34 @@ class CommandSegment:
         return self.duration_s + self.settle_s
 
 
-def peak_speed(distance: float, duration_s: float) -> float:
-    """Peak speed of the raised-cosine profile over a move of ``distance``."""
-    return 2.0 * distance / duration_s
+PROFILES = ("trapezoid", "cosine")
+
+
+def peak_speed(distance: float, duration_s: float, profile: str = "trapezoid", ramp_fraction: float = 0.25) -> float:
+    """Peak speed of a move of ``distance`` in ``duration_s`` with the given profile."""
+    if profile == "cosine":
+        return 2.0 * distance / duration_s
+    return distance / ((1.0 - ramp_fraction) * duration_s)
+
+
+def duration_for_peak_speed(distance: float, speed: float, profile: str = "trapezoid", ramp_fraction: float = 0.25) -> float:
+    """The motion time that gives ``speed`` as the peak (inverse of peak_speed)."""
+    return distance / speed / (1.0 - ramp_fraction) if profile == "trapezoid" else 2.0 * distance / speed
+
+
+def profile_scale(tau: float, T: float, profile: str, ramp_fraction: float) -> float:
+    """v(tau) / D (1/s) at time tau into a motion of length T (integrates to 1)."""
+    if tau < 0.0 or tau >= T:
+        return 0.0
+    if profile == "cosine":
+        return (1.0 - math.cos(2.0 * math.pi * tau / T)) / T
+    ramp = ramp_fraction * T
+    level = 1.0 / (T - ramp)
+    if tau < ramp:
+        return level * 0.5 * (1.0 - math.cos(math.pi * tau / ramp))
+    if tau > T - ramp:
+        return level * 0.5 * (1.0 - math.cos(math.pi * (T - tau) / ramp))
+    return level
 
 
 class JoystickRateSource(LeafSystem):
@@ -107,6 +144,7 @@ class JoystickRateSource(LeafSystem):
         self._num_segments = len(self.segments)
         self._starts_list = self._starts.tolist()
         self._durations_list = self._durations.tolist()
+        self._profiles = [(seg.profile, seg.ramp_fraction) for seg in segments]
         self._cartesian_at_rest = [row * 0.0 for row in self._cartesian]
         self._joint_at_rest = [row * 0.0 for row in self._joint]
         self._mode_list = self._mode.tolist()
@@ -149,7 +187,8 @@ class JoystickRateSource(LeafSystem):
             if tau >= T:
                 result = (k, 0.0)
             else:
-                result = (k, (1.0 - np.cos(2.0 * np.pi * tau / T)) / T)
+                profile, ramp_fraction = self._profiles[k]
+                result = (k, profile_scale(tau, T, profile, ramp_fraction))
         self._memo = (t, result)
         return result
 

@@ -1,0 +1,111 @@
+"""The per-step fast paths of the blocks give the same numbers as the plain forms.
+
+(Whole-diagram equivalence was checked by comparing logged trajectories before
+and after the speed-up bit for bit; these tests pin the pieces that rely on an
+argument rather than on doing the same arithmetic.)
+"""
+
+import numpy as np
+import pytest
+
+from shipcrane_drake.controller_model import ControllerModel
+from shipcrane_drake.parameters import manipulator_parameters
+from shipcrane_drake.systems.friedland_park import (
+    _mean_slope_of_power_scalar,
+    mean_slope_of_power,
+)
+from shipcrane_drake.systems.joystick import CommandSegment, JoystickRateSource
+from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK, _singular_values, _solve
+
+
+@pytest.fixture(scope="module")
+def model():
+    return ControllerModel("light")
+
+
+def test_controller_model_context_cache_gives_fresh_results(model, rng):
+    fresh = ControllerModel("light")
+    params = manipulator_parameters()
+    lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
+    poses = [lo + (hi - lo) * rng.random(6) for _ in range(5)]
+    # Interleaved queries, repeats included, against a model that only ever
+    # sees one pose at a time.
+    for q in poses + poses[::-1] + poses[:2] * 3:
+        for method in ("jacobian", "gravity_matrix", "mass_matrix"):
+            fresh._contexts = [[None, fresh.plant.CreateDefaultContext()]]  # no reuse at all
+            expected = getattr(fresh, method)(q.copy())
+            assert np.array_equal(getattr(model, method)(q), expected)
+        X, X_fresh = model.end_effector_pose(q), fresh.end_effector_pose(q.copy())
+        assert np.array_equal(X.GetAsMatrix4(), X_fresh.GetAsMatrix4())
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered")
+def test_linear_algebra_shortcuts_equal_numpy_linalg(rng):
+    for _ in range(50):
+        A = rng.standard_normal((6, 6))
+        b = rng.standard_normal(6)
+        assert np.array_equal(_solve(A, b), np.linalg.solve(A, b))
+        assert np.array_equal(_singular_values(A), np.linalg.svd(A, compute_uv=False))
+    with pytest.raises(np.linalg.LinAlgError):
+        _solve(np.zeros((6, 6)), np.ones(6))
+
+
+@pytest.mark.parametrize("margin", [0.5, 1.0 + 1e-7, 1.02, 3.0])
+def test_condition_check_decides_as_the_svd(model, rng, margin, monkeypatch):
+    """The Weyl bound never changes a refuse/accept decision, even near the limit."""
+    import shipcrane_drake.systems.resolved_rate_ik as ik_module
+
+    params = manipulator_parameters()
+    lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
+    q = params.pose("A").copy()
+    limit = margin * ResolvedRateIK(model, lower, upper).condition_number(q)
+    ik = ResolvedRateIK(model, lower, upper, condition_limit=limit)
+    calls = []
+    svd = ik_module._singular_values
+    monkeypatch.setattr(ik_module, "_singular_values", lambda A: calls.append(1) or svd(A))
+    steps, accepted = 300, 0
+    for _ in range(steps):
+        J = ik._jacobian_at(q, q.tobytes())
+        q_new = q + 2e-3 * rng.standard_normal(6)
+        decided = ik._condition_below_limit(J, q.tobytes(), q_new)
+        assert decided == (not ik.condition_number(q_new) > ik.condition_limit)
+        if decided:
+            q, accepted = q_new, accepted + 1
+    if margin == 0.5:
+        assert accepted == 0
+    if margin == 3.0:
+        assert accepted == steps and len(calls) < steps / 2  # the bound did most of the work
+
+
+def test_mean_slope_scalar_equals_vectorised(rng):
+    mu = np.array([2.0, 1.5, 2.0])
+    exponents = np.concatenate([mu, mu, mu - 1.0])
+    for _ in range(2000):
+        scale = 10.0 ** rng.uniform(-12, 1, 3)
+        v0 = rng.standard_normal(3) * scale
+        v1 = np.where(rng.random(3) < 0.3, v0 * (1 + 1e-8 * rng.standard_normal(3)), rng.standard_normal(3) * scale)
+        v1[rng.random(3) < 0.05] = 0.0
+        expected = mean_slope_of_power(v0, v1, mu)
+        v_mid = 0.5 * (v0 + v1)
+        powers = (np.abs(np.array(v0.tolist() + v1.tolist() + v_mid.tolist())) ** exponents).tolist()
+        got = [
+            _mean_slope_of_power_scalar(v0[j], v1[j], mu[j], powers[j], powers[3 + j], powers[6 + j])
+            for j in range(3)
+        ]
+        assert np.array_equal(np.array(got), expected)
+
+
+def test_joystick_constant_ports_equal_the_profile():
+    segments = [
+        CommandSegment(mode="cartesian", duration_s=1.0, settle_s=0.5, translation_m=[0.0, 0.1, -0.2]),
+        CommandSegment(mode="cartesian", duration_s=0.5, rotation_rad=[0.0, 0.0, 0.1]),
+    ]
+    for commands in ([], segments):
+        joystick = JoystickRateSource(commands)
+        context = joystick.CreateDefaultContext()
+        for t in np.linspace(0.0, 2.5, 101):
+            context.SetTime(t)
+            cartesian, joint, mode = joystick.velocity_at(t)
+            assert np.array_equal(joystick.GetOutputPort("cartesian_velocity").Eval(context), cartesian)
+            assert np.array_equal(joystick.GetOutputPort("joint_velocity").Eval(context), joint)
+            assert joystick.GetOutputPort("mode").Eval(context)[0] == mode
