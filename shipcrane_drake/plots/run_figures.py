@@ -523,8 +523,11 @@ def figure_ship_motion(view: RunView) -> Figure:
     top.set_ylabel("base tilt (deg)")
     top.legend(loc="upper right", fontsize=8)
     t, acceleration = view.signal("base_acceleration")
+    from ..parameters import manipulator_parameters
+
+    g = manipulator_parameters().gravity_m_s2
     for k, name in enumerate(("x (longitudinal)", "y (transverse)", "z (vertical)")):
-        bottom.plot(t, acceleration[:, k] / 9.81, label=name)
+        bottom.plot(t, acceleration[:, k] / g, label=name)
     bottom.set_ylabel("base acceleration (g)")
     bottom.set_xlabel("time (s)")
     bottom.legend(loc="upper right", fontsize=8)
