@@ -22,7 +22,6 @@ from pydrake.multibody.tree import (
     ModelInstanceIndex,
     RotationalInertia,
     SpatialInertia,
-    UnitInertia,
 )
 
 from . import urdf_generator

@@ -17,7 +17,7 @@ import dataclasses
 import functools
 from dataclasses import field
 from pathlib import Path
-from typing import List, Optional
+from typing import List
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed

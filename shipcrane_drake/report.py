@@ -572,14 +572,11 @@ def _segment_ratio(base, other):
 
 def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[dict]:
     """The thesis's qualitative findings of one study, measured on our runs."""
-    from .scenario import thesis_results
-
     study = scenario.name
     roles = _variant_roles(scenario, results_by_variant)
     if "base" not in roles:
         return []
     base = results_by_variant[roles["base"]]["metrics"]
-    thesis = thesis_results().results.get(scenario.thesis_result)
     findings = []
 
     if "no_compensation" in roles:

@@ -1,6 +1,5 @@
 """Every notebook executes (short mode), so none can rot."""
 
-import os
 from pathlib import Path
 
 import pytest

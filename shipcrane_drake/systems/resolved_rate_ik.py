@@ -9,7 +9,7 @@ import operator
 
 import numpy as np
 from numpy.linalg import _umath_linalg
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from ..controller_model import ControllerModel
 from .joystick import MODE_JOINT
