@@ -12,7 +12,7 @@ from typing import List, Optional
 
 import numpy as np
 
-from .parameters import NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
+from .parameters import NUM_JOINTS, PayloadSpec, manipulator_parameters
 from .ship_motion import ShipMotionSpec
 from .systems.joystick import CommandSegment
 
@@ -221,7 +221,3 @@ class DiagramConfig:
         if problems:
             raise ConfigError(problems)
         return self
-
-
-def known_gain_sets() -> list[str]:
-    return [g.name for g in controller_parameters().gain_sets]

@@ -117,10 +117,9 @@ class DiagramHandles:
             system.set_initial_state(system.GetMyMutableContextFromRoot(root_context), self.q0)
         tau_hold = self.systems["gravity"].feedforward(self.q0)
         torque_controller = self.systems["torque_controller"]
-        if hasattr(torque_controller, "set_initial_state"):
-            torque_controller.set_initial_state(
-                torque_controller.GetMyMutableContextFromRoot(root_context), tau_hold[SCREW_JOINTS]
-            )
+        torque_controller.set_initial_state(
+            torque_controller.GetMyMutableContextFromRoot(root_context), tau_hold[SCREW_JOINTS]
+        )
 
     def logs(self, root_context) -> dict:
         """signal name -> (times (n,), values (n, width)) of every logged signal."""

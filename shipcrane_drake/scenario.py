@@ -282,7 +282,9 @@ class Scenario:
         config = copy.deepcopy(self.diagram)
         config.commands = self.expanded_commands_or_empty()
         if variant.max_segments is not None:
-            keep = _first_moves(config.commands, variant.max_segments, generated=self.repeatability is not None, base=len(self.diagram.commands))
+            keep = _first_moves(
+                variant.max_segments, generated=self.repeatability is not None, base=len(self.diagram.commands)
+            )
             config.commands = config.commands[:keep]
         for name in ("friction_compensation", "plant_friction", "ship_compensation"):
             value = getattr(variant, name)
@@ -305,7 +307,7 @@ class Scenario:
         return sum(c.total_s for c in config.commands) or 1.0
 
 
-def _first_moves(commands, count, generated, base) -> int:
+def _first_moves(count, generated, base) -> int:
     """Number of command segments covering the first ``count`` moves.
 
     For generated out-and-back moves (repeatability) a move is two segments.
