@@ -117,11 +117,9 @@ import math
 from typing import List, Optional, Sequence
 
 import numpy as np
-from pydrake.common.cpp_param import List as CppList
-from pydrake.common.value import AbstractValue, Value
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform
-from pydrake.multibody.math import SpatialAcceleration
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (
     BodyIndex,
@@ -134,8 +132,14 @@ from pydrake.multibody.tree import (
     SpatialInertia,
     UnitInertia,
 )
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    MatrixGain,
+    Multiplexer,
+    PassThrough,
+    Sine,
+)
 
 from .parameters import manipulator_parameters, ship_motion_parameters
 
@@ -588,20 +592,31 @@ def add_ship_deck(
 # --------------------------------------------------------------------------
 # Systems
 # --------------------------------------------------------------------------
-class ShipMotionDriver(LeafSystem):
+class ShipMotionDriver(Diagram):
     """Commands the deck and reads the base's sensors back from the plant.
+
+    A small diagram, so that what runs every step is C++ where it can be:
+
+    * ``deck_command`` (Drake ``Sine``, C++) and a ``Multiplexer``: the
+      deck's desired [q; v] at t + h, q_i = A_i sin(w_i (t + h) + phi_i). The
+      discrete plant's step from t_n reaches q(t_{n+1}), which removes the
+      one-step lag.
+    * ``inclinometers`` (``MatrixGain``, C++): the tilt is the deck's pitch
+      and roll joint angles (R_WB = Ry(pitch) Rx(roll), the chain of
+      :func:`add_ship_deck`), the reading of an ideal inclinometer.
+    * ``accelerometers`` (:class:`BaseAccelerometers`, Python): the base
+      origin's acceleration in base coordinates and Eq. 3.4's field.
 
     Args:
         spec: the motion (validated here).
-        period_s: the plant's time step h. ``deck_desired_state`` at time t is
-            the commanded [q; v] at t + h: the discrete plant's step from t_n
-            reaches q(t_{n+1}), which removes the one-step lag.
-        base_body_index: the body whose origin and axes are the base frame
-            (``ShipDeck.base_body_index``, or the arm's ``base`` body).
+        period_s: the plant's time step h.
 
-    Input ports (abstract, from the plant; sampled for a discrete plant):
-        ``body_poses`` (plant.get_body_poses_output_port()),
-        ``body_spatial_accelerations`` (plant.get_body_spatial_accelerations_output_port()).
+    Input ports (vector, from the plant; sampled for a discrete plant):
+        ``deck_state`` (10): the ship instance's [q; v]
+            (``plant.get_state_output_port(deck.model_instance)``), in
+            DECK_JOINT_NAMES order, m and rad.
+        ``deck_acceleration`` (5): its generalized accelerations
+            (``plant.get_generalized_acceleration_output_port(...)``).
 
     Output ports:
         ``deck_desired_state`` (10): depends on time only.
@@ -612,36 +627,74 @@ class ShipMotionDriver(LeafSystem):
             -base_acceleration, from the measured tilt and acceleration.
     """
 
-    def __init__(self, spec: ShipMotionSpec, period_s: float, base_body_index: BodyIndex):
+    def __init__(self, spec: ShipMotionSpec, period_s: float):
         super().__init__()
         if not (isinstance(period_s, (int, float)) and math.isfinite(period_s) and period_s > 0):
             raise ValueError(f"ShipMotionDriver.period_s: {period_s!r} must be > 0")
         self._spec = dataclasses.replace(spec).validate()
-        self._period = float(period_s)
-        self._body = int(base_body_index)
+        n = len(DECK_JOINT_NAMES)
+        amp, w, phase = _deck_sinusoids(self._spec)
+        builder = DiagramBuilder()
+        command = builder.AddNamedSystem(
+            "deck_command", Sine(amp, w, phase + w * float(period_s), is_time_based=True)
+        )
+        desired = builder.AddNamedSystem("deck_desired_state", Multiplexer([n, n]))
+        builder.Connect(command.get_output_port(0), desired.get_input_port(0))
+        builder.Connect(command.get_output_port(1), desired.get_input_port(1))
+        select_tilt = np.zeros((2, 2 * n))
+        select_tilt[0, 3] = 1.0  # pitch
+        select_tilt[1, 4] = 1.0  # roll
+        inclinometers = builder.AddNamedSystem("inclinometers", MatrixGain(select_tilt))
+        accelerometers = builder.AddNamedSystem("accelerometers", BaseAccelerometers())
+        state_in = builder.AddNamedSystem("deck_state", PassThrough(2 * n))
+        builder.Connect(state_in.get_output_port(), inclinometers.get_input_port())
+        builder.Connect(state_in.get_output_port(), accelerometers.GetInputPort("deck_state"))
+        builder.ExportInput(state_in.get_input_port(), "deck_state")
+        builder.ExportInput(accelerometers.GetInputPort("deck_acceleration"), "deck_acceleration")
+        builder.ExportOutput(desired.get_output_port(), "deck_desired_state")
+        builder.ExportOutput(inclinometers.get_output_port(), "base_tilt")
+        builder.ExportOutput(accelerometers.GetOutputPort("base_acceleration"), "base_acceleration")
+        builder.ExportOutput(accelerometers.GetOutputPort("gravity_in_base"), "gravity_in_base")
+        builder.BuildInto(self)
+
+    @property
+    def spec(self) -> ShipMotionSpec:
+        return self._spec
+
+
+class BaseAccelerometers(LeafSystem):
+    """Base-origin acceleration in base coordinates, and Eq. 3.4's field.
+
+    The deck chain of :func:`add_ship_deck` puts the base origin at the end
+    of the three prismatic joints (the revolute joints turn about it), so its
+    acceleration in the level frame is the prismatic joints' accelerations
+    a_W; in base coordinates a_B = R_BW a_W, R_WB = Ry(pitch) Rx(roll) from
+    the deck's joint angles. Gravity excluded (the accelerometer of Sec. 3.3
+    as the thesis uses it, not a specific-force reading).
+
+    Input ports:
+        ``deck_state`` (10): the ship instance's [q; v], m and rad.
+        ``deck_acceleration`` (5): its generalized accelerations.
+    Output ports (one cached computation per input change):
+        ``base_acceleration`` (3): a_B, m/s^2.
+        ``gravity_in_base`` (3): R(pitch, roll) g - a_B, m/s^2 (Eq. 3.4).
+    """
+
+    def __init__(self):
+        super().__init__()
+        n = len(DECK_JOINT_NAMES)
         self._g = _gravity()
-        self._q_amp, self._w, self._phase = _deck_sinusoids(self._spec)
-        self._poses = self.DeclareAbstractInputPort(
-            "body_poses", Value[CppList[RigidTransform]]()
-        )
-        self._accels = self.DeclareAbstractInputPort(
-            "body_spatial_accelerations", Value[CppList[SpatialAcceleration]]()
-        )
-        self.DeclareVectorOutputPort(
-            "deck_desired_state", 2 * len(DECK_JOINT_NAMES), self._calc_desired,
-            prerequisites_of_calc={self.time_ticket()},
-        )
-        # The three sensor outputs share one cached computation per input change:
-        # [pitch, roll, a_B (3), field (3)].
+        self._state = self.DeclareVectorInputPort("deck_state", 2 * n)
+        self._accel = self.DeclareVectorInputPort("deck_acceleration", n)
         self._sensors = self.DeclareCacheEntry(
-            "base sensors [tilt; a_B; gravity_in_base]",
+            "base sensors [a_B; gravity_in_base]",
             ValueProducer(
-                allocate=lambda: AbstractValue.Make(np.zeros(8)), calc=self._calc_sensors
+                allocate=lambda: AbstractValue.Make(np.zeros(6)), calc=self._calc_sensors
             ),
             prerequisites_of_calc={self.all_input_ports_ticket()},
         )
         ticket = {self._sensors.ticket()}
-        for name, lo, hi in (("base_tilt", 0, 2), ("base_acceleration", 2, 5), ("gravity_in_base", 5, 8)):
+        for name, lo, hi in (("base_acceleration", 0, 3), ("gravity_in_base", 3, 6)):
             self.DeclareVectorOutputPort(
                 name, hi - lo,
                 lambda context, output, lo=lo, hi=hi: output.SetFromVector(
@@ -650,27 +703,14 @@ class ShipMotionDriver(LeafSystem):
                 prerequisites_of_calc=ticket,
             )
 
-    @property
-    def spec(self) -> ShipMotionSpec:
-        return self._spec
-
-    def _calc_desired(self, context, output: BasicVector):
-        # Same as deck_desired_state(spec, t + h), in a few vectorised calls
-        # (it runs every step): q_i = A_i sin(w_i t + phi_i).
-        arg = self._w * (context.get_time() + self._period) + self._phase
-        output.SetFromVector(
-            np.concatenate([self._q_amp * np.sin(arg), self._q_amp * self._w * np.cos(arg)])
-        )
-
     def _calc_sensors(self, context, value):
-        X_WB = self._poses.Eval(context)[self._body]
-        R = X_WB.rotation().matrix()
-        a_B = R.T @ self._accels.Eval(context)[self._body].translational()
-        pitch, roll = tilt_from_rotation(R)
-        # R(pitch, roll) g = Rx(roll)^T Ry(pitch)^T [0, 0, -g], from the measured tilt.
+        q = self._state.Eval(context)
+        pitch, roll = float(q[3]), float(q[4])
+        a_B = R_BW(pitch, roll) @ self._accel.Eval(context)[:3]
+        # R(pitch, roll) g = Rx(roll)^T Ry(pitch)^T [0, 0, -g].
         cp = math.cos(pitch)
         g_B = -self._g * np.array([-math.sin(pitch), cp * math.sin(roll), cp * math.cos(roll)])
-        value.set_value(np.concatenate([[pitch, roll], a_B, g_B - a_B]))
+        value.set_value(np.concatenate([a_B, g_B - a_B]))
 
 
 class FixedBaseSensors(LeafSystem):
@@ -703,35 +743,30 @@ def connect_ship_motion(
     deck: ShipDeck,
     spec: ShipMotionSpec,
     *,
-    base_body_index: Optional[BodyIndex] = None,
     name: str = "ship_motion",
     weight_feedforward: bool = True,
 ) -> ShipMotionDriver:
     """Adds a ShipMotionDriver and wires it to the finalized ``plant``.
 
     Connects ``deck_desired_state`` to the ship's desired-state input, the
-    plant's body poses and accelerations to the driver and, with
+    deck joints' state and accelerations to the driver's sensors and, with
     ``weight_feedforward``, a constant :meth:`ShipDeck.weight_feedforward` to the
-    ship's actuation input (leave that port to this function). ``base_body_index``
-    defaults to the deck body (the base frame when the arm's ``base`` is welded
-    to ``deck.base_frame`` with the identity).
+    ship's actuation input (leave that port to this function). The sensors
+    read the deck's joints: weld the arm's ``base`` to ``deck.base_frame``
+    with the identity, so the deck frame is the base frame.
     """
-    driver = builder.AddSystem(
-        ShipMotionDriver(
-            spec,
-            plant.time_step(),
-            deck.base_body_index if base_body_index is None else base_body_index,
-        )
-    )
+    driver = builder.AddSystem(ShipMotionDriver(spec, plant.time_step()))
     driver.set_name(name)
     builder.Connect(
         driver.GetOutputPort("deck_desired_state"),
         plant.get_desired_state_input_port(deck.model_instance),
     )
-    builder.Connect(plant.get_body_poses_output_port(), driver.GetInputPort("body_poses"))
     builder.Connect(
-        plant.get_body_spatial_accelerations_output_port(),
-        driver.GetInputPort("body_spatial_accelerations"),
+        plant.get_state_output_port(deck.model_instance), driver.GetInputPort("deck_state")
+    )
+    builder.Connect(
+        plant.get_generalized_acceleration_output_port(deck.model_instance),
+        driver.GetInputPort("deck_acceleration"),
     )
     if weight_feedforward:
         source = builder.AddSystem(ConstantVectorSource(deck.weight_feedforward(plant)))

@@ -158,7 +158,7 @@ def test_validate_names_the_bad_field(field, value, named):
     with pytest.raises(sm.ShipMotionError, match=rf"ship_motion\.{named}"):
         spec.validate()
     with pytest.raises(sm.ShipMotionError, match=named):
-        sm.ShipMotionDriver(spec, TIME_STEP, 0)
+        sm.ShipMotionDriver(spec, TIME_STEP)
 
 
 def test_validate_accepts_zero_and_off_components():
