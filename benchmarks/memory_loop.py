@@ -1,7 +1,8 @@
 """Does building and running a scenario many times in one process leak memory?
 
-pydrake Python systems have had reference-cycle leaks (drake#23930, #24162).
-This builds and simulates the same short scenario N times in one process and
+pydrake Python systems have had reference-cycle leaks (drake#23930, #24162):
+without ``DiagramHandles.release()``, which ``simulate()`` calls once the logs
+are copied out, every build leaked the whole diagram (~4.2 MB). This builds and simulates the same short scenario N times in one process and
 prints the resident set size (RSS) after each block of runs, and the growth
 from the first block to the last. Run on demand:
 

@@ -180,8 +180,7 @@ def run_case(case, seconds, profile=False):
             for key, (n, total) in warm["blocks"].items():
                 timings[key][0] -= n
                 timings[key][1] -= total
-        solver = run.handles.plant.get_discrete_contact_approximation()
-        result.update(solver=str(solver).split(".")[-1], note="")
+        result.update(solver=run.handles.discrete_solver, note="")
     result.update(
         sim_s=sim,
         wall_s=wall,

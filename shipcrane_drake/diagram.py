@@ -104,6 +104,7 @@ class DiagramHandles:
     deck: object = None
     gains: dict = None
     effective_inertia: np.ndarray = None
+    discrete_solver: str = ""  # the plant's discrete contact approximation (e.g. "kSap")
 
     def initialize(self, diagram: Diagram, root_context) -> None:
         """Puts the plant at rest at q0 and the controllers in steady state there."""
@@ -121,6 +122,37 @@ class DiagramHandles:
             torque_controller.GetMyMutableContextFromRoot(root_context), tau_hold[SCREW_JOINTS]
         )
 
+    def release(self) -> None:
+        """Lets Python free the built diagram once it is no longer used.
+
+        pydrake keeps a diagram and its systems alive together through
+        reference cycles (sets in their ``__dict__``); the Python callbacks of
+        our LeafSystems are held by their C++ side, which the garbage
+        collector cannot see, so a finished diagram is never collected and
+        each build leaks ~4 MB (drake#23930; ``benchmarks/memory_loop.py``).
+        This empties those sets and drops the handles' references to the
+        systems (``plant``, ``scene_graph``, ``arm``, ``deck``, ``systems``,
+        ``loggers`` become None or empty), so that the diagram is freed when
+        the caller drops it and its simulator. Call it only when nothing will
+        use the diagram, its context or its systems again: a system kept
+        elsewhere would outlive the C++ diagram that owns it. ``config``,
+        ``controller_model`` (a separate plant), ``q0``, ``gains`` and
+        ``effective_inertia`` stay usable.
+        """
+        roots = [self.plant, self.scene_graph, *self.systems.values(), *self.loggers.values()]
+        seen, stack = set(), [r for r in roots if r is not None]
+        while stack:
+            obj = stack.pop()
+            if id(obj) in seen:
+                continue
+            seen.add(id(obj))
+            peers = getattr(obj, "__dict__", {}).get(_REF_CYCLE_PEERS)
+            if peers:
+                stack.extend(peers)
+                peers.clear()
+        self.plant = self.scene_graph = self.arm = self.deck = None
+        self.systems, self.loggers = {}, {}
+
     def logs(self, root_context) -> dict:
         """signal name -> (times (n,), values (n, width)) of every logged signal."""
         out = {}
@@ -128,6 +160,10 @@ class DiagramHandles:
             log = logger.FindLog(root_context)
             out[name] = (log.sample_times().copy(), log.data().T.copy())
         return out
+
+
+# The attribute in which pydrake keeps the objects a system's lifetime is tied to.
+_REF_CYCLE_PEERS = "_pydrake_internal_ref_cycle_peers"
 
 
 def _named(builder, system, name):
@@ -371,5 +407,6 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
         deck=deck,
         gains=gains,
         effective_inertia=inertia,
+        discrete_solver=str(plant.get_discrete_contact_approximation()).split(".")[-1],
     )
     return diagram, handles

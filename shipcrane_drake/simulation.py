@@ -53,6 +53,7 @@ def simulate(
     duration_s: Optional[float] = None,
     progress: Optional[ProgressCallback] = None,
     chunk_s: float = 1.0,
+    release_diagram: bool = True,
 ) -> SimulationResult:
     """Builds the diagram of ``config`` and simulates it to ``duration_s``.
 
@@ -60,6 +61,11 @@ def simulate(
         duration_s: simulated time; default: the end of the operator's commands.
         progress: called after each chunk with (t, t_end, wall seconds so far).
         chunk_s: simulated seconds between progress calls.
+        release_diagram: once the logs are copied out, let Python free the
+            diagram (``DiagramHandles.release``: the result's ``handles``
+            then keep the config, the controller model, q0 and the gains,
+            not the systems). Without it every call leaks the whole diagram
+            (~4 MB, drake#23930). False keeps the systems in ``handles``.
     """
     diagram, handles = build_diagram(config)
     simulator = Simulator(diagram)
@@ -79,7 +85,7 @@ def simulate(
     except KeyboardInterrupt:
         completed, reason = False, "interrupted (Ctrl-C)"
     wall = time.perf_counter() - start
-    return SimulationResult(
+    result = SimulationResult(
         config=config,
         handles=handles,
         signals=handles.logs(context),
@@ -88,6 +94,9 @@ def simulate(
         completed=completed,
         stop_reason=reason,
     )
+    if release_diagram:
+        handles.release()
+    return result
 
 
 def end_effector_poses(handles: DiagramHandles, q_samples: np.ndarray):
