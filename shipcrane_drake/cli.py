@@ -11,6 +11,8 @@ Commands:
     shipcrane diagram [--out DIR]                       Graphviz export
     shipcrane generate-urdf [--out DIR]                 rewrite urdf/ from the
                                                         parameter files
+    shipcrane gains analyse|design ...                  loop analysis and gain
+                                                        design (cli_gains.py)
 
 Input errors end with a one-line message and exit code 2 (``--debug`` shows
 the traceback).
@@ -183,6 +185,10 @@ def build_parser() -> argparse.ArgumentParser:
     feasibility.add_argument("--pose", default="A", help="named pose (default: A)")
     feasibility.add_argument("--speed", type=float, default=0.0, help="joint speed, rad/s (default 0: breakaway)")
     feasibility.set_defaults(func=_cmd_feasibility)
+
+    from .cli_gains import add_gains_commands
+
+    add_gains_commands(commands)
     return parser
 
 

@@ -25,7 +25,7 @@ class ConfigError(ValueError):
         super().__init__("invalid configuration:\n  - " + "\n  - ".join(self.problems))
 
 
-GAIN_CHOICES = ("auto", "heavy", "light", "custom")
+GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
 
 
 @dataclasses.dataclass
@@ -91,9 +91,12 @@ class DiagramConfig:
         payload: "heavy", "light" (Table A.3) or "none"; ignored when
             ``custom_payload`` is given.
         custom_payload: a user payload (mass, COM, inertia in link-6 frame).
-        gains: "auto" (gain schedule by payload mass, Sec. 2.4.2), "heavy"
-            (Table B.1), "light" (Table B.2) or "custom" (``custom_gains``).
+        gains: "auto" (gain schedule by payload, Sec. 2.4.2; gain_design.py),
+            "heavy" (Table B.1), "light" (Table B.2), "custom"
+            (``custom_gains``) or "file" (``gain_file``).
         custom_gains: PID gains for joints 1-6 when gains is "custom".
+        gain_file: a gain file (``shipcrane gains design``) when gains is
+            "file": a path, or the name of one in shipcrane_drake/data/gains/.
         start_pose: a named pose of manipulator.yaml (e.g. "A"), used when
             ``start_q`` is empty.
         start_q: start joint positions, deg (m for joint 3).
@@ -127,6 +130,7 @@ class DiagramConfig:
     custom_payload: Optional[PayloadSpec] = None
     gains: str = "auto"
     custom_gains: Optional[PidGains] = None
+    gain_file: str = ""
     start_pose: str = "A"
     start_q: List[float] = field(default_factory=list)
     commands: List[CommandSegment] = field(default_factory=list)
@@ -157,6 +161,21 @@ class DiagramConfig:
             return np.where(params.is_prismatic(), values, np.deg2rad(values))
         return params.pose(self.start_pose)
 
+    def _gain_file_problems(self) -> list[str]:
+        from .gain_design import read_gain_file
+
+        if self.gains != "file":
+            if self.gain_file:
+                return [f"gain_file: {self.gain_file!r} is given but gains is {self.gains!r}; set gains: file"]
+            return []
+        if not self.gain_file:
+            return ["gain_file: required when gains is 'file'"]
+        try:
+            read_gain_file(self.gain_file)
+        except ValueError as error:
+            return [str(error)]
+        return []
+
     def validate(self) -> "DiagramConfig":
         """Raises ConfigError listing every problem (field, value, what is allowed)."""
         from .model import PayloadError, resolve_payload
@@ -174,6 +193,7 @@ class DiagramConfig:
                 problems.append("custom_gains: required when gains is 'custom'")
             else:
                 problems += self.custom_gains.validate()
+        problems += self._gain_file_problems()
         if self.friction_table not in ("reading", "as_printed"):
             problems.append(
                 f"friction_table: {self.friction_table!r} is not one of ['reading', 'as_printed']"

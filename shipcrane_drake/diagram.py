@@ -138,9 +138,11 @@ def _named(builder, system, name):
 def _gains(config: DiagramConfig, payload_spec) -> dict:
     if config.gains == "custom":
         return config.custom_gains.as_dict()
-    if config.gains == "auto":
-        mass = 0.0 if payload_spec is None else payload_spec.mass_kg
-        return gains_for_payload(mass)._asdict()
+    if config.gains in ("auto", "file"):
+        from .gain_design import load_gain_file, scheduled_gains
+
+        gains = load_gain_file(config.gain_file) if config.gains == "file" else scheduled_gains(payload_spec)
+        return {name: getattr(gains, name) for name in ("kp", "ki", "kd1", "kd2", "integral_limits")}
     return gains_for_payload(config.gains)._asdict()
 
 
@@ -204,7 +206,7 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
             ki=gains["ki"],
             kd1=gains["kd1"],
             kd2=gains["kd2"],
-            integral_limit=ctrl.integral_limits.values,
+            integral_limit=gains.get("integral_limits", ctrl.integral_limits.values),
             filter_pole_rad_s=ctrl.derivative_filter_rad_s,
             period_s=h_ctrl,
         ),
