@@ -25,6 +25,12 @@ at the same pose for a damping ratio of about 0.7 (Sec. 2.4.3), and the
 effective inertias grow monotonically with payload mass, so blending the gains
 is a natural reading; it is not a stability proof for intermediate payloads.
 
+The control diagram's ``gains: auto`` no longer uses this mass-only blend:
+it uses :func:`shipcrane_drake.gain_design.scheduled_gains`, which designs
+the gains at the payload's own inertias (exact tables at the tuned payloads;
+docs/model.md "Gain design and loop analysis"). This function remains for
+callers that know only a mass.
+
 A name selects a table directly: ``gains_for_payload("heavy")`` is Table
 B.1 and ``gains_for_payload("light")`` Table B.2 (the gain-set names of
 ``controller.yaml``).
