@@ -55,9 +55,8 @@ from pathlib import Path
 from typing import List, Optional, Sequence, Union
 
 import numpy as np
-from scipy.optimize import brentq
 
-from .loop_analysis import LoopGains, dominant_pair, joint_loop_transfer_functions
+from .loop_analysis import LoopGains, _control, dominant_pair, joint_loop_transfer_functions
 from .parameters import DATA_DIR, NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
 
 __all__ = [
@@ -142,16 +141,15 @@ def implied_design(inertia: float, gains: tuple) -> DesignParameters:
 
 
 def closed_loop_bandwidth(inertia, gains, filter_pole_rad_s=None) -> float:
-    import control
-
     _, closed = joint_loop_transfer_functions(inertia, *gains, filter_pole_rad_s)
-    return float(control.bandwidth(closed))
+    return float(_control().bandwidth(closed))
 
 
 def design_joint(inertia: float, bandwidth_rad_s: float, zeta: float = DEFAULT_ZETA,
                  pole_ratio: float = DEFAULT_POLE_RATIO, kd1_time_s: float = DEFAULT_KD1_TIME_S,
                  filter_pole_rad_s: Optional[float] = None) -> tuple:
     """(Kp, KI, KD1, KD2) with damping ``zeta`` and -3 dB bandwidth ``bandwidth_rad_s``."""
+    from scipy.optimize import brentq  # ~0.6 s to import; not needed by the schedule
 
     def excess(wn):
         gains = gains_from_poles(inertia, zeta, wn, pole_ratio, kd1_time_s, filter_pole_rad_s)
@@ -344,10 +342,10 @@ def scheduled_gains(payload) -> LoopGains:
 
     spec = design_payload(payload)
     params = manipulator_parameters()
+    for gain_set in controller_parameters().gain_sets:
+        if spec == params.payload(gain_set.payload):
+            return table_gains(gain_set.name)
     points = _tuned_points()
-    for mass, name, _, _ in points:
-        if spec == params.payload(controller_parameters().gain_set(name).payload):
-            return table_gains(name)
     mass = _payload_mass(spec)
     masses = [p[0] for p in points]
     w = float(np.clip((mass - masses[0]) / (masses[-1] - masses[0]), 0.0, 1.0))

@@ -46,7 +46,6 @@ import dataclasses
 import math
 from typing import Optional, Sequence
 
-import control
 import numpy as np
 
 from .parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
@@ -69,6 +68,14 @@ __all__ = [
 TORQUE_LOOP_JOINTS = (0, 1, 2)  # joints 1-3 have the load-cell loops (Sec. 3.5)
 
 
+def _control():
+    # python-control takes ~1.5 s to import; the diagram imports this module's
+    # neighbours for every build, so load it only when a loop is analysed.
+    import control
+
+    return control
+
+
 @dataclasses.dataclass
 class LoopGains:
     """Gains of Eq. 2.11 for joints 1-6 and the Eq. 2.12 limits (arrays of 6)."""
@@ -88,7 +95,7 @@ class LoopGains:
 # Transfer functions
 # --------------------------------------------------------------------------
 def _derivative(filter_pole_rad_s: Optional[float]):
-    s = control.tf("s")
+    s = _control().tf("s")
     if filter_pole_rad_s is None:
         return s
     a = float(filter_pole_rad_s)
@@ -97,13 +104,13 @@ def _derivative(filter_pole_rad_s: Optional[float]):
 
 def torque_loop_transfer_function(kp: float, ki: float):
     """Eq. 3.14: tau_measured / tau_desired = (Kp s + Ki) / ((Kp + 1) s + Ki)."""
-    return control.tf([kp, ki], [kp + 1.0, ki])
+    return _control().tf([kp, ki], [kp + 1.0, ki])
 
 
 def torque_loop_bandwidths(kp: float, ki: float) -> tuple[float, float]:
     """(pole Ki/(Kp+1), -3 dB bandwidth of Eq. 3.14), rad/s."""
     corner = ki / (kp + 1.0)
-    return corner, float(control.bandwidth(torque_loop_transfer_function(kp, ki)))
+    return corner, float(_control().bandwidth(torque_loop_transfer_function(kp, ki)))
 
 
 def joint_loop_transfer_functions(inertia, kp, ki, kd1, kd2, filter_pole_rad_s=None, torque_loop=None):
@@ -113,15 +120,15 @@ def joint_loop_transfer_functions(inertia, kp, ki, kd1, kd2, filter_pole_rad_s=N
     ``torque_loop``: None, or (Kp', Ki') of Eq. 3.13 for joints 1-3: the
     torque loop of Eq. 3.14 then sits between the PID and the joint.
     """
-    s = control.tf("s")
+    s = _control().tf("s")
     derivative = _derivative(filter_pole_rad_s)
     plant = 1 / (inertia * s**2)
     if torque_loop is not None:
         plant = torque_loop_transfer_function(*torque_loop) * plant
     feedback = kp + ki / s + kd2 * derivative
     forward = kp + ki / s + kd1 * derivative
-    loop = control.minreal(feedback * plant, verbose=False)
-    closed = control.minreal(forward * plant / (1 + loop), verbose=False)
+    loop = _control().minreal(feedback * plant, verbose=False)
+    closed = _control().minreal(forward * plant / (1 + loop), verbose=False)
     return loop, closed
 
 
@@ -165,7 +172,7 @@ def dominant_pair(poles: Sequence[complex]) -> tuple[float, float]:
 
 def _margins(loop) -> tuple[float, float, float, float]:
     """(upper GM, lower GM, PM deg, crossover rad/s) of a loop transfer function."""
-    gm, pm, _, wpc, wgc, _ = control.stability_margins(loop, returnall=True)
+    gm, pm, _, wpc, wgc, _ = _control().stability_margins(loop, returnall=True)
     gm = np.atleast_1d(np.asarray(gm, dtype=float))
     pm = np.atleast_1d(np.asarray(pm, dtype=float))
     wgc = np.atleast_1d(np.asarray(wgc, dtype=float))
@@ -189,7 +196,7 @@ def loop_variant(name, inertia, gains, filter_pole_rad_s=None, torque_loop=None)
         poles=poles,
         zeta=zeta,
         natural_frequency_rad_s=wn,
-        bandwidth_rad_s=float(control.bandwidth(closed)),
+        bandwidth_rad_s=float(_control().bandwidth(closed)),
         gain_margin_upper=gm_upper,
         gain_margin_lower=gm_lower,
         phase_margin_deg=pm,
