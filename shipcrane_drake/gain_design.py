@@ -56,7 +56,7 @@ from typing import List, Optional, Sequence, Union
 
 import numpy as np
 
-from .loop_analysis import LoopGains, _control, dominant_pair, joint_loop_transfer_functions
+from .loop_analysis import LoopGains, dominant_pair, joint_loop_transfer_functions, python_control
 from .parameters import DATA_DIR, NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
 
 __all__ = [
@@ -142,7 +142,7 @@ def implied_design(inertia: float, gains: tuple) -> DesignParameters:
 
 def closed_loop_bandwidth(inertia, gains, filter_pole_rad_s=None) -> float:
     _, closed = joint_loop_transfer_functions(inertia, *gains, filter_pole_rad_s)
-    return float(_control().bandwidth(closed))
+    return float(python_control().bandwidth(closed))
 
 
 def design_joint(inertia: float, bandwidth_rad_s: float, zeta: float = DEFAULT_ZETA,

@@ -68,7 +68,7 @@ __all__ = [
 TORQUE_LOOP_JOINTS = (0, 1, 2)  # joints 1-3 have the load-cell loops (Sec. 3.5)
 
 
-def _control():
+def python_control():
     # python-control takes ~1.5 s to import; the diagram imports this module's
     # neighbours for every build, so load it only when a loop is analysed.
     import control
@@ -95,7 +95,7 @@ class LoopGains:
 # Transfer functions
 # --------------------------------------------------------------------------
 def _derivative(filter_pole_rad_s: Optional[float]):
-    s = _control().tf("s")
+    s = python_control().tf("s")
     if filter_pole_rad_s is None:
         return s
     a = float(filter_pole_rad_s)
@@ -104,13 +104,13 @@ def _derivative(filter_pole_rad_s: Optional[float]):
 
 def torque_loop_transfer_function(kp: float, ki: float):
     """Eq. 3.14: tau_measured / tau_desired = (Kp s + Ki) / ((Kp + 1) s + Ki)."""
-    return _control().tf([kp, ki], [kp + 1.0, ki])
+    return python_control().tf([kp, ki], [kp + 1.0, ki])
 
 
 def torque_loop_bandwidths(kp: float, ki: float) -> tuple[float, float]:
     """(pole Ki/(Kp+1), -3 dB bandwidth of Eq. 3.14), rad/s."""
     corner = ki / (kp + 1.0)
-    return corner, float(_control().bandwidth(torque_loop_transfer_function(kp, ki)))
+    return corner, float(python_control().bandwidth(torque_loop_transfer_function(kp, ki)))
 
 
 def joint_loop_transfer_functions(inertia, kp, ki, kd1, kd2, filter_pole_rad_s=None, torque_loop=None):
@@ -120,15 +120,15 @@ def joint_loop_transfer_functions(inertia, kp, ki, kd1, kd2, filter_pole_rad_s=N
     ``torque_loop``: None, or (Kp', Ki') of Eq. 3.13 for joints 1-3: the
     torque loop of Eq. 3.14 then sits between the PID and the joint.
     """
-    s = _control().tf("s")
+    s = python_control().tf("s")
     derivative = _derivative(filter_pole_rad_s)
     plant = 1 / (inertia * s**2)
     if torque_loop is not None:
         plant = torque_loop_transfer_function(*torque_loop) * plant
     feedback = kp + ki / s + kd2 * derivative
     forward = kp + ki / s + kd1 * derivative
-    loop = _control().minreal(feedback * plant, verbose=False)
-    closed = _control().minreal(forward * plant / (1 + loop), verbose=False)
+    loop = python_control().minreal(feedback * plant, verbose=False)
+    closed = python_control().minreal(forward * plant / (1 + loop), verbose=False)
     return loop, closed
 
 
@@ -172,7 +172,7 @@ def dominant_pair(poles: Sequence[complex]) -> tuple[float, float]:
 
 def _margins(loop) -> tuple[float, float, float, float]:
     """(upper GM, lower GM, PM deg, crossover rad/s) of a loop transfer function."""
-    gm, pm, _, wpc, wgc, _ = _control().stability_margins(loop, returnall=True)
+    gm, pm, _, wpc, wgc, _ = python_control().stability_margins(loop, returnall=True)
     gm = np.atleast_1d(np.asarray(gm, dtype=float))
     pm = np.atleast_1d(np.asarray(pm, dtype=float))
     wgc = np.atleast_1d(np.asarray(wgc, dtype=float))
@@ -196,7 +196,7 @@ def loop_variant(name, inertia, gains, filter_pole_rad_s=None, torque_loop=None)
         poles=poles,
         zeta=zeta,
         natural_frequency_rad_s=wn,
-        bandwidth_rad_s=float(_control().bandwidth(closed)),
+        bandwidth_rad_s=float(python_control().bandwidth(closed)),
         gain_margin_upper=gm_upper,
         gain_margin_lower=gm_lower,
         phase_margin_deg=pm,
