@@ -12,8 +12,9 @@ Commands:
     shipcrane generate-urdf [--out DIR]                 rewrite urdf/ from the
                                                         parameter files
 
-Input errors end with a one-line message and exit code 2 (``--debug`` shows
-the traceback).
+Input errors end with a message listing every problem and exit code 2
+(``--debug`` shows the traceback); an unexpected internal error ends with a
+one-line message and exit code 3.
 """
 
 import argparse
@@ -23,6 +24,7 @@ from pathlib import Path
 from . import __version__
 
 EXIT_USAGE = 2
+EXIT_INTERNAL = 3  # an unexpected error (a bug): 1 is run's "targets missed"
 
 
 class UsageError(Exception):
@@ -83,15 +85,17 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_validate(args) -> int:
-    from .cli_run import validate_file
+    from .cli_run import check_file, print_warnings
 
-    problems = validate_file(args.file)
-    if problems:
-        print(f"{args.file}: {len(problems)} problem(s):", file=sys.stderr)
-        for problem in problems:
+    checked = check_file(args.file, args.set or [])
+    if checked.errors:
+        print(f"{args.file}: {len(checked.errors)} problem(s):", file=sys.stderr)
+        for problem in checked.errors:
             print(f"  - {problem}", file=sys.stderr)
         return EXIT_USAGE
-    print(f"{args.file}: valid")
+    print_warnings(checked.warnings)
+    suffix = f" ({len(checked.warnings)} warning(s))" if checked.warnings else ""
+    print(f"{args.file}: valid{suffix}")
     return 0
 
 
@@ -166,6 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     validate = commands.add_parser("validate", help="check a scenario file and explain every problem")
     validate.add_argument("file", metavar="FILE", help="a scenario .yaml file (or a bundled name)")
+    validate.add_argument("--set", action="append", metavar="KEY=VALUE", help="check with this override (as for run)")
     validate.set_defaults(func=_cmd_validate)
 
     urdf = commands.add_parser("generate-urdf", help="regenerate the URDF files from the parameters")
@@ -202,6 +207,14 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("shipcrane: interrupted", file=sys.stderr)
         return 130
+    except Exception as error:  # a bug, not the user's input: say so without a traceback
+        if args.debug:
+            raise
+        print(
+            f"shipcrane: internal error: {type(error).__name__}: {error} (run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

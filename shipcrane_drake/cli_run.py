@@ -62,13 +62,20 @@ def list_scenarios() -> str:
 
 def validate_file(name_or_path: str) -> list[str]:
     """Every problem of a scenario file (empty list: valid)."""
-    try:
-        scenario = load_scenario(name_or_path)
-    except FileNotFoundError as error:
-        return [str(error)]
-    except ScenarioError as error:
-        return error.problems
-    return scenario.problems()
+    return check_file(name_or_path).errors
+
+
+def check_file(name_or_path: str, overrides=()):
+    """InputReport (errors, warnings) of a scenario file with ``--set`` overrides."""
+    from .input_checks import check_scenario_source
+
+    return check_scenario_source(name_or_path, overrides)
+
+
+def print_warnings(warnings, stream=None) -> None:
+    stream = stream or sys.stderr
+    for warning in warnings:
+        print(f"shipcrane: warning: {warning}", file=stream)
 
 
 class Progress:
@@ -130,15 +137,14 @@ def run_scenario_command(args) -> int:
     """``shipcrane run``: returns the exit code (0 ran, 1 ran but missed targets)."""
     from .studies import run_study
 
-    try:
-        scenario = load_scenario(args.scenario)
-    except FileNotFoundError as error:
-        raise InputError(str(error)) from error
-    for assignment in args.set or []:
-        apply_override(scenario, assignment)
-    problems = scenario.problems()
-    if problems:
-        raise InputError(f"scenario {scenario.name!r} is not valid:\n  - " + "\n  - ".join(problems))
+    checked = check_file(args.scenario, args.set or [])
+    if checked.errors:
+        name = checked.scenario.name if checked.scenario is not None and checked.scenario.name else args.scenario
+        raise InputError(
+            f"scenario {name!r} is not valid ({len(checked.errors)} problem(s)):\n  - " + "\n  - ".join(checked.errors)
+        )
+    scenario = checked.scenario
+    print_warnings(checked.warnings)
     variant = scenario.variant(args.variant) if args.variant else scenario.variants[0]
     config = scenario.diagram_config(variant)
     if args.no_friction_compensation:

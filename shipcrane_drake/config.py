@@ -159,14 +159,21 @@ class DiagramConfig:
 
     def validate(self) -> "DiagramConfig":
         """Raises ConfigError listing every problem (field, value, what is allowed)."""
+        from .input_checks import config_problems
         from .model import PayloadError, resolve_payload
+        from .schema_check import instance_problems
 
         params = manipulator_parameters()
-        problems = []
+        problems = instance_problems(self)
+        if problems:  # wrong types (API arguments): the checks below would not get far
+            raise ConfigError(problems)
         try:
             resolve_payload(self.payload_choice())
         except PayloadError as error:
-            problems.append(str(error))
+            for text in getattr(error, "problems", [str(error)]):
+                if self.custom_payload is not None and text.startswith("payload"):
+                    text = "custom_payload" + text[len("payload"):]
+                problems.append(text)
         if self.gains not in GAIN_CHOICES:
             problems.append(f"gains: {self.gains!r} is not one of {list(GAIN_CHOICES)}")
         if self.gains == "custom":
@@ -213,11 +220,8 @@ class DiagramConfig:
             problems += segment.validate(f"commands[{i}]")
         if self.contact is not None:
             problems += self.contact.validate()
-        if self.ship_motion is not None:
-            try:
-                self.ship_motion.validate()
-            except ValueError as error:
-                problems.append(str(error))
+        # Ship motion, bounds, start-pose singularity, the commands' replay.
+        problems += config_problems(self)[0]
         if problems:
             raise ConfigError(problems)
         return self

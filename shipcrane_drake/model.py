@@ -98,45 +98,57 @@ def payload_spatial_inertia(spec: PayloadSpec) -> SpatialInertia:
 
 
 def validate_payload(spec: PayloadSpec) -> None:
-    """Checks mass, COM and inertia of a payload; raises PayloadError."""
+    """Checks mass, COM and inertia of a payload; raises PayloadError listing every problem."""
     params = manipulator_parameters()
     max_kg = params.max_payload_kg()
+    problems = []
     if not spec.name or not spec.name.replace("_", "").replace("-", "").isalnum():
-        raise PayloadError(
+        problems.append(
             f"payload.name: {spec.name!r} must be a non-empty identifier (letters, digits, _ or -)"
         )
-    if not math.isfinite(spec.mass_kg) or not 0.0 < spec.mass_kg <= max_kg + MASS_TOLERANCE_KG:
-        raise PayloadError(
+    mass_ok = math.isfinite(spec.mass_kg) and 0.0 < spec.mass_kg <= max_kg + MASS_TOLERANCE_KG
+    if not mass_ok:
+        problems.append(
             f"payload.mass_kg: {spec.mass_kg} is outside the allowed range "
             f"(0, {max_kg:.2f}] kg (0-{params.payloads.max_payload_lb:g} lb, Sec. 2.2)"
         )
     com = np.asarray(spec.com_m, dtype=float)
     if com.shape != (3,) or not np.all(np.isfinite(com)):
-        raise PayloadError(f"payload.com_m: {spec.com_m} must be 3 finite numbers (m)")
-    if np.linalg.norm(com) > 5.0:
-        raise PayloadError(
+        problems.append(f"payload.com_m: {spec.com_m} must be 3 finite numbers (m)")
+    elif np.linalg.norm(com) > 5.0:
+        problems.append(
             f"payload.com_m: {spec.com_m} puts the COM {np.linalg.norm(com):.2f} m from "
             "the end-effector; allowed is at most 5 m"
         )
     I = spec.inertia_kgm2
     entries = np.array([I.ixx, I.iyy, I.izz, I.ixy, I.iyz, I.ixz])
     if not np.all(np.isfinite(entries)):
-        raise PayloadError(f"payload.inertia_kgm2: {I} has non-finite entries")
-    eig = np.linalg.eigvalsh(I.matrix())
-    triangle = eig.sum() - 2 * eig.max()
-    if eig.min() < 0 or triangle < -1e-9 * max(1.0, eig.max()):
-        raise PayloadError(
-            f"payload.inertia_kgm2: {I} is not physically valid (principal moments "
-            f"{np.round(eig, 6).tolist()} kg m^2 must be >= 0 and satisfy the triangle "
-            "inequality)"
-        )
-    if spec.tool:
-        tool = params.tool(spec.tool)
-        if spec.mass_kg > tool.max_payload_lb * params.lb_to_kg + MASS_TOLERANCE_KG:
-            raise PayloadError(
-                f"payload.tool: tool {tool.name!r} carries at most {tool.max_payload_lb:g} lb; "
-                f"the payload is {spec.mass_kg / params.lb_to_kg:.0f} lb"
+        problems.append(f"payload.inertia_kgm2: {I} has non-finite entries")
+    else:
+        eig = np.linalg.eigvalsh(I.matrix())
+        triangle = eig.sum() - 2 * eig.max()
+        if eig.min() < 0 or triangle < -1e-9 * max(1.0, eig.max()):
+            shown = ", ".join(f"{k}: {getattr(I, k):g}" for k in ("ixx", "iyy", "izz", "ixy", "iyz", "ixz"))
+            problems.append(
+                f"payload.inertia_kgm2: {{{shown}}} is not physically valid (principal moments "
+                f"{np.round(eig, 6).tolist()} kg m^2 must be >= 0, i.e. the matrix positive "
+                "semi-definite, and satisfy the triangle inequality: each <= the sum of the other two)"
             )
+    if spec.tool:
+        try:
+            tool = params.tool(spec.tool)
+        except ValueError as error:
+            problems.append(str(error).replace("tool:", "payload.tool:", 1))
+        else:
+            if mass_ok and spec.mass_kg > tool.max_payload_lb * params.lb_to_kg + MASS_TOLERANCE_KG:
+                problems.append(
+                    f"payload.tool: tool {tool.name!r} carries at most {tool.max_payload_lb:g} lb; "
+                    f"the payload is {spec.mass_kg / params.lb_to_kg:.0f} lb"
+                )
+    if problems:
+        error = PayloadError("; ".join(problems))
+        error.problems = problems
+        raise error
 
 
 def tool_for_payload(spec: PayloadSpec | None):

@@ -136,6 +136,14 @@ class NamedPose:
 
 
 @dataclasses.dataclass
+class JointSpeedLimits:
+    """Largest joint speeds, deg/s (m/s for joint 3): our assumption (manipulator.yaml)."""
+
+    source: str = ""
+    values: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
 class ManipulatorParameters:
     dh: DhTable = field(default_factory=DhTable)
     links: LinkTable = field(default_factory=LinkTable)
@@ -143,6 +151,7 @@ class ManipulatorParameters:
     poses: List[NamedPose] = field(default_factory=list)
     gravity_m_s2: float = 0.0
     lb_to_kg: float = 0.0
+    joint_speed_limits: JointSpeedLimits = field(default_factory=JointSpeedLimits)
 
     # ---- derived quantities, SI units ------------------------------------
     def is_prismatic(self) -> np.ndarray:

@@ -178,7 +178,13 @@ class Scenario:
     # ---- checks --------------------------------------------------------
     def problems(self) -> list[str]:
         """Every problem of this scenario, each naming its field."""
-        out = []
+        from .input_checks import generator_problems, scenario_extra_problems
+        from .schema_check import instance_problems
+
+        out = instance_problems(self)
+        if out:  # wrong types: the checks below would not get far
+            return out
+        out = generator_problems(self) + scenario_extra_problems(self)
         if not self.name:
             out.append("name: must be a non-empty string")
         if self.analysis not in ANALYSES:
@@ -224,6 +230,8 @@ class Scenario:
                 load_scenario(self.commands_from).expanded_commands()
             except (FileNotFoundError, ScenarioError) as error:
                 out.append(f"commands_from: {error}")
+            except RecursionError:
+                out.append(f"commands_from: {self.commands_from!r} refers back to itself")
         if self.start_from is not None:
             try:
                 other = load_scenario(self.start_from.scenario)
@@ -234,6 +242,8 @@ class Scenario:
                     )
             except (FileNotFoundError, ScenarioError) as error:
                 out.append(f"start_from.scenario: {error}")
+            except RecursionError:
+                out.append(f"start_from.scenario: {self.start_from.scenario!r} refers back to itself")
         if self.analysis == "friction_extraction" and self.friction_extraction is None:
             out.append("friction_extraction: required when analysis is 'friction_extraction'")
         if self.friction_extraction is not None and self.friction_extraction.joint not in (4, 5, 6):
@@ -264,9 +274,13 @@ class Scenario:
         return commands
 
     def expanded_commands_or_empty(self) -> list[CommandSegment]:
+        from .input_checks import generator_problems
+
+        if generator_problems(self):  # generating would fail or never end
+            return []
         try:
             return self.expanded_commands()
-        except (ValueError, ZeroDivisionError, FileNotFoundError):
+        except (ValueError, ZeroDivisionError, FileNotFoundError, RecursionError):
             return []
 
     def ship_motion_for(self, variant: Variant) -> Optional[ShipMotionSpec]:
@@ -410,9 +424,22 @@ def resolve_scenario_path(name_or_path: str) -> Path:
 
 
 def load_scenario(name_or_path: str) -> Scenario:
-    """Reads a scenario by bundled name or file path (not validated)."""
+    """Reads a scenario by bundled name or file path.
+
+    Raises ScenarioError listing every structural problem (unknown keys,
+    wrong types, NaN/inf, YAML syntax) with its line; the values are checked
+    by ``Scenario.problems()``.
+    """
+    from .schema_check import check_document, translate_loader_error
+
     path = resolve_scenario_path(name_or_path)
+    data = path.read_bytes()
+    # yaml_load_typed names neither the field nor the line of a problem (and
+    # raises on the first): check the document's structure first.
+    check = check_document(data, Scenario, path.name)
+    if check.problems:
+        raise ScenarioError(path.stem, check.problems)
     try:
-        return yaml_load_typed(schema=Scenario, filename=str(path))
-    except RuntimeError as error:
-        raise ScenarioError(path.stem, [f"{path.name}: {error}"]) from error
+        return yaml_load_typed(schema=Scenario, data=data.decode("utf-8"))
+    except Exception as error:  # noqa: BLE001 - translated into a field and line
+        raise ScenarioError(path.stem, translate_loader_error(error, check, path.name)) from error

@@ -7,14 +7,16 @@ whose ``signals`` map each logged signal to (times, values).
 """
 
 import dataclasses
+import math
 import time
 from typing import Callable, Optional
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from .config import DiagramConfig
+from .config import ConfigError, DiagramConfig
 from .diagram import LOGGED_SIGNALS, DiagramHandles, build_diagram
+from .input_checks import MAX_SIMULATED_S
 
 ProgressCallback = Callable[[float, float, float], None]  # (sim time, end time, wall s)
 
@@ -61,6 +63,12 @@ def simulate(
         progress: called after each chunk with (t, t_end, wall seconds so far).
         chunk_s: simulated seconds between progress calls.
     """
+    for name, value in (("duration_s", duration_s), ("chunk_s", chunk_s)):
+        if value is None and name == "duration_s":
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or not 0 < value <= MAX_SIMULATED_S:
+            raise ConfigError([f"{name}: {value!r} must be a number in (0, {MAX_SIMULATED_S:g}] s"])
     diagram, handles = build_diagram(config)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()

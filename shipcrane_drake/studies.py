@@ -127,9 +127,22 @@ def run_study(
     """Simulates ``variant`` (default: the first) of ``scenario`` and measures it.
 
     ``config`` overrides the variant's DiagramConfig (e.g. CLI switches).
+    Every input is checked first (ScenarioError lists the problems); the
+    warnings go into ``metrics["input_warnings"]``.
     """
+    from .input_checks import config_warnings, scenario_warnings
+    from .scenario import ScenarioError
+    from .schema_check import instance_problems
+
+    problems = instance_problems(scenario) or scenario.problems()
+    if variant is not None:
+        problems += instance_problems(variant, path="variant")
+    if problems:
+        raise ScenarioError(getattr(scenario, "name", "") or "scenario", problems)
     variant = variant or scenario.variants[0]
     config = config or scenario.diagram_config(variant)
+    config.validate()
+    warnings = list(dict.fromkeys(scenario_warnings(scenario) + [f"diagram.{w}" for w in config_warnings(config)]))
     duration = scenario.duration_s if scenario.duration_s is not None else None
     result = simulate(config, duration_s=duration, progress=progress)
     t, translational, orientation = tracking_errors(result)
@@ -156,6 +169,7 @@ def run_study(
         "realtime_factor": result.realtime_factor,
         "complete": result.completed,
         "stop_reason": result.stop_reason,
+        "input_warnings": warnings,
         "peak_translational_error_m": float(translational.max()),
         "mean_translational_error_m": float(translational.mean()),
         "peak_orientation_error_deg": float(orientation.max()),

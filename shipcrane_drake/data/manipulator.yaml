@@ -85,3 +85,15 @@ poses:
 # Physical constants used throughout (Eq. 4.1-4.2 use 9.81 m/s^2).
 gravity_m_s2: 9.81
 lb_to_kg: 0.45359237
+
+# Joint speed limits, deg/s (m/s for joint 3). NOT GIVEN BY THE THESIS: our
+# choice (docs/model.md, "Input checks"), used to reject commands the joints
+# cannot follow. Joints 4-6 (direct drive): the speed at which Eq. 3.10's
+# friction (Table C.2 as read, friction.yaml) leaves the motor no net torque at
+# any torque, (1 + sigma1 v)(sigma3 + 2 sqrt(sigma2 sigma4)) = 1, rounded down.
+# Joints 1-3 (screws): an assumed motor top speed of 3000 rpm (typical of AC
+# servo motors) through the assumed transmissions of friction.yaml (joint
+# ratio N = 942 for joints 1-2, 3142 rad/m for joint 3).
+joint_speed_limits:
+  source: "assumption: joints 4-6 from Eq. 3.10 / Table C.2 (reading); joints 1-3 from 3000 rpm motors and the assumed transmissions"
+  values: [19.0, 19.0, 0.100, 34.7, 34.6, 34.6]
