@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -273,8 +274,11 @@ def _segment_source(scenario, text: str) -> str:
     if k < base:
         return text
     rest = text[text.index("]") + 1:]
-    generator = "square_wave" if scenario.square_wave is not None else "repeatability"
-    return f"{generator}: generated segment {k - base}{rest}"
+    if scenario.square_wave is not None:
+        source = "square_wave (generated edge {}, from amplitude_m, frequency_hz and transition_s)"
+    else:
+        source = "repeatability (generated move {}, from mean_departure_m and peak_speed_m_s)"
+    return source.format(k - base) + rest
 
 
 def rename_generated(scenario, problems: list) -> list:
@@ -334,6 +338,13 @@ def check_scenario_text(text, source: str = "scenario", overrides=()) -> InputRe
     return InputReport(scenario, errors, warnings)
 
 
+COMMAND_SOURCES = {"diagram", "square_wave", "repeatability", "commands_from", "start_from", ""}
+
+
+def _top(path: str) -> str:
+    return re.split(r"[.\[ (]", path, maxsplit=1)[0]
+
+
 def _text(text) -> str:
     return text.decode("utf-8") if isinstance(text, bytes) else text
 
@@ -344,8 +355,13 @@ def _semantic(scenario, check: DocumentCheck) -> list:
     if not check.bad_paths:
         return problems
 
+    # A rejected field's default stands in for it: drop what follows from that
+    # (a problem in the same top-level group, or a segment name no longer there).
+    bad_groups = {_top(bad) for bad in check.bad_paths}
+    commands_bad = bool(bad_groups & COMMAND_SOURCES)
+
     def rejected(text):
-        path = text.partition(":")[0].strip()
-        return any(path == bad or path.startswith(bad + ".") or path.startswith(bad + "[") for bad in check.bad_paths if bad)
+        top = _top(text.partition(":")[0].strip())
+        return top in bad_groups or (commands_bad and top == "segment_targets")
 
     return [p for p in problems if not rejected(p)]

@@ -199,7 +199,7 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
                     stop = (k, (
                         f"{label}: the Cartesian path reaches {singular_text(q_new, condition, condition_limit)} "
                         f"at t = {ends[i]:.2f} s ({ends[i] - t:.2f} s into the segment); the IK refuses to go "
-                        "on there: cross it in joint mode (Sec. 2.3.3) or change the path"
+                        "on there: cross it in joint mode or change the path"
                     ))
                     break
                 q, X, J = q_new, X_new, J_new

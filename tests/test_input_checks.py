@@ -1,0 +1,300 @@
+"""Issue 6, part 1: every input is checked before a run; one test per category.
+
+Each test asserts that the message names the field (and its YAML line where
+there is one) and the allowed range, and that the CLI answers exit code 2.
+"""
+
+import math
+import textwrap
+
+import numpy as np
+import pytest
+
+from shipcrane_drake.cli import main
+from shipcrane_drake.config import ConfigError, DiagramConfig, PidGains
+from shipcrane_drake.input_checks import check_scenario_text
+from shipcrane_drake.systems.joystick import CommandSegment
+
+
+def errors_of(text: str) -> list:
+    return check_scenario_text(textwrap.dedent(text), source="test.yaml").errors
+
+
+def joined(text: str) -> str:
+    report = check_scenario_text(textwrap.dedent(text), source="test.yaml")
+    return "\n".join(report.errors)
+
+
+def validate_cli(tmp_path, capsys, text: str, *extra):
+    path = tmp_path / "scenario.yaml"
+    path.write_text(textwrap.dedent(text))
+    code = main(["validate", str(path), *extra])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_unknown_keys_are_named_with_their_line_and_the_allowed_fields(tmp_path, capsys):
+    code, _, err = validate_cli(tmp_path, capsys, """\
+        name: x
+        diagram:
+          payload: light
+          comands: []
+          commands:
+            - {name: a, duratio_s: 2.0}
+        """)
+    assert code == 2 and "Traceback" not in err
+    assert "diagram.comands (line 4): unknown field (did you mean 'commands'?)" in err
+    assert "diagram.commands[0].duratio_s (line 6): unknown field (did you mean 'duration_s'?)" in err
+    assert "'duration_s'" in err and "'settle_s'" in err  # the allowed fields are listed
+
+
+def test_wrong_types_are_all_reported_at_once():
+    text = joined("""\
+        name: [a, b]
+        duration_s: soon
+        diagram:
+          friction_compensation: 3
+          start_q: 5
+        repeatability: {count: 2.5, mean_departure_m: 0.1, peak_speed_m_s: 0.05}
+        """)
+    assert "name (line 1): a list given: expected a string" in text
+    assert "duration_s (line 2): 'soon' is not a number: expected a finite number or null" in text
+    assert "diagram.friction_compensation (line 4): '3' is not true or false" in text
+    assert "diagram.start_q (line 5): the value '5' given: expected a list of finite numbers" in text
+    assert "repeatability.count (line 6): '2.5' is not an integer" in text
+
+
+@pytest.mark.parametrize("token", [".nan", ".inf", "-.inf", "1e400"])
+def test_nan_and_infinity_are_rejected(token):
+    text = joined(f"""\
+        name: x
+        diagram:
+          commands:
+            - {{name: a, duration_s: 2.0, translation_m: [0.0, {token}, 0.0]}}
+        """)
+    assert f"diagram.commands[0].translation_m[1] (line 4): {token} is not finite" in text
+    assert "no NaN or infinity" in text
+
+
+def test_negative_durations_and_periods():
+    text = joined("""\
+        name: x
+        duration_s: -3
+        diagram:
+          log_period_s: -0.01
+          commands:
+            - {name: a, duration_s: -2.0, settle_s: -1, translation_m: [0, 0.01, 0]}
+        ship_motion: custom
+        ship_motion_spec: {roll_amplitude_deg: 5, roll_period_s: -20}
+        """)
+    assert "duration_s (line 2): -3.0 must be a finite number > 0 (s)" in text
+    assert "diagram.log_period_s (line 4): -0.01 must be in (0, 1] s" in text
+    assert "diagram.commands[0].duration_s (line 6): -2.0 must be a finite number >= 0 (s)" in text
+    assert "diagram.commands[0].settle_s (line 6): -1.0 must be a finite number >= 0 (s)" in text
+    assert "ship_motion_spec.roll_period_s (line 8): -20.0 must be > 0 (s)" in text
+
+
+def test_start_positions_outside_table_a1():
+    text = joined("""\
+        name: x
+        diagram: {start_q: [0, -100, 1.1, 90, 30, 300]}
+        """)
+    assert "diagram.start_q[1] (line 2): joint 2 at -100.0 deg is outside Table A.1's range [-95.0, -25.0] deg" in text
+    assert "diagram.start_q[5] (line 2): joint 6 at 300.0 deg is outside Table A.1's range [-45.0, 225.0] deg" in text
+
+
+def test_a_start_pose_in_the_wrist_singularity():
+    text = joined("""\
+        name: x
+        diagram:
+          start_q: [0, -90, 1.1, 90, 0.5, 0]
+          commands:
+            - {name: up, mode: cartesian, duration_s: 5.0, translation_m: [0, 0, 0.1]}
+        """)
+    assert "diagram.start_q (line 3): the start pose is in the q5 = 0 wrist singularity (q5 = 0.50 deg" in text
+    assert "> singularity_condition_limit 100" in text
+    # Starting there is allowed when the first move is in joint mode (Sec. 2.3.3).
+    report = check_scenario_text(textwrap.dedent("""\
+        name: x
+        diagram:
+          start_q: [0, -90, 1.1, 90, 0.5, 0]
+          commands:
+            - {name: turn, mode: joint, duration_s: 5.0, joint_delta: [0, 0, 0, 0, 0.5, 0]}
+            - {name: up, mode: cartesian, duration_s: 5.0, translation_m: [0, 0, 0.1]}
+        """))
+    assert report.errors == [] and any("start_q" in w and "joint-mode" in w for w in report.warnings)
+
+
+def test_a_cartesian_path_through_the_wrist_singularity_names_segment_and_time():
+    # From q5 = 10 deg a sideways move turns joint 5 towards 0.
+    text = joined("""\
+        name: x
+        diagram:
+          start_q: [0, -90, 1.1, 90, 10, 0]
+          commands:
+            - {name: hold, mode: cartesian, duration_s: 1.0, settle_s: 1.0, translation_m: [0, 0, 0]}
+            - {name: across, mode: cartesian, duration_s: 20.0, translation_m: [0, 0.3, 0]}
+        """)
+    assert "diagram.commands[1] ('across') (line 6): the Cartesian path reaches the q5 = 0 wrist singularity" in text
+    match = text.split("at t = ")[1].split(" s")[0]
+    assert 2.0 < float(match) < 22.0  # inside the segment (which starts at 2 s)
+    assert "singularity_condition_limit 100" in text
+
+
+def test_joint_speed_limits_for_joint_and_cartesian_segments():
+    text = joined("""\
+        name: x
+        diagram:
+          commands:
+            - {name: spin, mode: joint, duration_s: 2.0, joint_delta: [0, 0, 0, 0, 0, 3.0]}
+            - {name: dash, mode: cartesian, duration_s: 0.5, translation_m: [0, 0, 0.2]}
+        """)
+    # 3 rad in 2 s, trapezoid: peak 3 / (0.75 * 2) = 2 rad/s = 114.6 deg/s.
+    assert "diagram.commands[0] ('spin').duration_s (line 4): 2 s is too fast" in text
+    assert "joint 6 at 115 deg/s" in text and "beyond its speed limit 34.6 deg/s" in text
+    assert "allowed is duration_s >= 6.63 s" in text  # 2 s * 114.6 / 34.6
+    assert "diagram.commands[1] ('dash').duration_s (line 5): 0.5 s is too fast: the cartesian move needs joint" in text
+
+
+def test_the_joint_speed_limits_follow_their_derivation():
+    """manipulator.yaml's limits: Eq. 3.10's zero-net-torque speed (joints 4-6) and
+    3000 rpm through the assumed transmissions (joints 1-3), rounded down."""
+    from shipcrane_drake.feasibility import largest_net_torque, table_c2_variant
+    from shipcrane_drake.parameters import friction_parameters, manipulator_parameters
+
+    limits = np.asarray(manipulator_parameters().joint_speed_limits.values)
+    s1, s2, s3, s4 = table_c2_variant("reading")
+    v = np.deg2rad(limits[3:])
+    assert np.all(largest_net_torque(s2, s3, s4, sigma1=s1, speed=v) > 0)  # below: some torque left
+    assert np.all(largest_net_torque(s2, s3, s4, sigma1=s1, speed=v + np.deg2rad(0.2)) < 0)  # just above: none
+    motor = 3000 * 2 * np.pi / 60
+    top = motor / friction_parameters().transmission.joint_ratio()
+    assert np.deg2rad(limits[:2]) == pytest.approx(top[:2], rel=0.01) and limits[2] == pytest.approx(top[2])
+    assert np.all(np.deg2rad(limits[:2]) <= top[:2])
+
+
+def test_payloads_heavier_than_3000_lb():
+    text = joined("""\
+        name: x
+        diagram:
+          custom_payload: {name: anvil, mass_kg: 1500, inertia_kgm2: {ixx: 100, iyy: 100, izz: 50}}
+        """)
+    assert "diagram.custom_payload.mass_kg (line 3): 1500.0 is outside the allowed range (0, 1360.78] kg (0-3000 lb" in text
+
+
+def test_payload_inertia_must_be_positive_definite_and_satisfy_the_triangle_inequality():
+    text = joined("""\
+        name: x
+        diagram:
+          custom_payload: {name: rod, mass_kg: 100, inertia_kgm2: {ixx: 1, iyy: 1, izz: 5}}
+        """)
+    assert "diagram.custom_payload.inertia_kgm2 (line 3)" in text and "triangle inequality" in text
+    text = joined("""\
+        name: x
+        diagram:
+          custom_payload: {name: ghost, mass_kg: 100, inertia_kgm2: {ixx: 10, iyy: 10, izz: 10, ixy: 20}}
+        """)
+    assert "diagram.custom_payload.inertia_kgm2" in text and "positive semi-definite" in text and "-10.0" in text
+
+
+def test_ship_motion_beyond_the_design_data_warns_and_the_warning_reaches_the_metrics():
+    from shipcrane_drake.studies import run_study
+
+    report = check_scenario_text(textwrap.dedent("""\
+        name: rough-sea
+        duration_s: 0.05
+        ship_motion: custom
+        ship_motion_spec: {roll_amplitude_deg: 20, roll_period_s: 20.8, pitch_amplitude_deg: 2, pitch_period_s: 5}
+        diagram: {payload: light, log_period_s: 0.01}
+        """), source="rough.yaml")
+    assert report.errors == []
+    text = "\n".join(report.warnings)
+    assert "ship_motion_spec.roll_amplitude_deg (line 4): 20.0 deg is beyond the sea-state design data" in text
+    assert "(13 deg)" in text
+    assert "ship_motion_spec.pitch_period_s (line 4): 5 s with 2 deg gives 3.16 deg/s^2" in text
+    run = run_study(report.scenario)
+    assert any("roll_amplitude_deg" in w for w in run.metrics["input_warnings"])
+
+
+def test_absurd_ship_motion_is_an_error():
+    text = joined("""\
+        name: x
+        ship_motion: custom
+        ship_motion_spec: {roll_amplitude_deg: 50, roll_period_s: 20, heave_amplitude_g: 1.5, heave_period_s: 0.5}
+        """)
+    assert "ship_motion_spec.roll_amplitude_deg (line 3): 50.0 deg is not a ship motion: allowed is 0 to 45 deg" in text
+    assert "ship_motion_spec.heave_amplitude_g (line 3): 1.5 g is not a ship motion: allowed is 0 to 1 g" in text
+    assert "ship_motion_spec.heave_period_s (line 3): 0.5 s is not a ship motion: allowed is >= 2 s" in text
+
+
+def test_gains_of_the_wrong_sign_or_length():
+    text = joined("""\
+        name: x
+        diagram:
+          gains: custom
+          custom_gains:
+            kp: [1, 2, 3, 4, 5]
+            ki: [1, 1, 1, 1, 1, -1]
+            kd1: [1, 1, 1, 1, 1, 1]
+            kd2: [1, 1, 1, 1, 1, 1]
+        """)
+    assert "diagram.custom_gains.kp (line 5): 5 values given, 6 needed (joints 1-6)" in text
+    assert "diagram.custom_gains.ki (line 6): [1.0, 1.0, 1.0, 1.0, 1.0, -1.0] must be finite and >= 0" in text
+
+
+def test_set_overrides_are_checked_like_the_file(tmp_path, capsys):
+    code = main(["run", "resolution", "--set", "diagram.log_period_s=.nan", "--set",
+                 "square_wave.cycles=abc", "--set", "diagram.colour=red", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err and "3 problem(s)" in err
+    assert "diagram.log_period_s (--set diagram.log_period_s): .nan is not finite" in err
+    assert "square_wave.cycles (--set square_wave.cycles): 'abc' is not an integer" in err
+    assert "diagram.colour (--set diagram.colour): unknown field" in err
+    assert not (tmp_path / "o").exists()  # nothing ran
+
+
+def test_api_arguments_are_checked_before_building():
+    from shipcrane_drake.diagram import build_diagram
+
+    config = DiagramConfig(
+        plant_time_step_s=math.nan,
+        start_q=np.array([0.0, -90.0, 1.1, 90.0, 30.0, 0.0]),
+        commands=[CommandSegment(name="a", duration_s="2")],
+        custom_gains=PidGains(kp=[1.0] * 6, ki=[0.0] * 6, kd1=[0.0] * 6, kd2=[0.0] * 6),
+    )
+    with pytest.raises(ConfigError) as raised:
+        build_diagram(config)
+    text = "\n".join(raised.value.problems)
+    assert "plant_time_step_s: nan is not finite" in text
+    assert "start_q: ndarray given: expected a list of finite numbers (use .tolist())" in text
+    assert "commands[0].duration_s: '2' is not a number" in text
+
+
+def test_yaml_syntax_errors_give_line_and_column(tmp_path, capsys):
+    code, _, err = validate_cli(tmp_path, capsys, "name: x\ndiagram:\n  payload: [light\n")
+    assert code == 2 and "Traceback" not in err
+    assert "scenario.yaml (line 4, column 1): YAML syntax error" in err
+
+
+def test_debug_shows_the_traceback_otherwise_none(tmp_path, capsys):
+    from shipcrane_drake.cli import UsageError
+
+    assert main(["run", "no-such-study"]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+    with pytest.raises(UsageError):
+        main(["--debug", "run", "no-such-study"])
+
+
+def test_the_replay_follows_the_ik():
+    """The check's kinematic replay ends where the diagram's ResolvedRateIK does."""
+    from shipcrane_drake.kinematic_replay import replay_commands
+    from shipcrane_drake.motion_checks import replay
+    from shipcrane_drake.scenario import load_scenario
+
+    scenario = load_scenario("light-payload")
+    config = scenario.diagram_config(scenario.variants[0])
+    commands = config.commands[:1] + config.commands[4:]  # the two Cartesian moves
+    ours = replay(config.start_configuration(), commands, 0.508, 100.0).q_end
+    ik = replay_commands(config, commands)
+    assert np.rad2deg(ours - ik)[[0, 1, 3, 4, 5]] == pytest.approx(np.zeros(5), abs=0.01)
+    assert ours[2] == pytest.approx(ik[2], abs=1e-4)
