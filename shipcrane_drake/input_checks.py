@@ -228,6 +228,11 @@ def scenario_extra_problems(scenario) -> list:
     out = []
     if scenario.duration_s is not None and scenario.duration_s > MAX_SIMULATED_S:
         out.append(f"duration_s: {scenario.duration_s:g} s is longer than allowed ({MAX_SIMULATED_S:g} s)")
+    if scenario.commands_from and scenario.diagram.commands:
+        out.append(
+            f"diagram.commands: {len(scenario.diagram.commands)} segment(s) that would be ignored: "
+            f"commands_from ({scenario.commands_from!r}) gives the commands; give one or the other"
+        )
     spec = scenario.ship_motion_spec
     variant = scenario.variants[0] if scenario.variants else None
     used = variant is not None and scenario.ship_motion_for(variant) is spec
@@ -248,7 +253,7 @@ def scenario_warnings(scenario) -> list:
         try:
             config = scenario.diagram_config(variant)
             config.validate()
-        except (ConfigError, ValueError):
+        except (ConfigError, ValueError, FileNotFoundError, RecursionError):
             continue
         for text in config_problems(config)[1]:
             if text.startswith("ship_motion."):

@@ -249,7 +249,12 @@ class Scenario:
         if self.friction_extraction is not None and self.friction_extraction.joint not in (4, 5, 6):
             out.append(f"friction_extraction.joint: {self.friction_extraction.joint} must be 4, 5 or 6")
         try:
-            self.diagram_config(self.variants[0] if self.variants else Variant()).validate()
+            config = self.diagram_config(self.variants[0] if self.variants else Variant())
+        except (FileNotFoundError, ScenarioError, RecursionError, ValueError):
+            config = None  # a broken start_from: reported above
+        try:
+            if config is not None:
+                config.validate()
         except ConfigError as error:
             out += [f"diagram.{p}" for p in error.problems]
         return out
@@ -410,10 +415,14 @@ def bundled_scenarios() -> dict[str, Path]:
 
 
 def resolve_scenario_path(name_or_path: str) -> Path:
+    if not name_or_path:
+        raise FileNotFoundError(f"no scenario named: give a bundled name {sorted(bundled_scenarios())} or a .yaml file")
     path = Path(name_or_path)
     if path.suffix in (".yaml", ".yml") or path.exists():
         if not path.exists():
             raise FileNotFoundError(f"scenario file {str(path)!r} does not exist")
+        if not path.is_file():
+            raise FileNotFoundError(f"{str(path)!r} is a folder, not a scenario file")
         return path
     bundled = bundled_scenarios()
     if name_or_path not in bundled:

@@ -390,7 +390,7 @@ def check_document(text, schema, source: str, overrides=()) -> DocumentCheck:
     except yaml.YAMLError as error:
         return DocumentCheck(None, [syntax_problem(error, source)], {}, {""})
     problems: list[str] = []
-    if root is None:
+    if root is None or (isinstance(root, yaml.ScalarNode) and root.tag == "tag:yaml.org,2002:null"):
         return DocumentCheck(
             None,
             [f"{source}: the document is empty; a scenario is a mapping of fields (at least `name: ...`)"],
