@@ -11,7 +11,7 @@ from pathlib import Path
 import yaml
 
 from .outputs import write_run
-from .scenario import Scenario, ScenarioError, bundled_scenarios, load_scenario
+from .scenario import Scenario, bundled_scenarios, load_scenario
 
 
 class InputError(ValueError):
