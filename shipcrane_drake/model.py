@@ -55,7 +55,13 @@ def _payload_from_mapping(data: Mapping) -> PayloadSpec:
             raise PayloadError(
                 f"payload.inertia_kgm2: unknown entries {bad}; allowed are {sorted(allowed_i)}"
             )
-        fields["inertia_kgm2"] = InertiaEntries(**{k: float(v) for k, v in inertia.items()})
+        entries = {}
+        for key, value in inertia.items():
+            try:
+                entries[key] = float(value)
+            except (TypeError, ValueError):
+                raise PayloadError(f"payload.inertia_kgm2.{key}: {value!r} is not a number (kg m^2)") from None
+        fields["inertia_kgm2"] = InertiaEntries(**entries)
     return PayloadSpec(**fields)
 
 
@@ -99,6 +105,13 @@ def payload_spatial_inertia(spec: PayloadSpec) -> SpatialInertia:
 
 def validate_payload(spec: PayloadSpec) -> None:
     """Checks mass, COM and inertia of a payload; raises PayloadError listing every problem."""
+    from .schema_check import instance_problems
+
+    types = instance_problems(spec, path="payload")
+    if types:  # wrong types (API arguments): the checks below would not get far
+        error = PayloadError("; ".join(types))
+        error.problems = types
+        raise error
     params = manipulator_parameters()
     max_kg = params.max_payload_kg()
     problems = []

@@ -253,6 +253,7 @@ class _Walker:
                 self.report(child, key_node, f"given twice (also on {seen[key]}); give each field once")
                 continue
             seen[key] = self.where(key_node)
+            self.locations[child] = self.where(key_node)
             if key not in hints:
                 close = difflib.get_close_matches(key, names, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
@@ -260,7 +261,6 @@ class _Walker:
                     child, key_node, f"unknown field{hint}; the fields of {path or 'a scenario'} are {names}"
                 )
                 continue
-            self.locations[child] = self.where(key_node)
             value = self.walk(value_node, hints[key], child)
             if value is not MISSING:
                 out[key] = value

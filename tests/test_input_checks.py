@@ -298,3 +298,37 @@ def test_the_replay_follows_the_ik():
     ik = replay_commands(config, commands)
     assert np.rad2deg(ours - ik)[[0, 1, 3, 4, 5]] == pytest.approx(np.zeros(5), abs=0.01)
     assert ours[2] == pytest.approx(ik[2], abs=1e-4)
+
+
+def test_payload_api_arguments_name_the_field():
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from shipcrane_drake import PayloadError, add_manipulator
+
+    with pytest.raises(PayloadError, match=r"payload.inertia_kgm2.ixx: 'heavy' is not a number"):
+        add_manipulator(MultibodyPlant(0.0), {"name": "box", "mass_kg": 10.0, "inertia_kgm2": {"ixx": "heavy"}})
+    with pytest.raises(PayloadError, match=r"payload.mass_kg: '10' is not a number"):
+        add_manipulator(MultibodyPlant(0.0), {"name": "box", "mass_kg": "10"})
+
+
+def test_yaml_load_typed_errors_are_translated_to_field_and_line():
+    from pydrake.common.yaml import yaml_load_typed
+
+    from shipcrane_drake.scenario import Scenario
+    from shipcrane_drake.schema_check import check_document, translate_loader_error
+
+    text = "name: x\ndiagram:\n  payload: light\n  colour: red\n"
+    with pytest.raises(RuntimeError) as raised:
+        yaml_load_typed(schema=Scenario, data=text)
+    check = check_document(text, Scenario, "t.yaml")
+    (message,) = translate_loader_error(raised.value, check, "t.yaml")
+    assert message.startswith("diagram.colour (line 4): The fields ['colour'] were unknown to the schema")
+
+
+def test_the_heavy_task_reaches_joint_2s_limit_and_says_so(capsys):
+    """A finding of the replay: A-B (0.1 m down from pose A) ends at q2 = -95 deg,
+    Table A.1's limit; the IK stops there. A warning, not an error."""
+    assert main(["validate", "heavy-payload"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: diagram.commands[0] ('A-B') (line 15): the Cartesian path takes joint 2 to -95.1" in err
+    assert "[-95, -25] deg" in err
