@@ -439,9 +439,16 @@ def load_scenario(name_or_path: str) -> Scenario:
     wrong types, NaN/inf, YAML syntax) with its line; the values are checked
     by ``Scenario.problems()``.
     """
+    path = resolve_scenario_path(name_or_path)
+    # Scenarios refer to each other (commands_from, start_from): read each file once.
+    return copy.deepcopy(_load_scenario_file(str(path.resolve()), path.stat().st_mtime_ns))
+
+
+@functools.lru_cache(maxsize=32)
+def _load_scenario_file(filename: str, mtime_ns: int) -> Scenario:
     from .schema_check import check_document, translate_loader_error
 
-    path = resolve_scenario_path(name_or_path)
+    path = Path(filename)
     data = path.read_bytes()
     # yaml_load_typed names neither the field nor the line of a problem (and
     # raises on the first): check the document's structure first.
