@@ -39,6 +39,8 @@ from .systems.resolved_rate_ik import orientation_error, rotation_exp
 
 PATH_STEP_M = 0.005  # replay step along a Cartesian path, m (and rad of rotation)
 MIN_STEPS, MAX_STEPS = 20, 2000
+# Larger than any path in the workspace (reach ~4 m, Table A.1), so only absurd input fails.
+MAX_CARTESIAN_MOVE = 20.0
 WRIST_JOINT = 4  # 0-based index of q5
 WRIST_NEAR_DEG = 10.0  # a singular pose with |q5| below this is "the q5 = 0 wrist singularity"
 
@@ -154,6 +156,16 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
         rotation = np.asarray(segment.rotation_rad, dtype=float)
         D = np.concatenate([rotation, translation])  # [angular; translational], as J's rows
         length = max(np.linalg.norm(translation), np.linalg.norm(rotation))
+        if not length <= MAX_CARTESIAN_MOVE:
+            # Also catches a norm that overflows to inf from finite components.
+            problems.append((k, (
+                f"{label}.translation_m / rotation_rad: a move of {length:g} m (rad) is beyond the "
+                f"arm's workspace; one Cartesian segment may move at most {MAX_CARTESIAN_MOVE:g} m (rad)"
+            )))
+            segments.append(SegmentReplay(k, segment.name, "cartesian", t, np.zeros(NUM_JOINTS),
+                                          np.full(NUM_JOINTS, t), True))
+            t += segment.total_s
+            continue
         steps = int(min(max(math.ceil(length / PATH_STEP_M), MIN_STEPS), MAX_STEPS))
         X, J = _pose_and_jacobian(kin, q)
         condition = condition_number(J)

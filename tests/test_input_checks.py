@@ -141,6 +141,18 @@ def test_a_cartesian_path_through_the_wrist_singularity_names_segment_and_time()
     assert "singularity_condition_limit 100" in text
 
 
+def test_a_cartesian_move_beyond_the_workspace_is_an_error():
+    # Finite components whose norm overflows to inf (found by the fuzz test).
+    text = joined("""\
+        name: x
+        diagram:
+          commands:
+            - {name: far, mode: cartesian, duration_s: 1.0, translation_m: [1.0e+200, 1.0e+200, 0]}
+        """)
+    assert "diagram.commands[0] ('far')" in text
+    assert "one Cartesian segment may move at most 20 m (rad)" in text
+
+
 def test_joint_speed_limits_for_joint_and_cartesian_segments():
     text = joined("""\
         name: x
