@@ -155,7 +155,8 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
         translation = np.asarray(segment.translation_m, dtype=float)
         rotation = np.asarray(segment.rotation_rad, dtype=float)
         D = np.concatenate([rotation, translation])  # [angular; translational], as J's rows
-        length = max(np.linalg.norm(translation), np.linalg.norm(rotation))
+        with np.errstate(over="ignore"):  # an overflow to inf is reported just below
+            length = max(np.linalg.norm(translation), np.linalg.norm(rotation))
         if not length <= MAX_CARTESIAN_MOVE:
             # Also catches a norm that overflows to inf from finite components.
             problems.append((k, (
