@@ -35,6 +35,7 @@ Usage:
     .venv/bin/python benchmarks/run_benchmarks.py            # 20 s holds, best of 2
     .venv/bin/python benchmarks/run_benchmarks.py --quick    # 4 s holds, 1 repeat
     .venv/bin/python benchmarks/run_benchmarks.py --details  # per-callback lines
+    .venv/bin/python benchmarks/run_benchmarks.py --scenarios  # every bundled scenario vs its plant
 """
 
 import argparse
@@ -67,6 +68,15 @@ def _config(case):
     from shipcrane_drake.config import DiagramConfig
     from shipcrane_drake.ship_motion import thesis_ship_motion
     from shipcrane_drake.systems.joystick import CommandSegment
+
+    if case.startswith("scenario:"):
+        from shipcrane_drake.scenario import load_scenario
+
+        scenario = load_scenario(case.split(":", 1)[1])
+        return scenario.diagram_config(scenario.variants[0])
+    if case.startswith("plant:"):
+        # The plant alone, with the base and payload of a scenario's first run.
+        return _config("scenario:" + case.split(":", 1)[1])
 
     if case in ("a_hold_fixed", "d_plant_fixed"):
         return DiagramConfig(payload="heavy")
@@ -150,7 +160,7 @@ def run_case(case, seconds, profile=False):
     config = _config(case)
     result = {"case": case, "step_s": config.plant_time_step_s}
     gc.collect()
-    if case.startswith("d_"):
+    if case.startswith(("d_", "plant:")):
         simulator, info = _build_plant_alone(config)
         rss0 = _rss_kb()
         marks = []
@@ -306,7 +316,12 @@ def main(argv=None):
                         help="profiled run length, of which the first second is warm-up [6]")
     parser.add_argument("--no-profile", action="store_true")
     parser.add_argument("--details", action="store_true", help="per-callback lines in the breakdown")
+    parser.add_argument("--scenarios", type=float, nargs="?", const=10.0, default=None, metavar="SECONDS",
+                        help="instead: every bundled scenario's first run, its first SECONDS [10] "
+                             "simulated, against the plant alone with the same base and payload")
     args = parser.parse_args(argv)
+    if args.scenarios is not None:
+        return scenario_table(args.scenarios, args.repeats or 1)
     hold_s = args.seconds if args.seconds is not None else (4.0 if args.quick else 20.0)
     repeats = args.repeats if args.repeats is not None else (1 if args.quick else 2)
     prof_s = args.profile_seconds if args.profile_seconds is not None else (3.0 if args.quick else 6.0)
@@ -383,6 +398,38 @@ def main(argv=None):
         print(f"  {'Python blocks, sum':38s} {'':12s} {'':6s} {'':13s} {'':6s} {blocks_us:9.1f}")
         print(f"  {'rest (plant, framework, C++)':38s} {'':12s} {'':6s} {'':13s} {'':6s} "
               f"{total_us - blocks_us:9.1f}")
+    return results
+
+
+def scenario_table(seconds, repeats):
+    """Each bundled scenario (first run, first ``seconds``) against its plant alone."""
+    from shipcrane_drake.scenario import bundled_scenarios
+
+    names = sorted(bundled_scenarios())
+    print(f"Each bundled scenario's first run, {seconds:g} s simulated, "
+          f"best of {repeats}, each run in a fresh process; plant alone: same plant, base and "
+          "payload, constant holding torque")
+    header = (f"{'scenario':22s} {'base':5s} {'sim s':>6s} {'wall s':>7s} {'RTF':>7s} {'us/step':>8s} "
+              f"{'peak RSS':>9s} {'plant us/step':>13s} {'plant RTF':>9s} {'vs plant':>8s}")
+    print()
+    print(header)
+    print("-" * len(header))
+    results = {}
+    for name in names:
+        best = {}
+        for kind in ("scenario", "plant"):
+            for _ in range(repeats):
+                r = _in_process(f"{kind}:{name}", seconds)
+                if kind not in best or r["wall_s"] < best[kind]["wall_s"]:
+                    best[kind] = r
+        d, p = best["scenario"], best["plant"]
+        d_us, p_us = d["wall_s"] / d["steps"] * 1e6, p["wall_s"] / p["steps"] * 1e6
+        base = "ship" if _config(f"scenario:{name}").ship_motion is not None else "fixed"
+        print(f"{name:22s} {base:5s} {d['sim_s']:6.1f} {d['wall_s']:7.2f} {d['sim_s'] / d['wall_s']:6.1f}x "
+              f"{d_us:8.1f} {d['peak_rss_mb']:7.0f}MB {p_us:13.1f} {p['sim_s'] / p['wall_s']:8.1f}x "
+              f"{p_us / d_us:7.2f}x")
+        results[name] = best
+    print("vs plant: diagram speed / plant-alone speed (1.0 = as fast as the plant alone).")
     return results
 
 
