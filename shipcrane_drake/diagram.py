@@ -144,10 +144,17 @@ def _gains(config: DiagramConfig, payload_spec) -> dict:
     return gains_for_payload(config.gains)._asdict()
 
 
-def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram, DiagramHandles]:
+def build_diagram(
+    config: DiagramConfig, logging: bool = True, visualization=None, command_source=None
+) -> tuple[Diagram, DiagramHandles]:
     """Builds the full simulation diagram of ``config`` (validated first).
 
     ``logging=False`` leaves out the signal loggers (for the Graphviz export).
+    ``visualization``: an object with ``add_to_builder`` (e.g.
+    ``visualization.ArmView``) that adds a 3D view; None (default) adds nothing.
+    ``command_source``: a LeafSystem with JoystickRateSource's output ports
+    used in its place (e.g. ``systems.live_joystick.LiveJoystickSource`` for
+    teleoperation); None: ``JoystickRateSource(config.commands)``.
 
     Returns:
         (diagram, handles). Call ``handles.initialize(diagram, context)`` on a
@@ -184,7 +191,10 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
     gains = _gains(config, payload_spec)
     systems = {"plant": plant}
 
-    joystick = _named(builder, JoystickRateSource(config.commands), "JoystickRateSource")
+    if command_source is None:
+        joystick = _named(builder, JoystickRateSource(config.commands), "JoystickRateSource")
+    else:
+        joystick = builder.AddSystem(command_source)
     ik = _named(
         builder,
         ResolvedRateIK(
@@ -339,6 +349,10 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
             builder.Connect(desired_split.get_output_port(1), fitted.GetInputPort("tau_motor"))
             builder.Connect(fitted.get_output_port(), estimator.GetInputPort("friction_feedforward"))
         systems["contact_schedule"] = schedule
+
+    if visualization is not None:
+        systems.update(visualization.add_to_builder(
+            builder, plant, scene_graph, arm, controller_model, systems, ship=deck is not None))
 
     # Logging.
     loggers = {}

@@ -53,6 +53,8 @@ def simulate(
     duration_s: Optional[float] = None,
     progress: Optional[ProgressCallback] = None,
     chunk_s: float = 1.0,
+    visualization=None,
+    realtime_rate: float = 0.0,
 ) -> SimulationResult:
     """Builds the diagram of ``config`` and simulates it to ``duration_s``.
 
@@ -60,9 +62,12 @@ def simulate(
         duration_s: simulated time; default: the end of the operator's commands.
         progress: called after each chunk with (t, t_end, wall seconds so far).
         chunk_s: simulated seconds between progress calls.
+        visualization: a 3D view for ``build_diagram`` (``visualization.ArmView``).
+        realtime_rate: the Simulator's target real-time rate (0: as fast as it can).
     """
-    diagram, handles = build_diagram(config)
+    diagram, handles = build_diagram(config, visualization=visualization)
     simulator = Simulator(diagram)
+    simulator.set_target_realtime_rate(realtime_rate)
     context = simulator.get_mutable_context()
     handles.initialize(diagram, context)
     simulator.Initialize()

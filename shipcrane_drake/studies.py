@@ -123,15 +123,19 @@ def run_study(
     variant: Optional[Variant] = None,
     config: Optional[DiagramConfig] = None,
     progress: Optional[Callable] = None,
+    visualization=None,
+    realtime_rate: float = 0.0,
 ) -> StudyRun:
     """Simulates ``variant`` (default: the first) of ``scenario`` and measures it.
 
     ``config`` overrides the variant's DiagramConfig (e.g. CLI switches).
+    ``visualization`` and ``realtime_rate`` go to ``simulation.simulate``.
     """
     variant = variant or scenario.variants[0]
     config = config or scenario.diagram_config(variant)
     duration = scenario.duration_s if scenario.duration_s is not None else None
-    result = simulate(config, duration_s=duration, progress=progress)
+    result = simulate(config, duration_s=duration, progress=progress, visualization=visualization,
+                      realtime_rate=realtime_rate)
     t, translational, orientation = tracking_errors(result)
     errors = {"t": t, "translational_m": translational, "orientation_deg": orientation}
     segments = _segment_metrics(scenario, config, t, translational, orientation)

@@ -1,0 +1,199 @@
+"""The 3D view of a run in Drake's Meshcat: live, or recorded into a replay.
+
+``ArmView(meshcat)`` is the optional hook of ``build_diagram(config,
+visualization=...)``. It adds, and only then (the default diagram is
+untouched):
+
+* a ``MeshcatVisualizer`` of the illustration geometry (the arm, fork tool
+  and payload of ``urdf/``, the ship deck of ``add_ship_deck``), publishing
+  at ``publish_period_s`` (30 Hz live, 25 Hz for replays);
+* a :class:`PathTraceDrawer`, which draws the commanded Cartesian path and
+  the actual end-effector trace as two lines and marks the singularity
+  refusals of the resolved-rate IK, at ``trace_period_s`` (10 Hz).
+
+Both lines are drawn in base coordinates, as children of the arm's ``base``
+body in the Meshcat tree, so on the moving deck they ride with the ship, as
+the commanded path does (it is commanded in base coordinates, Sec. 2.3.1).
+
+``record=True`` records every publish into Meshcat's animation;
+:meth:`ArmView.write_replay` then writes Meshcat's self-contained static HTML
+(three.js and the scene in one file; opens offline, no server).
+
+Meshcat serves on localhost only (:func:`start_meshcat`); its URL is
+``meshcat.web_url()``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+from pydrake.geometry import (
+    Meshcat,
+    MeshcatParams,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Rgba,
+    Role,
+    Sphere,
+)
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+from .urdf_generator import ARM_MODEL_NAME
+
+LIVE_PUBLISH_PERIOD_S = 1.0 / 30.0
+REPLAY_PUBLISH_PERIOD_S = 1.0 / 25.0
+TRACE_PERIOD_S = 0.1
+VISUALIZER_PREFIX = "visualizer"
+BASE_PATH = f"/drake/{VISUALIZER_PREFIX}/{ARM_MODEL_NAME}/base"
+TOOL_PATH = f"/drake/{VISUALIZER_PREFIX}/{ARM_MODEL_NAME}/link_6"
+COMMANDED_PATH = f"{BASE_PATH}/traces/commanded_path"
+ACTUAL_PATH = f"{BASE_PATH}/traces/end_effector_trace"
+REFUSAL_MARKER = f"{TOOL_PATH}/singularity_refusal"
+COMMANDED_RGBA = Rgba(0.10, 0.35, 0.95, 1.0)
+ACTUAL_RGBA = Rgba(0.90, 0.15, 0.10, 1.0)
+REFUSAL_RGBA = Rgba(1.0, 0.0, 0.0, 0.6)
+
+
+def start_meshcat(port: Optional[int] = None) -> Meshcat:
+    """A Meshcat server bound to localhost (Drake's default is every interface)."""
+    params = MeshcatParams(host="localhost")
+    if port is not None:
+        params.port = int(port)
+    return Meshcat(params)
+
+
+def set_default_camera(meshcat: Meshcat, ship: bool = False) -> None:
+    """A three-quarter view from the front left of the arm at pose A, no grid.
+
+    The grid is Meshcat's z = 0 plane, which would cut through the pedestal
+    (the base frame is DH frame 0, above it).
+    """
+    scale = 1.3 if ship else 1.0
+    target = np.array([1.8, 0.0, 0.3])
+    meshcat.SetCameraPose(camera_in_world=target + scale * np.array([-1.6, -3.6, 1.7]), target_in_world=target)
+
+
+class PathTraceDrawer(LeafSystem):
+    """Draws the commanded path and the end-effector trace in Meshcat.
+
+    Not a block of the thesis: a viewer. Every ``period_s`` (a periodic
+    publish event, so it costs nothing between samples) it appends the
+    commanded position p_ref (the integral of the operator's command,
+    ``ResolvedRateIK.x_reference``) and the end-effector position FK(q)
+    (Table A.1 kinematics, base coordinates) to two polylines, and shows a red
+    sphere at the tool while the IK refuses a step near the singularity
+    (Sec. 2.3.3; ``ResolvedRateIK.status[0]``). With a recording running the
+    sphere's visibility is recorded too, so the replay shows the refusals.
+
+    Input ports:
+        joint_state (12): measured q (6; rad, m for joint 3) then v (6).
+        x_reference (12): commanded path, p (3, m) then R row-major (9).
+        ik_status (2): [singularity refused, joint limit] (0/1).
+    """
+
+    def __init__(self, meshcat: Meshcat, controller_model, X_tool_end_effector: RigidTransform,
+                 period_s: float = TRACE_PERIOD_S, recording: bool = False):
+        super().__init__()
+        if not np.isfinite(period_s) or period_s <= 0:
+            raise ValueError(f"PathTraceDrawer: period_s = {period_s} must be > 0 (s)")
+        self._meshcat = meshcat
+        self._model = controller_model
+        self._X_tool_ee = X_tool_end_effector
+        self._recording = recording
+        self._state = self.DeclareVectorInputPort("joint_state", 12)
+        self._reference = self.DeclareVectorInputPort("x_reference", 12)
+        self._status = self.DeclareVectorInputPort("ik_status", 2)
+        self.DeclarePeriodicPublishEvent(period_s, 0.0, self._publish)
+        self.commanded = []
+        self.actual = []
+        self.refusal_times = []
+        self._marker_ready = False
+        self._marker_visible = False
+
+    def _publish(self, context) -> None:
+        t = context.get_time()
+        q = self._state.Eval(context)[:6]
+        reference = self._reference.Eval(context)
+        self.commanded.append(reference[:3].copy())
+        self.actual.append(self._model.end_effector_pose(q).translation())
+        if len(self.actual) >= 2:
+            self._meshcat.SetLine(COMMANDED_PATH, np.array(self.commanded).T, 3.0, COMMANDED_RGBA)
+            self._meshcat.SetLine(ACTUAL_PATH, np.array(self.actual).T, 3.0, ACTUAL_RGBA)
+        refused = self._status.Eval(context)[0] > 0.5
+        if refused:
+            self.refusal_times.append(t)
+        if not self._marker_ready:
+            self._meshcat.SetObject(REFUSAL_MARKER, Sphere(0.25), REFUSAL_RGBA)
+            self._meshcat.SetTransform(REFUSAL_MARKER, self._X_tool_ee)
+            self._marker_ready = True
+            self._set_marker(False, t)
+        if refused != self._marker_visible:
+            self._set_marker(refused, t)
+
+    def _set_marker(self, visible: bool, t: float) -> None:
+        self._marker_visible = visible
+        if self._recording:
+            self._meshcat.SetProperty(REFUSAL_MARKER, "visible", visible, t)
+        self._meshcat.SetProperty(REFUSAL_MARKER, "visible", visible)
+
+
+class ArmView:
+    """The 3D view of a run; pass it to ``build_diagram(config, visualization=view)``.
+
+    Args:
+        meshcat: the server (:func:`start_meshcat`).
+        publish_period_s: the visualizer's publish period (the replay's frame rate).
+        trace_period_s: how often the two path lines grow.
+        record: record the run for :meth:`write_replay`.
+    """
+
+    def __init__(self, meshcat: Meshcat, publish_period_s: float = LIVE_PUBLISH_PERIOD_S,
+                 trace_period_s: float = TRACE_PERIOD_S, record: bool = False):
+        for name, value in (("publish_period_s", publish_period_s), ("trace_period_s", trace_period_s)):
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"ArmView.{name}: {value} must be > 0 (s)")
+        self.meshcat = meshcat
+        self.publish_period_s = float(publish_period_s)
+        self.trace_period_s = float(trace_period_s)
+        self.record = record
+        self.visualizer: Optional[MeshcatVisualizer] = None
+        self.tracer: Optional[PathTraceDrawer] = None
+
+    def add_to_builder(self, builder, plant, scene_graph, arm, controller_model, systems: dict,
+                       ship: bool = False) -> dict:
+        """Adds the viewer's systems; returns them by role (for ``handles.systems``)."""
+        self.meshcat.Delete()
+        params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=self.publish_period_s,
+                                         prefix=VISUALIZER_PREFIX)
+        self.visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, self.meshcat, params)
+        X_tool_ee = plant.GetFrameByName("end_effector", arm).GetFixedPoseInBodyFrame()
+        tracer = PathTraceDrawer(self.meshcat, controller_model, X_tool_ee, self.trace_period_s, self.record)
+        tracer.set_name("PathTraceDrawer")
+        self.tracer = builder.AddSystem(tracer)
+        builder.Connect(plant.get_state_output_port(arm), tracer.GetInputPort("joint_state"))
+        builder.Connect(systems["ik"].GetOutputPort("x_reference"), tracer.GetInputPort("x_reference"))
+        builder.Connect(systems["ik"].GetOutputPort("status"), tracer.GetInputPort("ik_status"))
+        set_default_camera(self.meshcat, ship)
+        if self.record:
+            self.visualizer.StartRecording(set_transforms_while_recording=True)
+        return {"meshcat_visualizer": self.visualizer, "path_tracer": self.tracer}
+
+    def finish(self) -> None:
+        """Ends the recording (if any) and makes it the scene's animation."""
+        if self.record and self.visualizer is not None:
+            self.visualizer.StopRecording()
+            self.visualizer.PublishRecording()
+
+    def static_html(self) -> str:
+        return self.meshcat.StaticHtml()
+
+    def write_replay(self, path) -> Path:
+        """Writes the recorded run as one self-contained HTML file."""
+        self.finish()
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(self.static_html())
+        return path
