@@ -3,6 +3,8 @@
 Commands:
     shipcrane list                                      bundled scenarios
     shipcrane run SCENARIO|FILE [--out DIR] ...         run one study
+                [--meshcat] [--replay FILE.html]        (live 3D view, replay)
+    shipcrane teleop [--payload P] [--ship-motion M]    drive the arm live
     shipcrane validate FILE                             check a scenario file
     shipcrane report [--out DIR]                        every study -> report.md
     shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
@@ -112,8 +114,19 @@ def _cmd_report(args) -> int:
 
     try:
         return run_report(
-            Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study
+            Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study,
+            replays=not args.no_replays,
         )
+    except InputError as error:
+        raise UsageError(str(error)) from error
+
+
+def _cmd_teleop(args) -> int:
+    from .cli_run import InputError
+    from .cli_view import teleop_command
+
+    try:
+        return teleop_command(args)
     except InputError as error:
         raise UsageError(str(error)) from error
 
@@ -154,7 +167,19 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-ship-compensation", action="store_true", help="gravity feed-forward only (Eq. 3.2)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field, e.g. diagram.payload=light")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    run.add_argument("--meshcat", action="store_true",
+                     help="live 3D view in Meshcat (localhost; URL printed), simulated in real time")
+    run.add_argument("--replay", metavar="FILE.html", help="record the run; write a self-contained 3D replay")
+    run.add_argument("--meshcat-port", type=int, default=None, help="Meshcat's port (default: the first free from 7000)")
     run.set_defaults(func=_cmd_run)
+
+    teleop = commands.add_parser("teleop", help="drive the arm live from a browser (gamepad, sliders, keys) in real time")
+    teleop.add_argument("--payload", default="heavy", help="payload name (heavy, light, none; default: heavy)")
+    teleop.add_argument("--ship-motion", choices=("none", "thesis"), default="none",
+                        help="none: fixed base (default); thesis: the moving deck of Sec. 4.3.5")
+    teleop.add_argument("--duration", type=float, default=None, help="stop after this many simulated seconds")
+    teleop.add_argument("--meshcat-port", type=int, default=None, help="Meshcat's port (default: the first free from 7000)")
+    teleop.set_defaults(func=_cmd_teleop)
 
     report = commands.add_parser("report", help="run every study and comparison; write DIR/report.md")
     report.add_argument("--out", default="out/report", help="output folder (default: out/report)")
@@ -162,6 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--quick", action="store_true", help="shortened runs (for a smoke test), not the thesis's")
     report.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     report.add_argument("--study", action="append", help="only this scenario (repeatable)")
+    report.add_argument("--no-replays", action="store_true", help="skip the 3D replay (replay.html) of each study")
     report.set_defaults(func=_cmd_report)
 
     validate = commands.add_parser("validate", help="check a scenario file and explain every problem")

@@ -150,8 +150,14 @@ def run_scenario_command(args) -> int:
     out = Path(args.out) if args.out else Path("out") / scenario.name / variant.name
     if out.exists() and any(out.iterdir()) and not args.overwrite:
         raise InputError(f"--out {out}: the folder exists and is not empty; pass --overwrite or choose another")
-    run = run_study(scenario, variant, config=config, progress=Progress(f"{scenario.name} [{variant.name}]"))
+    from .cli_view import check_replay_path, finish_run_view, run_view
+
+    live, replay = getattr(args, "meshcat", False), check_replay_path(getattr(args, "replay", None))
+    view = run_view(live, replay, getattr(args, "meshcat_port", None))
+    run = run_study(scenario, variant, config=config, progress=Progress(f"{scenario.name} [{variant.name}]"),
+                    visualization=view, realtime_rate=1.0 if live else 0.0)
     written = write_run(run, out)
+    written += finish_run_view(view, live, replay)
     if not args.no_plots:
         from .plots.run_figures import save_run_figures
 

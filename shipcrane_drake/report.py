@@ -64,6 +64,7 @@ QUICK_RULES = (
 PROGRESS_INTERVAL_S = 0.5  # wall time between a worker's progress messages
 STATUS_INTERVAL_S = 30.0  # non-interactive status lines
 RUN_LOG = "run.log"
+REPLAY_FILE = "replay.html"
 
 
 # --------------------------------------------------------------------------
@@ -129,15 +130,16 @@ def _redirect_output(path: Path) -> None:
 
 
 def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, quick: bool,
-            redirect: bool = True) -> dict:
-    """One (scenario, variant): simulate, write, plot. Never raises."""
+            redirect: bool = True, replays: bool = True) -> dict:
+    """One (scenario, variant): simulate, write, plot (and, for a scenario's
+    main variant when ``replays``, its 3D replay). Never raises."""
     start = time.monotonic()
     directory = Path(directory)
     out = {"id": job_id, "scenario": scenario_name, "variant": variant_name, "status": "failed",
            "quick_changes": [], "figures": [], "figure_error": None, "error": None, "traceback": None}
     try:
         directory.mkdir(parents=True, exist_ok=True)
-        for stale in ("metrics.json", "timeseries.npz"):  # never report an earlier run's files
+        for stale in ("metrics.json", "timeseries.npz", REPLAY_FILE):  # never report an earlier run's files
             (directory / stale).unlink(missing_ok=True)
         if redirect:
             _redirect_output(directory / RUN_LOG)
@@ -164,8 +166,11 @@ def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, 
                 last[0] = now
                 _send(("progress", job_id, t, t_end, wall))
 
-        run = run_study(scenario, variant, progress=progress)
+        view = _replay_view() if replays and variant_name == scenario.variants[0].name else None
+        run = run_study(scenario, variant, progress=progress, visualization=view)
         write_run(run, directory)
+        if view is not None:
+            _write_replay(view, directory, out)
         out["metrics"] = run.metrics
         out["status"] = "ok"
         try:
@@ -183,6 +188,23 @@ def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, 
     sys.stdout.flush()
     sys.stderr.flush()
     return out
+
+
+def _replay_view():
+    from .visualization import REPLAY_PUBLISH_PERIOD_S, ArmView, start_meshcat
+
+    return ArmView(start_meshcat(), publish_period_s=REPLAY_PUBLISH_PERIOD_S, record=True)
+
+
+def _write_replay(view, directory: Path, out: dict) -> None:
+    """The main variant's 3D replay (visualization.ArmView); a failure leaves the run good."""
+    try:
+        start = time.monotonic()
+        path = view.write_replay(directory / REPLAY_FILE)
+        out.update(replay=REPLAY_FILE, replay_bytes=path.stat().st_size, replay_write_s=time.monotonic() - start)
+    except Exception as error:
+        out["replay_error"] = f"{type(error).__name__}: {error}"
+        traceback.print_exc()
 
 
 # --------------------------------------------------------------------------
@@ -331,7 +353,7 @@ def _drain(progress_queue, display: ReportProgress, jobs_by_id: dict, started: s
             display.progress(job_id, message[2], message[3])
 
 
-def _run_jobs(jobs: list[Job], workers: int, quick: bool, display: ReportProgress) -> dict:
+def _run_jobs(jobs: list[Job], workers: int, quick: bool, display: ReportProgress, replays: bool = True) -> dict:
     """Runs the jobs in a process pool; returns job id -> result dict."""
     results = {}
     jobs_by_id = {job.id: job for job in jobs}
@@ -347,7 +369,8 @@ def _run_jobs(jobs: list[Job], workers: int, quick: bool, display: ReportProgres
             futures = {}
             for job in pending:
                 job.attempts += 1
-                futures[pool.submit(run_job, job.id, job.scenario, job.variant, str(job.directory), quick)] = job
+                futures[pool.submit(run_job, job.id, job.scenario, job.variant, str(job.directory), quick,
+                                    replays=replays)] = job
             pending = []
             try:
                 while futures:
@@ -887,7 +910,7 @@ _INLINE_FIGURES = ("path_3d", "translational_error", "orientation_error", "joint
 
 
 def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwrite: bool = False,
-               studies: Optional[list[str]] = None, stream=None) -> int:
+               studies: Optional[list[str]] = None, stream=None, replays: bool = True) -> int:
     """Runs every (bundled scenario, variant) and writes ``out_dir/report.md``.
 
     Args:
@@ -896,6 +919,7 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         quick: shortened runs (:data:`QUICK_RULES`), for a smoke test.
         studies: only these bundled scenarios (default: all).
         stream: where the progress goes (default stderr).
+        replays: write a 3D replay (``replay.html``) of each study's main variant.
     Returns 0 if every job ran, 1 if any failed (130 if interrupted).
     """
     from .scenario import load_scenario
@@ -918,7 +942,7 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     t0 = time.monotonic()
     interrupted = False
     try:
-        results = _run_jobs(plan, workers, quick, display)
+        results = _run_jobs(plan, workers, quick, display, replays=replays)
     except KeyboardInterrupt:
         interrupted = True
         results = {}
@@ -955,6 +979,8 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
             "wall_time_s": result.get("wall_time_s"), "quick_changes": result.get("quick_changes", []),
             "figures": [_rel(job.directory / f, out_dir) for f in result.get("figures", [])],
             "figure_error": result.get("figure_error"), "metrics": result.get("metrics"),
+            "replay": _rel(job.directory / result["replay"], out_dir) if result.get("replay") else None,
+            "replay_bytes": result.get("replay_bytes"), "replay_error": result.get("replay_error"),
         })
 
     sections = []
@@ -1141,6 +1167,12 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
                 doc.image(_rel(job.directory / f, out_dir), _figure_caption(f, scenario.name, job.variant))
             if base.get("figure_error"):
                 doc.para(f"**Figures of {job.variant} failed:** {base['figure_error']}")
+            if base.get("replay"):
+                doc.para(f"3D replay of {job.variant}: [{base['replay']}]({_rel(job.directory / base['replay'], out_dir)}) "
+                         f"({base.get('replay_bytes', 0) / 1e6:.1f} MB, self-contained: opens offline in a browser; "
+                         "blue: commanded path, red: end-effector trace)")
+            if base.get("replay_error"):
+                doc.para(f"**3D replay of {job.variant} failed:** {base['replay_error']}")
         others = []
         for job, result in scenario_jobs:
             for f in result.get("figures", []) if result else []:

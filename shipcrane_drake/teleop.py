@@ -104,14 +104,14 @@ def gamepad_rates(axes, buttons) -> tuple[np.ndarray, np.ndarray]:
 class TeleopPanel:
     """The operator's controls in Meshcat: gamepad, sliders, keys, buttons.
 
-    ``read_gamepad`` (default ``meshcat.GetGamepad``) returns an object with
-    ``index`` (None: no gamepad), ``axes`` and ``button_values``; tests pass a
-    scripted one. ``command(t)`` is the :class:`LiveJoystickSource` reader.
+    ``read_gamepad(t)`` (default: ``meshcat.GetGamepad()``) returns an object
+    with ``index`` (None: no gamepad), ``axes`` and ``button_values``; tests
+    pass a scripted one (t: simulated time, s). ``command(t)`` is the :class:`LiveJoystickSource` reader.
     """
 
-    def __init__(self, meshcat, read_gamepad: Optional[Callable[[], object]] = None):
+    def __init__(self, meshcat, read_gamepad: Optional[Callable[[float], object]] = None):
         self.meshcat = meshcat
-        self._read_gamepad = read_gamepad or meshcat.GetGamepad
+        self._read_gamepad = read_gamepad or (lambda t: meshcat.GetGamepad())
         for label, _, down, up in CARTESIAN_SLIDERS:
             top = MAX_TRANSLATION_M_S if "m/s" in label else MAX_ROTATION_RAD_S
             meshcat.AddSlider(label, -top, top, top / 20, 0.0, decrement_keycode=down, increment_keycode=up)
@@ -146,7 +146,7 @@ class TeleopPanel:
         if clicks != self._mode_clicks:
             toggle = (clicks - self._mode_clicks) % 2 == 1
             self._mode_clicks = clicks
-        pad = self._read_gamepad()
+        pad = self._read_gamepad(t)
         if pad is not None and pad.index is not None:
             buttons = list(pad.button_values)
             cart_scale, joint_scale = gamepad_rates(pad.axes, buttons)
@@ -203,6 +203,7 @@ class IkStatusMonitor(LeafSystem):
         self._panel = panel
         self._status = self.DeclareVectorInputPort("ik_status", 2)
         self.DeclarePeriodicPublishEvent(period_s, 0.0, self._publish)
+        self.DeclareForcedPublishEvent(self._publish)
         self.refused_samples = 0
         self.limit_samples = 0
 
@@ -256,7 +257,7 @@ def run_teleop(
     meshcat,
     duration_s: Optional[float] = None,
     realtime_rate: float = 1.0,
-    read_gamepad: Optional[Callable[[], object]] = None,
+    read_gamepad: Optional[Callable[[float], object]] = None,
     on_start: Optional[Callable[[TeleopPanel], None]] = None,
     stream=None,
 ) -> TeleopResult:
@@ -268,7 +269,7 @@ def run_teleop(
         duration_s: simulated seconds to run (None: until Stop, Escape, the
             gamepad's Start or Ctrl-C).
         realtime_rate: the Simulator's target real-time rate (1.0 for teleoperation).
-        read_gamepad: replaces ``meshcat.GetGamepad`` (scripted input for tests).
+        read_gamepad: ``read_gamepad(t)`` replaces ``meshcat.GetGamepad()`` (scripted input, tests).
         on_start: called with the panel once it exists (scripted sliders).
         stream: where a one-line real-time-rate status goes every few seconds (None: nowhere).
     """

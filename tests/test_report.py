@@ -45,6 +45,10 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
         for figure in job["figures"]:
             assert_png(out / figure)
     assert_png(out / "resolution" / "compensated" / "square_wave.png")
+    # One 3D replay per study: the main variant's, linked from the report.
+    replays = [job["replay"] for job in summary["jobs"]]
+    assert replays == ["resolution/compensated/replay.html", None]
+    assert (out / replays[0]).stat().st_size > 1e6
     for name in ("comparison_translational_error.png", "comparison_square_wave.png"):
         assert_png(out / "resolution" / name)
     assert summary["summary_table"] and summary["findings"]
@@ -57,6 +61,7 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown):
         assert not Path(image).is_absolute()
         assert_png(out / image)
+    assert "(resolution/compensated/replay.html)" in markdown
     page = (out / "report.html").read_text()
     assert page.startswith("<!DOCTYPE html>") and "<table>" in page
     sources = re.findall(r'<img src="([^"]+)"', page)

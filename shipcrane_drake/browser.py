@@ -1,0 +1,69 @@
+"""Screenshots of HTML pages (replays) with headless Chromium, when installed.
+
+Used by the tests (a replay must render, not be blank) and to make the
+screenshots in ``docs/images/``. Chromium is Debian's ``chromium`` package;
+:func:`find_chromium` returns None without it.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")
+# Meshcat's page loads three.js and decodes the scene before it draws; with
+# less virtual time the screenshot can catch the empty background.
+VIRTUAL_TIME_BUDGET_MS = 15000
+
+
+def find_chromium() -> Optional[str]:
+    for name in CHROMIUM_NAMES:
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
+               budget_ms: int = VIRTUAL_TIME_BUDGET_MS, timeout_s: float = 120.0) -> Path:
+    """Renders ``page`` (a local file) to ``png`` in headless Chromium.
+
+    Raises:
+        FileNotFoundError: no Chromium on PATH.
+        RuntimeError: Chromium wrote no screenshot (its output in the message).
+    """
+    chromium = find_chromium()
+    if chromium is None:
+        raise FileNotFoundError("no Chromium on PATH (Debian: apt-get install chromium)")
+    page, png = Path(page).resolve(), Path(png).resolve()
+    png.parent.mkdir(parents=True, exist_ok=True)
+    png.unlink(missing_ok=True)
+    with tempfile.TemporaryDirectory(prefix="shipcrane-chromium-") as profile:
+        command = [
+            chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+            "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
+            f"--screenshot={png}", f"--window-size={width},{height}", f"--virtual-time-budget={budget_ms}",
+            page.as_uri(),
+        ]
+        done = subprocess.run(command, capture_output=True, text=True, timeout=timeout_s)
+    if not png.is_file():
+        raise RuntimeError(f"chromium wrote no screenshot (exit {done.returncode}): {done.stderr[-2000:]}")
+    return png
+
+
+def coloured_fraction(png: Path, saturation_threshold: int = 100) -> float:
+    """Fraction of the pixels with a clear colour (HSV saturation above the threshold).
+
+    Meshcat's empty scene is a grey gradient (saturation ~0): a blank replay
+    scores 0 although its pixel variance is not; the arm (orange, blue), the
+    payload (green) and the path lines score.
+    """
+    from PIL import Image
+
+    hsv = np.asarray(Image.open(png).convert("HSV"))
+    return float((hsv[..., 1] > saturation_threshold).mean())
