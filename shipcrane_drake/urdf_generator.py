@@ -48,7 +48,7 @@ _COLORS = {
     "boom": "0.85 0.55 0.08 1",
     "wrist": "0.25 0.45 0.70 1",
     "tool": "0.30 0.30 0.30 1",
-    "payload": "0.20 0.60 0.30 0.9",
+    "payload": "0.20 0.60 0.30 0.5",  # see-through: the path traces run inside it
 }
 
 

@@ -11,9 +11,10 @@ untouched):
   the actual end-effector trace as two lines and marks the singularity
   refusals of the resolved-rate IK, at ``trace_period_s`` (10 Hz).
 
-Both lines are drawn in base coordinates, as children of the arm's ``base``
-body in the Meshcat tree, so on the moving deck they ride with the ship, as
-the commanded path does (it is commanded in base coordinates, Sec. 2.3.1).
+Both traces are drawn in world coordinates: each sample (commanded in base
+coordinates, Sec. 2.3.1) is placed with the base's pose at its time, so on
+the moving deck they show the path the fork took in space, as seen from the
+quay.
 
 ``record=True`` records every publish into Meshcat's animation;
 :meth:`ArmView.write_replay` then writes Meshcat's self-contained static HTML
@@ -38,7 +39,9 @@ from pydrake.geometry import (
     Role,
     Sphere,
 )
+from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
+from pydrake.perception import PointCloud
 from pydrake.systems.framework import LeafSystem
 
 from .urdf_generator import ARM_MODEL_NAME
@@ -47,11 +50,13 @@ LIVE_PUBLISH_PERIOD_S = 1.0 / 30.0
 REPLAY_PUBLISH_PERIOD_S = 1.0 / 25.0
 TRACE_PERIOD_S = 0.1
 VISUALIZER_PREFIX = "visualizer"
-BASE_PATH = f"/drake/{VISUALIZER_PREFIX}/{ARM_MODEL_NAME}/base"
-TOOL_PATH = f"/drake/{VISUALIZER_PREFIX}/{ARM_MODEL_NAME}/link_6"
-COMMANDED_PATH = f"{BASE_PATH}/traces/commanded_path"
-ACTUAL_PATH = f"{BASE_PATH}/traces/end_effector_trace"
-REFUSAL_MARKER = f"{TOOL_PATH}/singularity_refusal"
+# Outside the visualizer's tree: objects added under a body's path there do
+# not show in Drake 1.51's static replay.
+TRACE_ROOT = f"/{ARM_MODEL_NAME}_traces"
+COMMANDED_PATH = f"{TRACE_ROOT}/commanded_path"
+ACTUAL_PATH = f"{TRACE_ROOT}/end_effector_trace"
+REFUSAL_MARKER = f"{TRACE_ROOT}/singularity_refusal"
+TRACE_POINT_SIZE_M = 0.04  # WebGL draws lines 1 pixel wide whatever their width: points show better
 COMMANDED_RGBA = Rgba(0.10, 0.35, 0.95, 1.0)
 ACTUAL_RGBA = Rgba(0.90, 0.15, 0.10, 1.0)
 REFUSAL_RGBA = Rgba(1.0, 0.0, 0.0, 0.6)
@@ -66,14 +71,10 @@ def start_meshcat(port: Optional[int] = None) -> Meshcat:
 
 
 def set_default_camera(meshcat: Meshcat, ship: bool = False) -> None:
-    """A three-quarter view from the front left of the arm at pose A, no grid.
-
-    The grid is Meshcat's z = 0 plane, which would cut through the pedestal
-    (the base frame is DH frame 0, above it).
-    """
-    scale = 1.3 if ship else 1.0
-    target = np.array([1.8, 0.0, 0.3])
-    meshcat.SetCameraPose(camera_in_world=target + scale * np.array([-1.6, -3.6, 1.7]), target_in_world=target)
+    """A three-quarter view from the front left of the arm at pose A."""
+    scale = 1.4 if ship else 1.0
+    target = np.array([1.6, 0.3, 0.1])
+    meshcat.SetCameraPose(camera_in_world=target + scale * np.array([-0.9, -2.9, 1.3]), target_in_world=target)
 
 
 class PathTraceDrawer(LeafSystem):
@@ -82,30 +83,34 @@ class PathTraceDrawer(LeafSystem):
     Not a block of the thesis: a viewer. Every ``period_s`` (a periodic
     publish event, so it costs nothing between samples) it appends the
     commanded position p_ref (the integral of the operator's command,
-    ``ResolvedRateIK.x_reference``) and the end-effector position FK(q)
-    (Table A.1 kinematics, base coordinates) to two polylines, and shows a red
-    sphere at the tool while the IK refuses a step near the singularity
-    (Sec. 2.3.3; ``ResolvedRateIK.status[0]``). With a recording running the
-    sphere's visibility is recorded too, so the replay shows the refusals.
+    ``ResolvedRateIK.x_reference``; blue) and the end-effector position FK(q)
+    (Table A.1 kinematics; red), both moved from base to world coordinates
+    with the base body's pose, to two traces (a polyline and its sample
+    points), and shows a red sphere at the tool while the IK refuses a step
+    near the singularity (Sec. 2.3.3; ``ResolvedRateIK.status[0]``). With a
+    recording (``animation``, the visualizer's) the sphere's pose and
+    visibility are recorded too, so the replay shows the refusals.
 
     Input ports:
         joint_state (12): measured q (6; rad, m for joint 3) then v (6).
         x_reference (12): commanded path, p (3, m) then R row-major (9).
         ik_status (2): [singularity refused, joint limit] (0/1).
+        body_poses (abstract): the plant's body poses (for the base's).
     """
 
-    def __init__(self, meshcat: Meshcat, controller_model, X_tool_end_effector: RigidTransform,
-                 period_s: float = TRACE_PERIOD_S, recording: bool = False):
+    def __init__(self, meshcat: Meshcat, controller_model, base_body_index,
+                 period_s: float = TRACE_PERIOD_S, animation=None):
         super().__init__()
         if not np.isfinite(period_s) or period_s <= 0:
             raise ValueError(f"PathTraceDrawer: period_s = {period_s} must be > 0 (s)")
         self._meshcat = meshcat
         self._model = controller_model
-        self._X_tool_ee = X_tool_end_effector
-        self._recording = recording
+        self._base = int(base_body_index)
+        self._animation = animation
         self._state = self.DeclareVectorInputPort("joint_state", 12)
         self._reference = self.DeclareVectorInputPort("x_reference", 12)
         self._status = self.DeclareVectorInputPort("ik_status", 2)
+        self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
         self.DeclarePeriodicPublishEvent(period_s, 0.0, self._publish)
         self.commanded = []
         self.actual = []
@@ -117,26 +122,36 @@ class PathTraceDrawer(LeafSystem):
         t = context.get_time()
         q = self._state.Eval(context)[:6]
         reference = self._reference.Eval(context)
-        self.commanded.append(reference[:3].copy())
-        self.actual.append(self._model.end_effector_pose(q).translation())
+        X_WB = self._poses.Eval(context)[self._base]
+        X_WE = X_WB @ self._model.end_effector_pose(q)
+        self.commanded.append(X_WB @ reference[:3])
+        self.actual.append(X_WE.translation())
         if len(self.actual) >= 2:
-            self._meshcat.SetLine(COMMANDED_PATH, np.array(self.commanded).T, 3.0, COMMANDED_RGBA)
-            self._meshcat.SetLine(ACTUAL_PATH, np.array(self.actual).T, 3.0, ACTUAL_RGBA)
+            for path, points, rgba in ((COMMANDED_PATH, self.commanded, COMMANDED_RGBA),
+                                       (ACTUAL_PATH, self.actual, ACTUAL_RGBA)):
+                xyz = np.array(points).T
+                self._meshcat.SetLine(f"{path}/line", xyz, 2.0, rgba)
+                cloud = PointCloud(xyz.shape[1])
+                cloud.mutable_xyzs()[:] = xyz
+                self._meshcat.SetObject(f"{path}/points", cloud, TRACE_POINT_SIZE_M, rgba)
         refused = self._status.Eval(context)[0] > 0.5
         if refused:
             self.refusal_times.append(t)
         if not self._marker_ready:
             self._meshcat.SetObject(REFUSAL_MARKER, Sphere(0.25), REFUSAL_RGBA)
-            self._meshcat.SetTransform(REFUSAL_MARKER, self._X_tool_ee)
             self._marker_ready = True
             self._set_marker(False, t)
+        if refused:
+            self._meshcat.SetTransform(REFUSAL_MARKER, X_WE)
+            if self._animation is not None:
+                self._animation.SetTransform(self._animation.frame(t), REFUSAL_MARKER, X_WE)
         if refused != self._marker_visible:
             self._set_marker(refused, t)
 
     def _set_marker(self, visible: bool, t: float) -> None:
         self._marker_visible = visible
-        if self._recording:
-            self._meshcat.SetProperty(REFUSAL_MARKER, "visible", visible, t)
+        if self._animation is not None:
+            self._animation.SetProperty(self._animation.frame(t), REFUSAL_MARKER, "visible", visible)
         self._meshcat.SetProperty(REFUSAL_MARKER, "visible", visible)
 
 
@@ -169,16 +184,18 @@ class ArmView:
         params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=self.publish_period_s,
                                          prefix=VISUALIZER_PREFIX)
         self.visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, self.meshcat, params)
-        X_tool_ee = plant.GetFrameByName("end_effector", arm).GetFixedPoseInBodyFrame()
-        tracer = PathTraceDrawer(self.meshcat, controller_model, X_tool_ee, self.trace_period_s, self.record)
+        if self.record:
+            self.visualizer.StartRecording(set_transforms_while_recording=True)
+        base = plant.GetBodyByName("base", arm).index()
+        animation = self.visualizer.get_mutable_recording() if self.record else None
+        tracer = PathTraceDrawer(self.meshcat, controller_model, base, self.trace_period_s, animation)
         tracer.set_name("PathTraceDrawer")
         self.tracer = builder.AddSystem(tracer)
+        builder.Connect(plant.get_body_poses_output_port(), tracer.GetInputPort("body_poses"))
         builder.Connect(plant.get_state_output_port(arm), tracer.GetInputPort("joint_state"))
         builder.Connect(systems["ik"].GetOutputPort("x_reference"), tracer.GetInputPort("x_reference"))
         builder.Connect(systems["ik"].GetOutputPort("status"), tracer.GetInputPort("ik_status"))
         set_default_camera(self.meshcat, ship)
-        if self.record:
-            self.visualizer.StartRecording(set_transforms_while_recording=True)
         return {"meshcat_visualizer": self.visualizer, "path_tracer": self.tracer}
 
     def finish(self) -> None:

@@ -11,7 +11,7 @@
     <visual>
       <origin xyz="-0.127 0.2286 0" rpy="0 0 0"/>
       <geometry><box size="0.4303 0.4303 2.8266"/></geometry>
-      <material name="payload"><color rgba="0.20 0.60 0.30 0.9"/></material>
+      <material name="payload"><color rgba="0.20 0.60 0.30 0.5"/></material>
     </visual>
   </link>
 </robot>

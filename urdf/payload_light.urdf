@@ -11,7 +11,7 @@
     <visual>
       <origin xyz="0 0.2667 0" rpy="0 0 0"/>
       <geometry><box size="0.1641 0.1641 3.158"/></geometry>
-      <material name="payload"><color rgba="0.20 0.60 0.30 0.9"/></material>
+      <material name="payload"><color rgba="0.20 0.60 0.30 0.5"/></material>
     </visual>
   </link>
 </robot>
