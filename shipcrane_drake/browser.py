@@ -7,7 +7,9 @@ screenshots in ``docs/images/``. Chromium is Debian's ``chromium`` package;
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -30,7 +32,7 @@ def find_chromium() -> Optional[str]:
 
 
 def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
-               budget_ms: int = VIRTUAL_TIME_BUDGET_MS, timeout_s: float = 120.0) -> Path:
+               budget_ms: int = VIRTUAL_TIME_BUDGET_MS, timeout_s: float = 180.0) -> Path:
     """Renders ``page`` (a local file) to ``png`` in headless Chromium.
 
     Raises:
@@ -43,16 +45,25 @@ def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
     page, png = Path(page).resolve(), Path(png).resolve()
     png.parent.mkdir(parents=True, exist_ok=True)
     png.unlink(missing_ok=True)
-    with tempfile.TemporaryDirectory(prefix="shipcrane-chromium-") as profile:
+    with tempfile.TemporaryDirectory(prefix="shipcrane-chromium-", ignore_cleanup_errors=True) as profile:
         command = [
             chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
             f"--screenshot={png}", f"--window-size={width},{height}", f"--virtual-time-budget={budget_ms}",
             page.as_uri(),
         ]
-        done = subprocess.run(command, capture_output=True, text=True, timeout=timeout_s)
+        # Its own process group, so that a timeout ends its helper processes
+        # too (left running, they can stall the next Chromium).
+        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                   start_new_session=True)
+        try:
+            _, stderr = process.communicate(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.communicate()
+            raise RuntimeError(f"chromium did not finish within {timeout_s:g} s rendering {page}") from None
     if not png.is_file():
-        raise RuntimeError(f"chromium wrote no screenshot (exit {done.returncode}): {done.stderr[-2000:]}")
+        raise RuntimeError(f"chromium wrote no screenshot (exit {process.returncode}): {stderr[-2000:]}")
     return png
 
 

@@ -40,7 +40,7 @@ def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, str
         stream.write(f"meshcat: open {meshcat.web_url()} in a browser to watch (localhost only)\n")
         stream.flush()
     period = REPLAY_PUBLISH_PERIOD_S if replay is not None else LIVE_PUBLISH_PERIOD_S
-    return ArmView(meshcat, publish_period_s=period, record=replay is not None or live)
+    return ArmView(meshcat, publish_period_s=period, record=replay is not None)
 
 
 def finish_run_view(view, live: bool, replay: Optional[Path], stream=sys.stderr) -> list[Path]:
@@ -52,8 +52,6 @@ def finish_run_view(view, live: bool, replay: Optional[Path], stream=sys.stderr)
         written.append(view.write_replay(replay))
         size_mb = replay.stat().st_size / 1e6
         stream.write(f"replay: wrote {replay} ({size_mb:.1f} MB, self-contained, opens offline)\n")
-    else:
-        view.finish()  # the live view can replay the run (Meshcat's animation controls)
     if live and sys.stdin.isatty():
         stream.write(f"meshcat: the run is done; the viewer at {view.meshcat.web_url()} stays up until you press Enter\n")
         stream.flush()

@@ -507,6 +507,26 @@ class ShipDeck:
         return np.array([j.GetOneVelocity(plant_context) for j in self.joints])
 
 
+# The deck's look in the viewer (visual only, no collision; the thesis gives
+# no ship): a steel deck plate under the arm's pedestal (whose foot is 0.7 m
+# below the base frame, urdf_generator), bulwarks along both sides and a hatch
+# cover ahead of the arm, so the motion of Table 4.7 reads as a ship's.
+DECK_TOP_Z_M = -0.7
+DECK_SIZE_M = (9.0, 6.0, 0.15)
+DECK_VISUALS = (
+    # name, size (m), centre in the deck frame (m), rgba
+    ("deck_plate", DECK_SIZE_M, (1.5, 0.0, DECK_TOP_Z_M - DECK_SIZE_M[2] / 2), (0.42, 0.44, 0.48, 1.0)),
+    ("bulwark_port", (9.0, 0.1, 0.8), (1.5, 3.0, DECK_TOP_Z_M + 0.4), (0.70, 0.20, 0.15, 1.0)),
+    ("bulwark_starboard", (9.0, 0.1, 0.8), (1.5, -3.0, DECK_TOP_Z_M + 0.4), (0.70, 0.20, 0.15, 1.0)),
+    ("hatch_cover", (2.0, 3.0, 0.3), (4.5, 0.0, DECK_TOP_Z_M + 0.15), (0.25, 0.35, 0.55, 1.0)),
+)
+
+
+def _register_deck_visuals(plant: MultibodyPlant, deck) -> None:
+    for name, size, centre, rgba in DECK_VISUALS:
+        plant.RegisterVisualGeometry(deck, RigidTransform(list(centre)), Box(*size), name, np.array(rgba))
+
+
 def add_ship_deck(
     plant: MultibodyPlant,
     *,
@@ -569,12 +589,7 @@ def add_ship_deck(
         actuators.append(actuator)
     deck = bodies[-1]
     if plant.geometry_source_is_registered():
-        # A thin plate under the base, for the viewer only (no collision).
-        plate = Box(4.0, 3.0, 0.1)
-        plant.RegisterVisualGeometry(
-            deck, RigidTransform([0.0, 0.0, -0.05]), plate, "deck_plate",
-            np.array([0.45, 0.45, 0.5, 1.0]),
-        )
+        _register_deck_visuals(plant, deck)
     return ShipDeck(
         model_instance=instance,
         base_frame=deck.body_frame(),

@@ -11,10 +11,10 @@ untouched):
   the actual end-effector trace as two lines and marks the singularity
   refusals of the resolved-rate IK, at ``trace_period_s`` (10 Hz).
 
-Both traces are drawn in world coordinates: each sample (commanded in base
-coordinates, Sec. 2.3.1) is placed with the base's pose at its time, so on
-the moving deck they show the path the fork took in space, as seen from the
-quay.
+Both traces are drawn in base coordinates, in a Meshcat frame that follows
+the base, so on the moving deck they ride with the ship, as the commanded
+path does (it is commanded in base coordinates, Sec. 2.3.1): the gap between
+them is the tracking error the studies measure.
 
 ``record=True`` records every publish into Meshcat's animation;
 :meth:`ArmView.write_replay` then writes Meshcat's self-contained static HTML
@@ -51,11 +51,12 @@ REPLAY_PUBLISH_PERIOD_S = 1.0 / 25.0
 TRACE_PERIOD_S = 0.1
 VISUALIZER_PREFIX = "visualizer"
 # Outside the visualizer's tree: objects added under a body's path there do
-# not show in Drake 1.51's static replay.
+# not show in Drake 1.51's static replay, so the traces get their own frame.
 TRACE_ROOT = f"/{ARM_MODEL_NAME}_traces"
 COMMANDED_PATH = f"{TRACE_ROOT}/commanded_path"
 ACTUAL_PATH = f"{TRACE_ROOT}/end_effector_trace"
 REFUSAL_MARKER = f"{TRACE_ROOT}/singularity_refusal"
+SCENE_ROOT = f"/drake/{VISUALIZER_PREFIX}"  # the visualizer's tree
 TRACE_POINT_SIZE_M = 0.04  # WebGL draws lines 1 pixel wide whatever their width: points show better
 COMMANDED_RGBA = Rgba(0.10, 0.35, 0.95, 1.0)
 ACTUAL_RGBA = Rgba(0.90, 0.15, 0.10, 1.0)
@@ -84,12 +85,14 @@ class PathTraceDrawer(LeafSystem):
     publish event, so it costs nothing between samples) it appends the
     commanded position p_ref (the integral of the operator's command,
     ``ResolvedRateIK.x_reference``; blue) and the end-effector position FK(q)
-    (Table A.1 kinematics; red), both moved from base to world coordinates
-    with the base body's pose, to two traces (a polyline and its sample
-    points), and shows a red sphere at the tool while the IK refuses a step
-    near the singularity (Sec. 2.3.3; ``ResolvedRateIK.status[0]``). With a
-    recording (``animation``, the visualizer's) the sphere's pose and
-    visibility are recorded too, so the replay shows the refusals.
+    (Table A.1 kinematics; red), both in base coordinates, to two traces (a
+    polyline and its sample points), and shows a red sphere at the tool while
+    the IK refuses a step near the singularity (Sec. 2.3.3;
+    ``ResolvedRateIK.status[0]``). The traces hang in a Meshcat frame that
+    follows the base (``frame_period_s``; on the moving deck they ride with
+    the ship, as the commanded path does: it is commanded in base
+    coordinates, Sec. 2.3.1). With a recording (``animation``, the
+    visualizer's) the frame's pose and the sphere are recorded too.
 
     Input ports:
         joint_state (12): measured q (6; rad, m for joint 3) then v (6).
@@ -99,10 +102,12 @@ class PathTraceDrawer(LeafSystem):
     """
 
     def __init__(self, meshcat: Meshcat, controller_model, base_body_index,
-                 period_s: float = TRACE_PERIOD_S, animation=None):
+                 period_s: float = TRACE_PERIOD_S, frame_period_s: float = LIVE_PUBLISH_PERIOD_S,
+                 animation=None, moving_base: bool = False):
         super().__init__()
-        if not np.isfinite(period_s) or period_s <= 0:
-            raise ValueError(f"PathTraceDrawer: period_s = {period_s} must be > 0 (s)")
+        for name, value in (("period_s", period_s), ("frame_period_s", frame_period_s)):
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"PathTraceDrawer: {name} = {value} must be > 0 (s)")
         self._meshcat = meshcat
         self._model = controller_model
         self._base = int(base_body_index)
@@ -112,20 +117,41 @@ class PathTraceDrawer(LeafSystem):
         self._status = self.DeclareVectorInputPort("ik_status", 2)
         self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
         self.DeclarePeriodicPublishEvent(period_s, 0.0, self._publish)
+        if moving_base:  # a fixed base leaves the frame at the identity
+            self.DeclarePeriodicPublishEvent(frame_period_s, 0.0, self._publish_frame)
         self.commanded = []
         self.actual = []
         self.refusal_times = []
         self._marker_ready = False
         self._marker_visible = False
 
+    def _publish_frame(self, context) -> None:
+        X_WB = self._poses.Eval(context)[self._base]
+        # The view follows the base's translation (not its rotation, so the
+        # deck is seen pitching and rolling): the whole scene is shifted by
+        # -p_WB. Table 4.7's heave moves the deck by tens of metres, out of
+        # any fixed view.
+        X_shift = RigidTransform(-X_WB.translation())
+        X_traces = X_shift @ X_WB
+        if self._animation is None:
+            self._meshcat.SetTransform(SCENE_ROOT, X_shift)
+            self._meshcat.SetTransform(TRACE_ROOT, X_traces)
+        else:
+            # Recording: in the animation only. Live transforms of these
+            # paths beside their animated tracks make the static page never
+            # settle in Chromium (Drake 1.51), so a recorded run's live view
+            # does not follow the deck.
+            frame = self._animation.frame(context.get_time())
+            self._animation.SetTransform(frame, SCENE_ROOT, X_shift)
+            self._animation.SetTransform(frame, TRACE_ROOT, X_traces)
+
     def _publish(self, context) -> None:
         t = context.get_time()
         q = self._state.Eval(context)[:6]
         reference = self._reference.Eval(context)
-        X_WB = self._poses.Eval(context)[self._base]
-        X_WE = X_WB @ self._model.end_effector_pose(q)
-        self.commanded.append(X_WB @ reference[:3])
-        self.actual.append(X_WE.translation())
+        X_BE = self._model.end_effector_pose(q)
+        self.commanded.append(reference[:3].copy())
+        self.actual.append(X_BE.translation())
         if len(self.actual) >= 2:
             for path, points, rgba in ((COMMANDED_PATH, self.commanded, COMMANDED_RGBA),
                                        (ACTUAL_PATH, self.actual, ACTUAL_RGBA)):
@@ -142,9 +168,9 @@ class PathTraceDrawer(LeafSystem):
             self._marker_ready = True
             self._set_marker(False, t)
         if refused:
-            self._meshcat.SetTransform(REFUSAL_MARKER, X_WE)
+            self._meshcat.SetTransform(REFUSAL_MARKER, X_BE)
             if self._animation is not None:
-                self._animation.SetTransform(self._animation.frame(t), REFUSAL_MARKER, X_WE)
+                self._animation.SetTransform(self._animation.frame(t), REFUSAL_MARKER, X_BE)
         if refused != self._marker_visible:
             self._set_marker(refused, t)
 
@@ -188,7 +214,8 @@ class ArmView:
             self.visualizer.StartRecording(set_transforms_while_recording=True)
         base = plant.GetBodyByName("base", arm).index()
         animation = self.visualizer.get_mutable_recording() if self.record else None
-        tracer = PathTraceDrawer(self.meshcat, controller_model, base, self.trace_period_s, animation)
+        tracer = PathTraceDrawer(self.meshcat, controller_model, base, self.trace_period_s,
+                                 frame_period_s=self.publish_period_s, animation=animation, moving_base=ship)
         tracer.set_name("PathTraceDrawer")
         self.tracer = builder.AddSystem(tracer)
         builder.Connect(plant.get_body_poses_output_port(), tracer.GetInputPort("body_poses"))
