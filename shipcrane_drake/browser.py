@@ -32,8 +32,13 @@ def find_chromium() -> Optional[str]:
 
 
 def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
-               budget_ms: int = VIRTUAL_TIME_BUDGET_MS, timeout_s: float = 180.0) -> Path:
+               budget_ms: int = VIRTUAL_TIME_BUDGET_MS, timeout_s: float = 60.0) -> Path:
     """Renders ``page`` (a local file) to ``png`` in headless Chromium.
+
+    First with ``--virtual-time-budget`` (the page's timers run ahead of the
+    clock); on this machine some Meshcat replays (the moving deck's, whose
+    animation has more tracks) never use the budget up, so after
+    ``timeout_s`` it tries once more with the wall-clock ``--timeout``.
 
     Raises:
         FileNotFoundError: no Chromium on PATH.
@@ -44,13 +49,23 @@ def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
         raise FileNotFoundError("no Chromium on PATH (Debian: apt-get install chromium)")
     page, png = Path(page).resolve(), Path(png).resolve()
     png.parent.mkdir(parents=True, exist_ok=True)
-    png.unlink(missing_ok=True)
+    problems = []
+    for wait in (f"--virtual-time-budget={budget_ms}", f"--timeout={budget_ms}"):
+        png.unlink(missing_ok=True)
+        problem = _run_chromium(chromium, page, png, width, height, wait, timeout_s)
+        if problem is None and png.is_file():
+            return png
+        problems.append(f"{wait}: {problem or 'no screenshot written'}")
+    raise RuntimeError("chromium wrote no screenshot of " + str(page) + ": " + "; ".join(problems))
+
+
+def _run_chromium(chromium, page, png, width, height, wait, timeout_s):
+    """None when Chromium ran to its end, else what went wrong."""
     with tempfile.TemporaryDirectory(prefix="shipcrane-chromium-", ignore_cleanup_errors=True) as profile:
         command = [
             chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
-            f"--screenshot={png}", f"--window-size={width},{height}", f"--virtual-time-budget={budget_ms}",
-            page.as_uri(),
+            f"--screenshot={png}", f"--window-size={width},{height}", wait, page.as_uri(),
         ]
         # Its own process group, so that a timeout ends its helper processes
         # too (left running, they can stall the next Chromium).
@@ -61,10 +76,8 @@ def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
         except subprocess.TimeoutExpired:
             os.killpg(process.pid, signal.SIGKILL)
             process.communicate()
-            raise RuntimeError(f"chromium did not finish within {timeout_s:g} s rendering {page}") from None
-    if not png.is_file():
-        raise RuntimeError(f"chromium wrote no screenshot (exit {process.returncode}): {stderr[-2000:]}")
-    return png
+            return f"did not finish within {timeout_s:g} s"
+    return None if process.returncode == 0 else f"exit {process.returncode}: {stderr[-1000:]}"
 
 
 def coloured_fraction(png: Path, saturation_threshold: int = 100) -> float:
