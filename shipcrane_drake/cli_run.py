@@ -74,10 +74,10 @@ def validate_file(name_or_path: str) -> list[str]:
 class Progress:
     """One status line: simulated time, real-time factor, ETA."""
 
-    def __init__(self, label: str, stream=sys.stderr):
+    def __init__(self, label: str, stream=None):
         self.label = label
-        self.stream = stream
-        self.interactive = stream.isatty()
+        self.stream = stream or sys.stderr  # at call time: a default bound at import can be closed
+        self.interactive = self.stream.isatty()
         self._last = 0.0
 
     def __call__(self, t: float, t_end: float, wall: float) -> None:

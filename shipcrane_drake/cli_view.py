@@ -26,7 +26,8 @@ def check_replay_path(replay: Optional[str]) -> Optional[Path]:
     return path
 
 
-def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, stream=sys.stderr):
+def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, stream=None):
+    stream = stream or sys.stderr
     """The ArmView of ``shipcrane run`` (None without --meshcat or --replay)."""
     if not live and replay is None:
         return None
@@ -43,8 +44,9 @@ def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, str
     return ArmView(meshcat, publish_period_s=period, record=replay is not None)
 
 
-def finish_run_view(view, live: bool, replay: Optional[Path], stream=sys.stderr) -> list[Path]:
+def finish_run_view(view, live: bool, replay: Optional[Path], stream=None) -> list[Path]:
     """Writes the replay; with --meshcat on a terminal, keeps the viewer open until Enter."""
+    stream = stream or sys.stderr
     if view is None:
         return []
     written = []

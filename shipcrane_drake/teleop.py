@@ -342,7 +342,8 @@ def teleop_config(payload: str = "heavy", ship_motion: str = "none") -> DiagramC
     return config
 
 
-def print_result(result: TeleopResult, stream=sys.stdout) -> None:
+def print_result(result: TeleopResult, stream=None) -> None:
+    stream = stream or sys.stdout
     moved = result.end_position_m - result.start_position_m
     stream.write(
         f"teleop: {result.stop_reason}; {result.sim_time_s:.1f} s simulated in {result.wall_time_s:.1f} s "

@@ -186,3 +186,26 @@ def test_teleop_gamepad_switches_to_joint_mode_and_stops(meshcat):
     # to the stop, after the 0.15 s smoothing lag; the other joints hold.
     assert delta[0] == pytest.approx(MAX_JOINT_RAD_S * (result.sim_time_s - 0.3 - 0.15), abs=0.02)
     assert np.all(np.abs(delta[3:]) < 0.01)
+
+
+def test_cli_run_with_live_view_and_replay(tmp_path, capsys):
+    replay = tmp_path / "replay.html"
+    code = main(["run", "heavy-payload", "--set", "duration_s=0.5", "--meshcat", "--replay", str(replay),
+                 "--no-plots", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code in (0, 1)  # ran (targets are judged on the full run)
+    assert "http://localhost:" in err  # the live view's URL, bound to localhost
+    assert replay.stat().st_size > 1e6 and f"replay: wrote {replay}" in err
+
+
+def test_cli_teleop_bounded_run_reports_its_real_time_rate(capsys):
+    assert main(["teleop", "--payload", "light", "--duration", "0.3"]) == 0
+    out = capsys.readouterr().out
+    assert "duration reached; 0.3 s simulated" in out and "x real time (target 1.0)" in out
+
+
+def test_cli_teleop_refuses_bad_input(capsys):
+    assert main(["teleop", "--duration", "-1"]) == 2
+    assert "--duration" in capsys.readouterr().err
+    assert main(["teleop", "--payload", "anvil"]) == 2
+    assert "payload" in capsys.readouterr().err
