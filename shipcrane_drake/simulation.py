@@ -56,6 +56,8 @@ def simulate(
     progress: Optional[ProgressCallback] = None,
     chunk_s: float = 1.0,
     release_diagram: bool = True,
+    visualization=None,
+    realtime_rate: float = 0.0,
 ) -> SimulationResult:
     """Builds the diagram of ``config`` and simulates it to ``duration_s``.
 
@@ -68,6 +70,8 @@ def simulate(
             then keep the config, the controller model, q0 and the gains,
             not the systems). Without it every call leaks the whole diagram
             (~4 MB, drake#23930). False keeps the systems in ``handles``.
+        visualization: a 3D view for ``build_diagram`` (``visualization.ArmView``).
+        realtime_rate: the Simulator's target real-time rate (0: as fast as it can).
     """
     for name, value in (("duration_s", duration_s), ("chunk_s", chunk_s)):
         if value is None and name == "duration_s":
@@ -75,8 +79,9 @@ def simulate(
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
                 or not 0 < value <= MAX_SIMULATED_S:
             raise ConfigError([f"{name}: {value!r} must be a number in (0, {MAX_SIMULATED_S:g}] s"])
-    diagram, handles = build_diagram(config)
+    diagram, handles = build_diagram(config, visualization=visualization)
     simulator = Simulator(diagram)
+    simulator.set_target_realtime_rate(realtime_rate)
     context = simulator.get_mutable_context()
     handles.initialize(diagram, context)
     simulator.Initialize()
@@ -102,7 +107,11 @@ def simulate(
         completed=completed,
         stop_reason=reason,
     )
+    if visualization is not None:
+        visualization.finish()  # the recording, while the visualizer still exists
     if release_diagram:
+        if visualization is not None:
+            visualization.detach()
         handles.release()
     return result
 

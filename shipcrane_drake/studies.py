@@ -123,12 +123,15 @@ def run_study(
     variant: Optional[Variant] = None,
     config: Optional[DiagramConfig] = None,
     progress: Optional[Callable] = None,
+    visualization=None,
+    realtime_rate: float = 0.0,
 ) -> StudyRun:
     """Simulates ``variant`` (default: the first) of ``scenario`` and measures it.
 
     ``config`` overrides the variant's DiagramConfig (e.g. CLI switches).
     Every input is checked first (ScenarioError lists the problems); the
     warnings go into ``metrics["input_warnings"]``.
+    ``visualization`` and ``realtime_rate`` go to ``simulation.simulate``.
     """
     from .input_checks import config_warnings, scenario_warnings
     from .scenario import ScenarioError
@@ -144,7 +147,8 @@ def run_study(
     config.validate()
     warnings = list(dict.fromkeys(scenario_warnings(scenario) + [f"diagram.{w}" for w in config_warnings(config)]))
     duration = scenario.duration_s if scenario.duration_s is not None else None
-    result = simulate(config, duration_s=duration, progress=progress)
+    result = simulate(config, duration_s=duration, progress=progress, visualization=visualization,
+                      realtime_rate=realtime_rate)
     t, translational, orientation = tracking_errors(result)
     errors = {"t": t, "translational_m": translational, "orientation_deg": orientation}
     segments = _segment_metrics(scenario, config, t, translational, orientation)
