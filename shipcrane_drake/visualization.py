@@ -202,6 +202,8 @@ class ArmView:
         self.record = record
         self.visualizer: Optional[MeshcatVisualizer] = None
         self.tracer: Optional[PathTraceDrawer] = None
+        self.commanded_points: list = []  # kept by detach()
+        self.actual_points: list = []
 
     def add_to_builder(self, builder, plant, scene_graph, arm, controller_model, systems: dict,
                        ship: bool = False) -> dict:
@@ -234,7 +236,12 @@ class ArmView:
     def detach(self) -> None:
         """Forgets the diagram's systems: ``simulate`` frees the diagram after a run
         (``DiagramHandles.release``), and calls :meth:`finish` before that, so the
-        recording is published while its systems exist. The Meshcat scene stays."""
+        recording is published while its systems exist. The Meshcat scene stays,
+        and so do the drawn points (``commanded_points``, ``actual_points``:
+        base coordinates, m, one per trace period)."""
+        if self.tracer is not None:
+            self.commanded_points = list(self.tracer.commanded)
+            self.actual_points = list(self.tracer.actual)
         self.visualizer = None
         self.tracer = None
 

@@ -14,8 +14,8 @@ def _alive_after(monkeypatch, keep: bool):
 
     captured = {}
 
-    def spy(config):
-        diagram, handles = build_diagram(config)
+    def spy(config, **kwargs):
+        diagram, handles = build_diagram(config, **kwargs)
         captured["diagram"] = weakref.ref(diagram)
         captured["plant"] = weakref.ref(handles.plant)
         return diagram, handles

@@ -76,17 +76,18 @@ def test_replay_is_a_self_contained_page_with_the_path_lines(replay, meshcat):
     assert path.stat().st_size > 1e6  # three.js and the scene are inside
     assert meshcat.HasPath(COMMANDED_PATH) and meshcat.HasPath(ACTUAL_PATH)
     # The drawn lines are the commanded path and FK of the measured joints, 10 Hz.
-    tracer = view.tracer
-    assert len(tracer.actual) == len(tracer.commanded) == pytest.approx(21, abs=1)
+    assert view.tracer is None  # simulate() freed the diagram; the points stay
+    commanded, actual = view.commanded_points, view.actual_points
+    assert len(actual) == len(commanded) == pytest.approx(21, abs=1)
     t_log, x_ref = run.result.signals["x_reference"]
     i = np.searchsorted(t_log, 1.0 - 1e-9)
-    np.testing.assert_allclose(tracer.commanded[10], x_ref[i, :3], atol=1e-3)
+    np.testing.assert_allclose(commanded[10], x_ref[i, :3], atol=1e-3)
     q_state = run.result.signals["joint_state"][1][i, :6]
     expected = run.result.handles.controller_model.end_effector_pose(q_state).translation()
-    np.testing.assert_allclose(tracer.actual[10], expected, atol=1e-3)
+    np.testing.assert_allclose(actual[10], expected, atol=1e-3)
     # The commanded move A-B lowers the tool (Sec. 4.3.1): the trace goes down.
-    assert tracer.commanded[-1][2] < tracer.commanded[0][2] - 0.02
-    assert tracer.actual[-1][2] < tracer.actual[0][2] - 0.02
+    assert commanded[-1][2] < commanded[0][2] - 0.02
+    assert actual[-1][2] < actual[0][2] - 0.02
 
 
 @pytest.mark.skipif(find_chromium() is None, reason="headless Chromium is not installed (Debian: apt-get install chromium)")
