@@ -13,7 +13,9 @@ Commands:
                                                         parameter files
 
 Input errors end with a one-line message and exit code 2 (``--debug`` shows
-the traceback).
+the traceback). ``run``: 0 targets met, 1 missed, 3 stopped by a runaway
+check (NaN, joint or torque limit, tracking error, estimator windup), 130
+interrupted; the last two write what was computed, marked incomplete.
 """
 
 import argparse

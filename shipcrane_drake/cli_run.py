@@ -127,7 +127,8 @@ def metrics_table(metrics: dict) -> str:
 
 
 def run_scenario_command(args) -> int:
-    """``shipcrane run``: returns the exit code (0 ran, 1 ran but missed targets)."""
+    """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets, 3 stopped
+    by a runaway check (runaway.py), 130 interrupted (partial results written)."""
     from .studies import run_study
 
     try:
@@ -159,6 +160,9 @@ def run_scenario_command(args) -> int:
     print(metrics_table(run.metrics))
     print(f"wrote {len(written)} files to {out}/")
     if not run.result.completed:
+        from .runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
+
         print(f"run stopped early: {run.result.stop_reason}; results so far were written", file=sys.stderr)
-        return 130
+        stop = run.result.stop
+        return EXIT_INTERRUPTED if stop is None or stop.reason == "interrupted" else EXIT_RUNAWAY
     return 0 if run.metrics["meets_targets"] else 1

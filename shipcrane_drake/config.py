@@ -12,7 +12,9 @@ from typing import List, Optional
 
 import numpy as np
 
+from .faults import FaultConfig
 from .parameters import NUM_JOINTS, PayloadSpec, manipulator_parameters
+from .runaway import RunawayLimits
 from .ship_motion import ShipMotionSpec
 from .systems.joystick import CommandSegment
 
@@ -121,6 +123,8 @@ class DiagramConfig:
         singularity_condition_limit: the Jacobian condition number above which
             Cartesian steps are refused (Sec. 2.3.3).
         ik_path_correction_gain: 1/s, keeps FK(q_desired) on the commanded path.
+        runaway: the checks that stop a diverging run (runaway.py).
+        faults: sensor and model faults (faults.py); None = none.
     """
 
     payload: str = "heavy"
@@ -143,6 +147,8 @@ class DiagramConfig:
     bristle_damping_ratio: float = 0.3
     singularity_condition_limit: float = 100.0
     ik_path_correction_gain: float = 10.0
+    runaway: RunawayLimits = field(default_factory=RunawayLimits)
+    faults: Optional[FaultConfig] = None
 
     # ---- derived -----------------------------------------------------------
     def payload_choice(self):
@@ -218,6 +224,7 @@ class DiagramConfig:
                 self.ship_motion.validate()
             except ValueError as error:
                 problems.append(str(error))
+        problems += (self.runaway or RunawayLimits()).validate() + (self.faults.validate() if self.faults else [])
         if problems:
             raise ConfigError(problems)
         return self

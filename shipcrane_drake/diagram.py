@@ -38,9 +38,11 @@ from pydrake.systems.primitives import (
 
 from .config import DiagramConfig
 from .controller_model import ControllerModel
+from .faults import FaultWiring
 from .friction import apparent_inertia
 from .gain_schedule import gains_for_payload
 from .model import add_manipulator, resolve_payload
+from .runaway import attach_runaway_monitor
 from .parameters import (
     NUM_JOINTS,
     controller_parameters,
@@ -183,6 +185,7 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
     inertia = controller_model.effective_inertia(q0)
     gains = _gains(config, payload_spec)
     systems = {"plant": plant}
+    faults = FaultWiring(builder, config)  # inserts only the enabled faults' blocks
 
     joystick = _named(builder, JoystickRateSource(config.commands), "JoystickRateSource")
     ik = _named(
@@ -213,7 +216,7 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
     gravity = _named(
         builder,
         GravityShipCompensator(
-            controller_model,
+            faults.gravity_model(payload, controller_model),
             params.gravity_m_s2,
             period_s=h_ctrl,
             ship_compensation=config.ship_compensation,
@@ -253,6 +256,7 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
             sigma_set=config.friction_table,
             stiffness_number=config.bristle_stiffness_number,
             damping_ratio=config.bristle_damping_ratio,
+            drift=faults.friction_drift(),
         ),
         "JointFrictionPlant",
     )
@@ -274,7 +278,7 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
     # Measurements: q (encoders) and v from the plant's (sampled) state.
     state_split = _named(builder, Demultiplexer([NUM_JOINTS, NUM_JOINTS]), "split_state")
     builder.Connect(plant.get_state_output_port(arm), state_split.get_input_port(0))
-    q_measured, v_measured = state_split.get_output_port(0), state_split.get_output_port(1)
+    q_measured, v_measured = faults.encoder(state_split.get_output_port(0)), state_split.get_output_port(1)
     builder.Connect(q_measured, pid.GetInputPort("q_measured"))
     builder.Connect(q_measured, gravity.GetInputPort("q_measured"))
     builder.Connect(plant.get_state_output_port(arm), friction_plant.GetInputPort("joint_state"))
@@ -289,8 +293,9 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
         accel_source = _named(builder, ConstantVectorSource(np.zeros(3)), "fixed_base_acceleration")
         tilt, accel = tilt_source.get_output_port(), accel_source.get_output_port()
         base_sensors = None
-    builder.Connect(tilt, gravity.GetInputPort("base_tilt"))
-    builder.Connect(accel, gravity.GetInputPort("base_acceleration"))
+    tilt_read, accel_read = faults.base_sensors(tilt, accel)
+    builder.Connect(tilt_read, gravity.GetInputPort("base_tilt"))
+    builder.Connect(accel_read, gravity.GetInputPort("base_acceleration"))
 
     # Friedland-Park on joints 4-6: v and tau_pid of those joints.
     v_split = _named(builder, Demultiplexer([3, 3]), "split_v")
@@ -322,9 +327,12 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
     builder.Connect(desired_split.get_output_port(1), motor_mux.get_input_port(1))
     systems["motor_mux"] = motor_mux
     builder.Connect(motor_mux.get_output_port(), friction_plant.GetInputPort("tau_motor"))
-    builder.Connect(
-        friction_plant.GetOutputPort("load_cell_force"), torque_controller.GetInputPort("load_cell_force")
+    load_cells = faults.load_cells(
+        friction_plant.GetOutputPort("load_cell_force"), torque_controller.GetOutputPort("tau_motor"),
+        plant.get_state_output_port(arm), fric,
     )
+    builder.Connect(load_cells, torque_controller.GetInputPort("load_cell_force"))
+    faults.wind(plant, arm)
     builder.Connect(friction_plant.GetOutputPort("tau_joint"), plant.get_actuation_input_port(arm))
 
     # Contact mode (Sec. 3.7): freeze the estimators, feed a fitted model forward.
@@ -339,6 +347,9 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
             builder.Connect(desired_split.get_output_port(1), fitted.GetInputPort("tau_motor"))
             builder.Connect(fitted.get_output_port(), estimator.GetInputPort("friction_feedforward"))
         systems["contact_schedule"] = schedule
+    monitor = attach_runaway_monitor(builder, config, systems, arm, controller_model)
+    if monitor is not None:
+        systems["runaway_monitor"] = monitor
 
     # Logging.
     loggers = {}
@@ -354,6 +365,9 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
         logger = LogVectorOutput(port, builder, config.log_period_s)
         logger.set_name(f"log_{name}")
         loggers[name] = logger
+    if logging:
+        loggers.update(faults.add_loggers())
+    systems.update(faults.systems)
     if base_sensors is not None:
         systems["ship_motion"] = base_sensors
 

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .diagram import LOGGED_SIGNALS
+from .faults import FAULT_SIGNALS
 
 METRICS_FILE = "metrics.json"
 TIMESERIES_FILE = "timeseries.npz"
@@ -66,6 +67,8 @@ def write_run(run, out_dir: Path) -> list[Path]:
     units = {name: spec[2] for name, spec in LOGGED_SIGNALS.items()}
     descriptions = {name: spec[3] for name, spec in LOGGED_SIGNALS.items()}
     units.update(error__translational_m="m", error__orientation_deg="deg", error__axis_error_m="m")
+    units.update({name: spec[0] for name, spec in FAULT_SIGNALS.items()})
+    descriptions.update({name: spec[1] for name, spec in FAULT_SIGNALS.items()})
     arrays["__units__"] = np.array(json.dumps(units))
     arrays["__descriptions__"] = np.array(json.dumps(descriptions))
     timeseries = out_dir / TIMESERIES_FILE

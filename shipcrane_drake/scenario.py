@@ -35,6 +35,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
 from .config import ConfigError, DiagramConfig
+from .faults import FaultConfig
 from .parameters import DATA_DIR
 from .ship_motion import ShipMotionSpec, thesis_ship_motion
 from .systems.joystick import CommandSegment, duration_for_peak_speed, peak_speed
@@ -155,6 +156,8 @@ class Scenario:
         resolution_axis: for "resolution", the axis whose error is reported.
         commands_from: take the command segments of another (bundled)
             scenario, e.g. the light-payload task for the ship-motion study.
+        faults: sensor and model faults of every variant (faults.py); it
+            replaces ``diagram.faults``.
     """
 
     name: str = ""
@@ -174,6 +177,7 @@ class Scenario:
     friction_extraction: Optional[FrictionExtractionSpec] = None
     resolution_axis: List[float] = field(default_factory=lambda: [0.0, 1.0, 0.0])
     commands_from: str = ""
+    faults: Optional[FaultConfig] = None
 
     # ---- checks --------------------------------------------------------
     def problems(self) -> list[str]:
@@ -241,7 +245,9 @@ class Scenario:
         try:
             self.diagram_config(self.variants[0] if self.variants else Variant()).validate()
         except ConfigError as error:
-            out += [f"diagram.{p}" for p in error.problems]
+            # a top-level faults: section is named as the user wrote it
+            top_faults = self.faults is not None
+            out += [p if top_faults and p.startswith("faults.") else f"diagram.{p}" for p in error.problems]
         return out
 
     def validate(self) -> "Scenario":
@@ -291,6 +297,8 @@ class Scenario:
             if value is not None:
                 setattr(config, name, value)
         config.ship_motion = self.ship_motion_for(variant)
+        if self.faults is not None:
+            config.faults = copy.deepcopy(self.faults)
         if self.start_from is not None:
             config.start_q = start_configuration_after(self.start_from)
         return config

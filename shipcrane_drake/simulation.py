@@ -3,7 +3,9 @@
 ``simulate(config)`` builds, initializes and advances the diagram in chunks
 (so a progress callback can show simulated time and ETA, and Ctrl-C stops
 cleanly with what was computed so far), then returns a ``SimulationResult``
-whose ``signals`` map each logged signal to (times, values).
+whose ``signals`` map each logged signal to (times, values). A run stopped
+early (the RunawayMonitor's checks, Ctrl-C, a Drake error in a step) has
+``completed`` False and a ``stop`` record (runaway.RunStop).
 """
 
 import dataclasses
@@ -11,10 +13,11 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import Simulator, SimulatorStatus
 
 from .config import DiagramConfig
 from .diagram import LOGGED_SIGNALS, DiagramHandles, build_diagram
+from .runaway import RunStop, interrupted_stop, solver_failure_stop
 
 ProgressCallback = Callable[[float, float, float], None]  # (sim time, end time, wall s)
 
@@ -28,6 +31,7 @@ class SimulationResult:
     wall_time_s: float
     completed: bool
     stop_reason: str = ""
+    stop: Optional[RunStop] = None
 
     @property
     def realtime_factor(self) -> float:
@@ -65,20 +69,30 @@ def simulate(
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     handles.initialize(diagram, context)
+    monitor = handles.systems.get("runaway_monitor")
+    if monitor is not None:
+        monitor.reset()
     simulator.Initialize()
     t_end = end_time(config, duration_s)
-    completed, reason = True, ""
+    stop = None
     start = time.perf_counter()
     try:
         t = 0.0
         while t < t_end - 1e-12:
             t = min(t + chunk_s, t_end)
-            simulator.AdvanceTo(t)
+            status = simulator.AdvanceTo(t)
+            if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+                stop = monitor.stop if monitor is not None and monitor.stop is not None else RunStop(
+                    "solver_failure", context.get_time(), message=status.FormatMessage())
+                break
             if progress is not None:
                 progress(t, t_end, time.perf_counter() - start)
     except KeyboardInterrupt:
-        completed, reason = False, "interrupted (Ctrl-C)"
+        stop = interrupted_stop(context.get_time())
+    except RuntimeError as error:  # Drake's own failures (e.g. a diverged contact solve)
+        stop = solver_failure_stop(context.get_time(), error)
     wall = time.perf_counter() - start
+    completed, reason = stop is None, "" if stop is None else stop.message
     return SimulationResult(
         config=config,
         handles=handles,
@@ -87,6 +101,7 @@ def simulate(
         wall_time_s=wall,
         completed=completed,
         stop_reason=reason,
+        stop=stop,
     )
 
 

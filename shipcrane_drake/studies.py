@@ -156,9 +156,10 @@ def run_study(
         "realtime_factor": result.realtime_factor,
         "complete": result.completed,
         "stop_reason": result.stop_reason,
-        "peak_translational_error_m": float(translational.max()),
-        "mean_translational_error_m": float(translational.mean()),
-        "peak_orientation_error_deg": float(orientation.max()),
+        "stop": None if result.stop is None else result.stop.as_dict(),
+        "peak_translational_error_m": _peak(translational),
+        "mean_translational_error_m": float(translational.mean()) if translational.size else float("nan"),
+        "peak_orientation_error_deg": _peak(orientation),
         "peak_joint_error_deg": _peak_joint_error_deg(result),
         "segments": segments,
         "orientation_error_definition": "angle of R_ref^T R (the rotation between commanded and actual end-effector orientation), degrees",
@@ -173,7 +174,7 @@ def run_study(
     elif scenario.analysis == "resolution":
         axis_error = _axis_error(result, scenario.resolution_axis)
         errors["axis_error_m"] = axis_error
-        metrics["peak_axis_error_m"] = float(np.abs(axis_error).max())
+        metrics["peak_axis_error_m"] = _peak(np.abs(axis_error))
     elif scenario.analysis == "friction_extraction":
         extraction = _friction_extraction(scenario, result)
         metrics["fitted_sigma"] = [float(v) for v in extraction.fitted_sigma]
@@ -186,12 +187,19 @@ def run_study(
     return StudyRun(scenario, variant, config, result, metrics, errors, extraction)
 
 
+def _peak(values) -> float:
+    """max (NaN for a run stopped before its first sample)."""
+    return float(values.max()) if values.size else float("nan")
+
+
 def _peak_joint_error_deg(result) -> list:
     from .parameters import manipulator_parameters
 
     _, q_desired = result.signals["q_desired"]
     _, state = result.signals["joint_state"]
     n = min(len(q_desired), len(state))
+    if n == 0:
+        return [float("nan")] * 6
     error = np.abs(q_desired[:n] - state[:n, :6]).max(axis=0)
     prismatic = manipulator_parameters().is_prismatic()
     return [float(e) if p else float(np.rad2deg(e)) for e, p in zip(error, prismatic)]

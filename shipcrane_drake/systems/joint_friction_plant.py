@@ -99,6 +99,9 @@ class JointFrictionPlant(Diagram):
       stiffness_number: c = sqrt(sigma0 / J) h, in (0, 0.5].
       damping_ratio: zeta of the bristle, in [0, 2].
       parameters: a ``FrictionParameters`` (default: ``friction_parameters()``).
+      drift: optional friction drift during the run (``faults.FrictionDrift``,
+        Sec. 1.2.1): every friction magnitude (Eq. 3.9, 3.10) times
+        ``drift.scale(t)``; None (default) keeps the tables' values.
     """
 
     def __init__(
@@ -112,6 +115,7 @@ class JointFrictionPlant(Diagram):
         stiffness_number=fr.DEFAULT_STIFFNESS_NUMBER,
         damping_ratio=fr.DEFAULT_DAMPING_RATIO,
         parameters: FrictionParameters | None = None,
+        drift=None,
     ):
         Diagram.__init__(self)
         period_s = _real("period_s", period_s)
@@ -243,6 +247,7 @@ class JointFrictionPlant(Diagram):
                 neg_s0=self._neg_s0,
                 neg_s1=self._neg_s1,
                 joint_ratio=self.joint_ratio,
+                drift=drift,
             )
         )
         elements.set_name("friction_elements")
@@ -296,8 +301,9 @@ class _FrictionElements(LeafSystem):
     """
 
     def __init__(self, *, period_s, elastic_ratio, friction_enabled, screw_joints,
-                 direct_joints, neg_s0, neg_s1, joint_ratio):
+                 direct_joints, neg_s0, neg_s1, joint_ratio, drift=None):
         super().__init__()
+        self._drift = drift
         self.period_s = period_s
         self.elastic_ratio = elastic_ratio
         self._screw_joints = screw_joints
@@ -338,6 +344,7 @@ class _FrictionElements(LeafSystem):
         exp = math.exp
         step = fr.elastoplastic_update_scalar
         new = x[:]  # python floats, written back once
+        scale = 1.0 if self._drift is None else self._drift.scale(context.get_time())
         for j, n, s0, s1, screw, a1, a2, a3, b1, b2, b3 in self._screw_joints:
             z = x[j]
             speed_signed = n * v[6 + j]  # motor speed
@@ -346,13 +353,13 @@ class _FrictionElements(LeafSystem):
             f_load = abs((tau[j] - s0 * z - s1 * x[6 + j]) * screw)
             new[12 + j] = f_load
             # Eq. 3.9 with Eq. 3.8, at the motor speed.
-            magnitude = (a2 + a1 * f_load) * (b1 + b2 * exp(-b3 * speed)) + a3 * speed
+            magnitude = scale * ((a2 + a1 * f_load) * (b1 + b2 * exp(-b3 * speed)) + a3 * speed)
             new[j], new[6 + j] = step(z, speed_signed, magnitude / s0, h, rho)
         for j, s0, q1, q2, q3, q4 in self._direct_joints:
             speed_signed = v[6 + j]
             t = tau[j]
             # Eq. 3.10 with the commanded motor torque.
-            magnitude = (1.0 + q1 * abs(speed_signed)) * (q2 + q3 * abs(t) + q4 * t * t)
+            magnitude = scale * (1.0 + q1 * abs(speed_signed)) * (q2 + q3 * abs(t) + q4 * t * t)
             new[j], new[6 + j] = step(x[j], speed_signed, magnitude / s0, h, rho)
         discrete_state.set_value(self.state_index, np.array(new))
         discrete_state.set_value(self._friction_index, np.array([

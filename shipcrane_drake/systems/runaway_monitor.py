@@ -1,0 +1,138 @@
+"""RunawayMonitor: stops a diverging run and records when, where and why."""
+
+import numpy as np
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from ..runaway import ResolvedLimits, RunStop
+
+
+class RunawayMonitor(LeafSystem):
+    """Checks the run every ``check_period_s``; requests termination on a runaway.
+
+    Not a thesis block: a guard around the simulated system (runaway.py,
+    docs/model.md "Runaway stops"). A periodic publish event (no state, no
+    output, nothing computed between checks) evaluates its inputs and, on the
+    first violated bound, stores a :class:`RunStop` in ``self.stop`` and
+    returns ``EventStatus.ReachedTermination``, which makes
+    ``Simulator.AdvanceTo`` return early. Checked in this order:
+    non-finite values, joint range (Table A.1 +- tolerance), actuator
+    command, |a-hat| (joints 4-6; if ``check_estimator``), end-effector
+    distance from the commanded path (controller's kinematics, as the IK's
+    path), joint tracking error. Where several joints exceed a bound, the one
+    with the largest ratio to its bound is named.
+
+    Input ports:
+        joint_state (12): q (rad, m) then v (rad/s, m/s), the plant's.
+        q_desired (6): rad (m, joint 3), the IK's.
+        x_reference (12): commanded position (3, m) and R row-major (9).
+        tau_motor (6): actuator commands, motor N m (1-3), joint N m (4-6).
+        friction_magnitude (3): Friedland-Park a-hat of joints 4-6, N m.
+    """
+
+    SIGNAL_UNITS = {"joint_state": "rad | m", "q_desired": "rad | m", "x_reference": "m, -",
+                    "tau_motor": "N m", "friction_magnitude": "N m"}
+
+    def __init__(self, limits: ResolvedLimits, *, lower, upper, prismatic, controller_model,
+                 check_period_s: float, check_estimator: bool = True, in_contact=None):
+        super().__init__()
+        self.limits = limits
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+        self.prismatic = np.asarray(prismatic, dtype=bool)
+        self.model = controller_model
+        self.check_estimator = bool(check_estimator)
+        self.in_contact = in_contact
+        self.stop = None
+        self._ports = {
+            name: self.DeclareVectorInputPort(name, size)
+            for name, size in (("joint_state", 12), ("q_desired", 6), ("x_reference", 12),
+                               ("tau_motor", 6), ("friction_magnitude", 3))
+        }
+        self.DeclarePeriodicPublishEvent(check_period_s, 0.0, self._check)
+
+    def reset(self) -> None:
+        self.stop = None
+
+    # ------------------------------------------------------------------
+    def _unit(self, joint_index: int) -> str:
+        return "m" if self.prismatic[joint_index] else "rad"
+
+    def _display(self, joint_index: int, value: float) -> str:
+        if self.prismatic[joint_index]:
+            return f"{value:.4f} m"
+        return f"{np.rad2deg(value):.2f} deg"
+
+    def _check(self, context):
+        stop = self.find_stop(context)
+        if stop is None:
+            return EventStatus.DidNothing()
+        self.stop = stop
+        return EventStatus.ReachedTermination(self, stop.message)
+
+    def find_stop(self, context):
+        """The first violated bound at this context, as a RunStop (or None)."""
+        t = context.get_time()
+        values = {name: port.Eval(context) for name, port in self._ports.items()}
+        if not self.check_estimator:
+            values.pop("friction_magnitude")
+        for name, value in values.items():
+            bad = np.flatnonzero(~np.isfinite(value))
+            if bad.size:
+                i = int(bad[0])
+                joint = i % 6 + 1 if name in ("joint_state", "q_desired", "tau_motor") else (
+                    i + 4 if name == "friction_magnitude" else None)
+                return RunStop("non_finite", t, joint, name, float(value[i]), None, self.SIGNAL_UNITS[name],
+                               f"t = {t:.3f} s: {name}[{i}] is {value[i]}"
+                               + (f" (joint {joint})" if joint else "") + ": the run diverged")
+        limits = self.limits
+        q = values["joint_state"][:6]
+        tolerance = limits.joint_limit_tolerance
+        below = (self.lower - tolerance) - q
+        above = q - (self.upper + tolerance)
+        beyond = np.maximum(below, above)
+        if np.any(beyond > 0):
+            i = int(np.argmax(beyond))
+            end = self.lower[i] if below[i] > above[i] else self.upper[i]
+            side = "lower" if below[i] > above[i] else "upper"
+            return RunStop("joint_limit", t, i + 1, "joint_state", float(q[i]), float(end), self._unit(i),
+                           f"t = {t:.3f} s: joint {i + 1} at {self._display(i, q[i])} is beyond its {side} "
+                           f"limit {self._display(i, end)} (Table A.1) by more than {self._display(i, tolerance[i])}")
+        stop = self._over("torque_limit", "tau_motor", values["tau_motor"], limits.motor_torque, 0, t,
+                          "actuator command", "N m")
+        if stop is not None:
+            return stop
+        if self.check_estimator:
+            stop = self._over("estimator_windup", "friction_magnitude", values["friction_magnitude"],
+                              limits.estimator, 3, t, "Friedland-Park estimate |a-hat|", "N m")
+            if stop is not None:
+                if self.in_contact is not None and self.in_contact(t):
+                    stop.message += " (in contact, Sec. 3.7)"
+                return stop
+        if np.isfinite(limits.tracking_error_m):
+            x_ref = values["x_reference"]
+            position = self.model.end_effector_pose(q).translation()
+            error = float(np.linalg.norm(position - x_ref[:3]))
+            if error > limits.tracking_error_m:
+                return RunStop("tracking_error", t, None, "x_reference", error, limits.tracking_error_m, "m",
+                               f"t = {t:.3f} s: the end-effector is {100 * error:.1f} cm from the commanded path "
+                               f"(bound {100 * limits.tracking_error_m:.1f} cm)")
+        joint_error = values["q_desired"] - q
+        ratio = np.abs(joint_error) / limits.joint_error
+        if np.any(ratio > 1.0):
+            i = int(np.argmax(ratio))
+            return RunStop("joint_tracking_error", t, i + 1, "q_desired", float(joint_error[i]),
+                           float(limits.joint_error[i]), self._unit(i),
+                           f"t = {t:.3f} s: joint {i + 1} is {self._display(i, abs(joint_error[i]))} from its "
+                           f"desired position (bound {self._display(i, limits.joint_error[i])})")
+        return None
+
+    @staticmethod
+    def _over(reason, signal, value, bound, first_joint, t, what, unit):
+        ratio = np.abs(value) / bound
+        if not np.any(ratio > 1.0):
+            return None
+        i = int(np.argmax(ratio))
+        joint = first_joint + i + 1
+        return RunStop(reason, t, joint, signal, float(value[i]), float(bound[i]), unit,
+                       f"t = {t:.3f} s: joint {joint} {what} {value[i]:.4g} {unit} is beyond its bound "
+                       f"{bound[i]:.4g} {unit}")
