@@ -5,6 +5,8 @@ Commands:
     shipcrane run SCENARIO|FILE [--out DIR] ...         run one study
     shipcrane validate FILE                             check a scenario file
     shipcrane report [--out DIR]                        every study -> report.md
+    shipcrane faults [--out DIR] [--quick]              the studies under each
+                                                        fault -> faults.md
     shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
                                                         gravity torques, J_i)
     shipcrane feasibility [--payload P] [--pose NAME]   friction feasibility
@@ -185,6 +187,10 @@ def build_parser() -> argparse.ArgumentParser:
     feasibility.add_argument("--pose", default="A", help="named pose (default: A)")
     feasibility.add_argument("--speed", type=float, default=0.0, help="joint speed, rad/s (default 0: breakaway)")
     feasibility.set_defaults(func=_cmd_feasibility)
+
+    from .fault_study import add_parser as add_fault_study_parser
+
+    add_fault_study_parser(commands)
     return parser
 
 

@@ -105,7 +105,7 @@ class LoadCellFault:
     bias_n: List[float] = field(default_factory=list)
     dropout_joints: List[int] = field(default_factory=list)
     dropout_s: List[float] = field(default_factory=lambda: [0.0, math.inf])
-    detection_delay_s: float = 0.01
+    detection_delay_s: float = 0.005
     fallback: bool = True
 
     def validate(self, where) -> list[str]:

@@ -48,6 +48,15 @@ class RunawayMonitor(LeafSystem):
             for name, size in (("joint_state", 12), ("q_desired", 6), ("x_reference", 12),
                                ("tau_motor", 6), ("friction_magnitude", 3))
         }
+        # The fast test of every step's check: x = [q, |tau|, |a-hat|,
+        # |q_d - q|] within [low, high] (NaN fails it too); any failure goes
+        # to find_stop for the details.
+        inf = np.full(6, np.inf)
+        estimator_bound = limits.estimator if self.check_estimator else np.full(3, np.inf)
+        self._low = np.concatenate([self.lower - limits.joint_limit_tolerance, -inf, -inf[:3], -inf])
+        self._high = np.concatenate([self.upper + limits.joint_limit_tolerance, limits.motor_torque,
+                                     estimator_bound, limits.joint_error])
+        self._tracking_squared = limits.tracking_error_m ** 2
         self.DeclarePeriodicPublishEvent(check_period_s, 0.0, self._check)
 
     def reset(self) -> None:
@@ -63,6 +72,19 @@ class RunawayMonitor(LeafSystem):
         return f"{np.rad2deg(value):.2f} deg"
 
     def _check(self, context):
+        ports = self._ports
+        state = ports["joint_state"].Eval(context)
+        x_reference = ports["x_reference"].Eval(context)
+        q = state[:6]
+        x = np.concatenate([q, np.abs(ports["tau_motor"].Eval(context)),
+                            np.abs(ports["friction_magnitude"].Eval(context)),
+                            np.abs(ports["q_desired"].Eval(context) - q)])
+        if (np.isfinite(state.sum() + x_reference.sum()) and ((x >= self._low) & (x <= self._high)).all()):
+            if self._tracking_squared == np.inf:
+                return EventStatus.DidNothing()
+            error = self.model.end_effector_pose(q).translation() - x_reference[:3]
+            if error @ error <= self._tracking_squared:
+                return EventStatus.DidNothing()
         stop = self.find_stop(context)
         if stop is None:
             return EventStatus.DidNothing()
