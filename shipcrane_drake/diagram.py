@@ -216,7 +216,7 @@ def build_diagram(config: DiagramConfig, logging: bool = True) -> tuple[Diagram,
     gravity = _named(
         builder,
         GravityShipCompensator(
-            faults.gravity_model(payload, controller_model),
+            faults.gravity_model(controller_model),
             params.gravity_m_s2,
             period_s=h_ctrl,
             ship_compensation=config.ship_compensation,

@@ -358,18 +358,12 @@ class FaultWiring:
         self._log("load_cell_used", fallback.get_output_port(0))
         return fallback.get_output_port(0)
 
-    def gravity_model(self, payload, controller_model):
-        """The gravity compensator's model: ``controller_model`` or one with the payload mass wrong."""
+    def gravity_model(self, controller_model):
+        """The gravity compensator's model: ``controller_model``, or it with the payload mass wrong."""
         fault = self._group("payload_model")
         if fault is None or fault.mass_error == 0.0:
             return controller_model
-        from .controller_model import ControllerModel
-        from .model import resolve_payload
-
-        spec = resolve_payload(payload)
-        if spec is None:
-            return controller_model
-        return ControllerModel(scaled_payload(spec, 1.0 + fault.mass_error))
+        return GravityModelWithMassError(controller_model, fault.mass_error)
 
     def friction_drift(self):
         """The JointFrictionPlant's drift (a FrictionDrift or None)."""
@@ -399,16 +393,41 @@ class FaultWiring:
         return loggers
 
 
-def scaled_payload(spec, factor: float):
-    """A PayloadSpec with mass and inertia times ``factor``, the same COM and tool."""
-    from .model import tool_for_payload
+class GravityModelWithMassError:
+    """A ControllerModel's G'(q) (Eq. 3.2) with the payload's mass times (1 + mass_error).
 
-    inertia = dataclasses.replace(spec.inertia_kgm2, **{
-        f.name: factor * getattr(spec.inertia_kgm2, f.name) for f in dataclasses.fields(spec.inertia_kgm2)
-    })
-    # The tool length follows the TRUE mass (it is hardware, not a belief).
-    return dataclasses.replace(spec, name=f"{spec.name}_model", mass_kg=factor * spec.mass_kg,
-                               inertia_kgm2=inertia, tool=spec.tool or tool_for_payload(spec).name)
+    G'(q) = sum_b m_b J_b^T; the payload's term m_p J_p^T (J_p: Jacobian of
+    its COM) is added ``mass_error`` times more. Without a payload: unchanged.
+    The payload's inertia does not enter G'. (A separate plant with the
+    scaled payload would be refused above 3000 lb, yet a belief may exceed it.)
+    """
+
+    def __init__(self, model, mass_error: float):
+        from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
+
+        self.model = model
+        self.mass_error = float(mass_error)
+        plant = model.plant
+        self._plant = plant
+        self._context = plant.CreateDefaultContext()
+        self._kv = JacobianWrtVariable.kV
+        self._world = plant.world_frame()
+        self._payload = None
+        for i in range(plant.num_model_instances()):
+            instance = ModelInstanceIndex(i)
+            if plant.HasBodyNamed("payload", instance):
+                body = plant.GetBodyByName("payload", instance)
+                self._payload = (body.body_frame(), body.default_com(), body.default_mass())
+        self.total_mass_kg = model.total_mass_kg + (0.0 if self._payload is None else mass_error * self._payload[2])
+
+    def gravity_matrix(self, q):
+        G = self.model.gravity_matrix(q)
+        if self._payload is None:
+            return G
+        frame, com, mass = self._payload
+        self._plant.SetPositions(self._context, q)
+        J = self._plant.CalcJacobianTranslationalVelocity(self._context, self._kv, frame, com, self._world, self._world)
+        return G + (self.mass_error * mass) * J.T
 
 
 def wind_application(plant, arm):

@@ -89,7 +89,9 @@ def simulate(
                 progress(t, t_end, time.perf_counter() - start)
     except KeyboardInterrupt:
         stop = interrupted_stop(context.get_time())
-    except RuntimeError as error:  # Drake's own failures (e.g. a diverged contact solve)
+    except (RuntimeError, SystemExit) as error:
+        # Drake's own failures: a diverged contact solve (RuntimeError), a
+        # non-finite position reaching a model (its DRAKE_DEMAND: SystemExit).
         stop = solver_failure_stop(context.get_time(), error)
     wall = time.perf_counter() - start
     completed, reason = stop is None, "" if stop is None else stop.message

@@ -114,11 +114,16 @@ class RunawayMonitor(LeafSystem):
         beyond = np.maximum(below, above)
         if np.any(beyond > 0):
             i = int(np.argmax(beyond))
-            end = self.lower[i] if below[i] > above[i] else self.upper[i]
-            side = "lower" if below[i] > above[i] else "upper"
-            return RunStop("joint_limit", t, i + 1, "joint_state", float(q[i]), float(end), self._unit(i),
-                           f"t = {t:.3f} s: joint {i + 1} at {self._display(i, q[i])} is beyond its {side} "
-                           f"limit {self._display(i, end)} (Table A.1) by more than {self._display(i, tolerance[i])}")
+            lower_side = below[i] > above[i]
+            end = self.lower[i] if lower_side else self.upper[i]
+            threshold = end - tolerance[i] if lower_side else end + tolerance[i]
+            side = "lower" if lower_side else "upper"
+            how = (f"beyond its {side} limit {self._display(i, end)} (Table A.1) by more than "
+                   f"{self._display(i, tolerance[i])}" if tolerance[i] >= 0 else
+                   f"closer than {self._display(i, -tolerance[i])} to its {side} limit {self._display(i, end)} "
+                   "(Table A.1)")
+            return RunStop("joint_limit", t, i + 1, "joint_state", float(q[i]), float(threshold), self._unit(i),
+                           f"t = {t:.3f} s: joint {i + 1} at {self._display(i, q[i])} is {how}")
         stop = self._over("torque_limit", "tau_motor", values["tau_motor"], limits.motor_torque, 0, t,
                           "actuator command", "N m")
         if stop is not None:
