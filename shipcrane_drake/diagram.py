@@ -42,13 +42,13 @@ from .faults import FaultWiring
 from .friction import apparent_inertia
 from .gain_schedule import gains_for_payload
 from .model import add_manipulator, resolve_payload
-from .runaway import attach_runaway_monitor
 from .parameters import (
     NUM_JOINTS,
     controller_parameters,
     friction_parameters,
     manipulator_parameters,
 )
+from .runaway import attach_runaway_monitor
 from .ship_motion import add_ship_deck, connect_ship_motion
 from .systems.contact_mode import ContactModeSchedule, FittedFrictionFeedforward
 from .systems.friedland_park import FriedlandParkEstimator

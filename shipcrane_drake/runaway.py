@@ -119,7 +119,8 @@ class RunawayLimits:
                 problems.append(f"{name if not where else where + '.' + name}: {value} must be > 0 (.inf: no bound)")
         for name in ("joint_limit_tolerance_deg", "joint_limit_tolerance_m"):
             value = getattr(self, name)
-            if value is not None and not (isinstance(value, (int, float)) and (math.isfinite(value) or value == math.inf)):
+            if value is not None and not (isinstance(value, (int, float)) and not math.isnan(value)
+                                          and value != -math.inf):
                 problems.append(f"{where}.{name}: {value} must be a number (negative: stop before the limit)")
         return problems
 
@@ -266,5 +267,6 @@ def attach_runaway_monitor(builder, config, systems: dict, arm, controller_model
     builder.Connect(ik.GetOutputPort("q_desired"), monitor.GetInputPort("q_desired"))
     builder.Connect(ik.GetOutputPort("x_reference"), monitor.GetInputPort("x_reference"))
     builder.Connect(systems["motor_mux"].get_output_port(0), monitor.GetInputPort("tau_motor"))
-    builder.Connect(systems["estimator"].GetOutputPort("friction_magnitude"), monitor.GetInputPort("friction_magnitude"))
+    builder.Connect(
+        systems["estimator"].GetOutputPort("friction_magnitude"), monitor.GetInputPort("friction_magnitude"))
     return monitor

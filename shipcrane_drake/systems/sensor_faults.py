@@ -173,7 +173,7 @@ class BaseSensorFaultBlock(_NoisyBlock):
         super().__init__()
         deg = math.pi / 180.0
         tilt_bias = np.asarray(fault.tilt_bias_deg if fault.tilt_bias_deg else np.zeros(2), dtype=float) * deg
-        accel_bias = np.asarray(fault.acceleration_bias_m_s2 if fault.acceleration_bias_m_s2 else np.zeros(3), dtype=float)
+        accel_bias = np.asarray(fault.acceleration_bias_m_s2 or np.zeros(3), dtype=float)
         self.bias = np.concatenate([tilt_bias, accel_bias])
         rms = np.concatenate([np.full(2, fault.tilt_noise_deg * deg), np.full(3, float(fault.acceleration_noise_m_s2))])
         self._declare_noise(rms, period_s, seed)
