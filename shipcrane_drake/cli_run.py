@@ -156,7 +156,12 @@ def run_scenario_command(args) -> int:
     if not args.no_plots:
         from .plots.run_figures import save_run_figures
 
-        written += save_run_figures(run, out)
+        try:
+            written += save_run_figures(run, out)
+        except Exception as error:  # a diverged run's data may not plot; its files are written
+            if run.result.completed:
+                raise
+            print(f"figures of the stopped run failed: {type(error).__name__}: {error}", file=sys.stderr)
     print(metrics_table(run.metrics))
     print(f"wrote {len(written)} files to {out}/")
     if not run.result.completed:
