@@ -67,6 +67,7 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
 
     from .cli_run import InputError
     from .faults import FAULTS_FILE
+    from .report import _atomic_text
     from .scenario import resolve_scenario_path
 
     data = yaml.safe_load(FAULTS_FILE.read_text())
@@ -88,7 +89,7 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
             document["faults"] = entry.get("faults") or {}
             document["description"] = f"{document.get('description', '')} -- fault: {entry['description']}"
             path = folder / f"{entry['name']}--{study}.yaml"
-            path.write_text(yaml.safe_dump(document, sort_keys=False))
+            _atomic_text(path, yaml.safe_dump(document, sort_keys=False))
             runs.append(FaultRun(entry["name"], study, path, document["variants"][0]["name"],
                                  out_dir / entry["name"] / study))
     return runs, {entry["name"]: entry["description"] for entry in chosen}, study_names
