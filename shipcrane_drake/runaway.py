@@ -94,7 +94,7 @@ class RunawayLimits:
     """
 
     enabled: bool = True
-    check_period_s: float = 0.01
+    check_period_s: float = 0.02
     motor_torque_limits: List[float] = field(default_factory=list)
     estimator_limits: List[float] = field(default_factory=list)
     tracking_error_limit_m: Optional[float] = None

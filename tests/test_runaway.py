@@ -12,7 +12,13 @@ from shipcrane_drake.config import DiagramConfig, PidGains
 from shipcrane_drake.gain_schedule import gains_for_payload
 from shipcrane_drake.outputs import load_run, write_run
 from shipcrane_drake.parameters import manipulator_parameters
-from shipcrane_drake.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY, actuator_limits, workspace_holding_torques
+from shipcrane_drake.runaway import (
+    EXIT_INTERRUPTED,
+    EXIT_RUNAWAY,
+    RunawayLimits,
+    actuator_limits,
+    workspace_holding_torques,
+)
 from shipcrane_drake.scenario import load_scenario
 from shipcrane_drake.simulation import simulate
 from shipcrane_drake.studies import run_study
@@ -38,7 +44,7 @@ def assert_partial_results_written(run, tmp_path, stop_time):
     assert metrics["stop_reason"] == run.result.stop.message
     record = load_run(tmp_path)
     t, state = record.signal("joint_state")
-    assert len(t) >= 1 and t[-1] <= stop_time + 1e-9 and t[-1] >= stop_time - 0.011
+    assert len(t) >= 1 and t[-1] <= stop_time + 1e-9 and t[-1] >= stop_time - 0.0101  # logged every 10 ms
     assert not list(tmp_path.glob(".*.tmp"))  # atomic writes leave no temporary file
     return metrics
 
@@ -49,7 +55,8 @@ def test_torque_limit_stop_names_the_joint_and_writes_partial_results(tmp_path):
     run = run_study(heavy_study(motor_torque_limits=limits))
     stop = run.result.stop
     assert (stop.reason, stop.joint, stop.signal, stop.limit) == ("torque_limit", 2, "tau_motor", 20.0)
-    assert stop.value == pytest.approx(31.87, abs=0.05) and stop.time_s == pytest.approx(0.01)
+    assert stop.value == pytest.approx(31.87, abs=0.05)
+    assert stop.time_s == pytest.approx(RunawayLimits().check_period_s)  # the first check
     assert "joint 2" in stop.message and not run.result.completed
     assert_partial_results_written(run, tmp_path, stop.time_s)
 

@@ -5,6 +5,8 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from ..runaway import ResolvedLimits, RunStop
 
+TRACKING_CHECK_PERIOD_S = 0.05  # the end-effector distance check, s
+
 
 class RunawayMonitor(LeafSystem):
     """Checks the run every ``check_period_s``; requests termination on a runaway.
@@ -18,7 +20,10 @@ class RunawayMonitor(LeafSystem):
     non-finite values, joint range (Table A.1 +- tolerance), actuator
     command, |a-hat| (joints 4-6; if ``check_estimator``), end-effector
     distance from the commanded path (controller's kinematics, as the IK's
-    path), joint tracking error. Where several joints exceed a bound, the one
+    path; every ``TRACKING_CHECK_PERIOD_S`` = 50 ms, or ``check_period_s`` if
+    longer), joint tracking error. The checks read signals the 10 ms loggers
+    also read at the same instants, so the port evaluations are shared
+    (cached). Where several joints exceed a bound, the one
     with the largest ratio to its bound is named.
 
     Input ports:
@@ -58,6 +63,11 @@ class RunawayMonitor(LeafSystem):
                                      estimator_bound, limits.joint_error])
         self._tracking_squared = limits.tracking_error_m ** 2
         self.DeclarePeriodicPublishEvent(check_period_s, 0.0, self._check)
+        # The end-effector's distance needs forward kinematics (~10 us): checked
+        # less often; a path error grows over tenths of a second, not steps.
+        self.tracking_period_s = max(check_period_s, TRACKING_CHECK_PERIOD_S)
+        if np.isfinite(limits.tracking_error_m):
+            self.DeclarePeriodicPublishEvent(self.tracking_period_s, 0.0, self._check_tracking)
 
     def reset(self) -> None:
         self.stop = None
@@ -79,20 +89,28 @@ class RunawayMonitor(LeafSystem):
         x = np.concatenate([q, np.abs(ports["tau_motor"].Eval(context)),
                             np.abs(ports["friction_magnitude"].Eval(context)),
                             np.abs(ports["q_desired"].Eval(context) - q)])
-        if (np.isfinite(state.sum() + x_reference.sum()) and ((x >= self._low) & (x <= self._high)).all()):
-            if self._tracking_squared == np.inf:
-                return EventStatus.DidNothing()
-            error = self.model.end_effector_pose(q).translation() - x_reference[:3]
-            if error @ error <= self._tracking_squared:
-                return EventStatus.DidNothing()
-        stop = self.find_stop(context)
+        if np.isfinite(state.sum() + x_reference.sum()) and ((x >= self._low) & (x <= self._high)).all():
+            return EventStatus.DidNothing()
+        return self._stop_with(self.find_stop(context, tracking=False))
+
+    def _check_tracking(self, context):
+        q = self._ports["joint_state"].Eval(context)[:6]
+        error = self.model.end_effector_pose(q).translation() - self._ports["x_reference"].Eval(context)[:3]
+        if error @ error <= self._tracking_squared:  # NaN fails it: find_stop names it
+            return EventStatus.DidNothing()
+        return self._stop_with(self.find_stop(context))
+
+    def _stop_with(self, stop):
         if stop is None:
             return EventStatus.DidNothing()
         self.stop = stop
         return EventStatus.ReachedTermination(self, stop.message)
 
-    def find_stop(self, context):
-        """The first violated bound at this context, as a RunStop (or None)."""
+    def find_stop(self, context, tracking: bool = True):
+        """The first violated bound at this context, as a RunStop (or None).
+
+        ``tracking``: include the end-effector's distance from the path.
+        """
         t = context.get_time()
         values = {name: port.Eval(context) for name, port in self._ports.items()}
         if not self.check_estimator:
@@ -135,7 +153,7 @@ class RunawayMonitor(LeafSystem):
                 if self.in_contact is not None and self.in_contact(t):
                     stop.message += " (in contact, Sec. 3.7)"
                 return stop
-        if np.isfinite(limits.tracking_error_m):
+        if tracking and np.isfinite(limits.tracking_error_m):
             x_ref = values["x_reference"]
             position = self.model.end_effector_pose(q).translation()
             error = float(np.linalg.norm(position - x_ref[:3]))
