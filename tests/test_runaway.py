@@ -101,7 +101,7 @@ def test_joint_limit_stop():
     stop = result.stop
     assert (stop.reason, stop.joint, stop.signal) == ("joint_limit", 4, "joint_state")
     assert stop.limit == pytest.approx(np.deg2rad(103.0)) and stop.value > stop.limit
-    assert 0.3 < stop.time_s < 1.0 and "upper limit 105.00 deg" in stop.message
+    assert 0.3 < stop.time_s < 1.0 and "upper limit 105 deg" in stop.message
     t, state = result.signals["joint_state"]
     assert t[-1] <= stop.time_s + 1e-9 and np.rad2deg(state[-1, 3]) > 103.0
 

@@ -78,8 +78,8 @@ class RunawayMonitor(LeafSystem):
 
     def _display(self, joint_index: int, value: float) -> str:
         if self.prismatic[joint_index]:
-            return f"{value:.4f} m"
-        return f"{np.rad2deg(value):.2f} deg"
+            return f"{1000 * value:.4g} mm"
+        return f"{np.rad2deg(value):.4g} deg"
 
     def _check(self, context):
         ports = self._ports
@@ -159,8 +159,8 @@ class RunawayMonitor(LeafSystem):
             error = float(np.linalg.norm(position - x_ref[:3]))
             if error > limits.tracking_error_m:
                 return RunStop("tracking_error", t, None, "x_reference", error, limits.tracking_error_m, "m",
-                               f"t = {t:.3f} s: the end-effector is {100 * error:.1f} cm from the commanded path "
-                               f"(bound {100 * limits.tracking_error_m:.1f} cm)")
+                               f"t = {t:.3f} s: the end-effector is {1000 * error:.4g} mm from the commanded path "
+                               f"(bound {1000 * limits.tracking_error_m:.4g} mm)")
         joint_error = values["q_desired"] - q
         ratio = np.abs(joint_error) / limits.joint_error
         if np.any(ratio > 1.0):
