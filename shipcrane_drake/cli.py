@@ -7,6 +7,8 @@ Commands:
     shipcrane teleop [--payload P] [--ship-motion M]    drive the arm live
     shipcrane validate FILE                             check a scenario file
     shipcrane report [--out DIR]                        every study -> report.md
+    shipcrane faults [--out DIR] [--quick]              the studies under each
+                                                        fault -> faults.md
     shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
                                                         gravity torques, J_i)
     shipcrane feasibility [--payload P] [--pose NAME]   friction feasibility
@@ -17,8 +19,11 @@ Commands:
                                                         design (cli_gains.py)
 
 Input errors end with a message listing every problem and exit code 2
-(``--debug`` shows the traceback); an unexpected internal error ends with a
-one-line message and exit code 3.
+(``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed, 3
+stopped by a runaway check (NaN, joint or torque limit, tracking error,
+estimator windup), 130 interrupted; the last two write what was computed,
+marked incomplete. An unexpected internal error ends with a one-line message
+and exit code 4.
 """
 
 import argparse
@@ -28,7 +33,7 @@ from pathlib import Path
 from . import __version__
 
 EXIT_USAGE = 2
-EXIT_INTERNAL = 3  # an unexpected error (a bug): 1 is run's "targets missed"
+EXIT_INTERNAL = 4  # an unexpected error (a bug): 1 is "targets missed", 3 a runaway stop
 
 
 class UsageError(Exception):
@@ -220,6 +225,10 @@ def build_parser() -> argparse.ArgumentParser:
     from .cli_gains import add_gains_commands
 
     add_gains_commands(commands)
+
+    from .fault_study import add_parser as add_fault_study_parser
+
+    add_fault_study_parser(commands)
     return parser
 
 

@@ -134,7 +134,8 @@ def metrics_table(metrics: dict) -> str:
 
 
 def run_scenario_command(args) -> int:
-    """``shipcrane run``: returns the exit code (0 ran, 1 ran but missed targets)."""
+    """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets, 3 stopped
+    by a runaway check (runaway.py), 130 interrupted (partial results written)."""
     from .studies import run_study
 
     checked = check_file(args.scenario, args.set or [])
@@ -167,10 +168,18 @@ def run_scenario_command(args) -> int:
     if not args.no_plots:
         from .plots.run_figures import save_run_figures
 
-        written += save_run_figures(run, out)
+        try:
+            written += save_run_figures(run, out)
+        except Exception as error:  # a diverged run's data may not plot; its files are written
+            if run.result.completed:
+                raise
+            print(f"figures of the stopped run failed: {type(error).__name__}: {error}", file=sys.stderr)
     print(metrics_table(run.metrics))
     print(f"wrote {len(written)} files to {out}/")
     if not run.result.completed:
+        from .runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
+
         print(f"run stopped early: {run.result.stop_reason}; results so far were written", file=sys.stderr)
-        return 130
+        stop = run.result.stop
+        return EXIT_INTERRUPTED if stop is None or stop.reason == "interrupted" else EXIT_RUNAWAY
     return 0 if run.metrics["meets_targets"] else 1
