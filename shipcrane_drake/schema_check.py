@@ -83,6 +83,19 @@ def shown(value) -> str:
     return text if len(text) <= MAX_SHOWN else text[: MAX_SHOWN - 3] + "..."
 
 
+# Fields whose value may be +infinity (YAML .inf): a load-cell loss "until the
+# end of the run", a runaway bound "none" (runaway.RunawayLimits).
+INFINITY_ALLOWED_FIELDS = frozenset({
+    "dropout_s", "tracking_error_limit_m", "joint_error_limit_deg", "joint_error_limit_m",
+    "joint_limit_tolerance_deg", "joint_limit_tolerance_m",
+})
+
+
+def _infinity_allowed(path: str, number: float) -> bool:
+    field = re.sub(r"\[\d+\]", "", path).rsplit(".", 1)[-1]
+    return number == math.inf and field in INFINITY_ALLOWED_FIELDS
+
+
 def _join(path: str, key) -> str:
     if isinstance(key, int):
         return f"{path}[{key}]"
@@ -215,7 +228,7 @@ class _Walker:
             if number is None:
                 self.report(path, node, f"{shown(text)} is not a number: expected {expected}")
                 return MISSING
-            if not math.isfinite(number):
+            if not math.isfinite(number) and not _infinity_allowed(path, number):
                 self.report(path, node, f"{text} is not finite: expected {expected} (no NaN or infinity)")
                 return MISSING
             return number
@@ -510,7 +523,7 @@ def _check_instance(value, tp, path, problems) -> None:
     if inner is float:
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
             problems.append(f"{label}: {shown(value)} is not a number: expected {describe_type(tp)}")
-        elif not math.isfinite(float(value)):
+        elif not math.isfinite(float(value)) and not _infinity_allowed(path, float(value)):
             problems.append(f"{label}: {value} is not finite: expected {describe_type(tp)} (no NaN or infinity)")
         return
     if inner is int:

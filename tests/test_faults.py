@@ -37,7 +37,8 @@ MOVE = [CommandSegment(name="move", duration_s=0.5, translation_m=[0.0, 0.03, 0.
 
 def run(duration_s=0.5, payload="light", commands=MOVE, **faults):
     config = DiagramConfig(payload=payload, commands=list(commands), faults=FaultConfig(**faults))
-    return simulate(config, duration_s=duration_s)
+    # Keep the systems: some tests ask the fault blocks what they modelled.
+    return simulate(config, duration_s=duration_s, release_diagram=False)
 
 
 def test_default_diagram_has_no_fault_block_and_each_fault_adds_its_own():
