@@ -690,7 +690,7 @@ class BaseAccelerometers(LeafSystem):
     Input ports:
         ``deck_state`` (10): the ship instance's [q; v], m and rad.
         ``deck_acceleration`` (5): its generalized accelerations.
-    Output ports (one cached computation per input change):
+    Output ports:
         ``base_acceleration`` (3): a_B, m/s^2.
         ``gravity_in_base`` (3): R(pitch, roll) g - a_B, m/s^2 (Eq. 3.4).
     """
@@ -701,31 +701,34 @@ class BaseAccelerometers(LeafSystem):
         self._g = _gravity()
         self._state = self.DeclareVectorInputPort("deck_state", 2 * n)
         self._accel = self.DeclareVectorInputPort("deck_acceleration", n)
-        self._sensors = self.DeclareCacheEntry(
-            "base sensors [a_B; gravity_in_base]",
-            ValueProducer(
-                allocate=lambda: AbstractValue.Make(np.zeros(6)), calc=self._calc_sensors
-            ),
+        # Separate calculations: the feed-forward pulls base_acceleration every
+        # step, gravity_in_base is for whoever wants Eq. 3.4's field itself.
+        self.DeclareVectorOutputPort(
+            "base_acceleration", 3,
+            lambda context, output: output.SetFromVector(self._base_acceleration(context)),
             prerequisites_of_calc={self.all_input_ports_ticket()},
         )
-        ticket = {self._sensors.ticket()}
-        for name, lo, hi in (("base_acceleration", 0, 3), ("gravity_in_base", 3, 6)):
-            self.DeclareVectorOutputPort(
-                name, hi - lo,
-                lambda context, output, lo=lo, hi=hi: output.SetFromVector(
-                    self._sensors.Eval(context)[lo:hi]
-                ),
-                prerequisites_of_calc=ticket,
-            )
+        self.DeclareVectorOutputPort(
+            "gravity_in_base", 3, self._calc_field,
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
 
-    def _calc_sensors(self, context, value):
+    def _base_acceleration(self, context) -> np.ndarray:
+        """a_B = R_BW a_W = Rx(roll)^T Ry(pitch)^T a_W, written out (it runs every step)."""
         q = self._state.Eval(context)
         pitch, roll = float(q[3]), float(q[4])
-        a_B = R_BW(pitch, roll) @ self._accel.Eval(context)[:3]
+        ax, ay, az = self._accel.Eval(context)[:3].tolist()
+        cp, sp, cr, sr = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+        bx, bz = cp * ax - sp * az, sp * ax + cp * az
+        return np.array([bx, cr * ay + sr * bz, cr * bz - sr * ay])
+
+    def _calc_field(self, context, output) -> None:
+        q = self._state.Eval(context)
+        pitch, roll = float(q[3]), float(q[4])
         # R(pitch, roll) g = Rx(roll)^T Ry(pitch)^T [0, 0, -g].
         cp = math.cos(pitch)
         g_B = -self._g * np.array([-math.sin(pitch), cp * math.sin(roll), cp * math.cos(roll)])
-        value.set_value(np.concatenate([a_B, g_B - a_B]))
+        output.SetFromVector(g_B - self._base_acceleration(context))
 
 
 class FixedBaseSensors(LeafSystem):
