@@ -98,6 +98,11 @@ class DhKinematics:
         Expressed in base coordinates, the same row order as Drake's
         spatial velocity.
         """
+        return self.pose_and_jacobian(q)[1]
+
+    def pose_and_jacobian(self, q):
+        """(4x4 end-effector pose in base coordinates, its 6x6 geometric Jacobian),
+        from one pass over the DH frames."""
         X = self.frames(q)
         p = X[-1][:3, 3]
         J = np.zeros((6, NUM_JOINTS))
@@ -108,4 +113,4 @@ class DhKinematics:
             else:
                 J[:3, j] = z
                 J[3:, j] = np.cross(z, p - o)
-        return J
+        return X[-1], J

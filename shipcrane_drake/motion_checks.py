@@ -79,20 +79,6 @@ class ReplayResult:
     q_end: np.ndarray
 
 
-def _pose_and_jacobian(kin: DhKinematics, q):
-    X = kin.frames(q)
-    p = X[-1][:3, 3]
-    J = np.zeros((6, NUM_JOINTS))
-    for j in range(NUM_JOINTS):
-        z, o = X[j][:3, 2], X[j][:3, 3]
-        if kin.prismatic[j]:
-            J[3:, j] = z
-        else:
-            J[:3, j] = z
-            J[3:, j] = np.cross(z, p - o)
-    return X[-1], J
-
-
 def condition_number(J) -> float:
     s = np.linalg.svd(J, compute_uv=False)
     return math.inf if s[-1] <= 0 else float(s[0] / s[-1])
@@ -168,7 +154,7 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
             t += segment.total_s
             continue
         steps = int(min(max(math.ceil(length / PATH_STEP_M), MIN_STEPS), MAX_STEPS))
-        X, J = _pose_and_jacobian(kin, q)
+        X, J = kin.pose_and_jacobian(q)
         condition = condition_number(J)
         rates = np.zeros(NUM_JOINTS)
         peak_times = np.full(NUM_JOINTS, t)
@@ -206,7 +192,7 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
                         "(the rest of the segment is lost)"
                     ))
                     break
-                X_new, J_new = _pose_and_jacobian(kin, q_new)
+                X_new, J_new = kin.pose_and_jacobian(q_new)
                 condition = condition_number(J_new)
                 if condition > condition_limit:
                     stop = (k, (
@@ -270,7 +256,7 @@ def check_commands(q0, commands, a6_m: float, condition_limit: float):
 
 def start_singularity(q0, a6_m: float, condition_limit: float):
     """(condition number, message) when the start pose is singular, else None."""
-    _, J = _pose_and_jacobian(DhKinematics(a6_m), np.asarray(q0, dtype=float))
+    _, J = DhKinematics(a6_m).pose_and_jacobian(np.asarray(q0, dtype=float))
     condition = condition_number(J)
     if condition > condition_limit:
         return condition, singular_text(np.asarray(q0, dtype=float), condition, condition_limit)
