@@ -314,14 +314,19 @@ def check_scenario_source(name_or_path: str, overrides=()) -> InputReport:
         data = Path(path).read_bytes()
     except OSError as error:
         return InputReport(None, [f"{path}: cannot be read: {error.strerror}"], [])
-    return check_scenario_text(data, source=Path(path).name, overrides=overrides)
+    return check_scenario_text(data, source=Path(path).name, overrides=overrides,
+                               base_dir=Path(path).resolve().parent)
 
 
-def check_scenario_text(text, source: str = "scenario", overrides=()) -> InputReport:
-    """Every problem of a scenario document (text or bytes)."""
+def check_scenario_text(text, source: str = "scenario", overrides=(), base_dir=None) -> InputReport:
+    """Every problem of a scenario document (text or bytes).
+
+    ``base_dir``: the scenario file's folder, against which its relative file
+    names (``diagram.gain_file``) are also looked up.
+    """
     from pydrake.common.yaml import yaml_load_typed
 
-    from .scenario import Scenario
+    from .scenario import Scenario, resolve_relative_files
 
     check = check_document(text, Scenario, source, overrides)
     if check.data is None:
@@ -338,6 +343,8 @@ def check_scenario_text(text, source: str = "scenario", overrides=()) -> InputRe
             scenario = build(Scenario, check.data)
         except Exception as error:  # noqa: BLE001
             return InputReport(None, structural + [f"{source}: cannot be read into the schema: {error}"], [])
+    if base_dir is not None:
+        resolve_relative_files(scenario, base_dir)
     errors = structural + [check.locate(p) for p in _semantic(scenario, check)]
     warnings = [] if errors else [check.locate(w) for w in scenario_warnings(scenario)]
     return InputReport(scenario, errors, warnings)

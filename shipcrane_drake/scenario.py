@@ -464,6 +464,22 @@ def _load_scenario_file(filename: str, mtime_ns: int) -> Scenario:
     if check.problems:
         raise ScenarioError(path.stem, check.problems)
     try:
-        return yaml_load_typed(schema=Scenario, data=data.decode("utf-8"))
+        scenario = yaml_load_typed(schema=Scenario, data=data.decode("utf-8"))
     except Exception as error:  # noqa: BLE001 - translated into a field and line
         raise ScenarioError(path.stem, translate_loader_error(error, check, path.name)) from error
+    return resolve_relative_files(scenario, path.parent)
+
+
+def resolve_relative_files(scenario: Scenario, base_dir) -> Scenario:
+    """Makes a relative ``diagram.gain_file`` that lies beside the scenario file absolute.
+
+    A scenario's own file names are relative to its folder, so it runs from
+    any working directory; a name found relative to the working directory,
+    or a bundled gain file's bare name, is left as it is (as before).
+    """
+    gain_file = scenario.diagram.gain_file
+    if gain_file and not Path(gain_file).is_absolute() and not Path(gain_file).is_file():
+        beside = Path(base_dir) / gain_file
+        if beside.is_file():
+            scenario.diagram.gain_file = str(beside.resolve())
+    return scenario

@@ -302,6 +302,26 @@ def test_cli_design_writes_a_gain_file_a_scenario_can_name(tmp_path, capsys):
                  "--gains", str(out_file)]) == 0
 
 
+def test_a_scenarios_gain_file_is_found_beside_it_from_any_working_directory(tmp_path, monkeypatch, capsys):
+    from shipcrane_drake.scenario import load_scenario
+
+    folder = tmp_path / "study"
+    folder.mkdir()
+    assert main(["gains", "design", "--payload", "700", "--resonance-hz", "7.5",
+                 "--out", str(folder / "mine.yaml")]) == 0
+    (folder / "s.yaml").write_text(
+        "name: s\ndiagram:\n  payload: light\n  gains: file\n  gain_file: mine.yaml\n"
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    scenario = load_scenario(str(folder / "s.yaml"))
+    assert scenario.diagram.gain_file == str((folder / "mine.yaml").resolve())
+    assert scenario.problems() == []
+    capsys.readouterr()
+    assert main(["validate", str(folder / "s.yaml")]) == 0, capsys.readouterr().err
+
+
 @pytest.mark.parametrize("argv, option", [
     (["gains", "analyse", "--payload", "-5"], "--payload"),
     (["gains", "analyse", "--payload", "crate"], "--payload"),
