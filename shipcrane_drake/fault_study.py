@@ -2,7 +2,7 @@
 
 For every fault of ``data/faults.yaml`` (the first, "none", is the reference)
 and every listed study (heavy-payload, light-payload, resolution,
-repeatability: the thesis's targets), writes a scenario file
+repeatability, ship-motion: the thesis's targets), writes a scenario file
 ``OUT/scenarios/<fault>--<study>.yaml`` (the bundled scenario, its main
 variant only, with the fault's ``faults:`` section: each can be rerun with
 ``shipcrane run``), runs them all in parallel through the report's job
@@ -218,7 +218,8 @@ def fault_markdown(summary: dict) -> str:
                                                else "") + (" -- INTERRUPTED" if summary["interrupted"] else ""),
         "",
         "Each cell: each target of that study (heavy-payload: Table 4.1, A-E 2.5 cm and E-F 1 cm; light-payload: "
-        "Table 4.3, 2.5 cm; resolution: < 3 mm, Sec. 4.3.3; repeatability: mean final error < 3 mm, Sec. 4.3.4), "
+        "Table 4.3, 2.5 cm; resolution: < 3 mm, Sec. 4.3.3; repeatability: mean final error < 3 mm, Sec. 4.3.4; "
+        "ship-motion: the light task on the moving deck, compensated, Table 4.3, 2.5 cm, Sec. 4.3.5), "
         "whether it holds under the fault, and our peak (repeatability: max / mean final error); a run stopped "
         "by a runaway check says when, where and why. Fault magnitudes: `shipcrane_drake/data/faults.yaml`, "
         "docs/model.md (\"Sensor and model faults\").",
