@@ -40,7 +40,6 @@ from .config import DiagramConfig
 from .controller_model import ControllerModel
 from .faults import FaultWiring
 from .friction import apparent_inertia
-from .gain_schedule import gains_for_payload
 from .model import add_manipulator, resolve_payload
 from .parameters import (
     NUM_JOINTS,
@@ -176,12 +175,15 @@ def _named(builder, system, name):
 def _gains(config: DiagramConfig, payload_spec) -> dict:
     if config.gains == "custom":
         return config.custom_gains.as_dict()
-    if config.gains in ("auto", "file"):
-        from .gain_design import load_gain_file, scheduled_gains
+    from .gain_design import load_gain_file, scheduled_gains, table_gains
 
-        gains = load_gain_file(config.gain_file) if config.gains == "file" else scheduled_gains(payload_spec)
-        return {name: getattr(gains, name) for name in ("kp", "ki", "kd1", "kd2", "integral_limits")}
-    return gains_for_payload(config.gains)._asdict()
+    if config.gains == "file":
+        gains = load_gain_file(config.gain_file)
+    elif config.gains == "auto":
+        gains = scheduled_gains(payload_spec)
+    else:
+        gains = table_gains(config.gains)
+    return {name: getattr(gains, name) for name in ("kp", "ki", "kd1", "kd2", "integral_limits")}
 
 
 def build_diagram(
