@@ -601,6 +601,10 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
         return []
     base = results_by_variant[roles["base"]]["metrics"]
     findings = []
+    from .scenario import thesis_results
+
+    thesis = thesis_results()
+    mm = 1000.0
 
     if "no_compensation" in roles:
         other = results_by_variant[roles["no_compensation"]]["metrics"]
@@ -678,21 +682,27 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
     if scenario.analysis == "repeatability":
         findings.append(_finding(
             study, "repeatability with compensation",
-            "max 4.3 mm, mean 2.2 mm (Table 4.5); target mean < 3 mm",
+            f"max {mm * thesis.results['repeatability'].max_final_error_m:.1f} mm, mean "
+            f"{mm * thesis.results['repeatability'].mean_final_error_m:.1f} mm (Table 4.5); target mean < "
+            f"{mm * thesis.targets['repeatability_mean'].translational_m:g} mm",
             f"{len(base.get('final_errors_m', []))} moves: max {_mm(base.get('max_final_error_m'))}, "
             f"mean {_mm(base.get('mean_final_error_m'))}",
-            "mean final error < 3 mm", bool(base.get("meets_repeatability_target")),
+            f"mean final error < {mm * thesis.targets['repeatability_mean'].translational_m:g} mm",
+            bool(base.get("meets_repeatability_target")),
             {"max_m": base.get("max_final_error_m"), "mean_m": base.get("mean_final_error_m")}))
         if "no_compensation" in roles:
             other = results_by_variant[roles["no_compensation"]]["metrics"]
             ratio = _ratio(other.get("mean_final_error_m"), base.get("mean_final_error_m"))
-            ok = None if ratio is None else (ratio >= 5 and other.get("mean_final_error_m", 0) > 0.003)
+            target = thesis.targets["repeatability_mean"].translational_m
+            ok = None if ratio is None else (ratio >= 5 and other.get("mean_final_error_m", 0) > target)
             findings.append(_finding(
                 study, "repeatability without compensation",
-                "max 83.7 mm, mean 28.8 mm (Table 4.5): ~13x the compensated mean, above the 3 mm target", 
+                f"max {mm * thesis.results['repeatability'].max_final_error_uncompensated_m:.1f} mm, mean "
+                f"{mm * thesis.results['repeatability'].mean_final_error_uncompensated_m:.1f} mm (Table 4.5): "
+                f"~13x the compensated mean, above the {mm * target:g} mm target",
                 f"{len(other.get('final_errors_m', []))} moves: max {_mm(other.get('max_final_error_m'))}, "
                 f"mean {_mm(other.get('mean_final_error_m'))}; mean ratio to compensated {_x(ratio)}",
-                "mean ratio >= 5 and uncompensated mean > 3 mm", ok, {"mean_ratio": ratio}))
+                f"mean ratio >= 5 and uncompensated mean > {mm * target:g} mm", ok, {"mean_ratio": ratio}))
 
     if scenario.analysis == "resolution":
         from .plots.run_figures import step_response_fractions, view_of_record
@@ -708,7 +718,8 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
             "tracks the 1 cm square wave with < 3 mm error (Fig. 4.9)",
             f"peak error along the axis {_mm(base_peak)}, peak translational {_mm(base['peak_translational_error_m'])}; "
             f"travels {'-' if base_fraction is None else f'{100 * base_fraction:.0f} %'} of each commanded step",
-            "peak error < 3 mm", None if base_peak is None else base["peak_translational_error_m"] < 0.003,
+            f"peak error < {mm * thesis.targets['resolution'].translational_m:g} mm",
+            None if base_peak is None else base["peak_translational_error_m"] < thesis.targets["resolution"].translational_m,
             {"step_fraction": base_fraction}))
         if "no_compensation" in roles:
             other = results_by_variant[roles["no_compensation"]]["metrics"]
@@ -727,7 +738,8 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
         target = base.get("target_percent_error")
         findings.append(_finding(
             study, "extracted friction model accuracy (Eq. 4.4)",
-            "mean error 0.44 % (Table 4.8): 'better than 99% accuracy'",
+            f"mean error {thesis.results['friction-extraction'].mean_percent_error:g} % (Table 4.8): "
+            "'better than 99% accuracy'",
             f"mean error {'-' if value is None else f'{value:.3g} %'}; fitted sigma "
             f"{_fmt_list(base.get('fitted_sigma'))} vs true {_fmt_list(base.get('true_sigma'))}",
             f"mean error < {target:g} %" if target else "informational",

@@ -210,17 +210,22 @@ def solver_failure_stop(time_s: float, error: Exception) -> RunStop:
     )
 
 
-def workspace_holding_torques(payload="heavy", tilt_deg: float = 13.0, samples: int = 20000, seed: int = 0):
+def workspace_holding_torques(payload="heavy", tilt_deg: Optional[float] = None, samples: int = 20000,
+                              seed: int = 0):
     """Largest |torque| (tau_motor units) holding ``payload`` still in the joint ranges.
 
     Seeded random poses within Table A.1's ranges, on a level base and on a
-    base tilted by up to ``tilt_deg`` in pitch and roll; gravity only (Eq. 3.2,
+    base tilted by up to ``tilt_deg`` in pitch and roll (default: the larger
+    of Table 4.6's roll and pitch amplitudes, 13 deg); gravity only (Eq. 3.2,
     3.4 without accelerations). Motor side for joints 1-3 (joint effort / N).
     """
     from .controller_model import ControllerModel
     from .parameters import friction_parameters, manipulator_parameters
-    from .ship_motion import R_BW
+    from .ship_motion import R_BW, thesis_ship_motion
 
+    if tilt_deg is None:
+        sea = thesis_ship_motion()
+        tilt_deg = max(sea.roll_amplitude_deg, sea.pitch_amplitude_deg)
     params = manipulator_parameters()
     ratio = np.concatenate([friction_parameters().transmission.joint_ratio(), np.ones(3)])
     lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
