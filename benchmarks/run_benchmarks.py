@@ -65,12 +65,12 @@ MOVE_S = 5.0
 # Cases (run in a worker process)
 # --------------------------------------------------------------------------
 def _config(case):
-    from shipcrane_drake.config import DiagramConfig
-    from shipcrane_drake.ship_motion import thesis_ship_motion
+    from shipcrane_drake.config.diagram_config import DiagramConfig
+    from shipcrane_drake.model.ship_motion import thesis_ship_motion
     from shipcrane_drake.systems.joystick import CommandSegment
 
     if case.startswith("scenario:"):
-        from shipcrane_drake.scenario import load_scenario
+        from shipcrane_drake.scenarios.schema import load_scenario
 
         scenario = load_scenario(case.split(":", 1)[1])
         return scenario.diagram_config(scenario.variants[0])
@@ -101,9 +101,9 @@ def _build_plant_alone(config):
     from pydrake.systems.primitives import ConstantVectorSource
 
     from shipcrane_drake import add_manipulator
-    from shipcrane_drake.diagram import build_diagram
-    from shipcrane_drake.parameters import manipulator_parameters
-    from shipcrane_drake.ship_motion import add_ship_deck, connect_ship_motion
+    from shipcrane_drake.diagram.builder import build_diagram
+    from shipcrane_drake.model.parameters import manipulator_parameters
+    from shipcrane_drake.model.ship_motion import add_ship_deck, connect_ship_motion
 
     # The solver the diagram's plant uses (whatever diagram.py chooses).
     _, reference = build_diagram(config, logging=False)
@@ -169,7 +169,7 @@ def run_case(case, seconds, profile=False):
         sim = simulator.get_context().get_time()
         result.update(solver=info["solver"], note=f"arm drift {info['drift']():.1e} (no controller)")
     else:
-        from shipcrane_drake.simulation import simulate
+        from shipcrane_drake.diagram.simulate import simulate
 
         rss0 = _rss_kb()
         marks = []
@@ -219,9 +219,9 @@ def install_profiler():
     import pydrake.all  # noqa: F401
     from pydrake.systems import framework
 
-    import shipcrane_drake.diagram  # noqa: F401
-    import shipcrane_drake.ship_motion as ship_motion
-    import shipcrane_drake.simulation  # noqa: F401
+    import shipcrane_drake.diagram.builder  # noqa: F401
+    import shipcrane_drake.model.ship_motion as ship_motion
+    import shipcrane_drake.diagram.simulate  # noqa: F401
 
     timings = collections.defaultdict(lambda: [0, 0.0])
     stack = []
@@ -403,7 +403,7 @@ def main(argv=None):
 
 def scenario_table(seconds, repeats):
     """Each bundled scenario (first run, first ``seconds``) against its plant alone."""
-    from shipcrane_drake.scenario import bundled_scenarios
+    from shipcrane_drake.scenarios.schema import bundled_scenarios
 
     names = sorted(bundled_scenarios())
     print(f"Each bundled scenario's first run, {seconds:g} s simulated, "

@@ -1,7 +1,7 @@
 """What the moving deck costs: real-time factor of 10 s at a 1 ms step.
 
 (a) the arm with the heavy payload, base welded to the world;
-(b) the same arm welded to the PD-driven deck of ``shipcrane_drake.ship_motion``,
+(b) the same arm welded to the PD-driven deck of ``shipcrane_drake.model.ship_motion``,
     driven by ``thesis_ship_motion()`` (Tables 4.6-4.7).
 
 Both hold pose A the same way: stiff PD-controlled arm actuators (SAP, so (a)
@@ -23,8 +23,8 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from shipcrane_drake import add_manipulator
-from shipcrane_drake import ship_motion as sm
-from shipcrane_drake.parameters import manipulator_parameters
+from shipcrane_drake.model import ship_motion as sm
+from shipcrane_drake.model.parameters import manipulator_parameters
 
 TIME_STEP = 1e-3
 PAYLOAD = "heavy"

@@ -6,6 +6,6 @@ Manipulator in a Dynamic Environment" (MIT S.M. thesis).
 
 __version__ = "0.1.0"
 
-from .model import PayloadError, add_manipulator  # noqa: E402
+from shipcrane_drake.model.manipulator import PayloadError, add_manipulator  # noqa: E402
 
 __all__ = ["__version__", "add_manipulator", "PayloadError"]

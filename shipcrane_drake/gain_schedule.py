@@ -26,7 +26,7 @@ effective inertias grow monotonically with payload mass, so blending the gains
 is a natural reading; it is not a stability proof for intermediate payloads.
 
 The control diagram's ``gains: auto`` no longer uses this mass-only blend:
-it uses :func:`shipcrane_drake.gain_design.scheduled_gains`, which designs
+it uses :func:`shipcrane_drake.gains.design.scheduled_gains`, which designs
 the gains at the payload's own inertias (exact tables at the tuned payloads;
 docs/model.md "Gain design and loop analysis"). This function remains for
 callers that know only a mass.
@@ -43,7 +43,7 @@ from typing import NamedTuple, Union
 
 import numpy as np
 
-from .parameters import controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import controller_parameters, manipulator_parameters
 
 __all__ = ["PidGains", "gains_for_payload", "scheduled_payload_masses"]
 

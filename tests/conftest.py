@@ -3,7 +3,7 @@ import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
 from shipcrane_drake import add_manipulator
-from shipcrane_drake.parameters import manipulator_parameters
+from shipcrane_drake.model.parameters import manipulator_parameters
 
 
 def make_plant(payload="heavy", time_step=0.0):

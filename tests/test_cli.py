@@ -4,7 +4,7 @@ import subprocess
 import sys
 
 from shipcrane_drake import __version__
-from shipcrane_drake.cli import main
+from shipcrane_drake.cli.main import main
 
 
 def run(*args):

@@ -21,7 +21,7 @@ from pydrake.systems.primitives import Adder, LogVectorOutput
 from scipy import signal
 
 from shipcrane_drake.gain_schedule import gains_for_payload, scheduled_payload_masses
-from shipcrane_drake.parameters import (
+from shipcrane_drake.model.parameters import (
     controller_parameters,
     friction_parameters,
     manipulator_parameters,

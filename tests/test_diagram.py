@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from shipcrane_drake.config import ConfigError, DiagramConfig, PidGains
-from shipcrane_drake.diagram import LOGGED_SIGNALS, build_diagram
-from shipcrane_drake.kinematics import DhKinematics
-from shipcrane_drake.model import arm_tool
-from shipcrane_drake.simulation import simulate, tracking_errors
+from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig, PidGains
+from shipcrane_drake.diagram.builder import LOGGED_SIGNALS, build_diagram
+from shipcrane_drake.model.kinematics import DhKinematics
+from shipcrane_drake.model.manipulator import arm_tool
+from shipcrane_drake.diagram.simulate import simulate, tracking_errors
 from shipcrane_drake.systems.joystick import CommandSegment
 
 BLOCKS = [
@@ -35,7 +35,7 @@ def test_every_thesis_block_is_a_named_system():
 
 
 def test_ship_motion_adds_the_deck_and_its_driver():
-    from shipcrane_drake.ship_motion import thesis_ship_motion
+    from shipcrane_drake.model.ship_motion import thesis_ship_motion
 
     diagram, handles = build_diagram(DiagramConfig(ship_motion=thesis_ship_motion()))
     assert "ShipMotionDriver" in system_names(diagram)
@@ -126,7 +126,7 @@ def test_all_problems_are_reported_at_once():
 
 
 def test_ship_motion_compensation_reduces_the_drift_of_a_held_pose():
-    from shipcrane_drake.ship_motion import thesis_ship_motion
+    from shipcrane_drake.model.ship_motion import thesis_ship_motion
 
     drift = {}
     for compensate in (True, False):
@@ -137,8 +137,8 @@ def test_ship_motion_compensation_reduces_the_drift_of_a_held_pose():
 
 
 def test_contact_mode_switches_without_a_torque_jump():
-    from shipcrane_drake.config import ContactConfig
-    from shipcrane_drake.feasibility import table_c2_variant
+    from shipcrane_drake.config.diagram_config import ContactConfig
+    from shipcrane_drake.analysis.feasibility import table_c2_variant
 
     sigma = np.array(table_c2_variant("reading")).T.tolist()  # rows: joints 4-6
     move = CommandSegment(name="turn", mode="joint", duration_s=3.0, joint_delta=[0, 0, 0, 0.05, 0.1, 0.2])
@@ -163,8 +163,8 @@ def test_contact_mode_switches_without_a_torque_jump():
 
 
 def test_feasibility_check_reports_which_table_c2_reading_can_do_the_task():
-    from shipcrane_drake.feasibility import largest_net_torque, pose_feasibility, table_c2_variant
-    from shipcrane_drake.friction import torque_dependent_magnitude
+    from shipcrane_drake.analysis.feasibility import largest_net_torque, pose_feasibility, table_c2_variant
+    from shipcrane_drake.model.friction import torque_dependent_magnitude
 
     report = pose_feasibility("heavy", "A")
     assert report.required[3] == pytest.approx(8652, rel=1e-3)

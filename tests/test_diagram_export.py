@@ -4,7 +4,7 @@ import shutil
 
 import pytest
 
-from shipcrane_drake.diagram_export import (
+from shipcrane_drake.diagram.export import (
     DIAGRAM_NAME,
     REPO_DIAGRAM_DIR,
     dot_sha256,

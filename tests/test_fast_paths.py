@@ -8,8 +8,8 @@ argument rather than on doing the same arithmetic.)
 import numpy as np
 import pytest
 
-from shipcrane_drake.controller_model import ControllerModel
-from shipcrane_drake.parameters import manipulator_parameters
+from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.systems.friedland_park import (
     _mean_slope_of_power_scalar,
     mean_slope_of_power,

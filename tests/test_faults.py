@@ -9,11 +9,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from shipcrane_drake.config import DiagramConfig
-from shipcrane_drake.controller_model import ControllerModel
-from shipcrane_drake.diagram import build_diagram
-from shipcrane_drake.fault_study import _verdict, write_scenarios
-from shipcrane_drake.faults import (
+from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.diagram.builder import build_diagram
+from shipcrane_drake.report.fault_study import _verdict, write_scenarios
+from shipcrane_drake.config.faults import (
     BaseSensorFault,
     EncoderFault,
     FaultConfig,
@@ -22,11 +22,11 @@ from shipcrane_drake.faults import (
     PayloadModelError,
     WindFault,
 )
-from shipcrane_drake.friction import apparent_inertia
-from shipcrane_drake.model import resolve_payload
-from shipcrane_drake.parameters import friction_parameters, manipulator_parameters
-from shipcrane_drake.scenario import ScenarioError, load_scenario
-from shipcrane_drake.simulation import simulate
+from shipcrane_drake.model.friction import apparent_inertia
+from shipcrane_drake.model.manipulator import resolve_payload
+from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
+from shipcrane_drake.scenarios.schema import ScenarioError, load_scenario
+from shipcrane_drake.diagram.simulate import simulate
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
 from shipcrane_drake.systems.joystick import CommandSegment
 from shipcrane_drake.systems.wind_disturbance import WindDisturbance
@@ -233,7 +233,7 @@ def test_faults_section_of_a_scenario_file_is_read_and_checked(tmp_path):
 
 
 def load_scenario_text(name):
-    from shipcrane_drake.scenario import resolve_scenario_path
+    from shipcrane_drake.scenarios.schema import resolve_scenario_path
 
     return resolve_scenario_path(name).read_text()
 

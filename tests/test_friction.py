@@ -1,6 +1,6 @@
 """Joint friction (Sec. 3.4, 3.5.1, Eq. 3.8-3.12, Tables C.1-C.2).
 
-* The pure curves of ``shipcrane_drake.friction`` against the equations
+* The pure curves of ``shipcrane_drake.model.friction`` against the equations
   written out term by term with ``math``.
 * The elasto-plastic element: its closed-form step against a numerical
   solution of its ODE, and its steady state.
@@ -37,8 +37,8 @@ from pydrake.trajectories import PiecewisePolynomial
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from shipcrane_drake import friction as fr
-from shipcrane_drake.parameters import friction_parameters
+from shipcrane_drake.model import friction as fr
+from shipcrane_drake.model.parameters import friction_parameters
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
 
 H = 1e-3
@@ -221,7 +221,7 @@ def test_coupled_arm_stick_modes_are_stable_with_apparent_inertia():
     """The arm's mass matrix at pose A: apparent inertias keep every coupled
     stick mode inside the conservative (pre-step) margin; diag M does not."""
     from conftest import make_plant
-    from shipcrane_drake.parameters import manipulator_parameters
+    from shipcrane_drake.model.parameters import manipulator_parameters
 
     for payload in ("heavy", "light"):
         plant, _, context = make_plant(payload)

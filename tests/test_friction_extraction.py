@@ -21,10 +21,10 @@ import time
 import numpy as np
 import pytest
 
-from shipcrane_drake import friction_extraction as fx
-from shipcrane_drake.friction import torque_dependent_magnitude
-from shipcrane_drake.parameters import friction_parameters
-from shipcrane_drake.plots import friction_extraction_plots as fplots
+from shipcrane_drake.analysis import friction_extraction as fx
+from shipcrane_drake.model.friction import torque_dependent_magnitude
+from shipcrane_drake.model.parameters import friction_parameters
+from shipcrane_drake.viz.plots import friction_extraction_plots as fplots
 
 SIGMA_J6 = np.array(
     [s[2] for s in friction_parameters().torque_dependent.sigma_set("reading").as_arrays()]

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from shipcrane_drake import gain_design as gd
-from shipcrane_drake import loop_analysis as la
-from shipcrane_drake.cli import main
-from shipcrane_drake.config import ConfigError, DiagramConfig
-from shipcrane_drake.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.gains import design as gd
+from shipcrane_drake.gains import loop_analysis as la
+from shipcrane_drake.cli.main import main
+from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig
+from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 
 GAIN_FIELDS = ("kp", "ki", "kd1", "kd2")
 
@@ -234,7 +234,7 @@ def test_gain_file_round_trip(tmp_path):
 
 def test_bundled_medium_gain_file_is_the_design_of_its_scenario():
     """Regenerate with the command in scenarios/medium-payload.yaml when the design changes."""
-    from shipcrane_drake.scenario import load_scenario
+    from shipcrane_drake.scenarios.schema import load_scenario
 
     scenario = load_scenario("medium-payload")
     design = gd.design_gains(scenario.diagram.custom_payload, resonance_hz=7.5)
@@ -303,7 +303,7 @@ def test_cli_design_writes_a_gain_file_a_scenario_can_name(tmp_path, capsys):
 
 
 def test_a_scenarios_gain_file_is_found_beside_it_from_any_working_directory(tmp_path, monkeypatch, capsys):
-    from shipcrane_drake.scenario import load_scenario
+    from shipcrane_drake.scenarios.schema import load_scenario
 
     folder = tmp_path / "study"
     folder.mkdir()
@@ -342,8 +342,8 @@ def test_cli_input_errors_exit_2_naming_the_option(argv, option, capsys):
 # A 700 kg payload with designed gains on the light task (Table 4.3)
 # --------------------------------------------------------------------------
 def test_medium_payload_with_designed_gains_meets_the_light_task_targets():
-    from shipcrane_drake.scenario import load_scenario, thesis_results
-    from shipcrane_drake.studies import run_study
+    from shipcrane_drake.scenarios.schema import load_scenario, thesis_results
+    from shipcrane_drake.studies.run import run_study
 
     run = run_study(load_scenario("medium-payload"))
     metrics = run.metrics

@@ -10,9 +10,9 @@ import textwrap
 import numpy as np
 import pytest
 
-from shipcrane_drake.cli import main
-from shipcrane_drake.config import ConfigError, DiagramConfig, PidGains
-from shipcrane_drake.input_checks import check_scenario_text
+from shipcrane_drake.cli.main import main
+from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig, PidGains
+from shipcrane_drake.checks.config_checks import check_scenario_text
 from shipcrane_drake.systems.joystick import CommandSegment
 
 
@@ -171,8 +171,8 @@ def test_joint_speed_limits_for_joint_and_cartesian_segments():
 def test_the_joint_speed_limits_follow_their_derivation():
     """manipulator.yaml's limits: Eq. 3.10's zero-net-torque speed (joints 4-6) and
     3000 rpm through the assumed transmissions (joints 1-3), rounded down."""
-    from shipcrane_drake.feasibility import largest_net_torque, table_c2_variant
-    from shipcrane_drake.parameters import friction_parameters, manipulator_parameters
+    from shipcrane_drake.analysis.feasibility import largest_net_torque, table_c2_variant
+    from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
 
     limits = np.asarray(manipulator_parameters().joint_speed_limits.values)
     s1, s2, s3, s4 = table_c2_variant("reading")
@@ -210,7 +210,7 @@ def test_payload_inertia_must_be_positive_definite_and_satisfy_the_triangle_ineq
 
 
 def test_ship_motion_beyond_the_design_data_warns_and_the_warning_reaches_the_metrics():
-    from shipcrane_drake.studies import run_study
+    from shipcrane_drake.studies.run import run_study
 
     report = check_scenario_text(textwrap.dedent("""\
         name: rough-sea
@@ -266,7 +266,7 @@ def test_set_overrides_are_checked_like_the_file(tmp_path, capsys):
 
 
 def test_api_arguments_are_checked_before_building():
-    from shipcrane_drake.diagram import build_diagram
+    from shipcrane_drake.diagram.builder import build_diagram
 
     config = DiagramConfig(
         plant_time_step_s=math.nan,
@@ -289,7 +289,7 @@ def test_yaml_syntax_errors_give_line_and_column(tmp_path, capsys):
 
 
 def test_debug_shows_the_traceback_otherwise_none(tmp_path, capsys):
-    from shipcrane_drake.cli import UsageError
+    from shipcrane_drake.cli.main import UsageError
 
     assert main(["run", "no-such-study"]) == 2
     assert "Traceback" not in capsys.readouterr().err
@@ -299,9 +299,9 @@ def test_debug_shows_the_traceback_otherwise_none(tmp_path, capsys):
 
 def test_the_replay_follows_the_ik():
     """The check's kinematic replay ends where the diagram's ResolvedRateIK does."""
-    from shipcrane_drake.kinematic_replay import replay_commands
-    from shipcrane_drake.motion_checks import replay
-    from shipcrane_drake.scenario import load_scenario
+    from shipcrane_drake.checks.replay import replay_commands
+    from shipcrane_drake.checks.motion import replay
+    from shipcrane_drake.scenarios.schema import load_scenario
 
     scenario = load_scenario("light-payload")
     config = scenario.diagram_config(scenario.variants[0])
@@ -326,8 +326,8 @@ def test_payload_api_arguments_name_the_field():
 def test_yaml_load_typed_errors_are_translated_to_field_and_line():
     from pydrake.common.yaml import yaml_load_typed
 
-    from shipcrane_drake.scenario import Scenario
-    from shipcrane_drake.schema_check import check_document, translate_loader_error
+    from shipcrane_drake.scenarios.schema import Scenario
+    from shipcrane_drake.config.schema import check_document, translate_loader_error
 
     text = "name: x\ndiagram:\n  payload: light\n  colour: red\n"
     with pytest.raises(RuntimeError) as raised:

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
-from shipcrane_drake.kinematics import DhKinematics
-from shipcrane_drake.parameters import NUM_JOINTS, manipulator_parameters
+from shipcrane_drake.model.kinematics import DhKinematics
+from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
 
 from conftest import make_plant
 

@@ -5,9 +5,9 @@ import pytest
 from pydrake.multibody.tree import BodyIndex
 
 from shipcrane_drake import PayloadError, add_manipulator
-from shipcrane_drake.kinematics import DhKinematics
-from shipcrane_drake.model import arm_tool
-from shipcrane_drake.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.kinematics import DhKinematics
+from shipcrane_drake.model.manipulator import arm_tool
+from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 
 from conftest import make_plant
 

@@ -3,14 +3,14 @@
 import gc
 import weakref
 
-from shipcrane_drake.config import DiagramConfig
-from shipcrane_drake.diagram import build_diagram
-from shipcrane_drake.simulation import simulate
+from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.diagram.builder import build_diagram
+from shipcrane_drake.diagram.simulate import simulate
 
 
 def _alive_after(monkeypatch, keep: bool):
     """Runs simulate() and says whether its diagram and plant are still alive."""
-    import shipcrane_drake.simulation as simulation
+    import shipcrane_drake.diagram.simulate as simulation
 
     captured = {}
 

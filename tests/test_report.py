@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from shipcrane_drake.cli_run import InputError
-from shipcrane_drake.report import Document, measure_findings, run_job, run_report
-from shipcrane_drake.scenario import load_scenario
+from shipcrane_drake.cli.run import InputError
+from shipcrane_drake.report.report import Document, measure_findings, run_job, run_report
+from shipcrane_drake.scenarios.schema import load_scenario
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -84,9 +84,9 @@ def test_a_failing_job_is_reported_not_raised(tmp_path):
 
 
 def test_save_run_figures_of_a_short_run(tmp_path):
-    from shipcrane_drake.outputs import load_run, write_run
-    from shipcrane_drake.plots.run_figures import save_record_figures, save_run_figures
-    from shipcrane_drake.studies import run_study
+    from shipcrane_drake.report.run_files import load_run, write_run
+    from shipcrane_drake.viz.plots.run_figures import save_record_figures, save_run_figures
+    from shipcrane_drake.studies.run import run_study
 
     scenario = load_scenario("resolution")
     scenario.duration_s = 4.0

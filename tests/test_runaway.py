@@ -7,21 +7,21 @@ import math
 import numpy as np
 import pytest
 
-from shipcrane_drake.cli import main
-from shipcrane_drake.config import DiagramConfig, PidGains
+from shipcrane_drake.cli.main import main
+from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.gain_schedule import gains_for_payload
-from shipcrane_drake.outputs import load_run, write_run
-from shipcrane_drake.parameters import manipulator_parameters
-from shipcrane_drake.runaway import (
+from shipcrane_drake.report.run_files import load_run, write_run
+from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.config.runaway import (
     EXIT_INTERRUPTED,
     EXIT_RUNAWAY,
     RunawayLimits,
     actuator_limits,
     workspace_holding_torques,
 )
-from shipcrane_drake.scenario import load_scenario
-from shipcrane_drake.simulation import simulate
-from shipcrane_drake.studies import run_study
+from shipcrane_drake.scenarios.schema import load_scenario
+from shipcrane_drake.diagram.simulate import simulate
+from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.systems.joystick import CommandSegment
 
 
@@ -134,7 +134,7 @@ def test_nan_in_a_controller_is_caught_before_the_plant_uses_it(monkeypatch):
     The torque loop's command goes NaN at its 0.05 s update; the 1 ms check
     at 0.051 s stops the run before the plant's step uses it.
     """
-    from shipcrane_drake.faults import FaultConfig, LoadCellFault
+    from shipcrane_drake.config.faults import FaultConfig, LoadCellFault
     from shipcrane_drake.systems import sensor_faults
 
     def nan_after_50_ms(self, context, output):
@@ -155,7 +155,7 @@ def test_nan_in_a_controller_is_caught_before_the_plant_uses_it(monkeypatch):
 
 def test_nan_reaching_the_controller_model_is_a_clean_stop(monkeypatch):
     """A NaN encoder reading reaches the gravity model (Drake refuses it): still a stop record."""
-    from shipcrane_drake.faults import EncoderFault, FaultConfig
+    from shipcrane_drake.config.faults import EncoderFault, FaultConfig
     from shipcrane_drake.systems import sensor_faults
 
     def nan_after_50_ms(self, context, output):
@@ -195,7 +195,7 @@ def test_cli_exit_codes_and_existing_output_is_kept(tmp_path, monkeypatch, capsy
     assert main(args) == 2  # the folder is not empty: refused, nothing overwritten
     assert "not empty" in capsys.readouterr().err and (out / "metrics.json").read_bytes() == before
 
-    import shipcrane_drake.cli_run as cli_run
+    import shipcrane_drake.cli.run as cli_run
 
     class CtrlC:
         def __init__(self, label):

@@ -6,8 +6,8 @@ import textwrap
 
 import pytest
 
-from shipcrane_drake.cli_run import apply_override, validate_file
-from shipcrane_drake.scenario import bundled_scenarios, load_scenario, repeatability_commands, square_wave_commands
+from shipcrane_drake.cli.run import apply_override, validate_file
+from shipcrane_drake.scenarios.schema import bundled_scenarios, load_scenario, repeatability_commands, square_wave_commands
 
 STUDIES = ["heavy-payload", "light-payload", "resolution", "repeatability", "ship-motion", "friction-extraction"]
 
@@ -54,7 +54,7 @@ def test_ship_motion_study_uses_the_light_task_commands():
 
 
 def test_repeatability_starts_near_point_d_of_the_heavy_task():
-    from shipcrane_drake.scenario import StartFrom, start_configuration_after
+    from shipcrane_drake.scenarios.schema import StartFrom, start_configuration_after
 
     scenario = load_scenario("repeatability")
     config = scenario.diagram_config(scenario.variants[0])
@@ -110,7 +110,7 @@ def test_set_override_checks_types():
     assert scenario.duration_s == 4
     apply_override(scenario, "diagram.friction_compensation=false")
     assert scenario.diagram.friction_compensation is False
-    from shipcrane_drake.cli_run import InputError
+    from shipcrane_drake.cli.run import InputError
 
     with pytest.raises(InputError, match="expected true or false"):
         apply_override(scenario, "diagram.plant_friction=maybe")

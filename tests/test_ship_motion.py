@@ -21,8 +21,8 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from shipcrane_drake import add_manipulator
-from shipcrane_drake import ship_motion as sm
-from shipcrane_drake.parameters import manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model import ship_motion as sm
+from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
 
 TIME_STEP = 1e-3
 ARM_KP = 1e8  # N m/rad (N/m for joint 3): a test fixture to keep the arm still

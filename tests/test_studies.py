@@ -8,9 +8,9 @@ import json
 
 import pytest
 
-from shipcrane_drake.outputs import load_run, write_run
-from shipcrane_drake.scenario import load_scenario, thesis_results
-from shipcrane_drake.studies import run_study
+from shipcrane_drake.report.run_files import load_run, write_run
+from shipcrane_drake.scenarios.schema import load_scenario, thesis_results
+from shipcrane_drake.studies.run import run_study
 
 REQUIRED_KEYS = {
     "scenario", "variant", "payload_kg", "sim_time_s", "wall_time_s", "realtime_factor",

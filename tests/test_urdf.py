@@ -6,7 +6,7 @@ import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
-from shipcrane_drake.urdf_generator import REPO_URDF_DIR, URDF_PACKAGE_NAME, generated_files
+from shipcrane_drake.model.urdf import REPO_URDF_DIR, URDF_PACKAGE_NAME, generated_files
 
 
 def test_committed_urdf_files_equal_the_generator_output():

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from shipcrane_drake.browser import coloured_fraction, find_chromium, screenshot
-from shipcrane_drake.cli import main
-from shipcrane_drake.config import DiagramConfig
-from shipcrane_drake.diagram import build_diagram
-from shipcrane_drake.scenario import load_scenario
-from shipcrane_drake.studies import run_study
+from shipcrane_drake.viz.browser import coloured_fraction, find_chromium, screenshot
+from shipcrane_drake.cli.main import main
+from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.diagram.builder import build_diagram
+from shipcrane_drake.scenarios.schema import load_scenario
+from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.systems.joystick import MODE_CARTESIAN, MODE_JOINT
 from shipcrane_drake.systems.live_joystick import LiveJoystickSource, OperatorCommand
-from shipcrane_drake.teleop import (
+from shipcrane_drake.viz.teleop import (
     LIMIT_LABEL,
     MAX_JOINT_RAD_S,
     MAX_TRANSLATION_M_S,
@@ -28,7 +28,7 @@ from shipcrane_drake.teleop import (
     run_teleop,
     teleop_config,
 )
-from shipcrane_drake.visualization import ACTUAL_PATH, COMMANDED_PATH, REPLAY_PUBLISH_PERIOD_S, ArmView, start_meshcat
+from shipcrane_drake.viz.arm_view import ACTUAL_PATH, COMMANDED_PATH, REPLAY_PUBLISH_PERIOD_S, ArmView, start_meshcat
 
 
 @pytest.fixture(scope="module")

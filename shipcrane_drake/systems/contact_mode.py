@@ -14,7 +14,7 @@ model fitted to their earlier estimates (Eq. 4.3, Fig. 3.10).
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..friction import torque_dependent_friction
+from shipcrane_drake.model.friction import torque_dependent_friction
 
 
 class ContactModeSchedule(LeafSystem):

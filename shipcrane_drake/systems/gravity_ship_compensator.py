@@ -5,8 +5,8 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from ..controller_model import ControllerModel
-from ..ship_motion import R_BW
+from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.model.ship_motion import R_BW
 
 
 class GravityShipCompensator(LeafSystem):

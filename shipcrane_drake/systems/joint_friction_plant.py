@@ -17,8 +17,8 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, Demultiplexer, Gain
 
-from .. import friction as fr
-from ..parameters import NUM_JOINTS, FrictionParameters, friction_parameters
+from shipcrane_drake.model import friction as fr
+from shipcrane_drake.model.parameters import NUM_JOINTS, FrictionParameters, friction_parameters
 
 _NUM_SCREW = 3  # joints 1-3 are driven through roller screws
 _SIGMA_SETS = ("reading", "as_printed")
@@ -46,7 +46,7 @@ class JointFrictionPlant(Diagram):
     Garretson (2005): friction models of Sec. 3.4 (Eq. 3.8-3.10, Table C.1,
     C.2), screw transmissions and load cells of Sec. 3.5.1 (Eq. 3.11, 3.12).
     The curves are simulated with the elasto-plastic stick/slip element of
-    :mod:`shipcrane_drake.friction` (Dupont et al. 2002), whose steady state
+    :mod:`shipcrane_drake.model.friction` (Dupont et al. 2002), whose steady state
     at a constant slip speed is exactly Eq. 3.9 / 3.10.
 
     Joints 1-3 (screw-driven; N = ``transmission.joint_ratio()``, joint

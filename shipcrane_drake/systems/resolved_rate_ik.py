@@ -11,8 +11,8 @@ import numpy as np
 from numpy.linalg import _umath_linalg
 from pydrake.systems.framework import LeafSystem
 
-from ..controller_model import ControllerModel
-from .joystick import MODE_JOINT
+from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.systems.joystick import MODE_JOINT
 
 # Status bits (output port `status`).
 STATUS_SINGULARITY_REFUSED = 0

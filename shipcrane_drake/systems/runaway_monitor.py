@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from ..runaway import ResolvedLimits, RunStop
+from shipcrane_drake.config.runaway import ResolvedLimits, RunStop
 
 TRACKING_CHECK_PERIOD_S = 0.05  # the end-effector distance check, s
 

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from .. import friction as fr
+from shipcrane_drake.model import friction as fr
 
 
 class _NoisyBlock(LeafSystem):

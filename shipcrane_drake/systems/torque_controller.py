@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from .joint_pid import (
+from shipcrane_drake.systems.joint_pid import (
     bool_argument,
     own_context,
     positive_scalar_argument,

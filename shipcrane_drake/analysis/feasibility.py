@@ -1,0 +1,126 @@
+"""Friction feasibility: can each joint produce the torque its task needs?
+
+For the torque-dependent friction of joints 4-6 (Eq. 3.10) the friction grows
+with the motor torque itself, so there is a largest net torque a joint can
+deliver, whatever the motor does. At breakaway (q-dot -> 0+, the factor
+(1 + sigma1 |q-dot|) is 1) the net torque tau - (sigma2 + sigma3 tau +
+sigma4 tau^2) is largest at tau* = (1 - sigma3) / (2 sigma4):
+
+    net_max = (1 - sigma3)^2 / (4 sigma4) - sigma2       (sigma3 < 1)
+
+and no torque moves the joint when sigma3 >= 1 (as printed, 1.66). Moving at
+speed v the friction is (1 + sigma1 |v|) times larger, so the bound shrinks.
+
+For the screw-driven joints 1-3 (Eq. 3.9 with F_load the screw's force) the
+friction is linear in the load: holding a joint effort tau_j needs the motor
+torque tau_m = (1 + alpha1 rho) tau_j / N + alpha2 (rho = 2 pi r / L, N the
+joint ratio), which grows without bound; with no motor torque limits in the
+thesis these joints are always feasible, and the check reports the motor
+torque and the screw efficiency 1 / (1 + alpha1 rho) instead.
+
+The required torque is the gravity holding torque |G(q)| (Eq. 3.1) along the
+given configurations; dynamic torques are small for the thesis's slow tasks
+and are not included.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+
+from shipcrane_drake.model.manipulator import PayloadLike, add_manipulator
+from shipcrane_drake.model.parameters import NUM_JOINTS, friction_parameters, manipulator_parameters
+
+# The Table C.2 variants compared: our reading, the printed table, and the
+# printed sigma4 with only sigma3 read as a percentage (docs/model.md).
+TABLE_C2_SETS = ("reading", "sigma4_as_printed", "as_printed")
+
+
+def table_c2_variant(name: str):
+    """(sigma1, sigma2, sigma3, sigma4) arrays of a Table C.2 variant."""
+    table = friction_parameters().torque_dependent
+    if name == "sigma4_as_printed":
+        s1, s2, s3, _ = table.sigma_set("reading").as_arrays()
+        return s1, s2, s3, table.sigma_set("as_printed").as_arrays()[3]
+    return table.sigma_set(name).as_arrays()
+
+
+def largest_net_torque(sigma2, sigma3, sigma4, sigma1=None, speed=0.0) -> np.ndarray:
+    """Largest tau - |friction(tau)| of Eq. 3.10 over tau >= 0 (N m); may be < 0."""
+    sigma2, sigma3, sigma4 = (np.asarray(x, dtype=float) for x in (sigma2, sigma3, sigma4))
+    scale = 1.0 if sigma1 is None else 1.0 + np.asarray(sigma1, dtype=float) * abs(speed)
+    # maximise tau - scale (s2 + s3 tau + s4 tau^2)
+    slope = 1.0 - scale * sigma3
+    best = np.where(slope > 0, slope**2 / (4 * scale * sigma4) - scale * sigma2, -scale * sigma2)
+    return best
+
+
+@dataclasses.dataclass
+class FeasibilityReport:
+    payload: str
+    required: np.ndarray  # max |G_i(q)| over the configurations, N m (N)
+    net_max: dict  # Table C.2 set -> largest net torque of joints 4-6, N m
+    feasible: dict  # Table C.2 set -> bool per joint 4-6
+    screw_motor_torque: np.ndarray  # motor torque to hold joints 1-3, N m
+    screw_efficiency: np.ndarray  # 1 / (1 + alpha1 rho), joints 1-3
+    speed_rad_s: float
+
+    def text(self) -> str:
+        lines = [
+            f"Friction feasibility, payload '{self.payload}' (gravity holding torque; "
+            f"joints 4-6 at {self.speed_rad_s:g} rad/s)",
+            f"{'joint':>5} {'required':>12} " + " ".join(f"{name + ' max':>22}" for name in self.net_max),
+        ]
+        for j in range(3, NUM_JOINTS):
+            cells = []
+            for name, values in self.net_max.items():
+                ok = "ok" if self.feasible[name][j - 3] else "NO"
+                cells.append(f"{values[j - 3]:>18.0f} {ok:>3}")
+            lines.append(f"{j + 1:>5} {self.required[j]:>10.0f} N m " + " ".join(cells))
+        for j in range(3):
+            unit = "N" if j == 2 else "N m"
+            lines.append(
+                f"{j + 1:>5} {self.required[j]:>10.0f} {unit:<3} screw: motor torque "
+                f"{self.screw_motor_torque[j]:.2f} N m, efficiency {100 * self.screw_efficiency[j]:.0f} % (always feasible)"
+            )
+        return "\n".join(lines)
+
+
+def friction_feasibility(payload: PayloadLike, configurations, speed_rad_s: float = 0.0) -> FeasibilityReport:
+    """Checks each joint against Table C.1/C.2 along ``configurations`` (n x 6, SI)."""
+    q_all = np.atleast_2d(np.asarray(configurations, dtype=float))
+    plant = MultibodyPlant(0.0)
+    arm = add_manipulator(plant, payload)
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    required = np.zeros(NUM_JOINTS)
+    for q in q_all:
+        plant.SetPositions(context, arm, q)
+        required = np.maximum(required, np.abs(plant.CalcGravityGeneralizedForces(context)))
+    fric = friction_parameters()
+    net_max, feasible = {}, {}
+    for name in TABLE_C2_SETS:
+        s1, s2, s3, s4 = table_c2_variant(name)
+        net = largest_net_torque(s2, s3, s4, sigma1=s1, speed=speed_rad_s)
+        net_max[name] = net
+        feasible[name] = net >= required[3:6]
+    rho = fric.transmission.screw_ratio()
+    N = fric.transmission.joint_ratio()
+    alpha1 = np.asarray(fric.load_dependent.alpha1)
+    alpha2 = np.asarray(fric.load_dependent.alpha2)
+    efficiency = 1.0 / (1.0 + alpha1 * rho)
+    motor = required[0:3] / N / efficiency + alpha2
+    name = payload if isinstance(payload, str) else getattr(payload, "name", "user")
+    return FeasibilityReport(
+        payload=str(name),
+        required=required,
+        net_max=net_max,
+        feasible=feasible,
+        screw_motor_torque=motor,
+        screw_efficiency=efficiency,
+        speed_rad_s=speed_rad_s,
+    )
+
+
+def pose_feasibility(payload: PayloadLike = "heavy", pose: str = "A", speed_rad_s: float = 0.0):
+    return friction_feasibility(payload, manipulator_parameters().pose(pose), speed_rad_s)

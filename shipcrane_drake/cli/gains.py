@@ -1,0 +1,216 @@
+"""``shipcrane gains analyse`` and ``shipcrane gains design`` (Sec. 2.4.3-2.4.4, 3.5.2).
+
+analyse [--payload P] [--pose NAME|q...] [--gains auto|heavy|light|FILE] [--out DIR] [--no-plots]
+    the loop analysis table of every joint (loop_analysis.py) and, with
+    --out, its Bode, step and root-locus PNGs (plots/loop_plots.py).
+design --payload P [--pose NAME|q...] [--resonance-hz F ...] [--zeta 0.7] [--out FILE] ...
+    gains by the design rule of gain_design.py, written as a gain file that
+    a scenario names with ``gains: file`` and ``gain_file: FILE``.
+
+P is a Table A.3 name (heavy, light), none, a mass in kg (the nearest
+Table A.3 payload scaled to it), or a YAML file: a payload specification
+(name, mass_kg, com_m, inertia_kgm2) or a scenario file whose
+diagram.custom_payload (or diagram.payload) is used. Input errors raise
+``cli.UsageError`` (exit 2, no traceback).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+
+def _usage_error(message: str):
+    from shipcrane_drake.cli.main import UsageError
+
+    return UsageError(message)
+
+
+def parse_payload(text: str):
+    """A payload argument as something ``gain_design.design_payload`` takes."""
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    path = Path(text)
+    if path.suffix in (".yaml", ".yml") or path.is_file():
+        import yaml
+
+        if not path.is_file():
+            raise _usage_error(f"--payload: file {text!r} not found")
+        try:
+            data = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as error:
+            raise _usage_error(f"--payload: {text}: not valid YAML ({error})") from None
+        if isinstance(data, dict) and isinstance(data.get("diagram"), dict):
+            diagram = data["diagram"]
+            return diagram.get("custom_payload") or diagram.get("payload", "heavy")
+        if isinstance(data, dict):
+            return data
+        raise _usage_error(f"--payload: {text}: expected a payload specification or a scenario file")
+    return text
+
+
+def parse_pose(tokens):
+    """(q in SI units, label) from ``--pose NAME`` or six numbers (deg; m for joint 3)."""
+    from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
+
+    params = manipulator_parameters()
+    tokens = tokens or ["A"]
+    if len(tokens) == 1:
+        try:
+            return params.pose(tokens[0]), tokens[0]
+        except ValueError as error:
+            raise _usage_error(str(error).replace("pose:", "--pose:")) from None
+    if len(tokens) != NUM_JOINTS:
+        raise _usage_error(f"--pose: give a pose name or {NUM_JOINTS} joint values (deg, m for joint 3), "
+                           f"got {len(tokens)}")
+    try:
+        values = np.array([float(t) for t in tokens])
+    except ValueError:
+        raise _usage_error(f"--pose: {tokens} are not numbers") from None
+    if not np.all(np.isfinite(values)):
+        raise _usage_error(f"--pose: {tokens} must be finite")
+    q = np.where(params.is_prismatic(), values, np.deg2rad(values))
+    lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
+    for i in np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12)):
+        row = params.dh.rows[i]
+        raise _usage_error(f"--pose: joint {i + 1} at {values[i]:g} is outside Table A.1's range "
+                           f"[{row.lower}, {row.upper}] {'m' if row.prismatic else 'deg'}")
+    return q, ""
+
+
+def _resolve_gains(choice: str, payload):
+    from shipcrane_drake.gains.design import load_gain_file, scheduled_gains, table_gains
+    from shipcrane_drake.model.parameters import controller_parameters
+
+    names = [g.name for g in controller_parameters().gain_sets]
+    if choice == "auto":
+        return scheduled_gains(payload)
+    if choice in names:
+        return table_gains(choice)
+    return load_gain_file(choice)
+
+
+def cmd_analyse(args) -> int:
+    from shipcrane_drake.gains.design import design_payload
+    from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
+    from shipcrane_drake.model.manipulator import PayloadError
+
+    try:
+        payload = design_payload(parse_payload(args.payload))
+        q, pose_label = parse_pose(args.pose)
+        gains = _resolve_gains(args.gains, payload)
+        analysis = analyse_gains(payload if payload is not None else "none", q, gains, pose_label=pose_label)
+    except (PayloadError, ValueError) as error:
+        raise _usage_error(_argument_name(str(error))) from error
+    print(format_analysis(analysis))
+    if args.out and not args.no_plots:
+        from shipcrane_drake.viz.plots.loop_plots import save_loop_figures
+
+        for path in save_loop_figures(analysis, Path(args.out)):
+            print(f"wrote {path}")
+    return 0
+
+
+def _argument_name(message: str) -> str:
+    """Library messages name fields ("payload: ..."); the CLI's are options."""
+    for field, option in (("payload", "--payload"), ("resonance_hz", "--resonance-hz"), ("zeta", "--zeta"),
+                          ("pole_ratio", "--pole-ratio"), ("kd1_time_s", "--kd1-time"), ("gain_file", "--gains")):
+        if message.startswith(field + ":") or message.startswith(field + "."):
+            return option + message[len(field):]
+    return message
+
+
+def cmd_design(args) -> int:
+    from shipcrane_drake.gains.design import design_gains, design_payload, gain_file_text, write_gain_file
+    from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
+    from shipcrane_drake.model.manipulator import PayloadError
+
+    try:
+        payload_arg = parse_payload(args.payload)
+        q, pose_label = parse_pose(args.pose)
+        design = design_gains(payload_arg, q, pose=pose_label or "A", zeta=args.zeta,
+                              resonance_hz=args.resonance_hz, pole_ratio=args.pole_ratio,
+                              kd1_time_s=args.kd1_time, derivative_filter=args.with_filter)
+        design.pose = pose_label
+        payload = design_payload(payload_arg)
+        analysis = analyse_gains(payload if payload is not None else "none", q, design.gains, pose_label=pose_label)
+    except (PayloadError, ValueError) as error:
+        raise _usage_error(_argument_name(str(error))) from error
+    print(_design_table(design), flush=True)
+    print()
+    print(format_analysis(analysis))
+    if args.out:
+        path = write_gain_file(design, args.out, args.name or "")
+        print(f"\nwrote {path} (name it in a scenario: gains: file, gain_file: {path})")
+    else:
+        print("\n# gain file (use --out FILE to write it):")
+        print(gain_file_text(design, args.name or f"designed-{design.payload}"))
+    return 0
+
+
+def _design_table(design) -> str:
+    g = design.gains
+    lines = [
+        f"Designed gains (gain_design.py) for payload {design.payload} ({design.payload_mass_kg:.2f} kg), "
+        f"zeta {design.zeta}, third pole {design.pole_ratio:g} x wn, KD1 = {design.kd1_time_s:g} s x Kp, "
+        f"design model {'with' if design.derivative_filter else 'without'} the Eq. 2.10 filter",
+        f"{'joint':>5} {'J':>9} {'f_res Hz':>8} {'BW rad/s':>8} {'Kp':>10} {'KI':>10} {'KD1':>10} {'KD2':>10} {'S':>8}",
+    ]
+    for i in range(len(g.kp)):
+        lines.append(
+            f"{i + 1:>5} {design.inertia[i]:>9.1f} {design.resonance_hz[i]:>8.2f} {design.bandwidth_rad_s[i]:>8.2f} "
+            f"{g.kp[i]:>10.0f} {g.ki[i]:>10.0f} {g.kd1[i]:>10.0f} {g.kd2[i]:>10.0f} {g.integral_limits[i]:>8.0f}"
+        )
+    return "\n".join(lines)
+
+
+def _positive_float(text: str) -> float:
+    import argparse
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def add_gains_commands(commands) -> None:
+    """Registers ``gains analyse`` and ``gains design`` on the CLI's subparsers."""
+    gains = commands.add_parser("gains", help="loop analysis and gain design of the joint PIDs (Sec. 2.4.3)")
+    sub = gains.add_subparsers(dest="gains_command", metavar="analyse|design")
+    gains.set_defaults(func=lambda args: (gains.print_help(), 2)[1])
+
+    analyse = sub.add_parser("analyse", aliases=["analyze"],
+                             help="poles, damping, bandwidth and margins of every joint loop; Bode/step/root-locus PNGs")
+    analyse.add_argument("--payload", default="heavy",
+                         help="heavy, light, none, a mass in kg, or a payload/scenario YAML (default: heavy)")
+    analyse.add_argument("--pose", nargs="+", metavar="NAME|q",
+                         help="a named pose or 6 joint values, deg (m for joint 3) (default: A)")
+    analyse.add_argument("--gains", default="auto",
+                         help="auto (the gain schedule), heavy (Table B.1), light (Table B.2) or a gain file")
+    analyse.add_argument("--out", help="folder for the PNG figures (default: none written)")
+    analyse.add_argument("--no-plots", action="store_true", help="skip the figures even with --out")
+    analyse.set_defaults(func=cmd_analyse)
+
+    design = sub.add_parser("design", help="gains for a payload: damping target, bandwidth a decade below resonance")
+    design.add_argument("--payload", required=True,
+                        help="heavy, light, a mass in kg, or a payload/scenario YAML")
+    design.add_argument("--pose", nargs="+", metavar="NAME|q", help="design pose (default: A, the thesis's)")
+    design.add_argument("--resonance-hz", nargs="+", type=_positive_float, metavar="F",
+                        help="lowest structural resonance, one value or one per joint (default: the model "
+                             "fitted to Appendix B, docs/model.md)")
+    design.add_argument("--zeta", type=_positive_float, default=0.7, help="damping ratio of the dominant pair (0.7)")
+    design.add_argument("--pole-ratio", type=_positive_float, default=10.0,
+                        help="third closed-loop pole / dominant natural frequency (10)")
+    design.add_argument("--kd1-time", type=_positive_float, default=0.2, help="KD1 / Kp, s (0.2)")
+    design.add_argument("--with-filter", action="store_true",
+                        help="place the poles of the loop with the Eq. 2.10 filter (default: F = s, as the thesis)")
+    design.add_argument("--name", help="name recorded in the gain file (default: the file's stem)")
+    design.add_argument("--out", metavar="FILE", help="write the gain file here (default: print it)")
+    design.set_defaults(func=cmd_design)

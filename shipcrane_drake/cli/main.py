@@ -1,0 +1,262 @@
+"""The ``shipcrane`` command line.
+
+Commands:
+    shipcrane list                                      bundled scenarios
+    shipcrane run SCENARIO|FILE [--out DIR] ...         run one study
+                [--meshcat] [--replay FILE.html]        (live 3D view, replay)
+    shipcrane teleop [--payload P] [--ship-motion M]    drive the arm live
+    shipcrane validate FILE                             check a scenario file
+    shipcrane report [--out DIR]                        every study -> report.md
+    shipcrane faults [--out DIR] [--quick]              the studies under each
+                                                        fault -> faults.md
+    shipcrane summary [--payload P ...] [--pose NAME]   model summary (masses,
+                                                        gravity torques, J_i)
+    shipcrane feasibility [--payload P] [--pose NAME]   friction feasibility
+    shipcrane diagram [--out DIR]                       Graphviz export
+    shipcrane generate-urdf [--out DIR]                 rewrite urdf/ from the
+                                                        parameter files
+    shipcrane gains analyse|design ...                  loop analysis and gain
+                                                        design (cli_gains.py)
+
+Input errors end with a message listing every problem and exit code 2
+(``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed, 3
+stopped by a runaway check (NaN, joint or torque limit, tracking error,
+estimator windup), 130 interrupted; the last two write what was computed,
+marked incomplete. An unexpected internal error ends with a one-line message
+and exit code 4.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from shipcrane_drake import __version__
+
+EXIT_USAGE = 2
+EXIT_INTERNAL = 4  # an unexpected error (a bug): 1 is "targets missed", 3 a runaway stop
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for: reported without a traceback."""
+
+
+def _cmd_summary(args) -> int:
+    from shipcrane_drake.model.manipulator import PayloadError
+    from shipcrane_drake.analysis.model_summary import format_summary, payloads_for_summary, summarize
+
+    payloads = args.payload or payloads_for_summary()
+    try:
+        summaries = [summarize(p, pose=args.pose) for p in payloads]
+    except (PayloadError, ValueError) as error:
+        raise UsageError(str(error)) from error
+    print(format_summary(summaries))
+    return 0
+
+
+def _cmd_generate_urdf(args) -> int:
+    from shipcrane_drake.model.urdf import REPO_URDF_DIR, write_urdf_dir
+
+    for path in write_urdf_dir(Path(args.out) if args.out else REPO_URDF_DIR):
+        print(f"wrote {path}")
+    return 0
+
+
+def _cmd_diagram(args) -> int:
+    from shipcrane_drake.diagram.export import REPO_DIAGRAM_DIR, write_diagrams
+
+    paths = write_diagrams(Path(args.out) if args.out else REPO_DIAGRAM_DIR)
+    for path in paths:
+        print(f"wrote {path}")
+    if not any(p.suffix == ".svg" for p in paths):
+        print("Graphviz's `dot` is not installed: only the .dot was written "
+              "(Debian/Ubuntu: apt-get install graphviz)")
+    return 0
+
+
+def _cmd_feasibility(args) -> int:
+    from shipcrane_drake.analysis.feasibility import pose_feasibility
+    from shipcrane_drake.model.manipulator import PayloadError
+
+    try:
+        for payload in args.payload or ["heavy", "light"]:
+            print(pose_feasibility(payload, args.pose, args.speed).text())
+            print()
+    except (PayloadError, ValueError) as error:
+        raise UsageError(str(error)) from error
+    return 0
+
+
+def _cmd_list(args) -> int:
+    from shipcrane_drake.cli.run import list_scenarios
+
+    print(list_scenarios())
+    return 0
+
+
+def _cmd_validate(args) -> int:
+    from shipcrane_drake.cli.run import check_file, print_warnings
+
+    checked = check_file(args.file, args.set or [])
+    if checked.errors:
+        print(f"{args.file}: {len(checked.errors)} problem(s):", file=sys.stderr)
+        for problem in checked.errors:
+            print(f"  - {problem}", file=sys.stderr)
+        return EXIT_USAGE
+    print_warnings(checked.warnings)
+    suffix = f" ({len(checked.warnings)} warning(s))" if checked.warnings else ""
+    print(f"{args.file}: valid{suffix}")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from shipcrane_drake.cli.run import InputError, run_scenario_command
+    from shipcrane_drake.config.diagram_config import ConfigError
+    from shipcrane_drake.scenarios.schema import ScenarioError
+
+    try:
+        return run_scenario_command(args)
+    except (InputError, ConfigError, ScenarioError) as error:
+        raise UsageError(str(error)) from error
+
+
+def _cmd_report(args) -> int:
+    from shipcrane_drake.cli.run import InputError
+    from shipcrane_drake.report.report import run_report
+
+    try:
+        return run_report(
+            Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study,
+            replays=not args.no_replays,
+        )
+    except InputError as error:
+        raise UsageError(str(error)) from error
+
+
+def _cmd_teleop(args) -> int:
+    from shipcrane_drake.cli.run import InputError
+    from shipcrane_drake.cli.view import teleop_command
+
+    try:
+        return teleop_command(args)
+    except InputError as error:
+        raise UsageError(str(error)) from error
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="shipcrane",
+        description=(
+            "Simulate and design the position controller of the Garretson (2005) "
+            "heavy-lift shipboard manipulator on Drake."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"shipcrane_drake {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    summary = commands.add_parser(
+        "summary", help="masses, pose gravity torques and effective inertias per payload"
+    )
+    summary.add_argument(
+        "--payload",
+        action="append",
+        help="payload name (heavy, light, none); repeat for several (default: all)",
+    )
+    summary.add_argument("--pose", default="A", help="named pose (default: A)")
+    summary.set_defaults(func=_cmd_summary)
+
+    listing = commands.add_parser("list", help="the bundled scenarios, one line each")
+    listing.set_defaults(func=_cmd_list)
+
+    run = commands.add_parser("run", help="run a scenario: metrics.json, timeseries.npz, figures")
+    run.add_argument("scenario", metavar="SCENARIO|FILE", help="a bundled scenario name or a .yaml file")
+    run.add_argument("--variant", help="which variant of the scenario (default: the first)")
+    run.add_argument("--out", help="output folder (default: out/SCENARIO/VARIANT)")
+    run.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    run.add_argument("--no-friction-compensation", action="store_true", help="torque loops and estimators off")
+    run.add_argument("--frictionless", action="store_true", help="plant without joint friction")
+    run.add_argument("--no-ship-compensation", action="store_true", help="gravity feed-forward only (Eq. 3.2)")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field, e.g. diagram.payload=light")
+    run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    run.add_argument("--meshcat", action="store_true",
+                     help="live 3D view in Meshcat (localhost; URL printed), simulated in real time")
+    run.add_argument("--replay", metavar="FILE.html", help="record the run; write a self-contained 3D replay")
+    run.add_argument("--meshcat-port", type=int, default=None, help="Meshcat's port (default: the first free from 7000)")
+    run.set_defaults(func=_cmd_run)
+
+    teleop = commands.add_parser("teleop", help="drive the arm live from a browser (gamepad, sliders, keys) in real time")
+    teleop.add_argument("--payload", default="heavy", help="payload name (heavy, light, none; default: heavy)")
+    teleop.add_argument("--ship-motion", choices=("none", "thesis"), default="none",
+                        help="none: fixed base (default); thesis: the moving deck of Sec. 4.3.5")
+    teleop.add_argument("--duration", type=float, default=None, help="stop after this many simulated seconds")
+    teleop.add_argument("--meshcat-port", type=int, default=None, help="Meshcat's port (default: the first free from 7000)")
+    teleop.set_defaults(func=_cmd_teleop)
+
+    report = commands.add_parser("report", help="run every study and comparison; write DIR/report.md")
+    report.add_argument("--out", default="out/report", help="output folder (default: out/report)")
+    report.add_argument("--jobs", type=int, default=None, help="parallel processes (default: the number of cores)")
+    report.add_argument("--quick", action="store_true", help="shortened runs (for a smoke test), not the thesis's")
+    report.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    report.add_argument("--study", action="append", help="only this scenario (repeatable)")
+    report.add_argument("--no-replays", action="store_true", help="skip the 3D replay (replay.html) of each study")
+    report.set_defaults(func=_cmd_report)
+
+    validate = commands.add_parser("validate", help="check a scenario file and explain every problem")
+    validate.add_argument("file", metavar="FILE", help="a scenario .yaml file (or a bundled name)")
+    validate.add_argument("--set", action="append", metavar="KEY=VALUE", help="check with this override (as for run)")
+    validate.set_defaults(func=_cmd_validate)
+
+    urdf = commands.add_parser("generate-urdf", help="regenerate the URDF files from the parameters")
+    urdf.add_argument("--out", help="output folder (default: the repository's urdf/)")
+    urdf.set_defaults(func=_cmd_generate_urdf)
+
+    diagram = commands.add_parser("diagram", help="write the Graphviz export of the control diagram")
+    diagram.add_argument("--out", help="output folder (default: the repository's diagrams/)")
+    diagram.set_defaults(func=_cmd_diagram)
+
+    feasibility = commands.add_parser(
+        "feasibility", help="largest net joint torque vs the gravity load, per Table C.2 reading"
+    )
+    feasibility.add_argument("--payload", action="append", help="payload (default: heavy and light)")
+    feasibility.add_argument("--pose", default="A", help="named pose (default: A)")
+    feasibility.add_argument("--speed", type=float, default=0.0, help="joint speed, rad/s (default 0: breakaway)")
+    feasibility.set_defaults(func=_cmd_feasibility)
+
+    from shipcrane_drake.cli.gains import add_gains_commands
+
+    add_gains_commands(commands)
+
+    from shipcrane_drake.report.fault_study import add_parser as add_fault_study_parser
+
+    add_fault_study_parser(commands)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return args.func(args)
+    except UsageError as error:
+        if args.debug:
+            raise
+        print(f"shipcrane: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("shipcrane: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:  # a bug, not the user's input: say so without a traceback
+        if args.debug:
+            raise
+        print(
+            f"shipcrane: internal error: {type(error).__name__}: {error} (run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,185 @@
+"""The scenario commands of the ``shipcrane`` CLI: list, validate, run.
+
+Kept apart from ``cli.py`` (argument parsing) so each stays readable.
+"""
+
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from shipcrane_drake.report.run_files import write_run
+from shipcrane_drake.scenarios.schema import Scenario, bundled_scenarios, load_scenario
+
+
+class InputError(ValueError):
+    """A user input problem: reported in one message, exit code 2."""
+
+
+def apply_override(scenario: Scenario, assignment: str) -> None:
+    """``--set KEY=VALUE``: KEY a dotted path into the scenario (e.g. diagram.payload)."""
+    if "=" not in assignment:
+        raise InputError(f"--set {assignment!r}: expected KEY=VALUE, e.g. diagram.payload=light")
+    key, text = assignment.split("=", 1)
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise InputError(f"--set {key}: cannot read the value {text!r}: {error}") from error
+    target = scenario
+    parts = key.split(".")
+    for depth, part in enumerate(parts):
+        if not dataclasses.is_dataclass(target):
+            raise InputError(f"--set {key}: {'.'.join(parts[:depth])} is not a group of fields")
+        names = [f.name for f in dataclasses.fields(target)]
+        if part not in names:
+            where = ".".join(parts[:depth]) or "scenario"
+            raise InputError(f"--set {key}: {where} has no field {part!r}; its fields are {names}")
+        if depth < len(parts) - 1:
+            child = getattr(target, part)
+            if child is None:
+                raise InputError(f"--set {key}: {'.'.join(parts[:depth + 1])} is not set in this scenario")
+            target = child
+    current = getattr(target, parts[-1])
+    if isinstance(current, bool) and not isinstance(value, bool):
+        raise InputError(f"--set {key}: expected true or false, got {text!r}")
+    if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if current is not None and not isinstance(value, type(current)) and not (current == [] and isinstance(value, list)):
+        raise InputError(f"--set {key}: expected a {type(current).__name__}, got {text!r}")
+    setattr(target, parts[-1], value)
+
+
+def list_scenarios() -> str:
+    lines = []
+    for name in bundled_scenarios():
+        scenario = load_scenario(name)
+        variants = ", ".join(v.name for v in scenario.variants)
+        lines.append(f"{name:<22} {scenario.study:<11} {scenario.description}  [variants: {variants}]")
+    return "\n".join(lines)
+
+
+def validate_file(name_or_path: str) -> list[str]:
+    """Every problem of a scenario file (empty list: valid)."""
+    return check_file(name_or_path).errors
+
+
+def check_file(name_or_path: str, overrides=()):
+    """InputReport (errors, warnings) of a scenario file with ``--set`` overrides."""
+    from shipcrane_drake.checks.config_checks import check_scenario_source
+
+    return check_scenario_source(name_or_path, overrides)
+
+
+def print_warnings(warnings, stream=None) -> None:
+    stream = stream or sys.stderr
+    for warning in warnings:
+        print(f"shipcrane: warning: {warning}", file=stream)
+
+
+class Progress:
+    """One status line: simulated time, real-time factor, ETA."""
+
+    def __init__(self, label: str, stream=None):
+        self.label = label
+        self.stream = stream or sys.stderr  # at call time: a default bound at import can be closed
+        self.interactive = self.stream.isatty()
+        self._last = 0.0
+
+    def __call__(self, t: float, t_end: float, wall: float) -> None:
+        rate = t / wall if wall > 0 else 0.0
+        eta = (t_end - t) / rate if rate > 0 else float("inf")
+        line = f"{self.label}: {t:6.1f} / {t_end:.1f} s simulated, {rate:4.1f}x real time, ETA {eta:5.0f} s"
+        now = time.monotonic()
+        if self.interactive:
+            self.stream.write("\r" + line)
+            if t >= t_end:
+                self.stream.write("\n")
+        elif t >= t_end or now - self._last > 10:
+            self.stream.write(line + "\n")
+            self._last = now
+        self.stream.flush()
+
+
+def metrics_table(metrics: dict) -> str:
+    lines = [
+        f"{metrics['scenario']} [{metrics['variant']}]: payload {metrics['payload_kg']:.1f} kg, "
+        f"{metrics['sim_time_s']:.1f} s simulated in {metrics['wall_time_s']:.1f} s "
+        f"({metrics['realtime_factor']:.1f}x real time)",
+        f"{'segment':<16}{'peak trans.':>13}{'target':>9}{'peak orient.':>14}{'target':>9}  ok",
+    ]
+    for seg in metrics["segments"]:
+        tt = "-" if seg["target_translational_m"] is None else f"{100 * seg['target_translational_m']:.1f} cm"
+        to = "-" if seg["target_orientation_deg"] is None else f"{seg['target_orientation_deg']:.1f} deg"
+        ok = "-" if seg["meets_target"] is None else ("yes" if seg["meets_target"] else "NO")
+        lines.append(
+            f"{seg['name']:<16}{100 * seg['peak_translational_error_m']:>10.2f} cm{tt:>9}"
+            f"{seg['peak_orientation_error_deg']:>10.2f} deg{to:>9}  {ok}"
+        )
+    lines.append(
+        f"{'all':<16}{100 * metrics['peak_translational_error_m']:>10.2f} cm  (mean "
+        f"{100 * metrics['mean_translational_error_m']:.2f} cm)"
+    )
+    for key, label, scale, unit in (
+        ("max_final_error_m", "max final error", 1000, "mm"),
+        ("mean_final_error_m", "mean final error", 1000, "mm"),
+        ("peak_axis_error_m", "peak error along the axis", 1000, "mm"),
+        ("mean_percent_error", "mean Eq. 4.4 error", 1, "%"),
+    ):
+        if key in metrics:
+            lines.append(f"{label}: {scale * metrics[key]:.3f} {unit}")
+    lines.append(f"meets targets: {'yes' if metrics['meets_targets'] else 'NO'}")
+    return "\n".join(lines)
+
+
+def run_scenario_command(args) -> int:
+    """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets, 3 stopped
+    by a runaway check (runaway.py), 130 interrupted (partial results written)."""
+    from shipcrane_drake.studies.run import run_study
+
+    checked = check_file(args.scenario, args.set or [])
+    if checked.errors:
+        name = checked.scenario.name if checked.scenario is not None and checked.scenario.name else args.scenario
+        raise InputError(
+            f"scenario {name!r} is not valid ({len(checked.errors)} problem(s)):\n  - " + "\n  - ".join(checked.errors)
+        )
+    scenario = checked.scenario
+    print_warnings(checked.warnings)
+    variant = scenario.variant(args.variant) if args.variant else scenario.variants[0]
+    config = scenario.diagram_config(variant)
+    if args.no_friction_compensation:
+        config.friction_compensation = False
+    if args.frictionless:
+        config.plant_friction = False
+    if args.no_ship_compensation:
+        config.ship_compensation = False
+    out = Path(args.out) if args.out else Path("out") / scenario.name / variant.name
+    if out.exists() and any(out.iterdir()) and not args.overwrite:
+        raise InputError(f"--out {out}: the folder exists and is not empty; pass --overwrite or choose another")
+    from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
+
+    live, replay = getattr(args, "meshcat", False), check_replay_path(getattr(args, "replay", None))
+    view = run_view(live, replay, getattr(args, "meshcat_port", None))
+    run = run_study(scenario, variant, config=config, progress=Progress(f"{scenario.name} [{variant.name}]"),
+                    visualization=view, realtime_rate=1.0 if live else 0.0)
+    written = write_run(run, out)
+    written += finish_run_view(view, live, replay)
+    if not args.no_plots:
+        from shipcrane_drake.viz.plots.run_figures import save_run_figures
+
+        try:
+            written += save_run_figures(run, out)
+        except Exception as error:  # a diverged run's data may not plot; its files are written
+            if run.result.completed:
+                raise
+            print(f"figures of the stopped run failed: {type(error).__name__}: {error}", file=sys.stderr)
+    print(metrics_table(run.metrics))
+    print(f"wrote {len(written)} files to {out}/")
+    if not run.result.completed:
+        from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
+
+        print(f"run stopped early: {run.result.stop_reason}; results so far were written", file=sys.stderr)
+        stop = run.result.stop
+        return EXIT_INTERRUPTED if stop is None or stop.reason == "interrupted" else EXIT_RUNAWAY
+    return 0 if run.metrics["meets_targets"] else 1

@@ -1,0 +1,254 @@
+"""Configuration of the control diagram (what `build_diagram` builds).
+
+A dataclass tree, YAML-friendly (``pydrake.common.yaml.yaml_load_typed``),
+with every default the thesis fixes or that we chose (docs/model.md).
+``DiagramConfig.validate()`` lists every problem at once, naming the field.
+"""
+
+import dataclasses
+import math
+from dataclasses import field
+from typing import List, Optional
+
+import numpy as np
+
+from shipcrane_drake.config.faults import FaultConfig
+from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, manipulator_parameters
+from shipcrane_drake.config.runaway import RunawayLimits
+from shipcrane_drake.model.ship_motion import ShipMotionSpec
+from shipcrane_drake.systems.joystick import CommandSegment
+
+
+class ConfigError(ValueError):
+    """One or more problems in a configuration; ``problems`` lists them."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = list(problems)
+        super().__init__("invalid configuration:\n  - " + "\n  - ".join(self.problems))
+
+
+GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
+
+
+@dataclasses.dataclass
+class PidGains:
+    """User PID gains of Eq. 2.11 for joints 1-6 (used with gains: custom)."""
+
+    kp: List[float] = field(default_factory=list)
+    ki: List[float] = field(default_factory=list)
+    kd1: List[float] = field(default_factory=list)
+    kd2: List[float] = field(default_factory=list)
+
+    def validate(self, where: str = "custom_gains") -> list[str]:
+        problems = []
+        for name in ("kp", "ki", "kd1", "kd2"):
+            values = getattr(self, name)
+            if len(values) != NUM_JOINTS:
+                problems.append(f"{where}.{name}: {len(values)} values given, {NUM_JOINTS} needed (joints 1-6)")
+            elif not all(math.isfinite(v) and v >= 0 for v in values):
+                problems.append(f"{where}.{name}: {values} must be finite and >= 0")
+        if not problems and not all(v > 0 for v in self.kp):
+            problems.append(f"{where}.kp: {self.kp} must be > 0 for every joint")
+        return problems
+
+    def as_dict(self) -> dict:
+        return {name: np.asarray(getattr(self, name), dtype=float) for name in ("kp", "ki", "kd1", "kd2")}
+
+
+@dataclasses.dataclass
+class ContactConfig:
+    """Contact intervals (Sec. 3.7) and the fitted friction model used in them.
+
+    Attributes:
+        intervals_s: [[start, end], ...] of contact, s.
+        fitted_sigma: Eq. 4.3 parameters [sigma1..sigma4] for joints 4, 5, 6
+            (e.g. from the friction-extraction study); empty = no feed-forward,
+            the estimators' last compensation is held instead.
+        include_torque_loops: also freeze the load-cell loops of joints 1-3
+            (the thesis: possible, "not fundamentally necessary").
+    """
+
+    intervals_s: List[List[float]] = field(default_factory=list)
+    fitted_sigma: List[List[float]] = field(default_factory=list)
+    include_torque_loops: bool = False
+
+    def validate(self, where: str = "contact") -> list[str]:
+        problems = []
+        for i, pair in enumerate(self.intervals_s):
+            if len(pair) != 2 or not all(math.isfinite(v) for v in pair) or pair[1] <= pair[0] or pair[0] < 0:
+                problems.append(f"{where}.intervals_s[{i}]: {pair} must be [start, end] with 0 <= start < end (s)")
+        if self.fitted_sigma:
+            if len(self.fitted_sigma) != 3 or any(len(row) != 4 for row in self.fitted_sigma):
+                problems.append(f"{where}.fitted_sigma: {self.fitted_sigma} must be 3 rows (joints 4-6) of 4 numbers")
+            elif not all(math.isfinite(v) and v >= 0 for row in self.fitted_sigma for v in row):
+                problems.append(f"{where}.fitted_sigma: {self.fitted_sigma} must be finite and >= 0")
+        return problems
+
+
+@dataclasses.dataclass
+class DiagramConfig:
+    """Everything that selects the plant, the controller and the switches.
+
+    Attributes:
+        payload: "heavy", "light" (Table A.3) or "none"; ignored when
+            ``custom_payload`` is given.
+        custom_payload: a user payload (mass, COM, inertia in link-6 frame).
+        gains: "auto" (gain schedule by payload, Sec. 2.4.2; gain_design.py),
+            "heavy" (Table B.1), "light" (Table B.2), "custom"
+            (``custom_gains``) or "file" (``gain_file``).
+        custom_gains: PID gains for joints 1-6 when gains is "custom".
+        gain_file: a gain file (``shipcrane gains design``) when gains is
+            "file": a path, or the name of one in shipcrane_drake/data/gains/.
+        start_pose: a named pose of manipulator.yaml (e.g. "A"), used when
+            ``start_q`` is empty.
+        start_q: start joint positions, deg (m for joint 3).
+        commands: the operator's segments (JoystickRateSource).
+        plant_time_step_s: the discrete MultibodyPlant's step.
+        controller_period_s: the servo period of every controller block.
+        log_period_s: sampling period of the logged signals.
+        friction_compensation: torque loops (joints 1-3) and Friedland-Park
+            estimators (joints 4-6) on; off = open-loop motor commands.
+        plant_friction: simulate joint friction (off = frictionless plant).
+        friction_table: "reading" or "as_printed" Table C.2 (docs/model.md).
+        ship_motion: the deck's motion; None = fixed base (no deck at all).
+        ship_compensation: use the base sensors in the feed-forward (Eq. 3.4);
+            off = upright gravity only (Eq. 3.2).
+        contact: contact intervals, in which the estimators are frozen and
+            replaced by a fitted model (Sec. 3.7); None = never in contact.
+        bristle_stiffness_number: c = sqrt(sigma0 / J) h of the stick/slip
+            friction element (friction.py): larger is stiffer presliding.
+            0.3 keeps the presliding deflection 9x smaller than friction.py's
+            default 0.1, whose soft bristles let joint 4 hunt at rest.
+        bristle_damping_ratio: the bristle's zeta. With c = 0.3, zeta = 0.3
+            keeps the sampled stick loop stable for stick-mode inertia
+            ratios up to 8 (the arm's are < 4 with the apparent inertias;
+            ``friction.bristle_loop_spectral_radius``).
+        singularity_condition_limit: the Jacobian condition number above which
+            Cartesian steps are refused (Sec. 2.3.3).
+        ik_path_correction_gain: 1/s, keeps FK(q_desired) on the commanded path.
+        runaway: the checks that stop a diverging run (runaway.py).
+        faults: sensor and model faults (faults.py); None = none.
+    """
+
+    payload: str = "heavy"
+    custom_payload: Optional[PayloadSpec] = None
+    gains: str = "auto"
+    custom_gains: Optional[PidGains] = None
+    gain_file: str = ""
+    start_pose: str = "A"
+    start_q: List[float] = field(default_factory=list)
+    commands: List[CommandSegment] = field(default_factory=list)
+    plant_time_step_s: float = 1e-3
+    controller_period_s: float = 1e-3
+    log_period_s: float = 0.01
+    friction_compensation: bool = True
+    plant_friction: bool = True
+    friction_table: str = "reading"
+    ship_motion: Optional[ShipMotionSpec] = None
+    ship_compensation: bool = True
+    contact: Optional[ContactConfig] = None
+    bristle_stiffness_number: float = 0.3
+    bristle_damping_ratio: float = 0.3
+    singularity_condition_limit: float = 100.0
+    ik_path_correction_gain: float = 10.0
+    runaway: RunawayLimits = field(default_factory=RunawayLimits)
+    faults: Optional[FaultConfig] = None
+
+    # ---- derived -----------------------------------------------------------
+    def payload_choice(self):
+        """What to pass to ``add_manipulator``."""
+        return self.custom_payload if self.custom_payload is not None else self.payload
+
+    def start_configuration(self) -> np.ndarray:
+        """q0 in SI units (rad, m for joint 3)."""
+        params = manipulator_parameters()
+        if self.start_q:
+            values = np.asarray(self.start_q, dtype=float)
+            return np.where(params.is_prismatic(), values, np.deg2rad(values))
+        return params.pose(self.start_pose)
+
+    def _gain_file_problems(self) -> list[str]:
+        from shipcrane_drake.gains.design import read_gain_file
+
+        if self.gains != "file":
+            if self.gain_file:
+                return [f"gain_file: {self.gain_file!r} is given but gains is {self.gains!r}; set gains: file"]
+            return []
+        if not self.gain_file:
+            return ["gain_file: required when gains is 'file'"]
+        try:
+            read_gain_file(self.gain_file)
+        except ValueError as error:
+            return [str(error)]
+        return []
+
+    def validate(self) -> "DiagramConfig":
+        """Raises ConfigError listing every problem (field, value, what is allowed)."""
+        from shipcrane_drake.checks.config_checks import config_problems
+        from shipcrane_drake.model.manipulator import PayloadError, resolve_payload
+        from shipcrane_drake.config.schema import instance_problems
+
+        params = manipulator_parameters()
+        problems = instance_problems(self)
+        if problems:  # wrong types (API arguments): the checks below would not get far
+            raise ConfigError(problems)
+        try:
+            resolve_payload(self.payload_choice())
+        except PayloadError as error:
+            for text in getattr(error, "problems", [str(error)]):
+                if self.custom_payload is not None and text.startswith("payload"):
+                    text = "custom_payload" + text[len("payload"):]
+                problems.append(text)
+        if self.gains not in GAIN_CHOICES:
+            problems.append(f"gains: {self.gains!r} is not one of {list(GAIN_CHOICES)}")
+        if self.gains == "custom":
+            if self.custom_gains is None:
+                problems.append("custom_gains: required when gains is 'custom'")
+            else:
+                problems += self.custom_gains.validate()
+        problems += self._gain_file_problems()
+        if self.friction_table not in ("reading", "as_printed"):
+            problems.append(
+                f"friction_table: {self.friction_table!r} is not one of ['reading', 'as_printed']"
+            )
+        for name in ("plant_time_step_s", "controller_period_s", "log_period_s"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or not 0 < value <= 1.0:
+                problems.append(f"{name}: {value} must be in (0, 1] s")
+        if self.singularity_condition_limit <= 1 or not math.isfinite(self.singularity_condition_limit):
+            problems.append(
+                f"singularity_condition_limit: {self.singularity_condition_limit} must be a finite number > 1"
+            )
+        if not 0 <= self.ik_path_correction_gain * self.controller_period_s < 1:
+            problems.append(
+                f"ik_path_correction_gain: {self.ik_path_correction_gain} 1/s must be in "
+                f"[0, 1/controller_period_s)"
+            )
+        if self.start_q:
+            if len(self.start_q) != NUM_JOINTS or not all(math.isfinite(v) for v in self.start_q):
+                problems.append(f"start_q: {self.start_q} must be {NUM_JOINTS} finite numbers (deg, m for joint 3)")
+            else:
+                q = self.start_configuration()
+                lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
+                for i in np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12)):
+                    row = params.dh.rows[i]
+                    unit = "m" if row.prismatic else "deg"
+                    problems.append(
+                        f"start_q[{i}]: joint {i + 1} at {self.start_q[i]} {unit} is outside Table A.1's "
+                        f"range [{row.lower}, {row.upper}] {unit}"
+                    )
+        else:
+            try:
+                params.pose(self.start_pose)
+            except ValueError as error:
+                problems.append(str(error).replace("pose:", "start_pose:"))
+        for i, segment in enumerate(self.commands):
+            problems += segment.validate(f"commands[{i}]")
+        if self.contact is not None:
+            problems += self.contact.validate()
+        # Ship motion, bounds, start-pose singularity, the commands' replay.
+        problems += config_problems(self)[0]
+        problems += (self.runaway or RunawayLimits()).validate() + (self.faults.validate() if self.faults else [])
+        if problems:
+            raise ConfigError(problems)
+        return self

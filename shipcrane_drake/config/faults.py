@@ -1,0 +1,444 @@
+"""Sensor and model faults as scenario options (the ``faults:`` section).
+
+Each fault is off unless its group is given; an enabled fault adds its own
+named block to the diagram (``FaultWiring``), between the sensor and the
+controllers, so the default diagram is unchanged. Random faults draw from
+``numpy.random.default_rng([seed, k])`` (k fixed per block), reseeded at every
+``Simulator.Initialize()``: a run is reproducible from its scenario file.
+
+* ``encoder``: joint encoders (Sec. 2.2, item 1): quantisation, noise, bias
+  of the measured positions the PID and the gravity model use.
+* ``load_cells``: the screw load cells of joints 1-3 (Sec. 3.5.1): noise,
+  bias, dropout; a lost cell is replaced (``fallback``) by the friction model
+  of Table C.1 (the Sec. 3.7 fall-back, see ``LoadCellFallback``).
+* ``base_sensors``: inclinometers and accelerometer (Sec. 3.3): noise, bias.
+* ``payload_model``: the controller's gravity model (Eq. 3.2-3.4) has the
+  payload mass wrong by a fraction; the plant keeps the true payload.
+* ``wind``: a drag force of a gusty wind on the payload (Sec. 1.2.3).
+* ``friction_drift``: the plant's friction magnitudes drift during the run
+  (Sec. 1.2.1: temperature, wear, rain), a ramp of a scale factor.
+
+The magnitudes used in ``shipcrane faults`` are in ``data/faults.yaml``;
+docs/model.md ("Sensor and model faults") explains them.
+"""
+
+
+import copy
+import dataclasses
+import functools
+import math
+from dataclasses import field
+from typing import List, Optional
+
+from pydrake.common.yaml import yaml_load_typed
+
+from shipcrane_drake.model.parameters import DATA_DIR, NUM_JOINTS
+
+FAULTS_FILE = DATA_DIR / "faults.yaml"
+
+# name -> (unit, description) of the signals logged when a fault is enabled.
+FAULT_SIGNALS = {
+    "q_encoder": ("rad | m", "encoder reading the controllers use (with its faults)"),
+    "load_cell_measured": ("N", "load-cell reading with its faults (before the fall-back)"),
+    "load_cell_valid": ("0/1", "load cell healthy (0: lost and detected)"),
+    "load_cell_used": ("N", "load-cell signal the torque loops use (after the fall-back)"),
+    "base_tilt_measured": ("rad", "inclinometer reading with its faults [pitch, roll]"),
+    "base_acceleration_measured": ("m/s^2", "accelerometer reading with its faults"),
+    "wind_force": ("N", "wind force on the payload, world coordinates"),
+}
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _nonnegative(problems, where, name, value, unit):
+    if not _number(value) or value < 0:
+        problems.append(f"{where}.{name}: {value} must be a finite number >= 0 ({unit})")
+
+
+def _vector(problems, where, name, values, size, unit):
+    if values and (len(values) != size or not all(_number(v) for v in values)):
+        problems.append(f"{where}.{name}: {values} must be empty or {size} finite numbers ({unit})")
+
+
+@dataclasses.dataclass
+class EncoderFault:
+    """Joint encoders: q_read = Q(q + bias + noise), Q rounding to the resolution.
+
+    Attributes:
+        resolution_deg: quantum of the revolute joints (0: none).
+        resolution_m: quantum of the prismatic joint 3 (0: none).
+        noise_deg, noise_m: rms white noise before the quantiser, per sample.
+        bias: 6 offsets, deg (m for joint 3); empty: none.
+    """
+
+    resolution_deg: float = 0.0
+    resolution_m: float = 0.0
+    noise_deg: float = 0.0
+    noise_m: float = 0.0
+    bias: List[float] = field(default_factory=list)
+
+    def validate(self, where) -> list[str]:
+        problems = []
+        for name, unit in (("resolution_deg", "deg"), ("resolution_m", "m"), ("noise_deg", "deg"), ("noise_m", "m")):
+            _nonnegative(problems, where, name, getattr(self, name), unit)
+        _vector(problems, where, "bias", self.bias, NUM_JOINTS, "deg, m for joint 3")
+        return problems
+
+
+@dataclasses.dataclass
+class LoadCellFault:
+    """Load cells of joints 1-3: F_read = F + bias + noise; a lost cell reads 0.
+
+    Attributes:
+        noise_n: rms white noise, N per sample.
+        bias_n: 3 offsets, N; empty: none.
+        dropout_joints: joints (1, 2, 3) whose cell is lost at ``dropout_s``.
+        dropout_s: [start, end] of the loss, s (end may be .inf).
+        detection_delay_s: time until the loss is detected (valid -> 0).
+        fallback: on detection, feed the torque loop the Table C.1 model's
+            reading instead (Sec. 3.7 fall-back); off: it keeps the 0 N.
+    """
+
+    noise_n: float = 0.0
+    bias_n: List[float] = field(default_factory=list)
+    dropout_joints: List[int] = field(default_factory=list)
+    dropout_s: List[float] = field(default_factory=lambda: [0.0, math.inf])
+    detection_delay_s: float = 0.005
+    fallback: bool = True
+
+    def validate(self, where) -> list[str]:
+        problems = []
+        _nonnegative(problems, where, "noise_n", self.noise_n, "N")
+        _vector(problems, where, "bias_n", self.bias_n, 3, "N")
+        if any(j not in (1, 2, 3) for j in self.dropout_joints) or len(set(self.dropout_joints)) != len(self.dropout_joints):
+            problems.append(f"{where}.dropout_joints: {self.dropout_joints} must be distinct joints among 1, 2, 3")
+        pair = self.dropout_s
+        if (len(pair) != 2 or not all(isinstance(v, (int, float)) for v in pair) or not _number(pair[0])
+                or pair[0] < 0 or not pair[1] > pair[0]):
+            problems.append(f"{where}.dropout_s: {pair} must be [start, end] with 0 <= start < end (s; end may be .inf)")
+        _nonnegative(problems, where, "detection_delay_s", self.detection_delay_s, "s")
+        if not isinstance(self.fallback, bool):
+            problems.append(f"{where}.fallback: {self.fallback!r} must be true or false")
+        return problems
+
+
+@dataclasses.dataclass
+class BaseSensorFault:
+    """Inclinometers [pitch, roll] and the base accelerometer: reading + bias + noise.
+
+    Attributes:
+        tilt_noise_deg: rms per sample, each inclinometer.
+        tilt_bias_deg: [pitch, roll] offsets; empty: none.
+        acceleration_noise_m_s2: rms per sample, each axis.
+        acceleration_bias_m_s2: 3 offsets (base coordinates); empty: none.
+    """
+
+    tilt_noise_deg: float = 0.0
+    tilt_bias_deg: List[float] = field(default_factory=list)
+    acceleration_noise_m_s2: float = 0.0
+    acceleration_bias_m_s2: List[float] = field(default_factory=list)
+
+    def validate(self, where) -> list[str]:
+        problems = []
+        _nonnegative(problems, where, "tilt_noise_deg", self.tilt_noise_deg, "deg")
+        _nonnegative(problems, where, "acceleration_noise_m_s2", self.acceleration_noise_m_s2, "m/s^2")
+        _vector(problems, where, "tilt_bias_deg", self.tilt_bias_deg, 2, "deg")
+        _vector(problems, where, "acceleration_bias_m_s2", self.acceleration_bias_m_s2, 3, "m/s^2")
+        return problems
+
+
+@dataclasses.dataclass
+class PayloadModelError:
+    """The gravity model's payload: mass (and inertia) x (1 + mass_error), same COM."""
+
+    mass_error: float = 0.0
+
+    def validate(self, where) -> list[str]:
+        if not _number(self.mass_error) or not -1.0 <= self.mass_error <= 1.0:
+            return [f"{where}.mass_error: {self.mass_error} must be a fraction in [-1, 1] (e.g. 0.1: 10 % heavier)"]
+        return []
+
+
+@dataclasses.dataclass
+class WindFault:
+    """Drag of a gusty horizontal wind on the payload, F = 1/2 rho Cd A |u| u.
+
+    u = mean_speed + gust along ``direction_deg`` (from world +x towards +y);
+    the gust is a first-order (Ornstein-Uhlenbeck) process with rms
+    ``gust_std_m_s`` and correlation time ``gust_time_constant_s``, updated
+    every ``update_period_s``. Applied at the payload's COM (link 6's origin
+    without a payload).
+    """
+
+    mean_speed_m_s: float = 0.0
+    gust_std_m_s: float = 0.0
+    gust_time_constant_s: float = 3.0
+    direction_deg: float = 90.0
+    area_m2: float = 1.0
+    drag_coefficient: float = 1.05
+    air_density_kg_m3: float = 1.225
+    update_period_s: float = 0.01
+
+    def validate(self, where) -> list[str]:
+        problems = []
+        for name, unit in (("mean_speed_m_s", "m/s"), ("gust_std_m_s", "m/s"), ("area_m2", "m^2"),
+                           ("drag_coefficient", "-"), ("air_density_kg_m3", "kg/m^3")):
+            _nonnegative(problems, where, name, getattr(self, name), unit)
+        for name in ("gust_time_constant_s", "update_period_s"):
+            value = getattr(self, name)
+            if not _number(value) or value <= 0:
+                problems.append(f"{where}.{name}: {value} must be a finite number > 0 (s)")
+        if not _number(self.direction_deg):
+            problems.append(f"{where}.direction_deg: {self.direction_deg} must be a finite number (deg)")
+        return problems
+
+
+@dataclasses.dataclass
+class FrictionDrift:
+    """Plant friction magnitudes x s(t): 1 before start_s, a ramp to final_scale at end_s, then held.
+
+    Scales Eq. 3.9 (joints 1-3) and Eq. 3.10 (joints 4-6) as a whole, i.e.
+    alpha1-3 and sigma2-4 together; the controllers' models are not told.
+    """
+
+    final_scale: float = 1.0
+    start_s: float = 0.0
+    end_s: float = 30.0
+
+    def validate(self, where) -> list[str]:
+        problems = []
+        if not _number(self.final_scale) or not 0 < self.final_scale <= 10:
+            problems.append(f"{where}.final_scale: {self.final_scale} must be in (0, 10]")
+        if not (_number(self.start_s) and _number(self.end_s)) or self.start_s < 0 or self.end_s <= self.start_s:
+            problems.append(f"{where}.start_s, end_s: ({self.start_s}, {self.end_s}) must satisfy 0 <= start_s < end_s (s)")
+        return problems
+
+    def scale(self, t: float) -> float:
+        if t <= self.start_s:
+            return 1.0
+        if t >= self.end_s:
+            return self.final_scale
+        return 1.0 + (self.final_scale - 1.0) * (t - self.start_s) / (self.end_s - self.start_s)
+
+
+@dataclasses.dataclass
+class FaultConfig:
+    """The ``faults:`` section of a scenario (each group optional, off when absent)."""
+
+    seed: int = 0
+    encoder: Optional[EncoderFault] = None
+    load_cells: Optional[LoadCellFault] = None
+    base_sensors: Optional[BaseSensorFault] = None
+    payload_model: Optional[PayloadModelError] = None
+    wind: Optional[WindFault] = None
+    friction_drift: Optional[FrictionDrift] = None
+
+    GROUPS = ("encoder", "load_cells", "base_sensors", "payload_model", "wind", "friction_drift")
+
+    def validate(self, where: str = "faults") -> list[str]:
+        problems = []
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            problems.append(f"{where}.seed: {self.seed!r} must be an integer >= 0")
+        for name in self.GROUPS:
+            group = getattr(self, name)
+            if group is not None:
+                problems += group.validate(f"{where}.{name}")
+        return problems
+
+    def enabled(self) -> list[str]:
+        return [name for name in self.GROUPS if getattr(self, name) is not None]
+
+
+# --------------------------------------------------------------------------
+# Study magnitudes (data/faults.yaml)
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class StudyFault:
+    name: str = ""
+    description: str = ""
+    faults: FaultConfig = field(default_factory=FaultConfig)
+
+
+@dataclasses.dataclass
+class FaultStudyData:
+    studies: List[str] = field(default_factory=list)
+    faults: List[StudyFault] = field(default_factory=list)
+
+
+@functools.lru_cache(maxsize=None)
+def _study_data() -> FaultStudyData:
+    return yaml_load_typed(schema=FaultStudyData, filename=str(FAULTS_FILE))
+
+
+def study_faults() -> FaultStudyData:
+    """The faults and studies of ``shipcrane faults`` (a copy; data/faults.yaml)."""
+    return copy.deepcopy(_study_data())
+
+
+# --------------------------------------------------------------------------
+# Wiring into build_diagram
+# --------------------------------------------------------------------------
+class FaultWiring:
+    """Inserts the enabled faults' blocks into a diagram being built.
+
+    Each method takes the port the controller would read and returns the port
+    to connect instead (the same one when that fault is off), so that
+    ``build_diagram`` stays one line per insertion. ``loggers`` collects the
+    faults' extra logged signals (:data:`FAULT_SIGNALS`).
+    """
+
+    def __init__(self, builder, config):
+        self.builder = builder
+        self.faults = config.faults
+        self.log_period_s = config.log_period_s
+        self.period_s = config.controller_period_s
+        self.systems = {}
+        self._log_requests = []  # (name, port), loggers are added by add_loggers
+
+    def _group(self, name):
+        return None if self.faults is None else getattr(self.faults, name)
+
+    def _add(self, role, system, name):
+        system.set_name(name)
+        self.builder.AddSystem(system)
+        self.systems[role] = system
+        return system
+
+    def _log(self, name, port):
+        self._log_requests.append((name, port))
+
+    def encoder(self, q_port):
+        fault = self._group("encoder")
+        if fault is None:
+            return q_port
+        from shipcrane_drake.systems.sensor_faults import EncoderFaultBlock
+
+        block = self._add("encoder_fault", EncoderFaultBlock(fault, self.period_s, seed=(self.faults.seed, 1)),
+                          "EncoderFault")
+        self.builder.Connect(q_port, block.get_input_port(0))
+        self._log("q_encoder", block.get_output_port(0))
+        return block.get_output_port(0)
+
+    def base_sensors(self, tilt_port, acceleration_port):
+        fault = self._group("base_sensors")
+        if fault is None:
+            return tilt_port, acceleration_port
+        from shipcrane_drake.systems.sensor_faults import BaseSensorFaultBlock
+
+        block = self._add("base_sensor_fault", BaseSensorFaultBlock(fault, self.period_s, seed=(self.faults.seed, 2)),
+                          "BaseSensorFault")
+        self.builder.Connect(tilt_port, block.GetInputPort("base_tilt"))
+        self.builder.Connect(acceleration_port, block.GetInputPort("base_acceleration"))
+        tilt, acceleration = block.GetOutputPort("base_tilt"), block.GetOutputPort("base_acceleration")
+        self._log("base_tilt_measured", tilt)
+        self._log("base_acceleration_measured", acceleration)
+        return tilt, acceleration
+
+    def load_cells(self, force_port, tau_motor_port, joint_state_port, friction_parameters):
+        """The torque loops' load-cell input: faulted and, if set, the fall-back."""
+        fault = self._group("load_cells")
+        if fault is None:
+            return force_port
+        from shipcrane_drake.systems.sensor_faults import LoadCellFallback, LoadCellFaultBlock
+
+        block = self._add("load_cell_fault", LoadCellFaultBlock(fault, self.period_s, seed=(self.faults.seed, 3)),
+                          "LoadCellFault")
+        self.builder.Connect(force_port, block.get_input_port(0))
+        self._log("load_cell_measured", block.GetOutputPort("load_cell_force"))
+        self._log("load_cell_valid", block.GetOutputPort("valid"))
+        if not (fault.fallback and fault.dropout_joints):
+            return block.GetOutputPort("load_cell_force")
+        fallback = self._add("load_cell_fallback", LoadCellFallback(friction_parameters), "LoadCellFallback")
+        self.builder.Connect(block.GetOutputPort("load_cell_force"), fallback.GetInputPort("load_cell_force"))
+        self.builder.Connect(block.GetOutputPort("valid"), fallback.GetInputPort("valid"))
+        self.builder.Connect(tau_motor_port, fallback.GetInputPort("tau_motor"))
+        self.builder.Connect(joint_state_port, fallback.GetInputPort("joint_state"))
+        self._log("load_cell_used", fallback.get_output_port(0))
+        return fallback.get_output_port(0)
+
+    def gravity_model(self, controller_model):
+        """The gravity compensator's model: ``controller_model``, or it with the payload mass wrong."""
+        fault = self._group("payload_model")
+        if fault is None or fault.mass_error == 0.0:
+            return controller_model
+        return GravityModelWithMassError(controller_model, fault.mass_error)
+
+    def friction_drift(self):
+        """The JointFrictionPlant's drift (a FrictionDrift or None)."""
+        return self._group("friction_drift")
+
+    def wind(self, plant, arm):
+        fault = self._group("wind")
+        if fault is None:
+            return
+        from shipcrane_drake.systems.wind_disturbance import WindDisturbance
+
+        body, point = wind_application(plant, arm)
+        block = self._add("wind", WindDisturbance(fault, body.index(), point, seed=(self.faults.seed, 4)),
+                          "WindDisturbance")
+        self.builder.Connect(block.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+        self._log("wind_force", block.GetOutputPort("wind_force"))
+
+    def add_loggers(self) -> dict:
+        """VectorLogSinks of the faults' signals, name -> logger."""
+        from pydrake.systems.primitives import LogVectorOutput
+
+        loggers = {}
+        for name, port in self._log_requests:
+            logger = LogVectorOutput(port, self.builder, self.log_period_s)
+            logger.set_name(f"log_{name}")
+            loggers[name] = logger
+        return loggers
+
+
+class GravityModelWithMassError:
+    """A ControllerModel's G'(q) (Eq. 3.2) with the payload's mass times (1 + mass_error).
+
+    G'(q) = sum_b m_b J_b^T; the payload's term m_p J_p^T (J_p: Jacobian of
+    its COM) is added ``mass_error`` times more. Without a payload: unchanged.
+    The payload's inertia does not enter G'. (A separate plant with the
+    scaled payload would be refused above 3000 lb, yet a belief may exceed it.)
+    """
+
+    def __init__(self, model, mass_error: float):
+        from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
+
+        self.model = model
+        self.mass_error = float(mass_error)
+        plant = model.plant
+        self._plant = plant
+        self._context = plant.CreateDefaultContext()
+        self._kv = JacobianWrtVariable.kV
+        self._world = plant.world_frame()
+        self._payload = None
+        for i in range(plant.num_model_instances()):
+            instance = ModelInstanceIndex(i)
+            if plant.HasBodyNamed("payload", instance):
+                body = plant.GetBodyByName("payload", instance)
+                self._payload = (body.body_frame(), body.default_com(), body.default_mass())
+        self.total_mass_kg = model.total_mass_kg + (0.0 if self._payload is None else mass_error * self._payload[2])
+
+    def gravity_matrix(self, q):
+        G = self.model.gravity_matrix(q)
+        if self._payload is None:
+            return G
+        frame, com, mass = self._payload
+        self._plant.SetPositions(self._context, q)
+        J = self._plant.CalcJacobianTranslationalVelocity(self._context, self._kv, frame, com, self._world, self._world)
+        return G + (self.mass_error * mass) * J.T
+
+
+def wind_application(plant, arm):
+    """(body, point in body frame) where the wind acts: the payload's COM, else link 6's origin."""
+    import numpy as np
+    from pydrake.multibody.tree import ModelInstanceIndex
+
+    for i in range(plant.num_model_instances()):
+        instance = ModelInstanceIndex(i)
+        if plant.GetModelInstanceName(instance).startswith("payload_") and plant.HasBodyNamed("payload", instance):
+            body = plant.GetBodyByName("payload", instance)
+            return body, np.asarray(body.default_com(), dtype=float)
+    frame = plant.GetFrameByName("end_effector", arm)
+    return frame.body(), frame.GetFixedPoseInBodyFrame().translation()

@@ -1,0 +1,493 @@
+"""Design of the joint PID gains for any payload (Sec. 2.4.3-2.4.4), and gain files.
+
+The thesis tuned each joint "empirically" on the model of Eq. 2.13,
+q/tau = 1/(J s^2), targeting a damping ratio of ~0.7 and a closed-loop
+bandwidth about a decade below the lowest structural resonance. It printed
+only the results (Tables B.1, B.2). This module makes the procedure explicit,
+by pole placement on the same model. Per joint, with J = M_ii at the pose:
+
+* the closed loop q_measured/q_desired of Eq. 2.11 with F(s) = s has the
+  characteristic polynomial J s^3 + KD2 s^2 + Kp s + KI. It is placed at
+  J (s^2 + 2 zeta wn s + wn^2)(s + r wn): a dominant pair of damping
+  ``zeta`` and a real pole ``pole_ratio`` r times further out::
+
+      KD2 = J wn (r + 2 zeta),  Kp = J wn^2 (1 + 2 zeta r),  KI = J r wn^3
+
+* KD1 = T_D1 Kp (``kd1_time_s``, capped at KD2): KD1 only shapes the
+  response to the command (a zero of the closed loop), not its poles;
+* wn is solved for so that the closed loop's -3 dB bandwidth (Sec. 2.4.4)
+  equals ``bandwidth = 2 pi f_resonance / 10``;
+* the integral limits of Eq. 2.12 are Table B.3's: the thesis uses one set
+  "for all payloads", with both gain tables.
+
+The defaults are what Tables B.1 and B.2 themselves show (measured by
+``loop_analysis`` at pose A, docs/model.md "Gain design"): zeta 0.69-0.71 in
+every joint of both tables; T_D1 = KD1/Kp = 0.19-0.22 s in both (default
+0.2 s); the third pole r = 7.5-12.5 times the dominant pair's frequency in
+Table B.1 (1, 3, 5, 6 at 9.8-10.1; default 10, "a decade").
+``derivative_filter=True`` places the poles of the loop with the Eq. 2.10
+filter instead (4th order: the fourth pole is what the filter's 100 rad/s
+leaves, a - 2 zeta wn - r wn, which must be > 0).
+
+Without a given resonance, the lowest mode for a payload of mass m comes
+from f(m) = f0 / sqrt(1 + m / m0) (one spring carrying an arm-equivalent
+mass m0 and the payload), fitted to the two resonances the Appendix B
+bandwidths imply (10 x their mean -3 dB bandwidth at pose A): our model,
+since the designer's resonance data are not in the thesis.
+
+**Gain schedule** (:func:`scheduled_gains`, ``gains: auto``): each table
+is the design above with its own parameters (zeta, wn, r, T_D1 per joint,
+read back from its closed-loop poles at pose A; the map is one-to-one). For
+another payload those parameters are interpolated linearly in payload mass
+between the two tables (the lightest table's below 156 kg; nothing is above
+the 3000 lb rating) and the gains are designed at the payload's own J at
+pose A. The tuned payloads get their tables exactly; a payload in between
+gets damping and bandwidth between the tables' and gains scaled to its own
+inertias, instead of a blend of two tables tuned for other inertias.
+"""
+
+
+import dataclasses
+import functools
+import math
+from dataclasses import field
+from pathlib import Path
+from typing import List, Optional, Sequence, Union
+
+import numpy as np
+
+from shipcrane_drake.gains.loop_analysis import LoopGains, dominant_pair, joint_loop_transfer_functions, python_control
+from shipcrane_drake.model.parameters import DATA_DIR, NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
+
+__all__ = [
+    "DEFAULT_ZETA",
+    "DEFAULT_POLE_RATIO",
+    "DEFAULT_KD1_TIME_S",
+    "GAIN_FILE_DIR",
+    "DesignParameters",
+    "GainDesign",
+    "GainFile",
+    "gains_from_poles",
+    "implied_design",
+    "design_joint",
+    "design_gains",
+    "resonance_model",
+    "design_payload",
+    "scheduled_gains",
+    "table_gains",
+    "load_gain_file",
+    "resolve_gain_file",
+    "write_gain_file",
+]
+
+DEFAULT_ZETA = 0.7
+DEFAULT_POLE_RATIO = 10.0
+DEFAULT_KD1_TIME_S = 0.2
+DESIGN_POSE = "A"  # the thesis's tuning pose (Sec. 2.4.3, 4.3.1)
+GAIN_FILE_DIR = DATA_DIR / "gains"
+
+
+# --------------------------------------------------------------------------
+# One joint
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class DesignParameters:
+    """The closed-loop shape of one joint: dominant pair, third pole, KD1 time."""
+
+    zeta: float
+    natural_frequency_rad_s: float
+    pole_ratio: float
+    kd1_time_s: float
+
+
+def gains_from_poles(inertia: float, zeta: float, wn: float, pole_ratio: float, kd1_time_s: float,
+                     filter_pole_rad_s: Optional[float] = None) -> tuple:
+    """(Kp, KI, KD1, KD2) placing the closed-loop poles (see the module docstring)."""
+    J, r = float(inertia), float(pole_ratio)
+    if filter_pole_rad_s is None:
+        kd2 = J * wn * (r + 2 * zeta)
+        kp = J * wn**2 * (1 + 2 * zeta * r)
+        ki = J * r * wn**3
+    else:
+        # J s^4 + J a s^3 + (Kp + KD2 a) s^2 + (Kp a + KI) s + KI a
+        #   = J (s^2 + 2 zeta wn s + wn^2)(s^2 + b s + c), b = a - 2 zeta wn, c = p3 p4
+        a = float(filter_pole_rad_s)
+        p3 = r * wn
+        p4 = a - 2 * zeta * wn - p3
+        if p4 <= 0:
+            raise ValueError(
+                f"bandwidth: wn = {wn:.2f} rad/s with pole_ratio {r} leaves no room under the "
+                f"{a:g} rad/s derivative filter (need (pole_ratio + 2 zeta) wn < {a:g})")
+        b, c = a - 2 * zeta * wn, p3 * p4
+        ki = J * wn**2 * c / a
+        kp = (J * (2 * zeta * wn * c + wn**2 * b) - ki) / a
+        kd2 = (J * (c + 2 * zeta * wn * b + wn**2) - kp) / a
+    kd1 = min(kd1_time_s * kp, kd2)
+    return kp, ki, kd1, kd2
+
+
+def implied_design(inertia: float, gains: tuple) -> DesignParameters:
+    """The parameters that give ``gains`` = (Kp, KI, KD1, KD2) on J (F = s).
+
+    Inverse of :func:`gains_from_poles` (for a complex dominant pair).
+    """
+    kp, ki, kd1, kd2 = gains
+    poles = np.roots([inertia, kd2, kp, ki])
+    zeta, wn = dominant_pair(poles)
+    real = poles[np.abs(poles.imag) <= 1e-9 * np.abs(poles)]
+    if real.size != 1 or zeta >= 1.0:
+        raise ValueError("gains: the closed loop has no complex dominant pair; no pole-placement reading")
+    return DesignParameters(zeta, wn, float(-real[0].real) / wn, kd1 / kp)
+
+
+def closed_loop_bandwidth(inertia, gains, filter_pole_rad_s=None) -> float:
+    _, closed = joint_loop_transfer_functions(inertia, *gains, filter_pole_rad_s)
+    return float(python_control().bandwidth(closed))
+
+
+def design_joint(inertia: float, bandwidth_rad_s: float, zeta: float = DEFAULT_ZETA,
+                 pole_ratio: float = DEFAULT_POLE_RATIO, kd1_time_s: float = DEFAULT_KD1_TIME_S,
+                 filter_pole_rad_s: Optional[float] = None) -> tuple:
+    """(Kp, KI, KD1, KD2) with damping ``zeta`` and -3 dB bandwidth ``bandwidth_rad_s``."""
+    from scipy.optimize import brentq  # ~0.6 s to import; not needed by the schedule
+
+    def excess(wn):
+        gains = gains_from_poles(inertia, zeta, wn, pole_ratio, kd1_time_s, filter_pole_rad_s)
+        return closed_loop_bandwidth(inertia, gains, filter_pole_rad_s) - bandwidth_rad_s
+
+    low, high = bandwidth_rad_s / 50.0, bandwidth_rad_s * 2.0
+    if filter_pole_rad_s is not None:
+        high = min(high, 0.999 * filter_pole_rad_s / (pole_ratio + 2 * zeta))
+    try:
+        f_low, f_high = excess(low), excess(high)
+    except ValueError as error:
+        raise ValueError(f"bandwidth: {bandwidth_rad_s:.3g} rad/s: {error}") from None
+    if not f_low < 0 < f_high:
+        raise ValueError(
+            f"bandwidth: {bandwidth_rad_s:.3g} rad/s cannot be reached with zeta {zeta}, pole_ratio "
+            f"{pole_ratio}, kd1_time_s {kd1_time_s}"
+            + (" under the derivative filter" if filter_pole_rad_s is not None else ""))
+    wn = brentq(excess, low, high, xtol=1e-10, rtol=1e-10)
+    return gains_from_poles(inertia, zeta, wn, pole_ratio, kd1_time_s, filter_pole_rad_s)
+
+
+# --------------------------------------------------------------------------
+# Payloads, tables and the resonance model
+# --------------------------------------------------------------------------
+def design_payload(payload) -> Optional[PayloadSpec]:
+    """A payload spec from a Table A.3 name, "none", a mass (kg), a spec or mapping.
+
+    A bare mass is the Table A.3 payload nearest in mass, scaled to that mass
+    (same COM, inertia proportional to mass: the same shape, denser).
+    """
+    from shipcrane_drake.model.manipulator import resolve_payload
+
+    if payload is None:
+        return None
+    if isinstance(payload, bool):
+        raise ValueError(f"payload: expected a name, a mass in kg or a specification, got {payload!r}")
+    if isinstance(payload, (int, float, np.floating, np.integer)):
+        mass = float(payload)
+        params = manipulator_parameters()
+        if not math.isfinite(mass) or mass < 0:
+            raise ValueError(f"payload: mass must be finite and >= 0 kg, got {payload!r}")
+        if mass == 0:
+            return None
+        nearest = min((params.payload(n) for n in params.payload_names()), key=lambda p: abs(p.mass_kg - mass))
+        scale = mass / nearest.mass_kg
+        inertia = dataclasses.replace(
+            nearest.inertia_kgm2, **{k: v * scale for k, v in dataclasses.asdict(nearest.inertia_kgm2).items()})
+        spec = dataclasses.replace(nearest, name=f"{nearest.name}_scaled_{mass:.0f}kg", mass_kg=mass,
+                                   inertia_kgm2=inertia, tool="")
+        return resolve_payload(spec)
+    return resolve_payload(payload)
+
+
+def _payload_mass(spec: Optional[PayloadSpec]) -> float:
+    return 0.0 if spec is None else float(spec.mass_kg)
+
+
+def table_gains(name: str) -> LoopGains:
+    """Table B.1 ("heavy") or B.2 ("light") with Table B.3's limits."""
+    ctrl = controller_parameters()
+    gain_set = ctrl.gain_set(name)
+    return LoopGains(*(np.asarray(getattr(gain_set, f), dtype=float) for f in ("kp", "ki", "kd1", "kd2")),
+                     integral_limits=np.asarray(ctrl.integral_limits.values, dtype=float),
+                     source=f"{gain_set.source} ({gain_set.name})")
+
+
+@functools.lru_cache(maxsize=None)
+def _tuned_points() -> tuple:
+    """((mass, set name, J at pose A, [DesignParameters per joint]), ...) lightest first."""
+    from shipcrane_drake.model.controller_model import ControllerModel
+
+    params = manipulator_parameters()
+    q = params.pose(DESIGN_POSE)
+    points = []
+    for gain_set in controller_parameters().gain_sets:
+        spec = params.payload(gain_set.payload)
+        inertia = ControllerModel(spec).effective_inertia(q)
+        gains = table_gains(gain_set.name)
+        implied = [implied_design(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
+        points.append((float(spec.mass_kg), gain_set.name, inertia, implied))
+    return tuple(sorted(points, key=lambda p: p[0]))
+
+
+@functools.lru_cache(maxsize=None)
+def _implied_bandwidths() -> tuple:
+    """((mass, mean -3 dB bandwidth of the table at pose A, rad/s), ...)."""
+    out = []
+    for mass, name, inertia, _ in _tuned_points():
+        gains = table_gains(name)
+        bw = [closed_loop_bandwidth(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
+        out.append((mass, float(np.mean(bw))))
+    return tuple(out)
+
+
+def resonance_model() -> tuple[float, float]:
+    """(f0 Hz, m0 kg) of f(m) = f0 / sqrt(1 + m/m0), fitted to Appendix B's bandwidths."""
+    (m_l, bw_l), (m_h, bw_h) = _implied_bandwidths()[0], _implied_bandwidths()[-1]
+    f_l, f_h = 10 * bw_l / (2 * math.pi), 10 * bw_h / (2 * math.pi)
+    rho = (f_l / f_h) ** 2
+    m0 = (m_h - rho * m_l) / (rho - 1)
+    return f_l * math.sqrt(1 + m_l / m0), m0
+
+
+def default_resonance_hz(mass_kg: float) -> float:
+    f0, m0 = resonance_model()
+    return f0 / math.sqrt(1 + mass_kg / m0)
+
+
+# --------------------------------------------------------------------------
+# A whole arm
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class GainDesign:
+    """Designed gains and what they were designed for."""
+
+    gains: LoopGains
+    payload: str
+    payload_mass_kg: float
+    pose: str
+    q: np.ndarray
+    inertia: np.ndarray
+    zeta: float
+    resonance_hz: np.ndarray
+    bandwidth_rad_s: np.ndarray
+    pole_ratio: float
+    kd1_time_s: float
+    derivative_filter: bool
+
+
+def _per_joint(name: str, value, *, positive=True) -> np.ndarray:
+    array = np.atleast_1d(np.asarray(value, dtype=float))
+    if array.ndim != 1 or array.size not in (1, NUM_JOINTS):
+        raise ValueError(f"{name}: give one value or {NUM_JOINTS} (joints 1-6), got {array.size}")
+    if not np.all(np.isfinite(array)) or (positive and np.any(array <= 0)):
+        raise ValueError(f"{name}: values must be finite and > 0, got {array.tolist()}")
+    return np.broadcast_to(array, (NUM_JOINTS,)).copy()
+
+
+def design_gains(payload="heavy", q=None, *, pose: str = DESIGN_POSE, zeta: float = DEFAULT_ZETA,
+                 resonance_hz=None, bandwidth_rad_s=None, pole_ratio: float = DEFAULT_POLE_RATIO,
+                 kd1_time_s: float = DEFAULT_KD1_TIME_S, derivative_filter: bool = False) -> GainDesign:
+    """Gains of the thesis's structure for ``payload`` at ``q`` (default: ``pose``).
+
+    ``resonance_hz``: the lowest structural resonance, one value or one per
+    joint (default: :func:`resonance_model` at the payload's mass); the
+    bandwidth target is a decade below it unless ``bandwidth_rad_s`` is given.
+    Raises ValueError naming the bad argument.
+    """
+    from shipcrane_drake.model.controller_model import ControllerModel
+
+    if isinstance(zeta, bool) or not (isinstance(zeta, (int, float)) and 0 < zeta < 1):
+        raise ValueError(f"zeta: must be in (0, 1), got {zeta!r}")
+    for name, value in (("pole_ratio", pole_ratio), ("kd1_time_s", kd1_time_s)):
+        if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+    spec = design_payload(payload)
+    mass = _payload_mass(spec)
+    params = manipulator_parameters()
+    pose_label = pose if q is None else ""
+    q = params.pose(pose) if q is None else np.asarray(q, dtype=float)
+    inertia = ControllerModel(spec if spec is not None else "none").effective_inertia(q)
+    if bandwidth_rad_s is not None:
+        bandwidth = _per_joint("bandwidth_rad_s", bandwidth_rad_s)
+        resonance = 10 * bandwidth / (2 * math.pi)
+    else:
+        resonance = _per_joint("resonance_hz", default_resonance_hz(mass) if resonance_hz is None else resonance_hz)
+        bandwidth = 2 * math.pi * resonance / 10
+    a = controller_parameters().derivative_filter_rad_s if derivative_filter else None
+    rows = []
+    for i in range(NUM_JOINTS):
+        try:
+            rows.append(design_joint(inertia[i], bandwidth[i], zeta, pole_ratio, kd1_time_s, a))
+        except ValueError as error:
+            field_name = "bandwidth_rad_s" if bandwidth_rad_s is not None else "resonance_hz"
+            raise ValueError(f"{field_name}: joint {i + 1}: {str(error).split(': ', 1)[-1]}") from None
+    kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
+    label = "none" if spec is None else spec.name
+    gains = LoopGains(kp, ki, kd1, kd2, integral_limits=np.asarray(controller_parameters().integral_limits.values, dtype=float),
+                      source=f"designed for {label} (zeta {zeta}, bandwidth {np.round(bandwidth, 2).tolist()} rad/s)")
+    return GainDesign(gains, label, mass, pose_label, q, inertia, float(zeta),
+                      resonance, bandwidth, float(pole_ratio), float(kd1_time_s), bool(derivative_filter))
+
+
+def scheduled_gains(payload) -> LoopGains:
+    """The gain schedule (module docstring): tables at the tuned payloads, designs elsewhere.
+
+    Integral limits: Table B.3 ("all payloads").
+    """
+    from shipcrane_drake.model.controller_model import ControllerModel
+
+    spec = design_payload(payload)
+    params = manipulator_parameters()
+    for gain_set in controller_parameters().gain_sets:
+        if spec == params.payload(gain_set.payload):
+            return table_gains(gain_set.name)
+    points = _tuned_points()
+    mass = _payload_mass(spec)
+    masses = [p[0] for p in points]
+    w = float(np.clip((mass - masses[0]) / (masses[-1] - masses[0]), 0.0, 1.0))
+    inertia = ControllerModel(spec if spec is not None else "none").effective_inertia(params.pose(DESIGN_POSE))
+    rows = []
+    for i in range(NUM_JOINTS):
+        low, high = points[0][3][i], points[-1][3][i]
+        blend = {f.name: (1 - w) * getattr(low, f.name) + w * getattr(high, f.name)
+                 for f in dataclasses.fields(DesignParameters)}
+        rows.append(gains_from_poles(inertia[i], blend["zeta"], blend["natural_frequency_rad_s"],
+                                     blend["pole_ratio"], blend["kd1_time_s"]))
+    kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
+    return LoopGains(kp, ki, kd1, kd2, np.asarray(controller_parameters().integral_limits.values, dtype=float),
+                     source=f"gain schedule for {mass:g} kg (designs interpolated between Tables B.2 and B.1)")
+
+
+# --------------------------------------------------------------------------
+# Gain files
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class GainFileDesign:
+    """What a designed gain file was designed for (informative)."""
+
+    zeta: float = 0.0
+    resonance_hz: List[float] = field(default_factory=list)
+    bandwidth_rad_s: List[float] = field(default_factory=list)
+    pole_ratio: float = 0.0
+    kd1_time_s: float = 0.0
+    derivative_filter: bool = False
+    inertia: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class GainFile:
+    """A gain file (YAML): Eq. 2.11 gains and Eq. 2.12 limits for joints 1-6.
+
+    ``integral_limits`` empty: Table B.3's. Units as Tables B.1-B.3 (per
+    metre for joint 3).
+    """
+
+    name: str = ""
+    source: str = ""
+    payload: str = ""
+    payload_mass_kg: float = 0.0
+    pose: str = ""
+    q: List[float] = field(default_factory=list)
+    kp: List[float] = field(default_factory=list)
+    ki: List[float] = field(default_factory=list)
+    kd1: List[float] = field(default_factory=list)
+    kd2: List[float] = field(default_factory=list)
+    integral_limits: List[float] = field(default_factory=list)
+    design: Optional[GainFileDesign] = None
+
+    def problems(self, where: str = "gain_file") -> list[str]:
+        from shipcrane_drake.config.diagram_config import PidGains
+
+        out = PidGains(self.kp, self.ki, self.kd1, self.kd2).validate(where)
+        if self.integral_limits:
+            values = self.integral_limits
+            if len(values) != NUM_JOINTS:
+                out.append(f"{where}.integral_limits: {len(values)} values given, {NUM_JOINTS} needed (joints 1-6)")
+            elif not all(v >= 0 and not math.isnan(v) for v in values):
+                out.append(f"{where}.integral_limits: {values} must be >= 0 (inf: no limit)")
+        return out
+
+    def loop_gains(self) -> LoopGains:
+        limits = self.integral_limits or controller_parameters().integral_limits.values
+        return LoopGains(*(np.asarray(getattr(self, f), dtype=float) for f in ("kp", "ki", "kd1", "kd2")),
+                         integral_limits=np.asarray(limits, dtype=float), source=self.name or self.source)
+
+
+def resolve_gain_file(path: Union[str, Path]) -> Path:
+    """``path`` as given (relative to the working directory), or a bundled gain file's name."""
+    candidate = Path(path)
+    if candidate.is_file():
+        return candidate
+    bundled = GAIN_FILE_DIR / candidate.name
+    if candidate.parent == Path(".") and bundled.is_file():
+        return bundled
+    raise ValueError(f"gain_file: {str(path)!r} not found (a path, or one of {sorted(bundled_gain_files())})")
+
+
+def bundled_gain_files() -> list[str]:
+    return [p.name for p in sorted(GAIN_FILE_DIR.glob("*.yaml"))]
+
+
+def read_gain_file(path: Union[str, Path]) -> GainFile:
+    """Reads and checks a gain file; ValueError naming the file and the fields."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    resolved = resolve_gain_file(path)
+    try:
+        data = yaml_load_typed(schema=GainFile, filename=str(resolved))
+    except Exception as error:  # yaml_load_typed raises RuntimeError with the YAML's own message
+        message = str(error).splitlines()[0] if str(error) else type(error).__name__
+        raise ValueError(f"gain_file: {resolved}: {message}") from None
+    problems = data.problems()
+    if problems:
+        raise ValueError(f"gain_file: {resolved}: " + "; ".join(problems))
+    return data
+
+
+def load_gain_file(path: Union[str, Path]) -> LoopGains:
+    return read_gain_file(path).loop_gains()
+
+
+def _yaml_list(values: Sequence[float], digits: int = 6) -> str:
+    return "[" + ", ".join(f"{float(v):.{digits}g}" for v in values) + "]"
+
+
+def gain_file_text(design: GainDesign, name: str) -> str:
+    g = design.gains
+    lines = [
+        "# Joint PID gains of Eq. 2.11 (Kp, KI, KD1, KD2) and Eq. 2.12 limits, joints 1-6;",
+        "# units as Tables B.1-B.3 (N m/rad ...; per metre for joint 3).",
+        "# Written by `shipcrane gains design` (shipcrane_drake/gain_design.py): pole placement on",
+        "# J s^2 (Eq. 2.13) at the pose's J = diag M(q); see docs/model.md \"Gain design\".",
+        f"name: {name}",
+        "source: shipcrane gains design",
+        f"payload: {design.payload!r}",
+        f"payload_mass_kg: {design.payload_mass_kg:.6g}",
+        f"pose: {design.pose!r}",
+        f"q: {_yaml_list(design.q, 10)}",
+        f"kp: {_yaml_list(g.kp)}",
+        f"ki: {_yaml_list(g.ki)}",
+        f"kd1: {_yaml_list(g.kd1)}",
+        f"kd2: {_yaml_list(g.kd2)}",
+        f"integral_limits: {_yaml_list(g.integral_limits)}",
+        "design:",
+        f"  zeta: {design.zeta:g}",
+        f"  resonance_hz: {_yaml_list(design.resonance_hz, 4)}",
+        f"  bandwidth_rad_s: {_yaml_list(design.bandwidth_rad_s, 4)}",
+        f"  pole_ratio: {design.pole_ratio:g}",
+        f"  kd1_time_s: {design.kd1_time_s:g}",
+        f"  derivative_filter: {str(design.derivative_filter).lower()}",
+        f"  inertia: {_yaml_list(design.inertia)}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def write_gain_file(design: GainDesign, path: Union[str, Path], name: str = "") -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(gain_file_text(design, name or path.stem))
+    return path

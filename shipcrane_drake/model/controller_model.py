@@ -1,0 +1,91 @@
+"""The controller's own model of the arm (Sec. 3.2: "full knowledge of the
+manipulator's kinematics, link masses (including payload)").
+
+The controllers do not read the simulated plant: they own a separate,
+fixed-base ``MultibodyPlant`` of the arm and the payload they were told about
+(Sec. 2.4.2: the operator identifies the payload). It may differ from the
+simulated one (e.g. a payload-mass error in robustness studies). Its world
+frame is the base coordinate system (DH frame 0).
+
+Evaluations cost ~10 us each (Drake C++ behind one Python call). The model
+keeps a few contexts, each remembering the positions last set in it, so a
+query at positions just used (the IK's condition check at the new q_d is the
+next step's FK and Jacobian) reuses Drake's cached kinematics; the
+gravity compensator's queries at the measured q use another context and do
+not evict them.
+"""
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from shipcrane_drake.model.manipulator import PayloadLike, add_manipulator
+
+_NUM_CONTEXTS = 3
+
+
+class ControllerModel:
+    """Jacobian, end-effector pose and gravity matrix of the arm + payload.
+
+    Args:
+        payload: as for ``add_manipulator``.
+    """
+
+    def __init__(self, payload: PayloadLike):
+        self.plant = MultibodyPlant(0.0)
+        self.arm = add_manipulator(self.plant, payload)
+        self.plant.Finalize()
+        self._context = self.plant.CreateDefaultContext()
+        self._ee = self.plant.GetFrameByName("end_effector", self.arm)
+        self._world = self.plant.world_frame()
+        self._zero = np.zeros(3)
+        self.total_mass_kg = self.plant.CalcTotalMass(self._context)
+        # Most recently used first: [positions as bytes, context].
+        self._contexts = [[None, self.plant.CreateDefaultContext()] for _ in range(_NUM_CONTEXTS)]
+
+    def _set(self, q):
+        """A context of this model at positions q (most recently used first)."""
+        q = np.asarray(q, dtype=float)
+        key = q.tobytes()
+        contexts = self._contexts
+        entry = contexts[0]
+        if entry[0] == key:
+            return entry[1]
+        for i in range(1, len(contexts)):
+            if contexts[i][0] == key:
+                entry = contexts.pop(i)
+                contexts.insert(0, entry)
+                return entry[1]
+        entry = contexts.pop()
+        self.plant.SetPositions(entry[1], q)
+        entry[0] = key
+        contexts.insert(0, entry)
+        return entry[1]
+
+    def jacobian(self, q) -> np.ndarray:
+        """6x6 end-effector Jacobian in base coordinates, rows [angular; translational]."""
+        return self.plant.CalcJacobianSpatialVelocity(
+            self._set(q), JacobianWrtVariable.kV, self._ee, self._zero, self._world, self._world
+        )
+
+    def end_effector_pose(self, q):
+        """X_base_ee as a RigidTransform."""
+        return self._ee.CalcPoseInWorld(self._set(q))
+
+    def gravity_matrix(self, q) -> np.ndarray:
+        """G'(q) of Eq. 3.2 (6x3): the generalized force of a unit field g is G'(q) g.
+
+        sum_b m_b J_b^T = m_total J_com^T, with J_com the system's COM Jacobian.
+        """
+        J_com = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
+            self._set(q), JacobianWrtVariable.kV, self._world, self._world
+        )
+        return self.total_mass_kg * J_com.T
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q) of Eq. 2.14 (6x6)."""
+        return self.plant.CalcMassMatrix(self._set(q))
+
+    def effective_inertia(self, q) -> np.ndarray:
+        """diag M(q) (Sec. 2.4.3): kg m^2, kg for joint 3."""
+        return np.diag(self.plant.CalcMassMatrix(self._set(q))).copy()

@@ -1,0 +1,404 @@
+"""The thesis's numbers, read once from the YAML files in ``data/``.
+
+Every parameter of Garretson (2005) that the code uses is in one of
+``data/manipulator.yaml`` (Appendix A), ``data/controller.yaml`` (Appendix B),
+``data/friction.yaml`` (Appendix C and the transmission assumptions) and
+``data/ship_motion.yaml`` (Tables 4.6-4.7), each beside its table number. This
+module turns them into typed dataclasses (``pydrake.common.yaml.yaml_load_typed``)
+and a few derived quantities in SI units (radians, metres). Nothing else in the
+package types a number of the thesis.
+
+Use :func:`manipulator_parameters`, :func:`controller_parameters`,
+:func:`friction_parameters` and :func:`ship_motion_parameters`; each is cached.
+"""
+
+
+import dataclasses
+import functools
+from dataclasses import field
+from pathlib import Path
+from typing import List
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+
+DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+
+NUM_JOINTS = 6
+# Table A.3 rounds 3000 lb to 1360.78 kg (3000 lb = 1360.777 kg): mass limits in
+# lb are compared with this tolerance.
+MASS_TOLERANCE_KG = 0.01
+PRISMATIC_JOINT_INDEX = 2  # joint 3 (0-based index 2) is the arm extension
+
+
+# --------------------------------------------------------------------------
+# Appendix A
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class DhRow:
+    """One row of Table A.1 (angles in degrees, lengths in metres)."""
+
+    joint: int = 0
+    axis_name: str = ""
+    alpha_deg: float = 0.0
+    a_m: float = 0.0
+    theta_deg: float = 0.0
+    d_m: float = 0.0
+    prismatic: bool = False
+    lower: float = 0.0  # deg for revolute joints, m for the prismatic joint
+    upper: float = 0.0
+
+
+@dataclasses.dataclass
+class Tool:
+    """A tool length a6 of Table A.1 and the payloads it carries."""
+
+    name: str = ""
+    a6_m: float = 0.0
+    max_payload_lb: float = 0.0
+
+
+@dataclasses.dataclass
+class DhTable:
+    source: str = ""
+    rows: List[DhRow] = field(default_factory=list)
+    tools: List[Tool] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class InertiaEntries:
+    """Inertia tensor entries about the COM (kg m^2), tensor convention."""
+
+    ixx: float = 0.0
+    iyy: float = 0.0
+    izz: float = 0.0
+    ixy: float = 0.0
+    iyz: float = 0.0
+    ixz: float = 0.0
+
+    def matrix(self) -> np.ndarray:
+        return np.array(
+            [
+                [self.ixx, self.ixy, self.ixz],
+                [self.ixy, self.iyy, self.iyz],
+                [self.ixz, self.iyz, self.izz],
+            ]
+        )
+
+
+@dataclasses.dataclass
+class LinkInertia:
+    """One row of Table A.2: mass, COM and inertia in DH frame ``link``."""
+
+    link: int = 0
+    mass_kg: float = 0.0
+    com_m: List[float] = field(default_factory=list)
+    inertia_kgm2: InertiaEntries = field(default_factory=InertiaEntries)
+    as_printed: str = ""
+
+
+@dataclasses.dataclass
+class LinkTable:
+    source: str = ""
+    rows: List[LinkInertia] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class PayloadSpec:
+    """A payload rigidly held at the end-effector.
+
+    ``com_m`` and ``inertia_kgm2`` are in the coordinate system of link 6 (DH
+    frame 6, origin at the end-effector), inertia about the payload's COM, as
+    in Table A.3. ``tool`` picks the tool length a6 ("standard" 0.508 m or
+    "heavy" 0.381 m); left empty it follows Table A.1's rule by mass.
+    """
+
+    name: str = "user"
+    mass_kg: float = 0.0
+    com_m: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    inertia_kgm2: InertiaEntries = field(default_factory=InertiaEntries)
+    tool: str = ""
+
+
+@dataclasses.dataclass
+class PayloadTable:
+    source: str = ""
+    rows: List[PayloadSpec] = field(default_factory=list)
+    max_payload_lb: float = 0.0
+
+
+@dataclasses.dataclass
+class NamedPose:
+    """A joint configuration: degrees for revolute joints, metres for joint 3."""
+
+    name: str = ""
+    q: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class JointSpeedLimits:
+    """Largest joint speeds, deg/s (m/s for joint 3): our assumption (manipulator.yaml)."""
+
+    source: str = ""
+    values: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class ManipulatorParameters:
+    dh: DhTable = field(default_factory=DhTable)
+    links: LinkTable = field(default_factory=LinkTable)
+    payloads: PayloadTable = field(default_factory=PayloadTable)
+    poses: List[NamedPose] = field(default_factory=list)
+    gravity_m_s2: float = 0.0
+    lb_to_kg: float = 0.0
+    joint_speed_limits: JointSpeedLimits = field(default_factory=JointSpeedLimits)
+
+    # ---- derived quantities, SI units ------------------------------------
+    def is_prismatic(self) -> np.ndarray:
+        return np.array([row.prismatic for row in self.dh.rows])
+
+    def _to_si(self, values_deg_or_m) -> np.ndarray:
+        values = np.asarray(values_deg_or_m, dtype=float)
+        return np.where(self.is_prismatic(), values, np.deg2rad(values))
+
+    def joint_lower_limits(self) -> np.ndarray:
+        """Table A.1 ranges, rad (m for joint 3)."""
+        return self._to_si([row.lower for row in self.dh.rows])
+
+    def joint_upper_limits(self) -> np.ndarray:
+        return self._to_si([row.upper for row in self.dh.rows])
+
+    def tool(self, name: str) -> Tool:
+        for tool in self.dh.tools:
+            if tool.name == name:
+                return tool
+        raise ValueError(
+            f"tool: unknown tool {name!r}; valid tools are "
+            f"{[t.name for t in self.dh.tools]}"
+        )
+
+    def tool_for_mass(self, mass_kg: float) -> Tool:
+        """Table A.1's rule: the shortest-capacity tool that carries the mass."""
+        for tool in sorted(self.dh.tools, key=lambda t: t.max_payload_lb):
+            if mass_kg <= tool.max_payload_lb * self.lb_to_kg + MASS_TOLERANCE_KG:
+                return tool
+        raise ValueError(
+            f"payload mass {mass_kg:.1f} kg exceeds the largest rated payload "
+            f"({self.max_payload_kg():.1f} kg = {self.payloads.max_payload_lb:g} lb, Sec. 2.2)"
+        )
+
+    def max_payload_kg(self) -> float:
+        return self.payloads.max_payload_lb * self.lb_to_kg
+
+    def dh_arrays(self, a6_m: float):
+        """(alpha rad, a m, theta rad, d m) arrays of Table A.1 with tool a6."""
+        alpha = np.deg2rad([row.alpha_deg for row in self.dh.rows])
+        a = np.array([row.a_m for row in self.dh.rows], dtype=float)
+        a[5] = a6_m
+        theta = np.deg2rad([row.theta_deg for row in self.dh.rows])
+        d = np.array([row.d_m for row in self.dh.rows], dtype=float)
+        return alpha, a, theta, d
+
+    def payload(self, name: str) -> PayloadSpec:
+        for payload in self.payloads.rows:
+            if payload.name == name:
+                return payload
+        raise KeyError(name)
+
+    def payload_names(self) -> List[str]:
+        return [p.name for p in self.payloads.rows]
+
+    def pose(self, name: str) -> np.ndarray:
+        """A named pose in SI units (rad, m for joint 3)."""
+        for pose in self.poses:
+            if pose.name == name:
+                return self._to_si(pose.q)
+        raise ValueError(
+            f"pose: unknown pose {name!r}; valid poses are {[p.name for p in self.poses]}"
+        )
+
+
+# --------------------------------------------------------------------------
+# Appendix B
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class PidGainSet:
+    """PID gains of Eq. 2.11 for joints 1-6 (N m/rad ..., N/m for joint 3)."""
+
+    name: str = ""
+    source: str = ""
+    payload: str = ""
+    kp: List[float] = field(default_factory=list)
+    ki: List[float] = field(default_factory=list)
+    kd1: List[float] = field(default_factory=list)
+    kd2: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class IntegralLimits:
+    source: str = ""
+    values: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class TorquePiGains:
+    source: str = ""
+    kp: List[float] = field(default_factory=list)
+    ki: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class FriedlandParkGains:
+    source: str = ""
+    mu: List[float] = field(default_factory=list)
+    k: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class ControllerParameters:
+    derivative_filter_rad_s: float = 0.0
+    gain_sets: List[PidGainSet] = field(default_factory=list)
+    integral_limits: IntegralLimits = field(default_factory=IntegralLimits)
+    torque_pi: TorquePiGains = field(default_factory=TorquePiGains)
+    friedland_park: FriedlandParkGains = field(default_factory=FriedlandParkGains)
+
+    def gain_set(self, name: str) -> PidGainSet:
+        for gains in self.gain_sets:
+            if gains.name == name:
+                return gains
+        raise ValueError(
+            f"gains: unknown gain set {name!r}; valid sets are "
+            f"{[g.name for g in self.gain_sets]}"
+        )
+
+
+# --------------------------------------------------------------------------
+# Appendix C and transmissions
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class LoadDependentFriction:
+    """Table C.1, Eq. 3.9 (motor side), joints 1-3."""
+
+    source: str = ""
+    alpha1: List[float] = field(default_factory=list)
+    alpha2: List[float] = field(default_factory=list)
+    alpha3: List[float] = field(default_factory=list)
+    beta1: List[float] = field(default_factory=list)
+    beta2: List[float] = field(default_factory=list)
+    beta3: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class SigmaSet:
+    """Eq. 3.10 parameters, joints 4-6."""
+
+    sigma1: List[float] = field(default_factory=list)
+    sigma2: List[float] = field(default_factory=list)
+    sigma3: List[float] = field(default_factory=list)
+    sigma4: List[float] = field(default_factory=list)
+
+    def as_arrays(self):
+        return tuple(
+            np.asarray(v, dtype=float)
+            for v in (self.sigma1, self.sigma2, self.sigma3, self.sigma4)
+        )
+
+
+@dataclasses.dataclass
+class TorqueDependentFriction:
+    """Table C.2: the as-printed values and the reading we simulate."""
+
+    source: str = ""
+    as_printed: SigmaSet = field(default_factory=SigmaSet)
+    reading: SigmaSet = field(default_factory=SigmaSet)
+
+    def sigma_set(self, name: str) -> SigmaSet:
+        if name not in ("reading", "as_printed"):
+            raise ValueError(
+                f"friction_table: unknown Table C.2 set {name!r}; valid sets are "
+                "['reading', 'as_printed']"
+            )
+        return getattr(self, name)
+
+
+@dataclasses.dataclass
+class Transmission:
+    """Screw transmissions of joints 1-3 (assumed, Eq. 3.11)."""
+
+    source: str = ""
+    gear_ratio_r: List[float] = field(default_factory=list)
+    screw_lead_m: List[float] = field(default_factory=list)
+    lever_arm_m: List[float] = field(default_factory=list)
+
+    def screw_ratio(self) -> np.ndarray:
+        """2 pi r / L of Eq. 3.11: screw force per motor torque (1/m)."""
+        return 2 * np.pi * np.asarray(self.gear_ratio_r) / np.asarray(self.screw_lead_m)
+
+    def joint_ratio(self) -> np.ndarray:
+        """Joint effort per motor torque for joints 1-3.
+
+        Joints 1-2 (revolute): N m per N m, the screw force times the lever.
+        Joint 3 (prismatic): N per N m, the screw force itself.
+        """
+        lever = np.concatenate([np.asarray(self.lever_arm_m, dtype=float), [1.0]])
+        return self.screw_ratio() * lever
+
+    def lever_per_joint(self) -> np.ndarray:
+        """Joint effort per screw force: lever (m) for joints 1-2, 1 for joint 3."""
+        return np.concatenate([np.asarray(self.lever_arm_m, dtype=float), [1.0]])
+
+
+@dataclasses.dataclass
+class FrictionParameters:
+    load_dependent: LoadDependentFriction = field(default_factory=LoadDependentFriction)
+    torque_dependent: TorqueDependentFriction = field(
+        default_factory=TorqueDependentFriction
+    )
+    transmission: Transmission = field(default_factory=Transmission)
+
+
+# --------------------------------------------------------------------------
+# Tables 4.6-4.7
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class ShipMotionParameters:
+    source: str = ""
+    pitch_amplitude_deg: float = 0.0
+    pitch_period_s: float = 0.0
+    roll_amplitude_deg: float = 0.0
+    roll_period_s: float = 0.0
+    longitudinal_amplitude_g: float = 0.0
+    transverse_amplitude_g: float = 0.0
+    vertical_amplitude_g: float = 0.0
+    acceleration_period_s: float = 0.0
+
+
+# --------------------------------------------------------------------------
+# Loaders
+# --------------------------------------------------------------------------
+def _load(schema, filename):
+    return yaml_load_typed(schema=schema, filename=str(DATA_DIR / filename))
+
+
+@functools.lru_cache(maxsize=None)
+def manipulator_parameters() -> ManipulatorParameters:
+    """Appendix A (Tables A.1-A.3) and the named poses."""
+    return _load(ManipulatorParameters, "manipulator.yaml")
+
+
+@functools.lru_cache(maxsize=None)
+def controller_parameters() -> ControllerParameters:
+    """Appendix B (Tables B.1-B.5) and the Eq. 2.10 filter pole."""
+    return _load(ControllerParameters, "controller.yaml")
+
+
+@functools.lru_cache(maxsize=None)
+def friction_parameters() -> FrictionParameters:
+    """Appendix C (Tables C.1-C.2) and the assumed transmissions."""
+    return _load(FrictionParameters, "friction.yaml")
+
+
+@functools.lru_cache(maxsize=None)
+def ship_motion_parameters() -> ShipMotionParameters:
+    """Tables 4.6-4.7."""
+    return _load(ShipMotionParameters, "ship_motion.yaml")

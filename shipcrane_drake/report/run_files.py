@@ -1,0 +1,100 @@
+"""Writing and reading a run's results: metrics.json and timeseries.npz.
+
+Files are written atomically (a temporary file in the same folder, then
+``os.replace``), so a reader never sees half a file.
+
+``timeseries.npz`` holds, for every logged signal NAME, the arrays
+``NAME`` (samples x width) and ``NAME__t`` (sample times, s), plus the
+derived errors (``error__t``, ``error__translational_m``,
+``error__orientation_deg`` and, for resolution studies,
+``error__axis_error_m``), and ``__units__``/``__descriptions__`` (JSON text).
+"""
+
+import dataclasses
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from shipcrane_drake.diagram.builder import LOGGED_SIGNALS
+from shipcrane_drake.config.faults import FAULT_SIGNALS
+
+METRICS_FILE = "metrics.json"
+TIMESERIES_FILE = "timeseries.npz"
+
+
+def _atomic_write(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            write(stream)
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+
+
+def _json_default(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def write_json(path: Path, data: dict) -> None:
+    text = json.dumps(data, indent=2, default=_json_default, allow_nan=True)
+    _atomic_write(Path(path), lambda stream: stream.write(text.encode()))
+
+
+def write_run(run, out_dir: Path) -> list[Path]:
+    """Writes metrics.json and timeseries.npz of a StudyRun into ``out_dir``."""
+    out_dir = Path(out_dir)
+    arrays = {}
+    for name, (t, values) in run.result.signals.items():
+        arrays[name] = values
+        arrays[f"{name}__t"] = t
+    for key, values in run.errors.items():
+        arrays["error__t" if key == "t" else f"error__{key}"] = values
+    if run.extraction is not None:
+        for key in ("kept", "filtered_estimate", "predicted_friction", "error_percent"):
+            if hasattr(run.extraction, key):
+                arrays[f"extraction__{key}"] = np.asarray(getattr(run.extraction, key))
+    units = {name: spec[2] for name, spec in LOGGED_SIGNALS.items()}
+    descriptions = {name: spec[3] for name, spec in LOGGED_SIGNALS.items()}
+    units.update(error__translational_m="m", error__orientation_deg="deg", error__axis_error_m="m")
+    units.update({name: spec[0] for name, spec in FAULT_SIGNALS.items()})
+    descriptions.update({name: spec[1] for name, spec in FAULT_SIGNALS.items()})
+    arrays["__units__"] = np.array(json.dumps(units))
+    arrays["__descriptions__"] = np.array(json.dumps(descriptions))
+    timeseries = out_dir / TIMESERIES_FILE
+    _atomic_write(timeseries, lambda stream: np.savez_compressed(stream, **arrays))
+    metrics = out_dir / METRICS_FILE
+    write_json(metrics, run.metrics)
+    return [metrics, timeseries]
+
+
+@dataclasses.dataclass
+class RunRecord:
+    """A run read back from its folder."""
+
+    directory: Path
+    metrics: dict
+    series: dict
+    units: dict
+
+    def signal(self, name: str):
+        return self.series[f"{name}__t"], self.series[name]
+
+
+def load_run(directory: Path) -> RunRecord:
+    directory = Path(directory)
+    metrics = json.loads((directory / METRICS_FILE).read_text())
+    with np.load(directory / TIMESERIES_FILE) as data:
+        series = {key: data[key] for key in data.files if not key.startswith("__")}
+        units = json.loads(str(data["__units__"]))
+    return RunRecord(directory, metrics, series, units)
