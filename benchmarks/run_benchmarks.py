@@ -67,7 +67,7 @@ MOVE_S = 5.0
 def _config(case):
     from shipcrane_drake.config.diagram_config import DiagramConfig
     from shipcrane_drake.model.ship_motion import thesis_ship_motion
-    from shipcrane_drake.systems.joystick import CommandSegment
+    from shipcrane_drake.config.commands import CommandSegment
 
     if case.startswith("scenario:"):
         from shipcrane_drake.scenarios.schema import load_scenario

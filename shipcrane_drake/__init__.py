@@ -6,6 +6,7 @@ Manipulator in a Dynamic Environment" (MIT S.M. thesis).
 
 __version__ = "0.1.0"
 
-from shipcrane_drake.model.manipulator import PayloadError, add_manipulator  # noqa: E402
+from shipcrane_drake.errors import PayloadError, UserInputError  # noqa: E402
+from shipcrane_drake.model.manipulator import add_manipulator  # noqa: E402
 
-__all__ = ["__version__", "add_manipulator", "PayloadError"]
+__all__ = ["__version__", "add_manipulator", "PayloadError", "UserInputError"]

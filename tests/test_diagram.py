@@ -8,7 +8,7 @@ from shipcrane_drake.diagram.builder import LOGGED_SIGNALS, build_diagram
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.manipulator import arm_tool
 from shipcrane_drake.diagram.simulate import simulate, tracking_errors
-from shipcrane_drake.systems.joystick import CommandSegment
+from shipcrane_drake.config.commands import CommandSegment
 
 BLOCKS = [
     "JoystickRateSource",

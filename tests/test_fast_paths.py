@@ -14,7 +14,8 @@ from shipcrane_drake.systems.friedland_park import (
     _mean_slope_of_power_scalar,
     mean_slope_of_power,
 )
-from shipcrane_drake.systems.joystick import CommandSegment, JoystickRateSource
+from shipcrane_drake.config.commands import CommandSegment
+from shipcrane_drake.systems.joystick import JoystickRateSource
 from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK, _singular_values, _solve
 
 

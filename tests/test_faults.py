@@ -28,7 +28,7 @@ from shipcrane_drake.model.parameters import friction_parameters, manipulator_pa
 from shipcrane_drake.scenarios.schema import ScenarioError, load_scenario
 from shipcrane_drake.diagram.simulate import simulate
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
-from shipcrane_drake.systems.joystick import CommandSegment
+from shipcrane_drake.config.commands import CommandSegment
 from shipcrane_drake.systems.wind_disturbance import WindDisturbance
 
 FAULT_BLOCKS = {"EncoderFault", "LoadCellFault", "LoadCellFallback", "BaseSensorFault", "WindDisturbance"}

@@ -27,7 +27,7 @@ import yaml
 
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.scenarios.schema import Scenario, ScenarioError, bundled_scenarios, load_scenario
-from shipcrane_drake.config.schema import _hints, _unwrap_optional
+from shipcrane_drake.schema import _hints, _unwrap_optional
 
 SEED = 20050408
 PER_CATEGORY = 48  # x 11 categories = 528 documents

@@ -13,7 +13,7 @@ import pytest
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig, PidGains
 from shipcrane_drake.checks.config_checks import check_scenario_text
-from shipcrane_drake.systems.joystick import CommandSegment
+from shipcrane_drake.config.commands import CommandSegment
 
 
 def errors_of(text: str) -> list:
@@ -289,11 +289,11 @@ def test_yaml_syntax_errors_give_line_and_column(tmp_path, capsys):
 
 
 def test_debug_shows_the_traceback_otherwise_none(tmp_path, capsys):
-    from shipcrane_drake.cli.main import UsageError
+    from shipcrane_drake.errors import UserInputError
 
     assert main(["run", "no-such-study"]) == 2
     assert "Traceback" not in capsys.readouterr().err
-    with pytest.raises(UsageError):
+    with pytest.raises(UserInputError):
         main(["--debug", "run", "no-such-study"])
 
 
@@ -327,7 +327,7 @@ def test_yaml_load_typed_errors_are_translated_to_field_and_line():
     from pydrake.common.yaml import yaml_load_typed
 
     from shipcrane_drake.scenarios.schema import Scenario
-    from shipcrane_drake.config.schema import check_document, translate_loader_error
+    from shipcrane_drake.schema import check_document, translate_loader_error
 
     text = "name: x\ndiagram:\n  payload: light\n  colour: red\n"
     with pytest.raises(RuntimeError) as raised:

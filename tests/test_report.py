@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from shipcrane_drake.cli.run import InputError
+from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.report import Document, measure_findings, run_job, run_report
 from shipcrane_drake.scenarios.schema import load_scenario
 
@@ -70,10 +70,10 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
 
 def test_non_empty_out_dir_is_refused_without_overwrite(tmp_path):
     (tmp_path / "old.txt").write_text("keep me")
-    with pytest.raises(InputError, match="not empty.*--overwrite"):
+    with pytest.raises(UserInputError, match="not empty.*--overwrite"):
         run_report(tmp_path, quick=True, studies=["resolution"])
     assert (tmp_path / "old.txt").read_text() == "keep me"
-    with pytest.raises(InputError, match="not a bundled scenario"):
+    with pytest.raises(UserInputError, match="not a bundled scenario"):
         run_report(tmp_path / "new", quick=True, studies=["no-such-study"])
 
 

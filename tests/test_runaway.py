@@ -22,7 +22,7 @@ from shipcrane_drake.config.runaway import (
 from shipcrane_drake.scenarios.schema import load_scenario
 from shipcrane_drake.diagram.simulate import simulate
 from shipcrane_drake.studies.run import run_study
-from shipcrane_drake.systems.joystick import CommandSegment
+from shipcrane_drake.config.commands import CommandSegment
 
 
 def heavy_study(duration_s=0.6, **runaway):

@@ -6,7 +6,7 @@ import textwrap
 
 import pytest
 
-from shipcrane_drake.cli.run import apply_override, validate_file
+from shipcrane_drake.cli.run import check_file, validate_file
 from shipcrane_drake.scenarios.schema import bundled_scenarios, load_scenario, repeatability_commands, square_wave_commands
 
 STUDIES = ["heavy-payload", "light-payload", "resolution", "repeatability", "ship-motion", "friction-extraction"]
@@ -105,16 +105,13 @@ def test_cli_run_rejects_bad_input_with_exit_code_2(tmp_path):
 
 
 def test_set_override_checks_types():
-    scenario = load_scenario("resolution")
-    apply_override(scenario, "duration_s=4")
-    assert scenario.duration_s == 4
-    apply_override(scenario, "diagram.friction_compensation=false")
-    assert scenario.diagram.friction_compensation is False
-    from shipcrane_drake.cli.run import InputError
-
-    with pytest.raises(InputError, match="expected true or false"):
-        apply_override(scenario, "diagram.plant_friction=maybe")
-
+    report = check_file("resolution", ["duration_s=4", "diagram.friction_compensation=false"])
+    assert not report.errors
+    assert report.scenario.duration_s == 4
+    assert report.scenario.diagram.friction_compensation is False
+    report = check_file("resolution", ["diagram.plant_friction=maybe"])
+    assert report.scenario is None or report.errors
+    assert any("diagram.plant_friction" in e and "true or false" in e for e in report.errors), report.errors
 
 def test_a_user_scenario_file_runs(tmp_path):
     path = tmp_path / "crate.yaml"

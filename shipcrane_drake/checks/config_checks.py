@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shipcrane_drake.config.schema import DocumentCheck, build, check_document, instance_problems, translate_loader_error
+from shipcrane_drake.schema import DocumentCheck, build, check_document, instance_problems, translate_loader_error
 
 # ---- thresholds of "absurd" input (errors); our choices, docs/model.md ------
 MAX_SEGMENT_S = 3600.0  # one segment's motion or settling time
@@ -243,7 +243,7 @@ def scenario_extra_problems(scenario) -> list:
 
 def scenario_warnings(scenario) -> list:
     """Warnings of a valid scenario: its ship motion and every variant's commands."""
-    from shipcrane_drake.config.diagram_config import ConfigError
+    from shipcrane_drake.errors import ConfigError
 
     out = []
     if scenario.ship_motion_spec is not None:

@@ -34,7 +34,7 @@ import numpy as np
 
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
-from shipcrane_drake.systems.joystick import CommandSegment, peak_speed, profile_scale
+from shipcrane_drake.config.commands import CommandSegment, peak_speed, profile_scale
 from shipcrane_drake.systems.resolved_rate_ik import orientation_error, rotation_exp
 
 PATH_STEP_M = 0.005  # replay step along a Cartesian path, m (and rad of rotation)

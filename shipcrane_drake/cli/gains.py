@@ -11,7 +11,7 @@ P is a Table A.3 name (heavy, light), none, a mass in kg (the nearest
 Table A.3 payload scaled to it), or a YAML file: a payload specification
 (name, mass_kg, com_m, inertia_kgm2) or a scenario file whose
 diagram.custom_payload (or diagram.payload) is used. Input errors raise
-``cli.UsageError`` (exit 2, no traceback).
+``errors.UserInputError`` (exit 2, no traceback).
 """
 
 from __future__ import annotations
@@ -21,11 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-
-def _usage_error(message: str):
-    from shipcrane_drake.cli.main import UsageError
-
-    return UsageError(message)
+from shipcrane_drake.errors import UserInputError
 
 
 def parse_payload(text: str):
@@ -39,17 +35,17 @@ def parse_payload(text: str):
         import yaml
 
         if not path.is_file():
-            raise _usage_error(f"--payload: file {text!r} not found")
+            raise UserInputError(f"--payload: file {text!r} not found")
         try:
             data = yaml.safe_load(path.read_text())
         except yaml.YAMLError as error:
-            raise _usage_error(f"--payload: {text}: not valid YAML ({error})") from None
+            raise UserInputError(f"--payload: {text}: not valid YAML ({error})") from None
         if isinstance(data, dict) and isinstance(data.get("diagram"), dict):
             diagram = data["diagram"]
             return diagram.get("custom_payload") or diagram.get("payload", "heavy")
         if isinstance(data, dict):
             return data
-        raise _usage_error(f"--payload: {text}: expected a payload specification or a scenario file")
+        raise UserInputError(f"--payload: {text}: expected a payload specification or a scenario file")
     return text
 
 
@@ -63,21 +59,21 @@ def parse_pose(tokens):
         try:
             return params.pose(tokens[0]), tokens[0]
         except ValueError as error:
-            raise _usage_error(str(error).replace("pose:", "--pose:")) from None
+            raise UserInputError(str(error).replace("pose:", "--pose:")) from None
     if len(tokens) != NUM_JOINTS:
-        raise _usage_error(f"--pose: give a pose name or {NUM_JOINTS} joint values (deg, m for joint 3), "
+        raise UserInputError(f"--pose: give a pose name or {NUM_JOINTS} joint values (deg, m for joint 3), "
                            f"got {len(tokens)}")
     try:
         values = np.array([float(t) for t in tokens])
     except ValueError:
-        raise _usage_error(f"--pose: {tokens} are not numbers") from None
+        raise UserInputError(f"--pose: {tokens} are not numbers") from None
     if not np.all(np.isfinite(values)):
-        raise _usage_error(f"--pose: {tokens} must be finite")
+        raise UserInputError(f"--pose: {tokens} must be finite")
     q = np.where(params.is_prismatic(), values, np.deg2rad(values))
     lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
     for i in np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12)):
         row = params.dh.rows[i]
-        raise _usage_error(f"--pose: joint {i + 1} at {values[i]:g} is outside Table A.1's range "
+        raise UserInputError(f"--pose: joint {i + 1} at {values[i]:g} is outside Table A.1's range "
                            f"[{row.lower}, {row.upper}] {'m' if row.prismatic else 'deg'}")
     return q, ""
 
@@ -97,7 +93,7 @@ def _resolve_gains(choice: str, payload):
 def cmd_analyse(args) -> int:
     from shipcrane_drake.gains.design import design_payload
     from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
-    from shipcrane_drake.model.manipulator import PayloadError
+    from shipcrane_drake.errors import PayloadError
 
     try:
         payload = design_payload(parse_payload(args.payload))
@@ -105,7 +101,7 @@ def cmd_analyse(args) -> int:
         gains = _resolve_gains(args.gains, payload)
         analysis = analyse_gains(payload if payload is not None else "none", q, gains, pose_label=pose_label)
     except (PayloadError, ValueError) as error:
-        raise _usage_error(_argument_name(str(error))) from error
+        raise UserInputError(_argument_name(str(error))) from error
     print(format_analysis(analysis))
     if args.out and not args.no_plots:
         from shipcrane_drake.viz.plots.loop_plots import save_loop_figures
@@ -127,7 +123,7 @@ def _argument_name(message: str) -> str:
 def cmd_design(args) -> int:
     from shipcrane_drake.gains.design import design_gains, design_payload, gain_file_text, write_gain_file
     from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
-    from shipcrane_drake.model.manipulator import PayloadError
+    from shipcrane_drake.errors import PayloadError
 
     try:
         payload_arg = parse_payload(args.payload)
@@ -139,7 +135,7 @@ def cmd_design(args) -> int:
         payload = design_payload(payload_arg)
         analysis = analyse_gains(payload if payload is not None else "none", q, design.gains, pose_label=pose_label)
     except (PayloadError, ValueError) as error:
-        raise _usage_error(_argument_name(str(error))) from error
+        raise UserInputError(_argument_name(str(error))) from error
     print(_design_table(design), flush=True)
     print()
     print(format_analysis(analysis))

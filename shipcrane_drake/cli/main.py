@@ -31,24 +31,20 @@ import sys
 from pathlib import Path
 
 from shipcrane_drake import __version__
+from shipcrane_drake.errors import UserInputError
 
 EXIT_USAGE = 2
 EXIT_INTERNAL = 4  # an unexpected error (a bug): 1 is "targets missed", 3 a runaway stop
 
 
-class UsageError(Exception):
-    """A problem with what the user asked for: reported without a traceback."""
-
-
 def _cmd_summary(args) -> int:
-    from shipcrane_drake.model.manipulator import PayloadError
     from shipcrane_drake.analysis.model_summary import format_summary, payloads_for_summary, summarize
 
     payloads = args.payload or payloads_for_summary()
     try:
         summaries = [summarize(p, pose=args.pose) for p in payloads]
-    except (PayloadError, ValueError) as error:
-        raise UsageError(str(error)) from error
+    except ValueError as error:  # an unknown pose name is a plain ValueError
+        raise UserInputError(str(error)) from error
     print(format_summary(summaries))
     return 0
 
@@ -75,14 +71,13 @@ def _cmd_diagram(args) -> int:
 
 def _cmd_feasibility(args) -> int:
     from shipcrane_drake.analysis.feasibility import pose_feasibility
-    from shipcrane_drake.model.manipulator import PayloadError
 
     try:
         for payload in args.payload or ["heavy", "light"]:
             print(pose_feasibility(payload, args.pose, args.speed).text())
             print()
-    except (PayloadError, ValueError) as error:
-        raise UsageError(str(error)) from error
+    except ValueError as error:  # an unknown pose name is a plain ValueError
+        raise UserInputError(str(error)) from error
     return 0
 
 
@@ -109,37 +104,24 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from shipcrane_drake.cli.run import InputError, run_scenario_command
-    from shipcrane_drake.config.diagram_config import ConfigError
-    from shipcrane_drake.scenarios.schema import ScenarioError
+    from shipcrane_drake.cli.run import run_scenario_command
 
-    try:
-        return run_scenario_command(args)
-    except (InputError, ConfigError, ScenarioError) as error:
-        raise UsageError(str(error)) from error
+    return run_scenario_command(args)
 
 
 def _cmd_report(args) -> int:
-    from shipcrane_drake.cli.run import InputError
     from shipcrane_drake.report.report import run_report
 
-    try:
-        return run_report(
-            Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study,
-            replays=not args.no_replays,
-        )
-    except InputError as error:
-        raise UsageError(str(error)) from error
+    return run_report(
+        Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study,
+        replays=not args.no_replays,
+    )
 
 
 def _cmd_teleop(args) -> int:
-    from shipcrane_drake.cli.run import InputError
     from shipcrane_drake.cli.view import teleop_command
 
-    try:
-        return teleop_command(args)
-    except InputError as error:
-        raise UsageError(str(error)) from error
+    return teleop_command(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -226,9 +208,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_gains_commands(commands)
 
-    from shipcrane_drake.report.fault_study import add_parser as add_fault_study_parser
+    from shipcrane_drake.cli.faults import add_faults_command
 
-    add_fault_study_parser(commands)
+    add_faults_command(commands)
     return parser
 
 
@@ -240,7 +222,7 @@ def main(argv=None) -> int:
         return EXIT_USAGE
     try:
         return args.func(args)
-    except UsageError as error:
+    except UserInputError as error:
         if args.debug:
             raise
         print(f"shipcrane: error: {error}", file=sys.stderr)

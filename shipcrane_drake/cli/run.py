@@ -10,45 +10,9 @@ from pathlib import Path
 
 import yaml
 
+from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.run_files import write_run
 from shipcrane_drake.scenarios.schema import Scenario, bundled_scenarios, load_scenario
-
-
-class InputError(ValueError):
-    """A user input problem: reported in one message, exit code 2."""
-
-
-def apply_override(scenario: Scenario, assignment: str) -> None:
-    """``--set KEY=VALUE``: KEY a dotted path into the scenario (e.g. diagram.payload)."""
-    if "=" not in assignment:
-        raise InputError(f"--set {assignment!r}: expected KEY=VALUE, e.g. diagram.payload=light")
-    key, text = assignment.split("=", 1)
-    try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise InputError(f"--set {key}: cannot read the value {text!r}: {error}") from error
-    target = scenario
-    parts = key.split(".")
-    for depth, part in enumerate(parts):
-        if not dataclasses.is_dataclass(target):
-            raise InputError(f"--set {key}: {'.'.join(parts[:depth])} is not a group of fields")
-        names = [f.name for f in dataclasses.fields(target)]
-        if part not in names:
-            where = ".".join(parts[:depth]) or "scenario"
-            raise InputError(f"--set {key}: {where} has no field {part!r}; its fields are {names}")
-        if depth < len(parts) - 1:
-            child = getattr(target, part)
-            if child is None:
-                raise InputError(f"--set {key}: {'.'.join(parts[:depth + 1])} is not set in this scenario")
-            target = child
-    current = getattr(target, parts[-1])
-    if isinstance(current, bool) and not isinstance(value, bool):
-        raise InputError(f"--set {key}: expected true or false, got {text!r}")
-    if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if current is not None and not isinstance(value, type(current)) and not (current == [] and isinstance(value, list)):
-        raise InputError(f"--set {key}: expected a {type(current).__name__}, got {text!r}")
-    setattr(target, parts[-1], value)
 
 
 def list_scenarios() -> str:
@@ -141,7 +105,7 @@ def run_scenario_command(args) -> int:
     checked = check_file(args.scenario, args.set or [])
     if checked.errors:
         name = checked.scenario.name if checked.scenario is not None and checked.scenario.name else args.scenario
-        raise InputError(
+        raise UserInputError(
             f"scenario {name!r} is not valid ({len(checked.errors)} problem(s)):\n  - " + "\n  - ".join(checked.errors)
         )
     scenario = checked.scenario
@@ -156,7 +120,7 @@ def run_scenario_command(args) -> int:
         config.ship_compensation = False
     out = Path(args.out) if args.out else Path("out") / scenario.name / variant.name
     if out.exists() and any(out.iterdir()) and not args.overwrite:
-        raise InputError(f"--out {out}: the folder exists and is not empty; pass --overwrite or choose another")
+        raise UserInputError(f"--out {out}: the folder exists and is not empty; pass --overwrite or choose another")
     from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
 
     live, replay = getattr(args, "meshcat", False), check_replay_path(getattr(args, "replay", None))

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import Optional
 
-from shipcrane_drake.cli.run import InputError
+from shipcrane_drake.errors import UserInputError
 
 
 def check_replay_path(replay: Optional[str]) -> Optional[Path]:
@@ -18,11 +18,11 @@ def check_replay_path(replay: Optional[str]) -> Optional[Path]:
         return None
     path = Path(replay)
     if path.suffix.lower() not in (".html", ".htm"):
-        raise InputError(f"--replay {replay}: the replay is an HTML page; give a FILE.html")
+        raise UserInputError(f"--replay {replay}: the replay is an HTML page; give a FILE.html")
     if path.is_dir():
-        raise InputError(f"--replay {replay}: is a folder; give a FILE.html")
+        raise UserInputError(f"--replay {replay}: is a folder; give a FILE.html")
     if path.parent.exists() and not path.parent.is_dir():
-        raise InputError(f"--replay {replay}: {path.parent} is not a folder")
+        raise UserInputError(f"--replay {replay}: {path.parent} is not a folder")
     return path
 
 
@@ -36,7 +36,7 @@ def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, str
     try:
         meshcat = start_meshcat(port)
     except RuntimeError as error:
-        raise InputError(f"--meshcat-port {port}: Meshcat could not start: {error}") from error
+        raise UserInputError(f"--meshcat-port {port}: Meshcat could not start: {error}") from error
     if live:
         stream.write(f"meshcat: open {meshcat.web_url()} in a browser to watch (localhost only)\n")
         stream.flush()
@@ -66,23 +66,23 @@ def finish_run_view(view, live: bool, replay: Optional[Path], stream=None) -> li
 
 def teleop_command(args) -> int:
     """``shipcrane teleop``: live operator control in real time (see teleop.py)."""
-    from shipcrane_drake.config.diagram_config import ConfigError
+    from shipcrane_drake.errors import ConfigError
     from shipcrane_drake.model.manipulator import PayloadError, resolve_payload
     from shipcrane_drake.viz.teleop import print_result, run_teleop, teleop_config
     from shipcrane_drake.viz.arm_view import start_meshcat
 
     if args.duration is not None and not args.duration > 0:
-        raise InputError(f"--duration {args.duration}: must be > 0 (s)")
+        raise UserInputError(f"--duration {args.duration}: must be > 0 (s)")
     try:
         resolve_payload(args.payload)
         config = teleop_config(args.payload, args.ship_motion)
         config.validate()
     except (PayloadError, ConfigError, ValueError) as error:
-        raise InputError(str(error)) from error
+        raise UserInputError(str(error)) from error
     try:
         meshcat = start_meshcat(args.meshcat_port)
     except RuntimeError as error:
-        raise InputError(f"--meshcat-port {args.meshcat_port}: Meshcat could not start: {error}") from error
+        raise UserInputError(f"--meshcat-port {args.meshcat_port}: Meshcat could not start: {error}") from error
     print(f"teleop: open {meshcat.web_url()} in a browser (localhost only); a gamepad plugged in there "
           "drives the arm, or use the sliders and keys (W/S A/D R/F J/L, Space zero, M mode, Esc stop)",
           file=sys.stderr)

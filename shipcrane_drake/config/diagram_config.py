@@ -12,19 +12,12 @@ from typing import List, Optional
 
 import numpy as np
 
+from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, manipulator_parameters
 from shipcrane_drake.config.runaway import RunawayLimits
 from shipcrane_drake.model.ship_motion import ShipMotionSpec
-from shipcrane_drake.systems.joystick import CommandSegment
-
-
-class ConfigError(ValueError):
-    """One or more problems in a configuration; ``problems`` lists them."""
-
-    def __init__(self, problems: list[str]):
-        self.problems = list(problems)
-        super().__init__("invalid configuration:\n  - " + "\n  - ".join(self.problems))
+from shipcrane_drake.config.commands import CommandSegment
 
 
 GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
@@ -186,7 +179,7 @@ class DiagramConfig:
         """Raises ConfigError listing every problem (field, value, what is allowed)."""
         from shipcrane_drake.checks.config_checks import config_problems
         from shipcrane_drake.model.manipulator import PayloadError, resolve_payload
-        from shipcrane_drake.config.schema import instance_problems
+        from shipcrane_drake.schema import instance_problems
 
         params = manipulator_parameters()
         problems = instance_problems(self)

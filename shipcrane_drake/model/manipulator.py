@@ -25,14 +25,11 @@ from pydrake.multibody.tree import (
 )
 
 from shipcrane_drake.model import urdf as urdf_generator
+from shipcrane_drake.errors import PayloadError
 from shipcrane_drake.model.parameters import MASS_TOLERANCE_KG, InertiaEntries, PayloadSpec, manipulator_parameters
 
 PayloadLike = Union[str, PayloadSpec, Mapping]
 NO_PAYLOAD = "none"
-
-
-class PayloadError(ValueError):
-    """A payload name or specification that cannot be used."""
 
 
 def valid_payload_names() -> list[str]:
@@ -105,7 +102,7 @@ def payload_spatial_inertia(spec: PayloadSpec) -> SpatialInertia:
 
 def validate_payload(spec: PayloadSpec) -> None:
     """Checks mass, COM and inertia of a payload; raises PayloadError listing every problem."""
-    from shipcrane_drake.config.schema import instance_problems
+    from shipcrane_drake.schema import instance_problems
 
     types = instance_problems(spec, path="payload")
     if types:  # wrong types (API arguments): the checks below would not get far

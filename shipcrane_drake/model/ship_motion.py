@@ -140,6 +140,7 @@ from pydrake.systems.primitives import (
     Sine,
 )
 
+from shipcrane_drake.errors import ShipMotionError
 from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
 
 # --------------------------------------------------------------------------
@@ -149,10 +150,6 @@ ROTATION_NAMES = ("pitch", "roll")
 TRANSLATION_NAMES = ("surge", "sway", "heave")  # level-frame x, y, z
 # The tilt parametrisation R_WB = Ry(pitch) Rx(roll) is singular at 90 deg pitch.
 MAX_TILT_AMPLITUDE_DEG = 60.0
-
-
-class ShipMotionError(ValueError):
-    """A ship-motion specification that cannot be used (names the field)."""
 
 
 @dataclasses.dataclass

@@ -28,30 +28,6 @@ RESULTS_JSON = "faults.json"
 RESULTS_MD = "faults.md"
 
 
-def add_parser(commands) -> None:
-    """Registers ``shipcrane faults`` on the CLI's subparsers."""
-    faults = commands.add_parser(
-        "faults", help="the Chapter 4 studies under each sensor/model fault; DIR/faults.md")
-    faults.add_argument("--out", default="out/faults", help="output folder (default: out/faults)")
-    faults.add_argument("--jobs", type=int, default=None, help="parallel processes (default: the number of cores)")
-    faults.add_argument("--quick", action="store_true", help="shortened runs (as report --quick)")
-    faults.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
-    faults.add_argument("--fault", action="append", help="only this fault of data/faults.yaml (repeatable)")
-    faults.add_argument("--study", action="append", help="only this study (repeatable)")
-    faults.set_defaults(func=_command)
-
-
-def _command(args) -> int:
-    from shipcrane_drake.cli.main import UsageError
-    from shipcrane_drake.cli.run import InputError
-
-    try:
-        return run_fault_study(Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite,
-                               faults=args.fault, studies=args.study)
-    except InputError as error:
-        raise UsageError(str(error)) from error
-
-
 @dataclasses.dataclass
 class FaultRun:
     fault: str
@@ -65,7 +41,7 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
     """The scenario files of the study (one per fault and study); returns FaultRuns."""
     import yaml
 
-    from shipcrane_drake.cli.run import InputError
+    from shipcrane_drake.errors import UserInputError
     from shipcrane_drake.config.faults import FAULTS_FILE
     from shipcrane_drake.report.report import _atomic_text
     from shipcrane_drake.scenarios.schema import resolve_scenario_path
@@ -76,7 +52,7 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
     for label, wanted, known in (("--fault", faults, names), ("--study", studies, data["studies"])):
         unknown = [w for w in wanted or [] if w not in known]
         if unknown:
-            raise InputError(f"{label} {', '.join(unknown)}: not one of {known}")
+            raise UserInputError(f"{label} {', '.join(unknown)}: not one of {known}")
     chosen = [entry for entry in entries if not faults or entry["name"] in faults]
     study_names = [s for s in data["studies"] if not studies or s in studies]
     runs = []
@@ -98,13 +74,13 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
 def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, overwrite: bool = False,
                     faults: Optional[list] = None, studies: Optional[list] = None, stream=None) -> int:
     """Runs every (fault, study); writes faults.md and faults.json. Returns 0, 1 if a run failed, 130."""
-    from shipcrane_drake.cli.run import InputError
+    from shipcrane_drake.errors import UserInputError
     from shipcrane_drake.report.report import Job, ReportProgress, _check_out_dir, _run_jobs
 
     out_dir = Path(out_dir)
     _check_out_dir(out_dir, overwrite)
     if jobs is not None and jobs < 1:
-        raise InputError(f"--jobs {jobs}: must be >= 1")
+        raise UserInputError(f"--jobs {jobs}: must be >= 1")
     runs, descriptions, study_names = write_scenarios(out_dir, faults, studies)
     plan = []
     for run in runs:

@@ -50,7 +50,7 @@ import traceback
 from pathlib import Path
 from typing import Optional
 
-from shipcrane_drake.cli.run import InputError
+from shipcrane_drake.errors import UserInputError
 
 QUICK_DURATION_S = 8.0
 QUICK_EXTRACTION_DURATION_S = 16.0
@@ -319,7 +319,7 @@ def _plan(out_dir: Path, studies: Optional[list[str]]) -> list[Job]:
     if studies:
         unknown = [s for s in studies if s not in bundled]
         if unknown:
-            raise InputError(f"--study {', '.join(unknown)}: not a bundled scenario; bundled are {sorted(bundled)}")
+            raise UserInputError(f"--study {', '.join(unknown)}: not a bundled scenario; bundled are {sorted(bundled)}")
         names = [n for n in names if n in set(studies)]
     scenarios = sorted(((name, load_scenario(name)) for name in names), key=lambda p: (_section_key(p[1].study), p[0]))
     jobs = []
@@ -849,9 +849,9 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
 # --------------------------------------------------------------------------
 def _check_out_dir(out_dir: Path, overwrite: bool) -> None:
     if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out {out_dir}: exists and is not a folder")
+        raise UserInputError(f"--out {out_dir}: exists and is not a folder")
     if out_dir.exists() and any(out_dir.iterdir()) and not overwrite:
-        raise InputError(f"--out {out_dir}: the folder exists and is not empty; pass --overwrite or choose another")
+        raise UserInputError(f"--out {out_dir}: the folder exists and is not empty; pass --overwrite or choose another")
 
 
 def _rel(path: Path, out_dir: Path) -> str:
@@ -939,10 +939,10 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     out_dir = Path(out_dir)
     _check_out_dir(out_dir, overwrite)
     if jobs is not None and jobs < 1:
-        raise InputError(f"--jobs {jobs}: must be >= 1")
+        raise UserInputError(f"--jobs {jobs}: must be >= 1")
     plan = _plan(out_dir, studies)
     if not plan:
-        raise InputError("no studies to run")
+        raise UserInputError("no studies to run")
     out_dir.mkdir(parents=True, exist_ok=True)
     workers = jobs or os.cpu_count() or 1
     display = ReportProgress(len(plan), stream)

@@ -34,11 +34,12 @@ from typing import Dict, List, Optional
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
+from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.model.parameters import DATA_DIR
 from shipcrane_drake.model.ship_motion import ShipMotionSpec, thesis_ship_motion
-from shipcrane_drake.systems.joystick import CommandSegment, duration_for_peak_speed, peak_speed
+from shipcrane_drake.config.commands import CommandSegment, duration_for_peak_speed, peak_speed
 
 SCENARIO_DIR = DATA_DIR / "scenarios"
 ANALYSES = ("tracking", "resolution", "repeatability", "friction_extraction")
@@ -183,7 +184,7 @@ class Scenario:
     def problems(self) -> list[str]:
         """Every problem of this scenario, each naming its field."""
         from shipcrane_drake.checks.config_checks import generator_problems, scenario_extra_problems
-        from shipcrane_drake.config.schema import instance_problems
+        from shipcrane_drake.schema import instance_problems
 
         out = instance_problems(self)
         if out:  # wrong types: the checks below would not get far
@@ -344,12 +345,6 @@ def _first_moves(count, generated, base) -> int:
     return count
 
 
-class ScenarioError(ValueError):
-    def __init__(self, name: str, problems: list[str]):
-        self.problems = list(problems)
-        super().__init__(f"scenario {name!r}:\n  - " + "\n  - ".join(self.problems))
-
-
 # --------------------------------------------------------------------------
 # Generators
 # --------------------------------------------------------------------------
@@ -454,7 +449,7 @@ def load_scenario(name_or_path: str) -> Scenario:
 
 @functools.lru_cache(maxsize=32)
 def _load_scenario_file(filename: str, mtime_ns: int) -> Scenario:
-    from shipcrane_drake.config.schema import check_document, translate_loader_error
+    from shipcrane_drake.schema import check_document, translate_loader_error
 
     path = Path(filename)
     data = path.read_bytes()

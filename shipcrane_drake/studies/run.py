@@ -134,8 +134,8 @@ def run_study(
     ``visualization`` and ``realtime_rate`` go to ``simulation.simulate``.
     """
     from shipcrane_drake.checks.config_checks import config_warnings, scenario_warnings
-    from shipcrane_drake.scenarios.schema import ScenarioError
-    from shipcrane_drake.config.schema import instance_problems
+    from shipcrane_drake.errors import ScenarioError
+    from shipcrane_drake.schema import instance_problems
 
     problems = instance_problems(scenario) or scenario.problems()
     if variant is not None:

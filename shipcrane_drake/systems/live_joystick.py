@@ -15,7 +15,7 @@ from typing import Callable
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from shipcrane_drake.systems.joystick import MODE_CARTESIAN, MODE_JOINT
+from shipcrane_drake.config.commands import MODE_CARTESIAN, MODE_JOINT
 
 
 @dataclasses.dataclass

@@ -12,7 +12,7 @@ from numpy.linalg import _umath_linalg
 from pydrake.systems.framework import LeafSystem
 
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.systems.joystick import MODE_JOINT
+from shipcrane_drake.config.commands import MODE_JOINT
 
 # Status bits (output port `status`).
 STATUS_SINGULARITY_REFUSED = 0

@@ -43,7 +43,7 @@ from pydrake.systems.framework import LeafSystem
 
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.diagram.builder import DiagramHandles, build_diagram
-from shipcrane_drake.systems.joystick import MODE_CARTESIAN, MODE_JOINT
+from shipcrane_drake.config.commands import MODE_CARTESIAN, MODE_JOINT
 from shipcrane_drake.systems.live_joystick import LiveJoystickSource, OperatorCommand
 from shipcrane_drake.viz.arm_view import ArmView
 
