@@ -30,7 +30,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from shipcrane_drake import __version__
+from shipcrane_drake.version import __version__
 from shipcrane_drake.errors import UserInputError
 
 EXIT_USAGE = 2

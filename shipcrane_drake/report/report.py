@@ -872,7 +872,7 @@ def _software() -> str:
     except Exception:
         pass
     try:
-        from shipcrane_drake import __version__
+        from shipcrane_drake.version import __version__
 
         parts.append(f"shipcrane_drake {__version__}")
     except Exception:
