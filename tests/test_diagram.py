@@ -3,7 +3,10 @@
 import numpy as np
 import pytest
 
-from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig, PidGains
+from shipcrane_drake.checks.config_checks import validate_config
+
+from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
+from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.diagram.builder import LOGGED_SIGNALS, build_diagram
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.manipulator import arm_tool
@@ -121,7 +124,7 @@ def test_builder_refuses_bad_configuration_naming_the_field(config, field):
 def test_all_problems_are_reported_at_once():
     config = DiagramConfig(payload="anvil", gains="medium", log_period_s=0.0)
     with pytest.raises(ConfigError) as info:
-        config.validate()
+        validate_config(config)
     assert len(info.value.problems) == 3
 
 

@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+
+from shipcrane_drake.scenarios.checks import scenario_problems, validate_scenario
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
@@ -25,7 +27,7 @@ from shipcrane_drake.config.faults import (
 from shipcrane_drake.model.friction import apparent_inertia
 from shipcrane_drake.model.manipulator import resolve_payload
 from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
-from shipcrane_drake.scenarios.schema import ScenarioError, load_scenario
+from shipcrane_drake.scenarios.scenario import ScenarioError, load_scenario
 from shipcrane_drake.diagram.simulate import simulate
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
 from shipcrane_drake.config.commands import CommandSegment
@@ -225,15 +227,15 @@ def test_faults_section_of_a_scenario_file_is_read_and_checked(tmp_path):
         "faults:\n  seed: 3\n  encoder: {resolution_deg: -1.0}\n  load_cells: {dropout_joints: [5]}\n")
     path = tmp_path / "bad.yaml"
     path.write_text(text)
-    problems = load_scenario(str(path)).problems()
+    problems = scenario_problems(load_scenario(str(path)))
     assert any(p.startswith("faults.encoder.resolution_deg: -1.0") for p in problems)
     assert any(p.startswith("faults.load_cells.dropout_joints: [5]") for p in problems)
     with pytest.raises(ScenarioError):
-        load_scenario(str(path)).validate()
+        validate_scenario(load_scenario(str(path)))
 
 
 def load_scenario_text(name):
-    from shipcrane_drake.scenarios.schema import resolve_scenario_path
+    from shipcrane_drake.scenarios.scenario import resolve_scenario_path
 
     return resolve_scenario_path(name).read_text()
 
@@ -244,7 +246,7 @@ def test_fault_study_scenarios_are_valid_and_the_table_cells_read_well(tmp_path)
     assert [r.fault for r in runs] == ["none", "load-cell-lost", "wind"] and studies == ["resolution"]
     for entry in runs:
         scenario = load_scenario(str(entry.scenario_file))
-        assert scenario.problems() == [] and len(scenario.variants) == 1
+        assert scenario_problems(scenario) == [] and len(scenario.variants) == 1
         config = scenario.diagram_config(scenario.variants[0])
         assert (config.faults is None or not config.faults.enabled()) == (entry.fault == "none")
     assert load_scenario(str(runs[1].scenario_file)).faults.load_cells.dropout_joints == [2]

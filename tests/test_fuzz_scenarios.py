@@ -23,10 +23,12 @@ import sys
 import typing
 
 import pytest
+
+from shipcrane_drake.scenarios.checks import scenario_problems
 import yaml
 
 from shipcrane_drake.cli.main import main
-from shipcrane_drake.scenarios.schema import Scenario, ScenarioError, bundled_scenarios, load_scenario
+from shipcrane_drake.scenarios.scenario import Scenario, ScenarioError, bundled_scenarios, load_scenario
 from shipcrane_drake.schema import _hints, _unwrap_optional
 
 SEED = 20050408
@@ -262,7 +264,7 @@ def test_fuzzed_scenarios_get_exit_code_2_and_a_clear_message(tmp_path):
         except ScenarioError as error:
             assert error.problems
         else:
-            assert scenario.problems() or category in ("deleted_key", "wrong_length", "huge_negative")
+            assert scenario_problems(scenario) or category in ("deleted_key", "wrong_length", "huge_negative")
     print("\nfuzzed documents per category (all answered with exit code 2):")
     for category in CATEGORIES:
         print(f"  {category:<14} {counts[category]:>4}   e.g. {samples[category][:150]}")

@@ -10,12 +10,17 @@ import math
 
 import numpy as np
 import pytest
+
+from shipcrane_drake.scenarios.checks import scenario_problems
+
+from shipcrane_drake.checks.config_checks import validate_config
 from scipy.optimize import brentq
 
 from shipcrane_drake.gains import design as gd
 from shipcrane_drake.gains import loop_analysis as la
 from shipcrane_drake.cli.main import main
-from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig
+from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 
 GAIN_FIELDS = ("kp", "ki", "kd1", "kd2")
@@ -234,7 +239,7 @@ def test_gain_file_round_trip(tmp_path):
 
 def test_bundled_medium_gain_file_is_the_design_of_its_scenario():
     """Regenerate with the command in scenarios/medium-payload.yaml when the design changes."""
-    from shipcrane_drake.scenarios.schema import load_scenario
+    from shipcrane_drake.scenarios.scenario import load_scenario
 
     scenario = load_scenario("medium-payload")
     design = gd.design_gains(scenario.diagram.custom_payload, resonance_hz=7.5)
@@ -256,17 +261,17 @@ def test_bad_gain_files_are_explained(tmp_path, text, message):
     with pytest.raises(ValueError, match=f"^{message}" if message.startswith("gain_file:") else message):
         gd.read_gain_file(path)
     with pytest.raises(ConfigError, match="gain_file"):
-        DiagramConfig(gains="file", gain_file=str(path)).validate()
+        validate_config(DiagramConfig(gains="file", gain_file=str(path)))
 
 
 def test_config_gain_file_fields():
     with pytest.raises(ConfigError, match="gain_file: required when gains is 'file'"):
-        DiagramConfig(gains="file").validate()
+        validate_config(DiagramConfig(gains="file"))
     with pytest.raises(ConfigError, match="set gains: file"):
-        DiagramConfig(gains="auto", gain_file="medium-700kg.yaml").validate()
+        validate_config(DiagramConfig(gains="auto", gain_file="medium-700kg.yaml"))
     with pytest.raises(ConfigError, match="gain_file: 'nowhere.yaml' not found"):
-        DiagramConfig(gains="file", gain_file="nowhere.yaml").validate()
-    DiagramConfig(gains="file", gain_file="medium-700kg.yaml").validate()
+        validate_config(DiagramConfig(gains="file", gain_file="nowhere.yaml"))
+    validate_config(DiagramConfig(gains="file", gain_file="medium-700kg.yaml"))
 
 
 def test_design_argument_errors_name_the_field():
@@ -297,13 +302,13 @@ def test_cli_design_writes_a_gain_file_a_scenario_can_name(tmp_path, capsys):
                  "--out", str(out_file)]) == 0
     assert "wrote" in capsys.readouterr().out
     assert gd.read_gain_file(out_file).design.zeta == 0.65
-    DiagramConfig(gains="file", gain_file=str(out_file)).validate()
+    validate_config(DiagramConfig(gains="file", gain_file=str(out_file)))
     assert main(["gains", "analyse", "--payload", "500", "--pose", "0", "-90", "1.1", "90", "30", "0",
                  "--gains", str(out_file)]) == 0
 
 
 def test_a_scenarios_gain_file_is_found_beside_it_from_any_working_directory(tmp_path, monkeypatch, capsys):
-    from shipcrane_drake.scenarios.schema import load_scenario
+    from shipcrane_drake.scenarios.scenario import load_scenario
 
     folder = tmp_path / "study"
     folder.mkdir()
@@ -317,7 +322,7 @@ def test_a_scenarios_gain_file_is_found_beside_it_from_any_working_directory(tmp
     monkeypatch.chdir(elsewhere)
     scenario = load_scenario(str(folder / "s.yaml"))
     assert scenario.diagram.gain_file == str((folder / "mine.yaml").resolve())
-    assert scenario.problems() == []
+    assert scenario_problems(scenario) == []
     capsys.readouterr()
     assert main(["validate", str(folder / "s.yaml")]) == 0, capsys.readouterr().err
 
@@ -342,7 +347,8 @@ def test_cli_input_errors_exit_2_naming_the_option(argv, option, capsys):
 # A 700 kg payload with designed gains on the light task (Table 4.3)
 # --------------------------------------------------------------------------
 def test_medium_payload_with_designed_gains_meets_the_light_task_targets():
-    from shipcrane_drake.scenarios.schema import load_scenario, thesis_results
+    from shipcrane_drake.model.parameters import thesis_results
+    from shipcrane_drake.scenarios.scenario import load_scenario
     from shipcrane_drake.studies.run import run_study
 
     run = run_study(load_scenario("medium-payload"))

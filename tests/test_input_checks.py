@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from shipcrane_drake.cli.main import main
-from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig, PidGains
-from shipcrane_drake.checks.config_checks import check_scenario_text
+from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
+from shipcrane_drake.errors import ConfigError
+from shipcrane_drake.scenarios.checks import check_scenario_text
 from shipcrane_drake.config.commands import CommandSegment
 
 
@@ -301,7 +302,7 @@ def test_the_replay_follows_the_ik():
     """The check's kinematic replay ends where the diagram's ResolvedRateIK does."""
     from shipcrane_drake.checks.replay import replay_commands
     from shipcrane_drake.checks.motion import replay
-    from shipcrane_drake.scenarios.schema import load_scenario
+    from shipcrane_drake.scenarios.scenario import load_scenario
 
     scenario = load_scenario("light-payload")
     config = scenario.diagram_config(scenario.variants[0])
@@ -326,7 +327,7 @@ def test_payload_api_arguments_name_the_field():
 def test_yaml_load_typed_errors_are_translated_to_field_and_line():
     from pydrake.common.yaml import yaml_load_typed
 
-    from shipcrane_drake.scenarios.schema import Scenario
+    from shipcrane_drake.scenarios.scenario import Scenario
     from shipcrane_drake.schema import check_document, translate_loader_error
 
     text = "name: x\ndiagram:\n  payload: light\n  colour: red\n"

@@ -12,7 +12,7 @@ import pytest
 
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.report import Document, measure_findings, run_job, run_report
-from shipcrane_drake.scenarios.schema import load_scenario
+from shipcrane_drake.scenarios.scenario import load_scenario
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

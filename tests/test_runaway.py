@@ -19,7 +19,7 @@ from shipcrane_drake.config.runaway import (
     actuator_limits,
     workspace_holding_torques,
 )
-from shipcrane_drake.scenarios.schema import load_scenario
+from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.diagram.simulate import simulate
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.config.commands import CommandSegment

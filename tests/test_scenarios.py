@@ -6,8 +6,10 @@ import textwrap
 
 import pytest
 
+from shipcrane_drake.scenarios.checks import scenario_problems
+
 from shipcrane_drake.cli.run import check_file, validate_file
-from shipcrane_drake.scenarios.schema import bundled_scenarios, load_scenario, repeatability_commands, square_wave_commands
+from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario, repeatability_commands, square_wave_commands
 
 STUDIES = ["heavy-payload", "light-payload", "resolution", "repeatability", "ship-motion", "friction-extraction"]
 
@@ -19,7 +21,7 @@ def shipcrane(*args):
 def test_every_chapter_4_study_is_bundled_and_valid():
     assert set(STUDIES) <= set(bundled_scenarios())
     for name in bundled_scenarios():
-        assert load_scenario(name).problems() == [], name
+        assert scenario_problems(load_scenario(name)) == [], name
 
 
 def test_heavy_task_commands_follow_the_text():
@@ -54,7 +56,7 @@ def test_ship_motion_study_uses_the_light_task_commands():
 
 
 def test_repeatability_starts_near_point_d_of_the_heavy_task():
-    from shipcrane_drake.scenarios.schema import StartFrom, start_configuration_after
+    from shipcrane_drake.scenarios.scenario import StartFrom, start_configuration_after
 
     scenario = load_scenario("repeatability")
     config = scenario.diagram_config(scenario.variants[0])

@@ -9,7 +9,8 @@ import json
 import pytest
 
 from shipcrane_drake.report.run_files import load_run, write_run
-from shipcrane_drake.scenarios.schema import load_scenario, thesis_results
+from shipcrane_drake.model.parameters import thesis_results
+from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.studies.run import run_study
 
 REQUIRED_KEYS = {

@@ -13,7 +13,7 @@ from shipcrane_drake.viz.browser import coloured_fraction, find_chromium, screen
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.diagram.builder import build_diagram
-from shipcrane_drake.scenarios.schema import load_scenario
+from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.config.commands import MODE_CARTESIAN, MODE_JOINT
 from shipcrane_drake.systems.live_joystick import LiveJoystickSource, OperatorCommand

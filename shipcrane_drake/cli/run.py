@@ -11,8 +11,9 @@ from pathlib import Path
 import yaml
 
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.scenarios.checks import check_scenario_source
 from shipcrane_drake.report.run_files import write_run
-from shipcrane_drake.scenarios.schema import Scenario, bundled_scenarios, load_scenario
+from shipcrane_drake.scenarios.scenario import Scenario, bundled_scenarios, load_scenario
 
 
 def list_scenarios() -> str:
@@ -31,8 +32,6 @@ def validate_file(name_or_path: str) -> list[str]:
 
 def check_file(name_or_path: str, overrides=()):
     """InputReport (errors, warnings) of a scenario file with ``--set`` overrides."""
-    from shipcrane_drake.checks.config_checks import check_scenario_source
-
     return check_scenario_source(name_or_path, overrides)
 
 

@@ -66,8 +66,8 @@ def finish_run_view(view, live: bool, replay: Optional[Path], stream=None) -> li
 
 def teleop_command(args) -> int:
     """``shipcrane teleop``: live operator control in real time (see teleop.py)."""
-    from shipcrane_drake.errors import ConfigError
-    from shipcrane_drake.model.manipulator import PayloadError, resolve_payload
+    from shipcrane_drake.checks.config_checks import validate_config
+    from shipcrane_drake.model.manipulator import resolve_payload
     from shipcrane_drake.viz.teleop import print_result, run_teleop, teleop_config
     from shipcrane_drake.viz.arm_view import start_meshcat
 
@@ -76,8 +76,8 @@ def teleop_command(args) -> int:
     try:
         resolve_payload(args.payload)
         config = teleop_config(args.payload, args.ship_motion)
-        config.validate()
-    except (PayloadError, ConfigError, ValueError) as error:
+        validate_config(config)
+    except ValueError as error:  # a user error, or a plain ValueError of teleop_config
         raise UserInputError(str(error)) from error
     try:
         meshcat = start_meshcat(args.meshcat_port)

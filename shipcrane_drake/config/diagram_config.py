@@ -2,7 +2,9 @@
 
 A dataclass tree, YAML-friendly (``pydrake.common.yaml.yaml_load_typed``),
 with every default the thesis fixes or that we chose (docs/model.md).
-``DiagramConfig.validate()`` lists every problem at once, naming the field.
+``DiagramConfig.problems()`` lists every problem of its own fields at once,
+naming the field; ``checks.config_checks.validate_config`` adds the checks
+across fields and raises ``ConfigError``.
 """
 
 import dataclasses
@@ -12,7 +14,10 @@ from typing import List, Optional
 
 import numpy as np
 
-from shipcrane_drake.errors import ConfigError
+from shipcrane_drake.errors import PayloadError
+from shipcrane_drake.gains.design import read_gain_file
+from shipcrane_drake.model.manipulator import resolve_payload
+from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, manipulator_parameters
 from shipcrane_drake.config.runaway import RunawayLimits
@@ -161,8 +166,6 @@ class DiagramConfig:
         return params.pose(self.start_pose)
 
     def _gain_file_problems(self) -> list[str]:
-        from shipcrane_drake.gains.design import read_gain_file
-
         if self.gains != "file":
             if self.gain_file:
                 return [f"gain_file: {self.gain_file!r} is given but gains is {self.gains!r}; set gains: file"]
@@ -175,16 +178,17 @@ class DiagramConfig:
             return [str(error)]
         return []
 
-    def validate(self) -> "DiagramConfig":
-        """Raises ConfigError listing every problem (field, value, what is allowed)."""
-        from shipcrane_drake.checks.config_checks import config_problems
-        from shipcrane_drake.model.manipulator import PayloadError, resolve_payload
-        from shipcrane_drake.schema import instance_problems
+    def problems(self) -> list[str]:
+        """Every problem of this configuration's own fields (field, value, what is allowed).
 
+        The checks across fields and against the model (ship-motion bounds,
+        the start pose's singularity, the commands' kinematic replay) are
+        ``checks.config_checks.validate_config``, which ``build_diagram`` runs.
+        """
         params = manipulator_parameters()
         problems = instance_problems(self)
         if problems:  # wrong types (API arguments): the checks below would not get far
-            raise ConfigError(problems)
+            return problems
         try:
             resolve_payload(self.payload_choice())
         except PayloadError as error:
@@ -239,9 +243,5 @@ class DiagramConfig:
             problems += segment.validate(f"commands[{i}]")
         if self.contact is not None:
             problems += self.contact.validate()
-        # Ship motion, bounds, start-pose singularity, the commands' replay.
-        problems += config_problems(self)[0]
         problems += (self.runaway or RunawayLimits()).validate() + (self.faults.validate() if self.faults else [])
-        if problems:
-            raise ConfigError(problems)
-        return self
+        return problems

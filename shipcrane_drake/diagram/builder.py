@@ -36,6 +36,7 @@ from pydrake.systems.primitives import (
     Multiplexer,
 )
 
+from shipcrane_drake.checks.config_checks import validate_config
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.config.faults import FaultWiring
@@ -205,7 +206,7 @@ def build_diagram(
     Raises:
         ConfigError: listing every problem of the configuration.
     """
-    config.validate()
+    validate_config(config)
     params = manipulator_parameters()
     ctrl = controller_parameters()
     fric = friction_parameters()

@@ -16,7 +16,8 @@ from typing import Callable, Optional
 import numpy as np
 from pydrake.systems.analysis import Simulator, SimulatorStatus
 
-from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig
+from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.diagram.builder import LOGGED_SIGNALS, DiagramHandles, build_diagram
 from shipcrane_drake.checks.config_checks import MAX_SIMULATED_S
 from shipcrane_drake.config.runaway import RunStop, interrupted_stop, solver_failure_stop

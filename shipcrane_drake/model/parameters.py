@@ -17,7 +17,7 @@ import dataclasses
 import functools
 from dataclasses import field
 from pathlib import Path
-from typing import List
+from typing import Dict, List, Optional
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
@@ -402,3 +402,41 @@ def friction_parameters() -> FrictionParameters:
 def ship_motion_parameters() -> ShipMotionParameters:
     """Tables 4.6-4.7."""
     return _load(ShipMotionParameters, "ship_motion.yaml")
+
+
+# --------------------------------------------------------------------------
+# Chapter 4's targets and results (data/thesis_results.yaml)
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class Target:
+    source: str = ""
+    translational_m: float = 0.0
+    orientation_deg: float = 0.0
+
+
+@dataclasses.dataclass
+class ThesisResult:
+    source: str = ""
+    peak_translational_m: Optional[float] = None
+    mean_translational_m: Optional[float] = None
+    segment_peaks_m: Dict[str, float] = field(default_factory=dict)
+    max_final_error_m: Optional[float] = None
+    mean_final_error_m: Optional[float] = None
+    max_final_error_uncompensated_m: Optional[float] = None
+    mean_final_error_uncompensated_m: Optional[float] = None
+    uncompensated_peak_ratio: Optional[float] = None
+    mean_percent_error: Optional[float] = None
+    target_percent_error: Optional[float] = None
+    note: str = ""
+
+
+@dataclasses.dataclass
+class ThesisResults:
+    targets: Dict[str, Target] = field(default_factory=dict)
+    results: Dict[str, ThesisResult] = field(default_factory=dict)
+
+
+@functools.lru_cache(maxsize=None)
+def thesis_results() -> ThesisResults:
+    """Chapter 4's targets (Tables 4.1, 4.3) and results (4.2, 4.4, 4.5, 4.8)."""
+    return yaml_load_typed(schema=ThesisResults, filename=str(DATA_DIR / "thesis_results.yaml"))

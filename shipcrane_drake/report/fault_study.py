@@ -44,7 +44,7 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
     from shipcrane_drake.errors import UserInputError
     from shipcrane_drake.config.faults import FAULTS_FILE
     from shipcrane_drake.report.report import _atomic_text
-    from shipcrane_drake.scenarios.schema import resolve_scenario_path
+    from shipcrane_drake.scenarios.scenario import resolve_scenario_path
 
     data = yaml.safe_load(FAULTS_FILE.read_text())
     entries = data["faults"]
@@ -84,7 +84,7 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
     runs, descriptions, study_names = write_scenarios(out_dir, faults, studies)
     plan = []
     for run in runs:
-        from shipcrane_drake.scenarios.schema import load_scenario
+        from shipcrane_drake.scenarios.scenario import load_scenario
 
         scenario = load_scenario(str(run.scenario_file))
         estimate = sum(c.total_s for c in scenario.diagram_config(scenario.variants[0]).commands)
@@ -126,7 +126,7 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
 def _cell(run: FaultRun, result: dict) -> dict:
     """What one run says: each target's pass/fail and numbers, and a stop if any."""
     from shipcrane_drake.report.report import summary_rows
-    from shipcrane_drake.scenarios.schema import load_scenario
+    from shipcrane_drake.scenarios.scenario import load_scenario
 
     if result.get("status") != "ok":
         return {"status": "failed", "error": result.get("error"), "targets": [], "stop": None}

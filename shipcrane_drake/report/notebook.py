@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 
 from shipcrane_drake.report.report import apply_quick
-from shipcrane_drake.scenarios.schema import load_scenario
+from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.studies.run import run_study
 
 

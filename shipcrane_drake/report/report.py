@@ -148,14 +148,15 @@ def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, 
 
         matplotlib.use("Agg")
         from shipcrane_drake.report.run_files import write_run
-        from shipcrane_drake.scenarios.schema import load_scenario
+        from shipcrane_drake.scenarios.checks import scenario_problems
+        from shipcrane_drake.scenarios.scenario import load_scenario
         from shipcrane_drake.studies.run import run_study
 
         scenario = load_scenario(scenario_name)
         variant = scenario.variant(variant_name)
         if quick:
             out["quick_changes"] = apply_quick(scenario, variant)
-        problems = scenario.problems()
+        problems = scenario_problems(scenario)
         if problems:
             raise ValueError(f"scenario {scenario_name!r} is not valid: " + "; ".join(problems))
         last = [0.0]
@@ -312,7 +313,7 @@ def _finished_line(job: Job, result: dict) -> str:
 # Running the jobs (parent)
 # --------------------------------------------------------------------------
 def _plan(out_dir: Path, studies: Optional[list[str]]) -> list[Job]:
-    from shipcrane_drake.scenarios.schema import bundled_scenarios, load_scenario
+    from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 
     bundled = bundled_scenarios()
     names = list(bundled)
@@ -601,7 +602,7 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
         return []
     base = results_by_variant[roles["base"]]["metrics"]
     findings = []
-    from shipcrane_drake.scenarios.schema import thesis_results
+    from shipcrane_drake.model.parameters import thesis_results
 
     thesis = thesis_results()
     mm = 1000.0
@@ -776,7 +777,7 @@ def _fmt_list(values) -> str:
 
 def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]:
     """Rows of the summary table for one study (its main variant)."""
-    from shipcrane_drake.scenarios.schema import thesis_results
+    from shipcrane_drake.model.parameters import thesis_results
 
     data = thesis_results()
     thesis = data.results.get(scenario.thesis_result)
@@ -934,7 +935,7 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         replays: write a 3D replay (``replay.html``) of each study's main variant.
     Returns 0 if every job ran, 1 if any failed (130 if interrupted).
     """
-    from shipcrane_drake.scenarios.schema import load_scenario
+    from shipcrane_drake.scenarios.scenario import load_scenario
 
     out_dir = Path(out_dir)
     _check_out_dir(out_dir, overwrite)

@@ -23,7 +23,8 @@ from typing import Callable, Optional
 import numpy as np
 
 from shipcrane_drake.config.diagram_config import DiagramConfig
-from shipcrane_drake.scenarios.schema import Scenario, Variant, thesis_results
+from shipcrane_drake.model.parameters import thesis_results
+from shipcrane_drake.scenarios.scenario import Scenario, Variant
 from shipcrane_drake.diagram.simulate import SimulationResult, simulate, tracking_errors
 
 LB_PER_KG = 1.0 / 0.45359237
@@ -133,18 +134,19 @@ def run_study(
     warnings go into ``metrics["input_warnings"]``.
     ``visualization`` and ``realtime_rate`` go to ``simulation.simulate``.
     """
-    from shipcrane_drake.checks.config_checks import config_warnings, scenario_warnings
+    from shipcrane_drake.checks.config_checks import config_warnings, validate_config
     from shipcrane_drake.errors import ScenarioError
+    from shipcrane_drake.scenarios.checks import scenario_problems, scenario_warnings
     from shipcrane_drake.schema import instance_problems
 
-    problems = instance_problems(scenario) or scenario.problems()
+    problems = instance_problems(scenario) or scenario_problems(scenario)
     if variant is not None:
         problems += instance_problems(variant, path="variant")
     if problems:
         raise ScenarioError(getattr(scenario, "name", "") or "scenario", problems)
     variant = variant or scenario.variants[0]
     config = config or scenario.diagram_config(variant)
-    config.validate()
+    validate_config(config)
     warnings = list(dict.fromkeys(scenario_warnings(scenario) + [f"diagram.{w}" for w in config_warnings(config)]))
     duration = scenario.duration_s if scenario.duration_s is not None else None
     result = simulate(config, duration_s=duration, progress=progress, visualization=visualization,

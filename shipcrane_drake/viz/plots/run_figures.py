@@ -192,7 +192,7 @@ def view_of_record(record, axis=None) -> RunView:
 
 def _resolution_axis_of(scenario_name: str):
     try:
-        from shipcrane_drake.scenarios.schema import load_scenario
+        from shipcrane_drake.scenarios.scenario import load_scenario
 
         return load_scenario(scenario_name).resolution_axis
     except Exception:  # a user's scenario that is no longer there: the thesis's Y axis

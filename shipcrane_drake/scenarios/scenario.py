@@ -4,11 +4,11 @@ In the style of Drake's ``examples/hardware_sim``: a ``Scenario`` holds the
 ``DiagramConfig`` to build (payload, gains, start pose, the operator's command
 segments, switches), the ship motion, which thesis targets apply to which
 segments, the thesis's result to compare with, and the variants (comparison
-runs) of the study. ``load_scenario(name_or_path)`` reads one with
-``pydrake.common.yaml.yaml_load_typed``; ``Scenario.validate()`` lists every
-problem at once.
+runs) of the study. ``load_scenario(name_or_path, overrides)`` reads one
+(``parse_scenario`` is the one load path, ``--set`` overrides included);
+``scenarios.checks.validate_scenario`` lists every problem at once.
 
-Generated command segments:
+Generated command segments (``scenarios/generators.py``):
 
 * ``square_wave`` (Sec. 4.3.3): a square wave of the end-effector position
   along an axis; each edge is a smooth raised-cosine move of
@@ -26,62 +26,26 @@ Generated command segments:
 import copy
 import dataclasses
 import functools
-import math
 from dataclasses import field
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import List, Optional
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
-from shipcrane_drake.errors import ScenarioError
-from shipcrane_drake.config.diagram_config import ConfigError, DiagramConfig
+from shipcrane_drake.checks.replay import replay_commands
+from shipcrane_drake.config.commands import CommandSegment
+from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.config.faults import FaultConfig
-from shipcrane_drake.model.parameters import DATA_DIR
+from shipcrane_drake.errors import ScenarioError
+from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters
 from shipcrane_drake.model.ship_motion import ShipMotionSpec, thesis_ship_motion
-from shipcrane_drake.config.commands import CommandSegment, duration_for_peak_speed, peak_speed
+from shipcrane_drake.scenarios.generators import generator_problems, repeatability_commands, square_wave_commands
+from shipcrane_drake.schema import build, check_document, translate_loader_error
 
 SCENARIO_DIR = DATA_DIR / "scenarios"
 ANALYSES = ("tracking", "resolution", "repeatability", "friction_extraction")
 SHIP_MOTIONS = ("none", "thesis", "custom")
-
-
-# --------------------------------------------------------------------------
-# Thesis targets and results (data/thesis_results.yaml)
-# --------------------------------------------------------------------------
-@dataclasses.dataclass
-class Target:
-    source: str = ""
-    translational_m: float = 0.0
-    orientation_deg: float = 0.0
-
-
-@dataclasses.dataclass
-class ThesisResult:
-    source: str = ""
-    peak_translational_m: Optional[float] = None
-    mean_translational_m: Optional[float] = None
-    segment_peaks_m: Dict[str, float] = field(default_factory=dict)
-    max_final_error_m: Optional[float] = None
-    mean_final_error_m: Optional[float] = None
-    max_final_error_uncompensated_m: Optional[float] = None
-    mean_final_error_uncompensated_m: Optional[float] = None
-    uncompensated_peak_ratio: Optional[float] = None
-    mean_percent_error: Optional[float] = None
-    target_percent_error: Optional[float] = None
-    note: str = ""
-
-
-@dataclasses.dataclass
-class ThesisResults:
-    targets: Dict[str, Target] = field(default_factory=dict)
-    results: Dict[str, ThesisResult] = field(default_factory=dict)
-
-
-@functools.lru_cache(maxsize=None)
-def thesis_results() -> ThesisResults:
-    """Chapter 4's targets (Tables 4.1, 4.3) and results (4.2, 4.4, 4.5, 4.8)."""
-    return yaml_load_typed(schema=ThesisResults, filename=str(DATA_DIR / "thesis_results.yaml"))
 
 
 # --------------------------------------------------------------------------
@@ -180,98 +144,6 @@ class Scenario:
     commands_from: str = ""
     faults: Optional[FaultConfig] = None
 
-    # ---- checks --------------------------------------------------------
-    def problems(self) -> list[str]:
-        """Every problem of this scenario, each naming its field."""
-        from shipcrane_drake.checks.config_checks import generator_problems, scenario_extra_problems
-        from shipcrane_drake.schema import instance_problems
-
-        out = instance_problems(self)
-        if out:  # wrong types: the checks below would not get far
-            return out
-        out = generator_problems(self) + scenario_extra_problems(self)
-        if not self.name:
-            out.append("name: must be a non-empty string")
-        if self.analysis not in ANALYSES:
-            out.append(f"analysis: {self.analysis!r} is not one of {list(ANALYSES)}")
-        if self.ship_motion not in SHIP_MOTIONS:
-            out.append(f"ship_motion: {self.ship_motion!r} is not one of {list(SHIP_MOTIONS)}")
-        if self.ship_motion == "custom" and self.ship_motion_spec is None:
-            out.append("ship_motion_spec: required when ship_motion is 'custom'")
-        if self.duration_s is not None and (not math.isfinite(self.duration_s) or self.duration_s <= 0):
-            out.append(f"duration_s: {self.duration_s} must be a finite number > 0 (s)")
-        targets = thesis_results().targets
-        names = {c.name for c in self.expanded_commands_or_empty()}
-        for i, group in enumerate(self.segment_targets):
-            if group.target not in targets:
-                out.append(f"segment_targets[{i}].target: {group.target!r} is not one of {sorted(targets)}")
-            for seg in group.segments:
-                if seg not in names:
-                    out.append(f"segment_targets[{i}].segments: {seg!r} is not a command segment name")
-        if self.thesis_result and self.thesis_result not in thesis_results().results:
-            out.append(f"thesis_result: {self.thesis_result!r} is not one of {sorted(thesis_results().results)}")
-        if not self.variants:
-            out.append("variants: at least one variant is needed")
-        for i, variant in enumerate(self.variants):
-            if variant.ship_motion is not None and variant.ship_motion not in SHIP_MOTIONS:
-                out.append(f"variants[{i}].ship_motion: {variant.ship_motion!r} is not one of {list(SHIP_MOTIONS)}")
-            if variant.max_segments is not None and variant.max_segments < 1:
-                out.append(f"variants[{i}].max_segments: {variant.max_segments} must be >= 1")
-        if self.square_wave is not None:
-            sw = self.square_wave
-            if not sw.amplitude_m > 0 or not sw.frequency_hz > 0 or sw.cycles < 1:
-                out.append("square_wave: amplitude_m and frequency_hz must be > 0 and cycles >= 1")
-            elif not 0 < sw.transition_s < 0.5 / sw.frequency_hz:
-                out.append(
-                    f"square_wave.transition_s: {sw.transition_s} must be in (0, {0.5 / sw.frequency_hz:.3f}) s "
-                    "(half a period)"
-                )
-        if self.repeatability is not None:
-            rp = self.repeatability
-            if rp.count < 1 or not rp.mean_departure_m > 0 or not rp.peak_speed_m_s > 0 or rp.settle_s < 0:
-                out.append("repeatability: count >= 1, mean_departure_m > 0, peak_speed_m_s > 0, settle_s >= 0")
-        if self.commands_from:
-            try:
-                load_scenario(self.commands_from).expanded_commands()
-            except (FileNotFoundError, ScenarioError) as error:
-                out.append(f"commands_from: {error}")
-            except RecursionError:
-                out.append(f"commands_from: {self.commands_from!r} refers back to itself")
-        if self.start_from is not None:
-            try:
-                other = load_scenario(self.start_from.scenario)
-                if self.start_from.through_segment not in {c.name for c in other.expanded_commands()}:
-                    out.append(
-                        f"start_from.through_segment: {self.start_from.through_segment!r} is not a segment of "
-                        f"{self.start_from.scenario!r}"
-                    )
-            except (FileNotFoundError, ScenarioError) as error:
-                out.append(f"start_from.scenario: {error}")
-            except RecursionError:
-                out.append(f"start_from.scenario: {self.start_from.scenario!r} refers back to itself")
-        if self.analysis == "friction_extraction" and self.friction_extraction is None:
-            out.append("friction_extraction: required when analysis is 'friction_extraction'")
-        if self.friction_extraction is not None and self.friction_extraction.joint not in (4, 5, 6):
-            out.append(f"friction_extraction.joint: {self.friction_extraction.joint} must be 4, 5 or 6")
-        try:
-            config = self.diagram_config(self.variants[0] if self.variants else Variant())
-        except (FileNotFoundError, ScenarioError, RecursionError, ValueError):
-            config = None  # a broken start_from: reported above
-        try:
-            if config is not None:
-                config.validate()
-        except ConfigError as error:
-            # a top-level faults: section is named as the user wrote it
-            top_faults = self.faults is not None
-            out += [p if top_faults and p.startswith("faults.") else f"diagram.{p}" for p in error.problems]
-        return out
-
-    def validate(self) -> "Scenario":
-        problems = self.problems()
-        if problems:
-            raise ScenarioError(self.name or "scenario", problems)
-        return self
-
     # ---- commands ------------------------------------------------------
     def expanded_commands(self) -> list[CommandSegment]:
         """The diagram's commands followed by the generated ones."""
@@ -286,8 +158,6 @@ class Scenario:
         return commands
 
     def expanded_commands_or_empty(self) -> list[CommandSegment]:
-        from shipcrane_drake.checks.config_checks import generator_problems
-
         if generator_problems(self):  # generating would fail or never end
             return []
         try:
@@ -346,51 +216,10 @@ def _first_moves(count, generated, base) -> int:
 
 
 # --------------------------------------------------------------------------
-# Generators
+# start_from: where another scenario's commands leave the arm
 # --------------------------------------------------------------------------
-def square_wave_commands(sw: SquareWave) -> list[CommandSegment]:
-    """Edges of a square wave: +A, then alternately -A, +A ... (2 per cycle)."""
-    axis = np.asarray(sw.axis, dtype=float)
-    axis = axis / np.linalg.norm(axis)
-    half = 0.5 / sw.frequency_hz
-    commands = []
-    for k in range(2 * sw.cycles):
-        sign = 1.0 if k % 2 == 0 else -1.0
-        commands.append(
-            CommandSegment(
-                name=f"edge-{k + 1}",
-                mode="cartesian",
-                duration_s=sw.transition_s,
-                settle_s=half - sw.transition_s,
-                translation_m=(sign * sw.amplitude_m * axis).tolist(),
-            )
-        )
-    return commands
-
-
-def repeatability_commands(rp: Repeatability) -> list[CommandSegment]:
-    """Seeded random out-and-back moves (Sec. 4.3.4)."""
-    rng = np.random.default_rng(rp.seed)
-    commands = []
-    for k in range(rp.count):
-        direction = rng.standard_normal(3)
-        direction /= np.linalg.norm(direction)
-        distance = rp.mean_departure_m * rng.uniform(0.5, 1.5)
-        duration = duration_for_peak_speed(distance, rp.peak_speed_m_s)
-        assert math.isclose(peak_speed(distance, duration), rp.peak_speed_m_s)
-        out = (distance * direction).tolist()
-        back = (-distance * direction).tolist()
-        commands.append(CommandSegment(name=f"out-{k + 1}", mode="cartesian", duration_s=duration, translation_m=out))
-        commands.append(
-            CommandSegment(name=f"back-{k + 1}", mode="cartesian", duration_s=duration, settle_s=rp.settle_s, translation_m=back)
-        )
-    return commands
-
-
 @functools.lru_cache(maxsize=None)
 def _start_configuration_cached(scenario: str, through_segment: str) -> tuple:
-    from shipcrane_drake.checks.replay import replay_commands
-
     other = load_scenario(scenario)
     commands = other.expanded_commands()
     names = [c.name for c in commands]
@@ -402,8 +231,6 @@ def _start_configuration_cached(scenario: str, through_segment: str) -> tuple:
 
 def start_configuration_after(start: StartFrom) -> list[float]:
     """start_q (deg, m for joint 3) where ``start`` says the arm is."""
-    from shipcrane_drake.model.parameters import manipulator_parameters
-
     q = np.asarray(_start_configuration_cached(start.scenario, start.through_segment))
     prismatic = manipulator_parameters().is_prismatic()
     return np.where(prismatic, q, np.rad2deg(q)).tolist()
@@ -435,34 +262,64 @@ def resolve_scenario_path(name_or_path: str) -> Path:
     return bundled[name_or_path]
 
 
-def load_scenario(name_or_path: str) -> Scenario:
-    """Reads a scenario by bundled name or file path.
+def parse_scenario(data, source: str = "scenario", overrides=(), base_dir=None):
+    """The one load path of a scenario document: (scenario or None, DocumentCheck, problems).
 
-    Raises ScenarioError listing every structural problem (unknown keys,
-    wrong types, NaN/inf, YAML syntax) with its line; the values are checked
-    by ``Scenario.problems()``.
+    ``data``: YAML text or bytes; ``overrides``: ``--set KEY=VALUE`` strings
+    applied to the document before it is read. ``problems`` lists the
+    structural ones (unknown keys, wrong types, NaN/inf, YAML syntax), each
+    with its line or ``--set``; the values are checked by
+    ``scenarios.checks.scenario_problems``. yaml_load_typed names neither the
+    field nor the line of a problem (and raises on the first), so the
+    document's structure is checked first; without overrides Drake's loader
+    then reads it, with overrides the checked document is built directly.
+    """
+    check = check_document(data, Scenario, source, overrides)
+    if check.data is None:
+        return None, check, list(check.problems)
+    problems = list(check.problems)
+    scenario = None
+    if not problems and not overrides:
+        text = data.decode("utf-8") if isinstance(data, bytes) else data
+        try:
+            scenario = yaml_load_typed(schema=Scenario, data=text)
+        except Exception as error:  # noqa: BLE001 - translated into a field and line
+            problems += translate_loader_error(error, check, source)
+    if scenario is None:
+        try:
+            scenario = build(Scenario, check.data)
+        except Exception as error:  # noqa: BLE001 - reported as a problem of the document
+            return None, check, problems + [f"{source}: cannot be read into the schema: {error}"]
+    if base_dir is not None:
+        resolve_relative_files(scenario, base_dir)
+    return scenario, check, problems
+
+
+def load_scenario(name_or_path: str, overrides=()) -> Scenario:
+    """Reads a scenario by bundled name or file path, with ``--set`` overrides.
+
+    Raises ScenarioError listing every structural problem with its line
+    (``parse_scenario``); the values are checked by
+    ``scenarios.checks.scenario_problems``.
     """
     path = resolve_scenario_path(name_or_path)
+    if overrides:
+        return _parsed(path, path.read_bytes(), tuple(overrides))
     # Scenarios refer to each other (commands_from, start_from): read each file once.
     return copy.deepcopy(_load_scenario_file(str(path.resolve()), path.stat().st_mtime_ns))
 
 
 @functools.lru_cache(maxsize=32)
 def _load_scenario_file(filename: str, mtime_ns: int) -> Scenario:
-    from shipcrane_drake.schema import check_document, translate_loader_error
-
     path = Path(filename)
-    data = path.read_bytes()
-    # yaml_load_typed names neither the field nor the line of a problem (and
-    # raises on the first): check the document's structure first.
-    check = check_document(data, Scenario, path.name)
-    if check.problems:
-        raise ScenarioError(path.stem, check.problems)
-    try:
-        scenario = yaml_load_typed(schema=Scenario, data=data.decode("utf-8"))
-    except Exception as error:  # noqa: BLE001 - translated into a field and line
-        raise ScenarioError(path.stem, translate_loader_error(error, check, path.name)) from error
-    return resolve_relative_files(scenario, path.parent)
+    return _parsed(path, path.read_bytes(), ())
+
+
+def _parsed(path: Path, data: bytes, overrides: tuple) -> Scenario:
+    scenario, _, problems = parse_scenario(data, path.name, overrides, base_dir=path.parent)
+    if problems:
+        raise ScenarioError(path.stem, problems)
+    return scenario
 
 
 def resolve_relative_files(scenario: Scenario, base_dir) -> Scenario:
