@@ -489,8 +489,6 @@ def instance_problems(obj, tp=None, path: str = "") -> list[str]:
 
 
 def _check_instance(value, tp, path, problems) -> None:
-    from shipcrane_drake.model.parameters import PayloadSpec
-
     inner, optional = _unwrap_optional(tp)
     label = path or "value"
     if value is None:
@@ -498,8 +496,8 @@ def _check_instance(value, tp, path, problems) -> None:
             problems.append(f"{label}: None is not allowed: expected {describe_type(tp)}")
         return
     if dataclasses.is_dataclass(inner):
-        if inner is PayloadSpec and isinstance(value, typing.Mapping):
-            return  # add_manipulator's mapping form; resolve_payload checks it
+        if getattr(inner, "accepts_mapping", False) and isinstance(value, typing.Mapping):
+            return  # a mapping form the type's own resolver checks (e.g. add_manipulator's payload)
         if not isinstance(value, inner):
             problems.append(f"{label}: {type(value).__name__} given: expected a {inner.__name__}")
             return

@@ -75,10 +75,25 @@ def package_imports(package_dir: Path):
         text = path.read_text()
         lines = text.splitlines()
         tree = ast.parse(text)
-        inner = set()
+        inner, commented = set(), set()
         for function in ast.walk(tree):
             if isinstance(function, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 inner.update(id(n) for n in ast.walk(function) if isinstance(n, (ast.Import, ast.ImportFrom)))
+        for node in ast.walk(tree):  # a run of imports is commented as a whole
+            for body in (getattr(node, name, None) for name in ("body", "orelse", "finalbody", "handlers")):
+                if not isinstance(body, list):
+                    continue
+                run = []
+                for statement in body + [None]:
+                    if isinstance(statement, (ast.Import, ast.ImportFrom)):
+                        run.append(statement)
+                        continue
+                    if run:
+                        first = run[0].lineno
+                        text = lines[first - 2: run[-1].end_lineno]
+                        if any("#" in line for line in text) or (first > 1 and lines[first - 2].strip().startswith("#")):
+                            commented.update(id(n) for n in run)
+                    run = []
         edges = []
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
@@ -89,14 +104,12 @@ def package_imports(package_dir: Path):
                            for a in node.names]
             else:
                 continue
-            line = lines[node.lineno - 1]
-            previous = lines[node.lineno - 2].strip() if node.lineno > 1 else ""
-            commented = "#" in line or previous.startswith("#")
+            says_why = id(node) in commented
             for target in targets:
                 if target == package or target.startswith(package + "."):
-                    edges.append((target[len(package) + 1:], node.lineno, id(node) in inner, commented))
+                    edges.append((target[len(package) + 1:], node.lineno, id(node) in inner, says_why))
                 elif id(node) in inner:
-                    edges.append((None, node.lineno, True, commented))  # a third-party import in a function
+                    edges.append((None, node.lineno, True, says_why))  # a third-party import in a function
         graph[module] = edges
     return graph
 
@@ -150,8 +163,9 @@ def upward_imports(graph: dict, layers=LAYERS) -> list[str]:
 
 
 def uncommented_function_imports(graph: dict) -> list[str]:
-    return [f"{module}:{line}" for module, edges in sorted(graph.items())
-            for target, line, inner, commented in edges if inner and not commented]
+    """Imports inside functions whose run of imports has no comment on or just above it."""
+    return sorted({f"{module}:{line}" for module, edges in graph.items()
+                   for target, line, inner, commented in edges if inner and not commented})
 
 
 # --------------------------------------------------------------------------

@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+from shipcrane_drake.report.fault_study import run_fault_study
+
 
 def add_faults_command(commands) -> None:
     """Registers ``shipcrane faults`` on the CLI's subparsers."""
@@ -17,7 +19,5 @@ def add_faults_command(commands) -> None:
 
 
 def _cmd_faults(args) -> int:
-    from shipcrane_drake.report.fault_study import run_fault_study
-
     return run_fault_study(Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite,
                            faults=args.fault, studies=args.study)

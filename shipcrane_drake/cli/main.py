@@ -30,16 +30,23 @@ import argparse
 import sys
 from pathlib import Path
 
-from shipcrane_drake.version import __version__
+from shipcrane_drake.analysis.feasibility import pose_feasibility
+from shipcrane_drake.analysis.model_summary import format_summary, payloads_for_summary, summarize
+from shipcrane_drake.cli.faults import add_faults_command
+from shipcrane_drake.cli.gains import add_gains_commands
+from shipcrane_drake.cli.run import check_file, list_scenarios, print_warnings, run_scenario_command
+from shipcrane_drake.cli.view import teleop_command
+from shipcrane_drake.diagram.export import REPO_DIAGRAM_DIR, write_diagrams
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.model.urdf import REPO_URDF_DIR, write_urdf_dir
+from shipcrane_drake.report.report import run_report
+from shipcrane_drake.version import __version__
 
 EXIT_USAGE = 2
 EXIT_INTERNAL = 4  # an unexpected error (a bug): 1 is "targets missed", 3 a runaway stop
 
 
 def _cmd_summary(args) -> int:
-    from shipcrane_drake.analysis.model_summary import format_summary, payloads_for_summary, summarize
-
     payloads = args.payload or payloads_for_summary()
     try:
         summaries = [summarize(p, pose=args.pose) for p in payloads]
@@ -50,16 +57,12 @@ def _cmd_summary(args) -> int:
 
 
 def _cmd_generate_urdf(args) -> int:
-    from shipcrane_drake.model.urdf import REPO_URDF_DIR, write_urdf_dir
-
     for path in write_urdf_dir(Path(args.out) if args.out else REPO_URDF_DIR):
         print(f"wrote {path}")
     return 0
 
 
 def _cmd_diagram(args) -> int:
-    from shipcrane_drake.diagram.export import REPO_DIAGRAM_DIR, write_diagrams
-
     paths = write_diagrams(Path(args.out) if args.out else REPO_DIAGRAM_DIR)
     for path in paths:
         print(f"wrote {path}")
@@ -70,8 +73,6 @@ def _cmd_diagram(args) -> int:
 
 
 def _cmd_feasibility(args) -> int:
-    from shipcrane_drake.analysis.feasibility import pose_feasibility
-
     try:
         for payload in args.payload or ["heavy", "light"]:
             print(pose_feasibility(payload, args.pose, args.speed).text())
@@ -82,15 +83,11 @@ def _cmd_feasibility(args) -> int:
 
 
 def _cmd_list(args) -> int:
-    from shipcrane_drake.cli.run import list_scenarios
-
     print(list_scenarios())
     return 0
 
 
 def _cmd_validate(args) -> int:
-    from shipcrane_drake.cli.run import check_file, print_warnings
-
     checked = check_file(args.file, args.set or [])
     if checked.errors:
         print(f"{args.file}: {len(checked.errors)} problem(s):", file=sys.stderr)
@@ -104,14 +101,10 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from shipcrane_drake.cli.run import run_scenario_command
-
     return run_scenario_command(args)
 
 
 def _cmd_report(args) -> int:
-    from shipcrane_drake.report.report import run_report
-
     return run_report(
         Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study,
         replays=not args.no_replays,
@@ -119,8 +112,6 @@ def _cmd_report(args) -> int:
 
 
 def _cmd_teleop(args) -> int:
-    from shipcrane_drake.cli.view import teleop_command
-
     return teleop_command(args)
 
 
@@ -204,11 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
     feasibility.add_argument("--speed", type=float, default=0.0, help="joint speed, rad/s (default 0: breakaway)")
     feasibility.set_defaults(func=_cmd_feasibility)
 
-    from shipcrane_drake.cli.gains import add_gains_commands
 
     add_gains_commands(commands)
 
-    from shipcrane_drake.cli.faults import add_faults_command
 
     add_faults_command(commands)
     return parser

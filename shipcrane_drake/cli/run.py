@@ -10,10 +10,13 @@ from pathlib import Path
 
 import yaml
 
+from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
+from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
 from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.scenarios.checks import check_scenario_source
 from shipcrane_drake.report.run_files import write_run
+from shipcrane_drake.scenarios.checks import check_scenario_source
 from shipcrane_drake.scenarios.scenario import Scenario, bundled_scenarios, load_scenario
+from shipcrane_drake.studies.run import run_study
 
 
 def list_scenarios() -> str:
@@ -99,7 +102,6 @@ def metrics_table(metrics: dict) -> str:
 def run_scenario_command(args) -> int:
     """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets, 3 stopped
     by a runaway check (runaway.py), 130 interrupted (partial results written)."""
-    from shipcrane_drake.studies.run import run_study
 
     checked = check_file(args.scenario, args.set or [])
     if checked.errors:
@@ -120,7 +122,6 @@ def run_scenario_command(args) -> int:
     out = Path(args.out) if args.out else Path("out") / scenario.name / variant.name
     if out.exists() and any(out.iterdir()) and not args.overwrite:
         raise UserInputError(f"--out {out}: the folder exists and is not empty; pass --overwrite or choose another")
-    from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
 
     live, replay = getattr(args, "meshcat", False), check_replay_path(getattr(args, "replay", None))
     view = run_view(live, replay, getattr(args, "meshcat_port", None))
@@ -129,6 +130,7 @@ def run_scenario_command(args) -> int:
     written = write_run(run, out)
     written += finish_run_view(view, live, replay)
     if not args.no_plots:
+        # deferred: matplotlib (~0.4 s) only when figures are drawn
         from shipcrane_drake.viz.plots.run_figures import save_run_figures
 
         try:
@@ -140,7 +142,6 @@ def run_scenario_command(args) -> int:
     print(metrics_table(run.metrics))
     print(f"wrote {len(written)} files to {out}/")
     if not run.result.completed:
-        from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
 
         print(f"run stopped early: {run.result.stop_reason}; results so far were written", file=sys.stderr)
         stop = run.result.stop

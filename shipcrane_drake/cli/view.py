@@ -9,7 +9,16 @@ import sys
 from pathlib import Path
 from typing import Optional
 
+from shipcrane_drake.checks.config_checks import validate_config
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.model.manipulator import resolve_payload
+from shipcrane_drake.viz.arm_view import (
+    ArmView,
+    LIVE_PUBLISH_PERIOD_S,
+    REPLAY_PUBLISH_PERIOD_S,
+    start_meshcat,
+)
+from shipcrane_drake.viz.teleop import print_result, run_teleop, teleop_config
 
 
 def check_replay_path(replay: Optional[str]) -> Optional[Path]:
@@ -31,7 +40,6 @@ def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, str
     """The ArmView of ``shipcrane run`` (None without --meshcat or --replay)."""
     if not live and replay is None:
         return None
-    from shipcrane_drake.viz.arm_view import LIVE_PUBLISH_PERIOD_S, REPLAY_PUBLISH_PERIOD_S, ArmView, start_meshcat
 
     try:
         meshcat = start_meshcat(port)
@@ -66,10 +74,6 @@ def finish_run_view(view, live: bool, replay: Optional[Path], stream=None) -> li
 
 def teleop_command(args) -> int:
     """``shipcrane teleop``: live operator control in real time (see teleop.py)."""
-    from shipcrane_drake.checks.config_checks import validate_config
-    from shipcrane_drake.model.manipulator import resolve_payload
-    from shipcrane_drake.viz.teleop import print_result, run_teleop, teleop_config
-    from shipcrane_drake.viz.arm_view import start_meshcat
 
     if args.duration is not None and not args.duration > 0:
         raise UserInputError(f"--duration {args.duration}: must be > 0 (s)")

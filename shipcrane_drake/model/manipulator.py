@@ -26,6 +26,7 @@ from pydrake.multibody.tree import (
 
 from shipcrane_drake.model import urdf as urdf_generator
 from shipcrane_drake.errors import PayloadError
+from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.model.parameters import MASS_TOLERANCE_KG, InertiaEntries, PayloadSpec, manipulator_parameters
 
 PayloadLike = Union[str, PayloadSpec, Mapping]
@@ -102,8 +103,6 @@ def payload_spatial_inertia(spec: PayloadSpec) -> SpatialInertia:
 
 def validate_payload(spec: PayloadSpec) -> None:
     """Checks mass, COM and inertia of a payload; raises PayloadError listing every problem."""
-    from shipcrane_drake.schema import instance_problems
-
     types = instance_problems(spec, path="payload")
     if types:  # wrong types (API arguments): the checks below would not get far
         error = PayloadError("; ".join(types))

@@ -111,7 +111,12 @@ class PayloadSpec:
     frame 6, origin at the end-effector), inertia about the payload's COM, as
     in Table A.3. ``tool`` picks the tool length a6 ("standard" 0.508 m or
     "heavy" 0.381 m); left empty it follows Table A.1's rule by mass.
+
+    ``add_manipulator`` also takes the same fields as a mapping
+    (``accepts_mapping``: the schema checker leaves that form to it).
     """
+
+    accepts_mapping = True  # a class attribute, not a field
 
     name: str = "user"
     mass_kg: float = 0.0

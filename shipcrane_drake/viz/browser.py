@@ -87,7 +87,7 @@ def coloured_fraction(png: Path, saturation_threshold: int = 100) -> float:
     scores 0 although its pixel variance is not; the arm (orange, blue), the
     payload (green) and the path lines score.
     """
-    from PIL import Image
+    from PIL import Image  # deferred: Pillow comes with matplotlib; only screenshots need it
 
     hsv = np.asarray(Image.open(png).convert("HSV"))
     return float((hsv[..., 1] > saturation_threshold).mean())

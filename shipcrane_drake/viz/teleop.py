@@ -41,9 +41,10 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem
 
+from shipcrane_drake.config.commands import MODE_CARTESIAN, MODE_JOINT
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.diagram.builder import DiagramHandles, build_diagram
-from shipcrane_drake.config.commands import MODE_CARTESIAN, MODE_JOINT
+from shipcrane_drake.model.ship_motion import thesis_ship_motion
 from shipcrane_drake.systems.live_joystick import LiveJoystickSource, OperatorCommand
 from shipcrane_drake.viz.arm_view import ArmView
 
@@ -333,8 +334,6 @@ def run_teleop(
 
 def teleop_config(payload: str = "heavy", ship_motion: str = "none") -> DiagramConfig:
     """The diagram of a teleoperation session: pose A, auto gains, no scripted commands."""
-    from shipcrane_drake.model.ship_motion import thesis_ship_motion
-
     if ship_motion not in ("none", "thesis"):
         raise ValueError(f"--ship-motion {ship_motion!r}: must be 'none' (fixed base) or 'thesis' (Sec. 4.3.5)")
     config = DiagramConfig(payload=payload, commands=[])
