@@ -27,6 +27,7 @@ and exit code 4.
 """
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -56,14 +57,22 @@ def _cmd_summary(args) -> int:
     return 0
 
 
+def _source_folder(folder: Path, command: str) -> Path:
+    """A folder of the source checkout (urdf/, diagrams/): an installed package has none."""
+    if not (folder.parent / "pyproject.toml").is_file():
+        raise UserInputError(f"{command}: not run from a source checkout, so there is no {folder.name}/ "
+                             "to rewrite; give --out DIR")
+    return folder
+
+
 def _cmd_generate_urdf(args) -> int:
-    for path in write_urdf_dir(Path(args.out) if args.out else REPO_URDF_DIR):
+    for path in write_urdf_dir(Path(args.out) if args.out else _source_folder(REPO_URDF_DIR, "generate-urdf")):
         print(f"wrote {path}")
     return 0
 
 
 def _cmd_diagram(args) -> int:
-    paths = write_diagrams(Path(args.out) if args.out else REPO_DIAGRAM_DIR)
+    paths = write_diagrams(Path(args.out) if args.out else _source_folder(REPO_DIAGRAM_DIR, "diagram"))
     for path in paths:
         print(f"wrote {path}")
     if not any(p.suffix == ".svg" for p in paths):
@@ -219,6 +228,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("shipcrane: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of stdout left (`shipcrane list | head`): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 0
     except Exception as error:  # a bug, not the user's input: say so without a traceback
         if args.debug:
             raise

@@ -171,9 +171,13 @@ def tool_for_payload(spec: PayloadSpec | None):
 
 
 def _arm_urdf_text(tool_name: str) -> tuple[str, str | None]:
-    """(text, path) of the arm URDF: the committed file when present."""
+    """(text, path) of the arm URDF: the committed file of a source checkout, else generated.
+
+    An installed wheel has no urdf/ folder; the generator writes the same text
+    (tests/test_urdf.py keeps the committed files equal to it).
+    """
     path = urdf_generator.REPO_URDF_DIR / urdf_generator.arm_urdf_filename(tool_name)
-    if path.exists():
+    if (urdf_generator.REPO_URDF_DIR / "package.xml").is_file() and path.exists():
         return path.read_text(), str(path)
     return urdf_generator.generate_arm_urdf(tool_name), None
 

@@ -1,0 +1,109 @@
+"""The package as a user installs it: a wheel, not the editable checkout.
+
+The editable install of the README hides packaging mistakes (a bundled file
+left out of the package data is still found in the source tree). This test
+builds the wheel from a copy of the sources, installs it (without its
+dependencies) into a new virtual environment outside the repository, and
+runs the ``shipcrane`` command there from a folder outside the repository.
+
+The new environment sees the test environment's packages (drake, numpy, ...)
+through a ``.pth`` line, so nothing is downloaded again but the build
+backend; ``shipcrane_drake`` itself comes only from the wheel (checked).
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import venv
+from pathlib import Path
+
+import pytest
+
+from shipcrane_drake.scenarios.scenario import bundled_scenarios
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    """(the new environment's python, a working folder outside the repository)."""
+    root = tmp_path_factory.mktemp("wheel")
+    source = root / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(REPO / name, source / name)
+    shutil.copytree(REPO / "shipcrane_drake", source / "shipcrane_drake",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(root / "dist"),
+                            str(source)], capture_output=True, text=True, timeout=600)
+    assert built.returncode == 0, built.stderr[-3000:]
+    (wheel,) = (root / "dist").glob("shipcrane_drake-*.whl")
+
+    env_dir = root / "env"
+    venv.EnvBuilder(with_pip=False).create(env_dir)
+    python = env_dir / "bin" / "python"
+    site = Path(subprocess.check_output(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], text=True).strip())
+    # The test environment's dependencies, not its shipcrane_drake: a plain
+    # path line (no .pth processing there, so no editable finder).
+    (site / "test_environment.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    installed_wheel = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps",
+                                      "-q", str(wheel)], capture_output=True, text=True, timeout=600)
+    if installed_wheel.returncode != 0:  # pip before 22.3 has no --python: install with the target's path
+        installed_wheel = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q",
+                                          "--target", str(site), str(wheel)], capture_output=True, text=True,
+                                         timeout=600)
+    assert installed_wheel.returncode == 0, installed_wheel.stderr[-3000:]
+    work = root / "work"
+    work.mkdir()
+    return python, work
+
+
+def _shipcrane(installed, *args):
+    python, work = installed
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
+    return subprocess.run([str(python), "-m", "shipcrane_drake", *args], cwd=work, capture_output=True, text=True,
+                          timeout=600, env=env)
+
+
+def test_the_wheel_is_what_runs(installed):
+    python, work = installed
+    where = subprocess.check_output([str(python), "-c", "import shipcrane_drake; print(shipcrane_drake.__file__)"],
+                                    cwd=work, text=True).strip()
+    assert Path(where).is_relative_to(python.parent.parent), where
+
+
+def test_list_shows_every_bundled_scenario(installed):
+    result = _shipcrane(installed, "list")
+    assert result.returncode == 0, result.stderr
+    listed = [line.split()[0] for line in result.stdout.splitlines() if line.strip()]
+    assert listed == sorted(bundled_scenarios()) and len(listed) == 7
+
+
+def test_validate_a_bundled_file_of_the_installed_package(installed):
+    python, work = installed
+    data = subprocess.check_output(
+        [str(python), "-c", "from shipcrane_drake.model.parameters import DATA_DIR; print(DATA_DIR)"],
+        cwd=work, text=True).strip()
+    assert Path(data).is_relative_to(python.parent.parent)
+    result = _shipcrane(installed, "validate", str(Path(data) / "scenarios" / "heavy-payload.yaml"))
+    assert result.returncode == 0, result.stderr
+    assert "valid" in result.stdout
+
+
+def test_a_shortened_run_from_the_wheel(installed):
+    python, work = installed
+    result = _shipcrane(installed, "run", "light-payload", "--no-plots", "--set", "duration_s=1.0", "--out", "run")
+    assert result.returncode in (0, 1), result.stderr
+    assert (work / "run" / "metrics.json").is_file() and (work / "run" / "timeseries.npz").is_file()
+
+
+def test_the_source_folders_need_out_when_installed(installed):
+    for command in ("generate-urdf", "diagram"):
+        result = _shipcrane(installed, command)
+        assert result.returncode == 2 and "--out" in result.stderr and "Traceback" not in result.stderr, command
+    python, work = installed
+    result = _shipcrane(installed, "generate-urdf", "--out", "urdf")
+    assert result.returncode == 0 and (work / "urdf" / "package.xml").is_file(), result.stderr
