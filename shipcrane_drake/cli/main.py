@@ -33,6 +33,7 @@ from pathlib import Path
 
 from shipcrane_drake.analysis.feasibility import pose_feasibility
 from shipcrane_drake.analysis.model_summary import format_summary, payloads_for_summary, summarize
+from shipcrane_drake.cli.arguments import add_many_runs_arguments
 from shipcrane_drake.cli.faults import add_faults_command
 from shipcrane_drake.cli.gains import add_gains_commands
 from shipcrane_drake.cli.run import check_file, list_scenarios, print_warnings, run_scenario_command
@@ -175,10 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     teleop.set_defaults(func=_cmd_teleop)
 
     report = commands.add_parser("report", help="run every study and comparison; write DIR/report.md")
-    report.add_argument("--out", default="out/report", help="output folder (default: out/report)")
-    report.add_argument("--jobs", type=int, default=None, help="parallel processes (default: the number of cores)")
-    report.add_argument("--quick", action="store_true", help="shortened runs (for a smoke test), not the thesis's")
-    report.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    add_many_runs_arguments(report, "out/report", "shortened runs (for a smoke test), not the thesis's")
     report.add_argument("--study", action="append", help="only this scenario (repeatable)")
     report.add_argument("--no-replays", action="store_true", help="skip the 3D replay (replay.html) of each study")
     report.set_defaults(func=_cmd_report)

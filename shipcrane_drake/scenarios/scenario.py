@@ -74,6 +74,16 @@ class Variant:
 
 @dataclasses.dataclass
 class SquareWave:
+    """The resolution test's command (Sec. 4.3.3): a square wave of the end-effector position.
+
+    Attributes:
+        axis: direction of the steps, base coordinates (normalised).
+        amplitude_m: step size (the thesis: 1 cm).
+        frequency_hz: square-wave frequency (the thesis: 0.15 Hz).
+        cycles: full periods; each has two edges.
+        transition_s: duration of each smooth edge, under half a period.
+    """
+
     axis: List[float] = field(default_factory=lambda: [0.0, 1.0, 0.0])
     amplitude_m: float = 0.0
     frequency_hz: float = 0.0
@@ -83,6 +93,16 @@ class SquareWave:
 
 @dataclasses.dataclass
 class Repeatability:
+    """The repeatability test's command (Sec. 4.3.4): seeded random out-and-back moves.
+
+    Attributes:
+        count: number of moves (the thesis: 25).
+        mean_departure_m: mean distance of a move; each is uniform in 0.5-1.5 of it.
+        peak_speed_m_s: every move's peak speed (the profile's, CommandSegment).
+        settle_s: rest after each return, before the final offset is measured.
+        seed: of the random directions and distances.
+    """
+
     count: int = 0
     mean_departure_m: float = 0.0
     peak_speed_m_s: float = 0.0
