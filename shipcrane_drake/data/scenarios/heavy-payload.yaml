@@ -16,7 +16,9 @@ diagram:
     # "translated diagonally up and to the side (approximately 0.6 meters total).
     #  8 seconds of motion followed by 2 seconds of settling time." 45 deg up/sideways.
     - {name: B-C, mode: cartesian, duration_s: 8.0, settle_s: 2.0, translation_m: [0.0, 0.4243, 0.4243]}
-    # "Joint 5 is rotated 60 deg (axis of joints 4 and 6 are now perpendicular)." (q5 30 -> 90 deg)
+    # "Joint 5 is rotated 60 deg (axis of joints 4 and 6 are now perpendicular)." A joint move of +60 deg:
+    # B-C's Cartesian move keeps the tool's orientation, which takes q5 from 30 deg at A to 15 deg at C,
+    # so C-D turns it 15 -> 75 deg (a kinematic replay; the thesis gives q5 at A only).
     - {name: C-D, mode: joint, duration_s: 8.0, settle_s: 2.0, joint_delta: [0, 0, 0, 0, 1.0471975511965976, 0]}
     # "translated laterally 0.127 meters (5 inches) in 4 seconds and then raised
     #  vertically 0.102 meters (4 inches) in 4 seconds followed by 2 seconds of settling"
