@@ -15,6 +15,7 @@ Use :func:`manipulator_parameters`, :func:`controller_parameters`,
 
 import dataclasses
 import functools
+import math
 from dataclasses import field
 from pathlib import Path
 from typing import Dict, List, Optional
@@ -141,8 +142,8 @@ class NamedPose:
 
 
 @dataclasses.dataclass
-class JointSpeedLimits:
-    """Largest joint speeds, deg/s (m/s for joint 3): our assumption (manipulator.yaml)."""
+class JointValues:
+    """One value per joint 1-6 from one table (``source``); units: the field holding it."""
 
     source: str = ""
     values: List[float] = field(default_factory=list)
@@ -156,7 +157,8 @@ class ManipulatorParameters:
     poses: List[NamedPose] = field(default_factory=list)
     gravity_m_s2: float = 0.0
     lb_to_kg: float = 0.0
-    joint_speed_limits: JointSpeedLimits = field(default_factory=JointSpeedLimits)
+    # Largest joint speeds, deg/s (m/s for joint 3): our assumption (manipulator.yaml).
+    joint_speed_limits: JointValues = field(default_factory=JointValues)
 
     # ---- derived quantities, SI units ------------------------------------
     def is_prismatic(self) -> np.ndarray:
@@ -227,22 +229,45 @@ class ManipulatorParameters:
 # Appendix B
 # --------------------------------------------------------------------------
 @dataclasses.dataclass
-class PidGainSet:
-    """PID gains of Eq. 2.11 for joints 1-6 (N m/rad ..., N/m for joint 3)."""
+class PidGainValues:
+    """The gains of Eq. 2.11 for joints 1-6, as YAML lists of 6 numbers.
 
-    name: str = ""
-    source: str = ""
-    payload: str = ""
+    The one YAML form of the four gains: a row of Tables B.1/B.2
+    (:class:`PidGainSet`), the scenario's ``diagram.custom_gains`` and the
+    gain files (``gains/files.py``) all read it. Code uses
+    ``gains.joint_gains.JointGains`` (arrays, with the Eq. 2.12 limits);
+    ``JointGains.from_values`` is the one conversion.
+
+    Units: kp N m/rad, ki N m/(rad s), kd1 and kd2 N m s/rad; for the
+    prismatic joint 3 per metre: N/m, N/(m s), N s/m.
+    """
+
     kp: List[float] = field(default_factory=list)
     ki: List[float] = field(default_factory=list)
     kd1: List[float] = field(default_factory=list)
     kd2: List[float] = field(default_factory=list)
 
+    def validate(self, where: str) -> list[str]:
+        """Problems, each naming ``where.field``: 6 values, finite, >= 0, and kp > 0."""
+        problems = []
+        for name in ("kp", "ki", "kd1", "kd2"):
+            values = getattr(self, name)
+            if len(values) != NUM_JOINTS:
+                problems.append(f"{where}.{name}: {len(values)} values given, {NUM_JOINTS} needed (joints 1-6)")
+            elif not all(math.isfinite(v) and v >= 0 for v in values):
+                problems.append(f"{where}.{name}: {values} must be finite and >= 0")
+        if not problems and not all(v > 0 for v in self.kp):
+            problems.append(f"{where}.kp: {self.kp} must be > 0 for every joint")
+        return problems
+
 
 @dataclasses.dataclass
-class IntegralLimits:
+class PidGainSet(PidGainValues):
+    """Table B.1 or B.2: the gains tuned for one Table A.3 payload (``payload``)."""
+
+    name: str = ""
     source: str = ""
-    values: List[float] = field(default_factory=list)
+    payload: str = ""
 
 
 @dataclasses.dataclass
@@ -263,7 +288,8 @@ class FriedlandParkGains:
 class ControllerParameters:
     derivative_filter_rad_s: float = 0.0
     gain_sets: List[PidGainSet] = field(default_factory=list)
-    integral_limits: IntegralLimits = field(default_factory=IntegralLimits)
+    # Table B.3: S_i of Eq. 2.12, the limit on KI * integral(e), all payloads; N m (N for joint 3).
+    integral_limits: JointValues = field(default_factory=JointValues)
     torque_pi: TorquePiGains = field(default_factory=TorquePiGains)
     friedland_park: FriedlandParkGains = field(default_factory=FriedlandParkGains)
 
