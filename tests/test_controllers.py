@@ -3,7 +3,6 @@
 * JointPidController: Eq. 2.10-2.12 (ramp, step, saturation, start).
 * TorqueController: Eq. 3.12-3.14 in a loop closed through a load-cell rig.
 * FriedlandParkEstimator: Eq. 3.18-3.22 on 1-DOF joints with Coulomb friction.
-* gains_for_payload: Tables B.1/B.2 (Sec. 2.4.2).
 
 Every system runs in a Drake Simulator at T = 1 ms. Drake's timing: the
 update at t_k reads the inputs at t_k and stores the result, which the state
@@ -20,7 +19,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, LogVectorOutput
 from scipy import signal
 
-from shipcrane_drake.gain_schedule import gains_for_payload, scheduled_payload_masses
+from shipcrane_drake.gains.joint_gains import table_gains
 from shipcrane_drake.model.parameters import (
     controller_parameters,
     friction_parameters,
@@ -134,9 +133,9 @@ def run(builder, loggers, steps, setup=None, period=T):
 
 def heavy_pid(period=T, **overrides):
     params = controller_parameters()
-    gains = params.gain_set("heavy")
+    gains = table_gains("heavy")
     args = dict(kp=gains.kp, ki=gains.ki, kd1=gains.kd1, kd2=gains.kd2,
-                integral_limit=params.integral_limits.values,
+                integral_limit=gains.integral_limits,
                 filter_pole_rad_s=params.derivative_filter_rad_s, period_s=period)
     args.update(overrides)
     return JointPidController(**args)
@@ -173,9 +172,8 @@ def test_pid_ramp_matches_continuous_eq_2_11_with_saturation():
     Eq. 2.11/2.12 response to round-off (lsim on a 10x finer grid).
     """
     params = controller_parameters()
-    g = params.gain_set("heavy")
-    kp, ki, kd1, kd2 = (np.array(x, dtype=float) for x in (g.kp, g.ki, g.kd1, g.kd2))
-    S = np.array(params.integral_limits.values, dtype=float)
+    g = table_gains("heavy")
+    kp, ki, kd1, kd2, S = g.kp, g.ki, g.kd1, g.kd2, g.integral_limits
     a = params.derivative_filter_rad_s
     q0 = manipulator_parameters().pose("A")
     vd, vm, t1 = 0.05, 0.02, 0.2  # rad/s (m/s), s
@@ -218,8 +216,8 @@ def test_pid_step_matches_eq_2_11_within_the_sampling_error():
     the kick at 1 ms): the tolerance is that known sampling error, +0.1 %.
     """
     params = controller_parameters()
-    g = params.gain_set("heavy")
-    kp, ki, kd1 = (np.array(x, dtype=float) for x in (g.kp, g.ki, g.kd1))
+    g = table_gains("heavy")
+    kp, ki, kd1 = g.kp, g.ki, g.kd1
     a = params.derivative_filter_rad_s
     A, ks, steps = 1e-3, 20, 200
     t = np.arange(steps) * T
@@ -250,9 +248,7 @@ def test_pid_step_matches_eq_2_11_within_the_sampling_error():
 
 
 def test_pid_long_error_holds_integral_at_exactly_S_and_unwinds():
-    params = controller_parameters()
-    S = np.array(params.integral_limits.values, dtype=float)
-    ki = np.array(params.gain_set("heavy").ki, dtype=float)
+    S, ki = table_gains("heavy").integral_limits, table_gains("heavy").ki
     e0, k_rev, steps = 0.02, 1500, 4000
     _, _, integral = run_pid(
         heavy_pid(), lambda k: np.full(6, e0 if k < k_rev else -e0),
@@ -281,14 +277,13 @@ def test_pid_starting_at_rest_gives_no_derivative_kick():
                         lambda d, c: pid.set_initial_state(c, q0, v_measured=v0,
                                                            v_desired=v0))
     np.testing.assert_allclose(v, np.tile(v0, (20, 1)), rtol=1e-9, atol=1e-15)
-    kd1 = np.array(controller_parameters().gain_set("heavy").kd1)
-    kd2 = np.array(controller_parameters().gain_set("heavy").kd2)
+    kd1, kd2 = table_gains("heavy").kd1, table_gains("heavy").kd2
     np.testing.assert_allclose(tau, np.tile((kd1 - kd2) * v0, (20, 1)), rtol=1e-9, atol=1e-9)
     # the helper also makes the stored output consistent with an offset
     pid = heavy_pid()
     context = pid.CreateDefaultContext()
     pid.set_initial_state(context, q0, q_desired=q0 + 1e-3)
-    kp = np.array(controller_parameters().gain_set("heavy").kp)
+    kp = table_gains("heavy").kp
     np.testing.assert_allclose(pid.GetOutputPort("tau_pid").Eval(context), kp * 1e-3)
 
 
@@ -637,11 +632,10 @@ def test_estimator_and_torque_controller_are_not_direct_feedthrough():
 # Argument checks
 # --------------------------------------------------------------------------
 def _pid_args():
-    p = controller_parameters()
-    g = p.gain_set("light")
+    g = table_gains("light")
     return dict(kp=g.kp, ki=g.ki, kd1=g.kd1, kd2=g.kd2,
-                integral_limit=p.integral_limits.values,
-                filter_pole_rad_s=p.derivative_filter_rad_s, period_s=T)
+                integral_limit=g.integral_limits,
+                filter_pole_rad_s=controller_parameters().derivative_filter_rad_s, period_s=T)
 
 
 def _tc_args():
@@ -690,32 +684,3 @@ def test_bad_arguments_raise_value_error_naming_the_argument(cls, args, name, va
     kwargs[name] = value
     with pytest.raises(ValueError, match=rf"^{name}: "):
         cls(**kwargs)
-
-
-# --------------------------------------------------------------------------
-# Gain schedule, Sec. 2.4.2
-# --------------------------------------------------------------------------
-def test_gain_schedule_tables_at_their_masses_interpolation_and_clamping():
-    params = controller_parameters()
-    manip = manipulator_parameters()
-    heavy, light = params.gain_set("heavy"), params.gain_set("light")
-    m_heavy = manip.payload("heavy").mass_kg
-    m_light = manip.payload("light").mass_kg
-    assert [m for m, _ in scheduled_payload_masses()] == [m_light, m_heavy]
-    for table, mass, name in ((heavy, m_heavy, "heavy"), (light, m_light, "light")):
-        for gains in (gains_for_payload(mass), gains_for_payload(name)):
-            for field in ("kp", "ki", "kd1", "kd2"):
-                np.testing.assert_array_equal(getattr(gains, field), getattr(table, field))
-    mid = gains_for_payload(0.5 * (m_light + m_heavy))
-    quarter = gains_for_payload(m_light + 0.25 * (m_heavy - m_light))
-    for field in ("kp", "ki", "kd1", "kd2"):
-        h, lt = np.array(getattr(heavy, field)), np.array(getattr(light, field))
-        np.testing.assert_allclose(getattr(mid, field), 0.5 * (h + lt), rtol=1e-12)
-        np.testing.assert_allclose(getattr(quarter, field), 0.75 * lt + 0.25 * h, rtol=1e-12)
-        np.testing.assert_array_equal(getattr(gains_for_payload(0.0), field), lt)
-        np.testing.assert_array_equal(getattr(gains_for_payload(5000.0), field), h)
-    kp, ki, kd1, kd2 = gains_for_payload(700.0)  # tuple-unpackable
-    assert kp.shape == ki.shape == kd1.shape == kd2.shape == (6,)
-    for bad in (-1.0, float("nan"), float("inf"), "medium", True, None):
-        with pytest.raises(ValueError, match="^payload: "):
-            gains_for_payload(bad)

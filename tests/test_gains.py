@@ -1,9 +1,10 @@
-"""Loop analysis and gain design (Sec. 2.4.3-2.4.4, 3.5.2; loop_analysis.py, gain_design.py).
+"""Joint gains, loop analysis and gain design (Sec. 2.4.2-2.4.4, 3.5.2; gains/).
 
-Checks the thesis's statements about Table B.1 at pose A with the heavy
-payload, the issue's hand check of the margins, the design rule against
-Tables B.1 and B.2, the gain schedule, gain files, the CLI and the 700 kg
-scenario on the light task (Table 4.3).
+Checks the joint-gains type (Tables B.1-B.3, Eq. 2.11-2.12), the thesis's
+statements about Table B.1 at pose A with the heavy payload, the issue's hand
+check of the margins, the design rule against Tables B.1 and B.2, the gain
+schedule, gain files, the CLI and the 700 kg scenario on the light task
+(Table 4.3).
 """
 
 import math
@@ -17,13 +18,14 @@ from shipcrane_drake.checks.config_checks import validate_config
 from scipy.optimize import brentq
 
 from shipcrane_drake.gains import design as gd
+from shipcrane_drake.gains import files as gf
 from shipcrane_drake.gains import loop_analysis as la
+from shipcrane_drake.gains import schedule as gs
+from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, JointGains, table_gains
 from shipcrane_drake.cli.main import main
-from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
-
-GAIN_FIELDS = ("kp", "ki", "kd1", "kd2")
 
 
 @pytest.fixture(scope="module")
@@ -33,11 +35,54 @@ def pose_a():
 
 @pytest.fixture(scope="module")
 def heavy_b1(pose_a):
-    return la.analyse_gains("heavy", pose_a, gd.table_gains("heavy"), pose_label="A")
+    return la.analyse_gains("heavy", pose_a, table_gains("heavy"), pose_label="A")
 
 
 def _tuned(name):
-    return next(p for p in gd._tuned_points() if p[1] == name)
+    return next(p for p in gs.tuned_designs() if p[1] == name)
+
+
+# --------------------------------------------------------------------------
+# The joint-gains type: Tables B.1-B.3, custom gains and gain files into one type
+# --------------------------------------------------------------------------
+def test_tables_b1_b2_load_with_table_b3_limits():
+    ctrl = controller_parameters()
+    for name, table in (("heavy", "Table B.1"), ("light", "Table B.2")):
+        gains = table_gains(name)
+        assert isinstance(gains, JointGains) and gains.source == f"{table} ({name})"
+        for f in GAIN_FIELDS:
+            np.testing.assert_array_equal(getattr(gains, f), getattr(ctrl.gain_set(name), f))
+            assert getattr(gains, f).dtype == float and getattr(gains, f).shape == (NUM_JOINTS,)
+        np.testing.assert_array_equal(gains.integral_limits, [3000, 3000, 1000, 500, 500, 100])  # Table B.3
+    assert table_gains("heavy").joint(2) == (66500.0, 66000.0, 13000.0, 34000.0)  # joint 3, Table B.1
+
+
+def test_joint_gains_are_read_only_copies_of_six_values():
+    kp = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    gains = JointGains(kp, kp, kp, kp, [math.inf] * 6)
+    kp[0] = 99.0
+    assert gains.kp[0] == 1.0 and gains.integral_limits[0] == math.inf
+    with pytest.raises(ValueError):
+        gains.kp[0] = 2.0
+    with pytest.raises(ValueError, match="^kd2: expected 6 values"):
+        JointGains(kp, kp, kp, kp[:5], kp)
+
+
+def test_custom_gains_and_gain_files_convert_into_joint_gains(tmp_path):
+    custom = PidGains(kp=[1.0] * 6, ki=[2.0] * 6, kd1=[3.0] * 6, kd2=[4.0] * 6)
+    gains = custom.joint_gains()
+    assert isinstance(gains, JointGains)
+    np.testing.assert_array_equal(gains.kd2, [4.0] * 6)
+    np.testing.assert_array_equal(gains.integral_limits, controller_parameters().integral_limits.values)
+    path = tmp_path / "g.yaml"
+    path.write_text("name: mine\nkp: [1, 1, 1, 1, 1, 1]\nki: [0, 0, 0, 0, 0, 0]\nkd1: [0, 0, 0, 0, 0, 0]\n"
+                    "kd2: [1, 1, 1, 1, 1, 1]\nintegral_limits: [.inf, 1, 1, 1, 1, 1]\n")
+    loaded = gf.load_gain_file(path)
+    assert isinstance(loaded, JointGains) and loaded.source == "mine"
+    np.testing.assert_array_equal(loaded.integral_limits, [math.inf, 1, 1, 1, 1, 1])
+    assert custom.validate() == [] and PidGains(kp=[0.0] * 6, ki=[0.0] * 6, kd1=[0.0] * 6, kd2=[0.0] * 6
+                                                ).validate() == ["custom_gains.kp: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] "
+                                                                 "must be > 0 for every joint"]
 
 
 # --------------------------------------------------------------------------
@@ -121,7 +166,7 @@ def test_torque_loop_is_about_ten_times_faster(heavy_b1):
 # --------------------------------------------------------------------------
 def _implied_bandwidths(name):
     _, _, inertia, _ = _tuned(name)
-    gains = gd.table_gains(name)
+    gains = table_gains(name)
     return [gd.closed_loop_bandwidth(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
 
 
@@ -158,7 +203,7 @@ def test_design_with_the_filter_places_the_filtered_loop(pose_a):
 
 def test_design_reproduces_table_b1(designed_heavy):
     """Joints 1, 3, 5, 6 within 15 % (within 6 %); joints 2 and 4 differ only by their third pole."""
-    table = gd.table_gains("heavy")
+    table = table_gains("heavy")
     error = _percent(designed_heavy.gains, table)
     for i in (0, 2, 4, 5):
         for f in GAIN_FIELDS:
@@ -186,9 +231,9 @@ def test_table_b2_shape_follows_the_rule_but_not_its_scale(designed_light):
     assert all(0.19 < d.kd1_time_s < 0.22 for d in implied)
     spread = [d.pole_ratio + 2 * d.zeta for d in implied]
     assert max(spread) / min(spread) > 1.15 / 0.85
-    error = _percent(designed_light.gains, gd.table_gains("light"))
+    error = _percent(designed_light.gains, table_gains("light"))
     assert all(-70 < e < -25 for e in error["kd2"])  # the rule's r = 10 is too small for every joint
-    heavy, light = gd.table_gains("heavy"), gd.table_gains("light")
+    heavy, light = table_gains("heavy"), table_gains("light")
     kd2_ratio = light.kd2 / heavy.kd2
     assert kd2_ratio.min() > 0.7 and kd2_ratio.max() < 0.8
     inertia_ratio = inertia_light / _tuned("heavy")[2]
@@ -208,21 +253,21 @@ def test_resonance_model_passes_through_both_tables():
 # --------------------------------------------------------------------------
 def test_schedule_is_exact_at_the_tuned_payloads_and_designed_between(pose_a):
     for name in ("heavy", "light"):
-        scheduled, table = gd.scheduled_gains(name), gd.table_gains(name)
+        scheduled, table = gs.scheduled_gains(name), table_gains(name)
         for f in GAIN_FIELDS:
             np.testing.assert_array_equal(getattr(scheduled, f), getattr(table, f))
-    heavy = la.analyse_gains("heavy", pose_a, gd.table_gains("heavy"))
-    light = la.analyse_gains("light", pose_a, gd.table_gains("light"))
+    heavy = la.analyse_gains("heavy", pose_a, table_gains("heavy"))
+    light = la.analyse_gains("light", pose_a, table_gains("light"))
     for mass in (0.0, 400.0, 700.0, 1200.0):
         payload = gd.design_payload(mass)
-        analysis = la.analyse_gains(payload if payload is not None else "none", pose_a, gd.scheduled_gains(mass))
+        analysis = la.analyse_gains(payload if payload is not None else "none", pose_a, gs.scheduled_gains(mass))
         for j, h, lt in zip(analysis.joints, heavy.joints, light.joints):
             low, high = sorted((h.design.zeta, lt.design.zeta))
             assert low - 1e-9 <= j.design.zeta <= high + 1e-9, (mass, j.joint)
             assert h.design.bandwidth_rad_s * 0.97 < j.design.bandwidth_rad_s < lt.design.bandwidth_rad_s * 1.03
             assert math.isinf(j.design.gain_margin_upper) and j.implemented.stable
     # Below the light payload: the light table's shape at the payload's own (smaller) inertias.
-    assert np.all(gd.scheduled_gains(0.0).kd2 < gd.table_gains("light").kd2)
+    assert np.all(gs.scheduled_gains(0.0).kd2 < table_gains("light").kd2)
 
 
 # --------------------------------------------------------------------------
@@ -230,11 +275,11 @@ def test_schedule_is_exact_at_the_tuned_payloads_and_designed_between(pose_a):
 # --------------------------------------------------------------------------
 def test_gain_file_round_trip(tmp_path):
     design = gd.design_gains(700.0, resonance_hz=[6.0, 6.0, 6.5, 7.0, 7.0, 7.0])
-    path = gd.write_gain_file(design, tmp_path / "g.yaml")
-    loaded = gd.load_gain_file(path)
+    path = gf.write_gain_file(design, tmp_path / "g.yaml")
+    loaded = gf.load_gain_file(path)
     for f in (*GAIN_FIELDS, "integral_limits"):
         np.testing.assert_allclose(getattr(loaded, f), getattr(design.gains, f), rtol=1e-5)
-    assert gd.read_gain_file(path).design.resonance_hz == [6.0, 6.0, 6.5, 7.0, 7.0, 7.0]
+    assert gf.read_gain_file(path).design.resonance_hz == [6.0, 6.0, 6.5, 7.0, 7.0, 7.0]
 
 
 def test_bundled_medium_gain_file_is_the_design_of_its_scenario():
@@ -243,7 +288,7 @@ def test_bundled_medium_gain_file_is_the_design_of_its_scenario():
 
     scenario = load_scenario("medium-payload")
     design = gd.design_gains(scenario.diagram.custom_payload, resonance_hz=7.5)
-    bundled = gd.load_gain_file(scenario.diagram.gain_file)
+    bundled = gf.load_gain_file(scenario.diagram.gain_file)
     for f in (*GAIN_FIELDS, "integral_limits"):
         np.testing.assert_allclose(getattr(bundled, f), getattr(design.gains, f), rtol=1e-5)
 
@@ -259,7 +304,7 @@ def test_bad_gain_files_are_explained(tmp_path, text, message):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
     with pytest.raises(ValueError, match=f"^{message}" if message.startswith("gain_file:") else message):
-        gd.read_gain_file(path)
+        gf.read_gain_file(path)
     with pytest.raises(ConfigError, match="gain_file"):
         validate_config(DiagramConfig(gains="file", gain_file=str(path)))
 
@@ -301,7 +346,7 @@ def test_cli_design_writes_a_gain_file_a_scenario_can_name(tmp_path, capsys):
     assert main(["gains", "design", "--payload", "500", "--resonance-hz", "7", "--zeta", "0.65",
                  "--out", str(out_file)]) == 0
     assert "wrote" in capsys.readouterr().out
-    assert gd.read_gain_file(out_file).design.zeta == 0.65
+    assert gf.read_gain_file(out_file).design.zeta == 0.65
     validate_config(DiagramConfig(gains="file", gain_file=str(out_file)))
     assert main(["gains", "analyse", "--payload", "500", "--pose", "0", "-90", "1.1", "90", "30", "0",
                  "--gains", str(out_file)]) == 0

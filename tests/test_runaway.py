@@ -9,7 +9,7 @@ import pytest
 
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
-from shipcrane_drake.gain_schedule import gains_for_payload
+from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, table_gains
 from shipcrane_drake.report.run_files import load_run, write_run
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.config.runaway import (
@@ -108,8 +108,8 @@ def test_joint_limit_stop():
 
 def unstable_config(**runaway) -> DiagramConfig:
     """Light payload with K_P 1e8 times Table B.2's: diverges within 20 ms."""
-    gains = gains_for_payload("light")._asdict()
-    custom = PidGains(**{k: (np.asarray(v) * (1e8 if k == "kp" else 1.0)).tolist() for k, v in gains.items()})
+    gains = table_gains("light")
+    custom = PidGains(**{k: (getattr(gains, k) * (1e8 if k == "kp" else 1.0)).tolist() for k in GAIN_FIELDS})
     config = DiagramConfig(payload="light", gains="custom", custom_gains=custom, commands=[
         CommandSegment(name="m", duration_s=0.5, translation_m=[0.0, 0.05, 0.0])])
     for key, value in dict(motor_torque_limits=[1e300] * 6, estimator_limits=[1e300] * 3,

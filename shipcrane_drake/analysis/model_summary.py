@@ -16,6 +16,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 
+from shipcrane_drake.gains.joint_gains import table_gains
 from shipcrane_drake.model.manipulator import add_manipulator, arm_tool, resolve_payload
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 
@@ -61,7 +62,7 @@ def summarize(payload: str = "heavy", pose: str = "A", gain_set: str | None = No
         masses[body.name()] = body.default_mass()
     inertia = np.diag(plant.CalcMassMatrix(context)).copy()
     gain_set = gain_set or _default_gain_set(payload)
-    kp = np.asarray(controller_parameters().gain_set(gain_set).kp, dtype=float)
+    kp = table_gains(gain_set).kp
     tool = arm_tool(payload)
     return ModelSummary(
         payload=payload,

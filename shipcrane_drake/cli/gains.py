@@ -1,10 +1,10 @@
 """``shipcrane gains analyse`` and ``shipcrane gains design`` (Sec. 2.4.3-2.4.4, 3.5.2).
 
 analyse [--payload P] [--pose NAME|q...] [--gains auto|heavy|light|FILE] [--out DIR] [--no-plots]
-    the loop analysis table of every joint (loop_analysis.py) and, with
-    --out, its Bode, step and root-locus PNGs (plots/loop_plots.py).
+    the loop analysis table of every joint (gains/loop_analysis.py) and, with
+    --out, its Bode, step and root-locus PNGs (viz/plots/loop_plots.py).
 design --payload P [--pose NAME|q...] [--resonance-hz F ...] [--zeta 0.7] [--out FILE] ...
-    gains by the design rule of gain_design.py, written as a gain file that
+    gains by the design rule of gains/design.py, written as a gain file that
     a scenario names with ``gains: file`` and ``gain_file: FILE``.
 
 P is a Table A.3 name (heavy, light), none, a mass in kg (the nearest
@@ -16,24 +16,30 @@ diagram.custom_payload (or diagram.payload) is used. Input errors raise
 
 from __future__ import annotations
 
+import argparse
 import math
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.errors import PayloadError, UserInputError
+from shipcrane_drake.gains.design import design_gains, design_payload
+from shipcrane_drake.gains.files import gain_file_text, load_gain_file, write_gain_file
+from shipcrane_drake.gains.joint_gains import JointGains, table_gains
+from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
+from shipcrane_drake.gains.schedule import scheduled_gains
+from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 
 
 def parse_payload(text: str):
-    """A payload argument as something ``gain_design.design_payload`` takes."""
+    """A payload argument as something ``gains.design.design_payload`` takes."""
     try:
         return float(text)
     except ValueError:
         pass
     path = Path(text)
     if path.suffix in (".yaml", ".yml") or path.is_file():
-        import yaml
-
         if not path.is_file():
             raise UserInputError(f"--payload: file {text!r} not found")
         try:
@@ -51,8 +57,6 @@ def parse_payload(text: str):
 
 def parse_pose(tokens):
     """(q in SI units, label) from ``--pose NAME`` or six numbers (deg; m for joint 3)."""
-    from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
-
     params = manipulator_parameters()
     tokens = tokens or ["A"]
     if len(tokens) == 1:
@@ -78,10 +82,8 @@ def parse_pose(tokens):
     return q, ""
 
 
-def _resolve_gains(choice: str, payload):
-    from shipcrane_drake.gains.design import load_gain_file, scheduled_gains, table_gains
-    from shipcrane_drake.model.parameters import controller_parameters
-
+def _resolve_gains(choice: str, payload) -> JointGains:
+    """``--gains``: auto (the schedule), a Table B.1/B.2 set name, or a gain file."""
     names = [g.name for g in controller_parameters().gain_sets]
     if choice == "auto":
         return scheduled_gains(payload)
@@ -91,10 +93,6 @@ def _resolve_gains(choice: str, payload):
 
 
 def cmd_analyse(args) -> int:
-    from shipcrane_drake.gains.design import design_payload
-    from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
-    from shipcrane_drake.errors import PayloadError
-
     try:
         payload = design_payload(parse_payload(args.payload))
         q, pose_label = parse_pose(args.pose)
@@ -104,6 +102,7 @@ def cmd_analyse(args) -> int:
         raise UserInputError(_argument_name(str(error))) from error
     print(format_analysis(analysis))
     if args.out and not args.no_plots:
+        # matplotlib and python-control take ~1 s to import: only for the figures.
         from shipcrane_drake.viz.plots.loop_plots import save_loop_figures
 
         for path in save_loop_figures(analysis, Path(args.out)):
@@ -121,10 +120,6 @@ def _argument_name(message: str) -> str:
 
 
 def cmd_design(args) -> int:
-    from shipcrane_drake.gains.design import design_gains, design_payload, gain_file_text, write_gain_file
-    from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
-    from shipcrane_drake.errors import PayloadError
-
     try:
         payload_arg = parse_payload(args.payload)
         q, pose_label = parse_pose(args.pose)
@@ -165,8 +160,6 @@ def _design_table(design) -> str:
 
 
 def _positive_float(text: str) -> float:
-    import argparse
-
     try:
         value = float(text)
     except ValueError:

@@ -15,11 +15,12 @@ from typing import List, Optional
 import numpy as np
 
 from shipcrane_drake.errors import PayloadError
-from shipcrane_drake.gains.design import read_gain_file
 from shipcrane_drake.model.manipulator import resolve_payload
 from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.config.faults import FaultConfig
-from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, manipulator_parameters
+from shipcrane_drake.gains.files import read_gain_file
+from shipcrane_drake.gains.joint_gains import JointGains
+from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, PidGainValues, manipulator_parameters
 from shipcrane_drake.config.runaway import RunawayLimits
 from shipcrane_drake.model.ship_motion import ShipMotionSpec
 from shipcrane_drake.config.commands import CommandSegment
@@ -29,28 +30,19 @@ GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
 
 
 @dataclasses.dataclass
-class PidGains:
-    """User PID gains of Eq. 2.11 for joints 1-6 (used with gains: custom)."""
+class PidGains(PidGainValues):
+    """User PID gains of Eq. 2.11 for joints 1-6 (``gains: custom``), with Table B.3's limits.
 
-    kp: List[float] = field(default_factory=list)
-    ki: List[float] = field(default_factory=list)
-    kd1: List[float] = field(default_factory=list)
-    kd2: List[float] = field(default_factory=list)
+    YAML ``diagram.custom_gains: {kp: [...], ki: [...], kd1: [...], kd2: [...]}``,
+    6 values each; units and checks: ``model.parameters.PidGainValues``.
+    """
 
     def validate(self, where: str = "custom_gains") -> list[str]:
-        problems = []
-        for name in ("kp", "ki", "kd1", "kd2"):
-            values = getattr(self, name)
-            if len(values) != NUM_JOINTS:
-                problems.append(f"{where}.{name}: {len(values)} values given, {NUM_JOINTS} needed (joints 1-6)")
-            elif not all(math.isfinite(v) and v >= 0 for v in values):
-                problems.append(f"{where}.{name}: {values} must be finite and >= 0")
-        if not problems and not all(v > 0 for v in self.kp):
-            problems.append(f"{where}.kp: {self.kp} must be > 0 for every joint")
-        return problems
+        return super().validate(where)
 
-    def as_dict(self) -> dict:
-        return {name: np.asarray(getattr(self, name), dtype=float) for name in ("kp", "ki", "kd1", "kd2")}
+    def joint_gains(self) -> JointGains:
+        """These gains with Table B.3's integral limits (Eq. 2.12)."""
+        return JointGains.from_values(self, source="custom gains")
 
 
 @dataclasses.dataclass
@@ -91,7 +83,7 @@ class DiagramConfig:
         payload: "heavy", "light" (Table A.3) or "none"; ignored when
             ``custom_payload`` is given.
         custom_payload: a user payload (mass, COM, inertia in link-6 frame).
-        gains: "auto" (gain schedule by payload, Sec. 2.4.2; gain_design.py),
+        gains: "auto" (gain schedule by payload, Sec. 2.4.2; gains/schedule.py),
             "heavy" (Table B.1), "light" (Table B.2), "custom"
             (``custom_gains``) or "file" (``gain_file``).
         custom_gains: PID gains for joints 1-6 when gains is "custom".

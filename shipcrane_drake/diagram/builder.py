@@ -40,6 +40,9 @@ from shipcrane_drake.checks.config_checks import validate_config
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.config.faults import FaultWiring
+from shipcrane_drake.gains.files import load_gain_file
+from shipcrane_drake.gains.joint_gains import JointGains, table_gains
+from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.friction import apparent_inertia
 from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload
 from shipcrane_drake.model.parameters import (
@@ -104,7 +107,7 @@ class DiagramHandles:
     systems: dict
     loggers: dict
     deck: object = None
-    gains: dict = None
+    gains: JointGains = None  # the joint PID's (Eq. 2.11-2.12)
     effective_inertia: np.ndarray = None
     discrete_solver: str = ""  # the plant's discrete contact approximation (e.g. "kSap")
 
@@ -173,18 +176,15 @@ def _named(builder, system, name):
     return builder.AddSystem(system)
 
 
-def _gains(config: DiagramConfig, payload_spec) -> dict:
+def _gains(config: DiagramConfig, payload_spec) -> JointGains:
+    """The joint PID's gains and Eq. 2.12 limits that ``config.gains`` selects."""
     if config.gains == "custom":
-        return config.custom_gains.as_dict()
-    from shipcrane_drake.gains.design import load_gain_file, scheduled_gains, table_gains
-
+        return config.custom_gains.joint_gains()
     if config.gains == "file":
-        gains = load_gain_file(config.gain_file)
-    elif config.gains == "auto":
-        gains = scheduled_gains(payload_spec)
-    else:
-        gains = table_gains(config.gains)
-    return {name: getattr(gains, name) for name in ("kp", "ki", "kd1", "kd2", "integral_limits")}
+        return load_gain_file(config.gain_file)
+    if config.gains == "auto":
+        return scheduled_gains(payload_spec)
+    return table_gains(config.gains)
 
 
 def build_diagram(
@@ -254,11 +254,8 @@ def build_diagram(
     pid = _named(
         builder,
         JointPidController(
-            kp=gains["kp"],
-            ki=gains["ki"],
-            kd1=gains["kd1"],
-            kd2=gains["kd2"],
-            integral_limit=gains.get("integral_limits", ctrl.integral_limits.values),
+            kp=gains.kp, ki=gains.ki, kd1=gains.kd1, kd2=gains.kd2,
+            integral_limit=gains.integral_limits,
             filter_pole_rad_s=ctrl.derivative_filter_rad_s,
             period_s=h_ctrl,
         ),

@@ -1,4 +1,4 @@
-"""Design of the joint PID gains for any payload (Sec. 2.4.3-2.4.4), and gain files.
+"""The design rule of the joint PID gains for any payload (Sec. 2.4.3-2.4.4).
 
 The thesis tuned each joint "empirically" on the model of Eq. 2.13,
 q/tau = 1/(J s^2), targeting a damping ratio of ~0.7 and a closed-loop
@@ -35,56 +35,49 @@ mass m0 and the payload), fitted to the two resonances the Appendix B
 bandwidths imply (10 x their mean -3 dB bandwidth at pose A): our model,
 since the designer's resonance data are not in the thesis.
 
-**Gain schedule** (:func:`scheduled_gains`, ``gains: auto``): each table
-is the design above with its own parameters (zeta, wn, r, T_D1 per joint,
-read back from its closed-loop poles at pose A; the map is one-to-one). For
-another payload those parameters are interpolated linearly in payload mass
-between the two tables (the lightest table's below 156 kg; nothing is above
-the 3000 lb rating) and the gains are designed at the payload's own J at
-pose A. The tuned payloads get their tables exactly; a payload in between
-gets damping and bandwidth between the tables' and gains scaled to its own
-inertias, instead of a blend of two tables tuned for other inertias.
+The result is a :class:`GainDesign` holding a ``JointGains`` (Eq. 2.11 gains
+in N m/rad, N m/(rad s), N m s/rad, per metre for joint 3; Table B.3's
+limits). The gain schedule built on this rule is ``gains/schedule.py``;
+writing a design as a gain file is ``gains/files.py``.
 """
 
 
 import dataclasses
 import functools
 import math
-from dataclasses import field
-from pathlib import Path
-from typing import List, Optional, Sequence, Union
+from typing import Optional
 
 import numpy as np
 
-from shipcrane_drake.gains.loop_analysis import LoopGains, dominant_pair, joint_loop_transfer_functions, python_control
-from shipcrane_drake.model.parameters import DATA_DIR, NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
+from shipcrane_drake.gains.joint_gains import JointGains, table_gains, table_integral_limits
+from shipcrane_drake.gains.loop_analysis import dominant_pair, joint_loop_transfer_functions, python_control
+from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.model.manipulator import resolve_payload
+from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
 
 __all__ = [
     "DEFAULT_ZETA",
     "DEFAULT_POLE_RATIO",
     "DEFAULT_KD1_TIME_S",
-    "GAIN_FILE_DIR",
+    "DESIGN_POSE",
     "DesignParameters",
     "GainDesign",
-    "GainFile",
     "gains_from_poles",
     "implied_design",
+    "closed_loop_bandwidth",
     "design_joint",
-    "design_gains",
-    "resonance_model",
     "design_payload",
-    "scheduled_gains",
-    "table_gains",
-    "load_gain_file",
-    "resolve_gain_file",
-    "write_gain_file",
+    "payload_mass_kg",
+    "tuned_tables",
+    "resonance_model",
+    "default_resonance_hz",
+    "design_gains",
 ]
 
 DEFAULT_ZETA = 0.7
 DEFAULT_POLE_RATIO = 10.0
 DEFAULT_KD1_TIME_S = 0.2
 DESIGN_POSE = "A"  # the thesis's tuning pose (Sec. 2.4.3, 4.3.1)
-GAIN_FILE_DIR = DATA_DIR / "gains"
 
 
 # --------------------------------------------------------------------------
@@ -180,8 +173,6 @@ def design_payload(payload) -> Optional[PayloadSpec]:
     A bare mass is the Table A.3 payload nearest in mass, scaled to that mass
     (same COM, inertia proportional to mass: the same shape, denser).
     """
-    from shipcrane_drake.model.manipulator import resolve_payload
-
     if payload is None:
         return None
     if isinstance(payload, bool):
@@ -203,33 +194,25 @@ def design_payload(payload) -> Optional[PayloadSpec]:
     return resolve_payload(payload)
 
 
-def _payload_mass(spec: Optional[PayloadSpec]) -> float:
+def payload_mass_kg(spec: Optional[PayloadSpec]) -> float:
+    """The mass of a :func:`design_payload` result, kg (0 for no payload)."""
     return 0.0 if spec is None else float(spec.mass_kg)
 
 
-def table_gains(name: str) -> LoopGains:
-    """Table B.1 ("heavy") or B.2 ("light") with Table B.3's limits."""
-    ctrl = controller_parameters()
-    gain_set = ctrl.gain_set(name)
-    return LoopGains(*(np.asarray(getattr(gain_set, f), dtype=float) for f in ("kp", "ki", "kd1", "kd2")),
-                     integral_limits=np.asarray(ctrl.integral_limits.values, dtype=float),
-                     source=f"{gain_set.source} ({gain_set.name})")
-
-
 @functools.lru_cache(maxsize=None)
-def _tuned_points() -> tuple:
-    """((mass, set name, J at pose A, [DesignParameters per joint]), ...) lightest first."""
-    from shipcrane_drake.model.controller_model import ControllerModel
+def tuned_tables() -> tuple:
+    """((mass kg, gain-set name, J at pose A), ...) of Tables B.2 and B.1, lightest first.
 
+    J = diag M(q) of the arm with the payload the set was tuned for (Eq. 2.15),
+    kg m^2 (kg for joint 3).
+    """
     params = manipulator_parameters()
     q = params.pose(DESIGN_POSE)
     points = []
     for gain_set in controller_parameters().gain_sets:
         spec = params.payload(gain_set.payload)
         inertia = ControllerModel(spec).effective_inertia(q)
-        gains = table_gains(gain_set.name)
-        implied = [implied_design(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
-        points.append((float(spec.mass_kg), gain_set.name, inertia, implied))
+        points.append((float(spec.mass_kg), gain_set.name, inertia))
     return tuple(sorted(points, key=lambda p: p[0]))
 
 
@@ -237,7 +220,7 @@ def _tuned_points() -> tuple:
 def _implied_bandwidths() -> tuple:
     """((mass, mean -3 dB bandwidth of the table at pose A, rad/s), ...)."""
     out = []
-    for mass, name, inertia, _ in _tuned_points():
+    for mass, name, inertia in tuned_tables():
         gains = table_gains(name)
         bw = [closed_loop_bandwidth(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
         out.append((mass, float(np.mean(bw))))
@@ -265,7 +248,7 @@ def default_resonance_hz(mass_kg: float) -> float:
 class GainDesign:
     """Designed gains and what they were designed for."""
 
-    gains: LoopGains
+    gains: JointGains  # Table B.3 limits
     payload: str
     payload_mass_kg: float
     pose: str
@@ -298,15 +281,13 @@ def design_gains(payload="heavy", q=None, *, pose: str = DESIGN_POSE, zeta: floa
     bandwidth target is a decade below it unless ``bandwidth_rad_s`` is given.
     Raises ValueError naming the bad argument.
     """
-    from shipcrane_drake.model.controller_model import ControllerModel
-
     if isinstance(zeta, bool) or not (isinstance(zeta, (int, float)) and 0 < zeta < 1):
         raise ValueError(f"zeta: must be in (0, 1), got {zeta!r}")
     for name, value in (("pole_ratio", pole_ratio), ("kd1_time_s", kd1_time_s)):
         if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
     spec = design_payload(payload)
-    mass = _payload_mass(spec)
+    mass = payload_mass_kg(spec)
     params = manipulator_parameters()
     pose_label = pose if q is None else ""
     q = params.pose(pose) if q is None else np.asarray(q, dtype=float)
@@ -327,167 +308,7 @@ def design_gains(payload="heavy", q=None, *, pose: str = DESIGN_POSE, zeta: floa
             raise ValueError(f"{field_name}: joint {i + 1}: {str(error).split(': ', 1)[-1]}") from None
     kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
     label = "none" if spec is None else spec.name
-    gains = LoopGains(kp, ki, kd1, kd2, integral_limits=np.asarray(controller_parameters().integral_limits.values, dtype=float),
-                      source=f"designed for {label} (zeta {zeta}, bandwidth {np.round(bandwidth, 2).tolist()} rad/s)")
+    gains = JointGains(kp, ki, kd1, kd2, integral_limits=table_integral_limits(),
+                       source=f"designed for {label} (zeta {zeta}, bandwidth {np.round(bandwidth, 2).tolist()} rad/s)")
     return GainDesign(gains, label, mass, pose_label, q, inertia, float(zeta),
                       resonance, bandwidth, float(pole_ratio), float(kd1_time_s), bool(derivative_filter))
-
-
-def scheduled_gains(payload) -> LoopGains:
-    """The gain schedule (module docstring): tables at the tuned payloads, designs elsewhere.
-
-    Integral limits: Table B.3 ("all payloads").
-    """
-    from shipcrane_drake.model.controller_model import ControllerModel
-
-    spec = design_payload(payload)
-    params = manipulator_parameters()
-    for gain_set in controller_parameters().gain_sets:
-        if spec == params.payload(gain_set.payload):
-            return table_gains(gain_set.name)
-    points = _tuned_points()
-    mass = _payload_mass(spec)
-    masses = [p[0] for p in points]
-    w = float(np.clip((mass - masses[0]) / (masses[-1] - masses[0]), 0.0, 1.0))
-    inertia = ControllerModel(spec if spec is not None else "none").effective_inertia(params.pose(DESIGN_POSE))
-    rows = []
-    for i in range(NUM_JOINTS):
-        low, high = points[0][3][i], points[-1][3][i]
-        blend = {f.name: (1 - w) * getattr(low, f.name) + w * getattr(high, f.name)
-                 for f in dataclasses.fields(DesignParameters)}
-        rows.append(gains_from_poles(inertia[i], blend["zeta"], blend["natural_frequency_rad_s"],
-                                     blend["pole_ratio"], blend["kd1_time_s"]))
-    kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
-    return LoopGains(kp, ki, kd1, kd2, np.asarray(controller_parameters().integral_limits.values, dtype=float),
-                     source=f"gain schedule for {mass:g} kg (designs interpolated between Tables B.2 and B.1)")
-
-
-# --------------------------------------------------------------------------
-# Gain files
-# --------------------------------------------------------------------------
-@dataclasses.dataclass
-class GainFileDesign:
-    """What a designed gain file was designed for (informative)."""
-
-    zeta: float = 0.0
-    resonance_hz: List[float] = field(default_factory=list)
-    bandwidth_rad_s: List[float] = field(default_factory=list)
-    pole_ratio: float = 0.0
-    kd1_time_s: float = 0.0
-    derivative_filter: bool = False
-    inertia: List[float] = field(default_factory=list)
-
-
-@dataclasses.dataclass
-class GainFile:
-    """A gain file (YAML): Eq. 2.11 gains and Eq. 2.12 limits for joints 1-6.
-
-    ``integral_limits`` empty: Table B.3's. Units as Tables B.1-B.3 (per
-    metre for joint 3).
-    """
-
-    name: str = ""
-    source: str = ""
-    payload: str = ""
-    payload_mass_kg: float = 0.0
-    pose: str = ""
-    q: List[float] = field(default_factory=list)
-    kp: List[float] = field(default_factory=list)
-    ki: List[float] = field(default_factory=list)
-    kd1: List[float] = field(default_factory=list)
-    kd2: List[float] = field(default_factory=list)
-    integral_limits: List[float] = field(default_factory=list)
-    design: Optional[GainFileDesign] = None
-
-    def problems(self, where: str = "gain_file") -> list[str]:
-        from shipcrane_drake.config.diagram_config import PidGains
-
-        out = PidGains(self.kp, self.ki, self.kd1, self.kd2).validate(where)
-        if self.integral_limits:
-            values = self.integral_limits
-            if len(values) != NUM_JOINTS:
-                out.append(f"{where}.integral_limits: {len(values)} values given, {NUM_JOINTS} needed (joints 1-6)")
-            elif not all(v >= 0 and not math.isnan(v) for v in values):
-                out.append(f"{where}.integral_limits: {values} must be >= 0 (inf: no limit)")
-        return out
-
-    def loop_gains(self) -> LoopGains:
-        limits = self.integral_limits or controller_parameters().integral_limits.values
-        return LoopGains(*(np.asarray(getattr(self, f), dtype=float) for f in ("kp", "ki", "kd1", "kd2")),
-                         integral_limits=np.asarray(limits, dtype=float), source=self.name or self.source)
-
-
-def resolve_gain_file(path: Union[str, Path]) -> Path:
-    """``path`` as given (relative to the working directory), or a bundled gain file's name."""
-    candidate = Path(path)
-    if candidate.is_file():
-        return candidate
-    bundled = GAIN_FILE_DIR / candidate.name
-    if candidate.parent == Path(".") and bundled.is_file():
-        return bundled
-    raise ValueError(f"gain_file: {str(path)!r} not found (a path, or one of {sorted(bundled_gain_files())})")
-
-
-def bundled_gain_files() -> list[str]:
-    return [p.name for p in sorted(GAIN_FILE_DIR.glob("*.yaml"))]
-
-
-def read_gain_file(path: Union[str, Path]) -> GainFile:
-    """Reads and checks a gain file; ValueError naming the file and the fields."""
-    from pydrake.common.yaml import yaml_load_typed
-
-    resolved = resolve_gain_file(path)
-    try:
-        data = yaml_load_typed(schema=GainFile, filename=str(resolved))
-    except Exception as error:  # yaml_load_typed raises RuntimeError with the YAML's own message
-        message = str(error).splitlines()[0] if str(error) else type(error).__name__
-        raise ValueError(f"gain_file: {resolved}: {message}") from None
-    problems = data.problems()
-    if problems:
-        raise ValueError(f"gain_file: {resolved}: " + "; ".join(problems))
-    return data
-
-
-def load_gain_file(path: Union[str, Path]) -> LoopGains:
-    return read_gain_file(path).loop_gains()
-
-
-def _yaml_list(values: Sequence[float], digits: int = 6) -> str:
-    return "[" + ", ".join(f"{float(v):.{digits}g}" for v in values) + "]"
-
-
-def gain_file_text(design: GainDesign, name: str) -> str:
-    g = design.gains
-    lines = [
-        "# Joint PID gains of Eq. 2.11 (Kp, KI, KD1, KD2) and Eq. 2.12 limits, joints 1-6;",
-        "# units as Tables B.1-B.3 (N m/rad ...; per metre for joint 3).",
-        "# Written by `shipcrane gains design` (shipcrane_drake/gain_design.py): pole placement on",
-        "# J s^2 (Eq. 2.13) at the pose's J = diag M(q); see docs/model.md \"Gain design\".",
-        f"name: {name}",
-        "source: shipcrane gains design",
-        f"payload: {design.payload!r}",
-        f"payload_mass_kg: {design.payload_mass_kg:.6g}",
-        f"pose: {design.pose!r}",
-        f"q: {_yaml_list(design.q, 10)}",
-        f"kp: {_yaml_list(g.kp)}",
-        f"ki: {_yaml_list(g.ki)}",
-        f"kd1: {_yaml_list(g.kd1)}",
-        f"kd2: {_yaml_list(g.kd2)}",
-        f"integral_limits: {_yaml_list(g.integral_limits)}",
-        "design:",
-        f"  zeta: {design.zeta:g}",
-        f"  resonance_hz: {_yaml_list(design.resonance_hz, 4)}",
-        f"  bandwidth_rad_s: {_yaml_list(design.bandwidth_rad_s, 4)}",
-        f"  pole_ratio: {design.pole_ratio:g}",
-        f"  kd1_time_s: {design.kd1_time_s:g}",
-        f"  derivative_filter: {str(design.derivative_filter).lower()}",
-        f"  inertia: {_yaml_list(design.inertia)}",
-    ]
-    return "\n".join(lines) + "\n"
-
-
-def write_gain_file(design: GainDesign, path: Union[str, Path], name: str = "") -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(gain_file_text(design, name or path.stem))
-    return path

@@ -48,10 +48,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from shipcrane_drake.gains.joint_gains import JointGains
+from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.model.manipulator import resolve_payload
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 
 __all__ = [
-    "LoopGains",
     "LoopVariant",
     "JointLoopAnalysis",
     "LoopAnalysis",
@@ -74,21 +76,6 @@ def python_control():
     import control
 
     return control
-
-
-@dataclasses.dataclass
-class LoopGains:
-    """Gains of Eq. 2.11 for joints 1-6 and the Eq. 2.12 limits (arrays of 6)."""
-
-    kp: np.ndarray
-    ki: np.ndarray
-    kd1: np.ndarray
-    kd2: np.ndarray
-    integral_limits: np.ndarray
-    source: str = ""
-
-    def joint(self, i: int) -> tuple:
-        return float(self.kp[i]), float(self.ki[i]), float(self.kd1[i]), float(self.kd2[i])
 
 
 # --------------------------------------------------------------------------
@@ -214,8 +201,8 @@ class JointLoopAnalysis:
 
     joint: int  # 1..6
     inertia: float  # J_i = M_ii, kg m^2 (kg for joint 3)
-    gains: tuple  # (kp, ki, kd1, kd2)
-    integral_limit: float
+    gains: tuple  # (kp, ki, kd1, kd2) of Eq. 2.11 (JointGains.joint)
+    integral_limit: float  # S of Eq. 2.12, N m (N for joint 3)
     variants: dict
     torque_loop_pole_rad_s: Optional[float] = None
     torque_loop_bandwidth_rad_s: Optional[float] = None
@@ -269,8 +256,6 @@ def analyse_joint(joint: int, inertia: float, gains: tuple, integral_limit: floa
 # --------------------------------------------------------------------------
 def effective_inertia(payload, q) -> np.ndarray:
     """J_i = diag M(q) of the arm with ``payload`` (Eq. 2.15), from Drake's plant."""
-    from shipcrane_drake.model.controller_model import ControllerModel
-
     return ControllerModel(payload).effective_inertia(q)
 
 
@@ -286,10 +271,8 @@ class LoopAnalysis:
     joints: list  # JointLoopAnalysis, joints 1..6
 
 
-def analyse_gains(payload, q, gains: LoopGains, *, payload_label: str = "", pose_label: str = "") -> LoopAnalysis:
-    """Analyses ``gains`` on the arm with ``payload`` at joint positions ``q``."""
-    from shipcrane_drake.model.manipulator import resolve_payload
-
+def analyse_gains(payload, q, gains: JointGains, *, payload_label: str = "", pose_label: str = "") -> LoopAnalysis:
+    """Analyses ``gains`` (Eq. 2.11, Eq. 2.12 limits) on the arm with ``payload`` at joint positions ``q``."""
     ctrl = controller_parameters()
     spec = resolve_payload(payload)
     inertia = effective_inertia(payload, q)

@@ -1,0 +1,83 @@
+"""The gain schedule of the joint PIDs by payload (Sec. 2.4.2; ``gains: auto``).
+
+The thesis: "Prior to operation with any payload, the manipulator's operator
+must identify the intended payload to the control system. The control system
+will then consult a database of predetermined PID gains and select the set of
+gains appropriate for that payload." The database is Tables B.1 (heavy) and
+B.2 (light) with Table B.3's limits (``joint_gains.table_gains``).
+
+Each table is the design of ``gains/design.py`` with its own parameters
+(zeta, wn, r, T_D1 per joint, read back from its closed-loop poles at pose
+A; the map is one-to-one). For another payload those parameters are
+interpolated linearly in payload mass between the two tables (the lightest
+table's below 156 kg; nothing is above the 3000 lb rating) and the gains are
+designed at the payload's own J at pose A. The tuned payloads get their
+tables exactly; a payload in between gets damping and bandwidth between the
+tables' and gains scaled to its own inertias, instead of a blend of two
+tables tuned for other inertias.
+
+:func:`scheduled_gains` returns a ``JointGains`` (N m/rad, N m/(rad s),
+N m s/rad; per metre for joint 3) with Table B.3's integral limits of Eq. 2.12.
+"""
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from shipcrane_drake.gains.design import (
+    DESIGN_POSE,
+    DesignParameters,
+    design_payload,
+    gains_from_poles,
+    implied_design,
+    payload_mass_kg,
+    tuned_tables,
+)
+from shipcrane_drake.gains.joint_gains import JointGains, table_gains, table_integral_limits
+from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+
+__all__ = ["scheduled_gains", "tuned_designs"]
+
+
+@functools.lru_cache(maxsize=None)
+def tuned_designs() -> tuple:
+    """((mass, set name, J at pose A, [DesignParameters per joint]), ...) lightest first.
+
+    The design parameters each table implies at pose A (``design.implied_design``).
+    """
+    points = []
+    for mass, name, inertia in tuned_tables():
+        gains = table_gains(name)
+        implied = [implied_design(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
+        points.append((mass, name, inertia, implied))
+    return tuple(points)
+
+
+def scheduled_gains(payload) -> JointGains:
+    """The gain schedule (module docstring): tables at the tuned payloads, designs elsewhere.
+
+    ``payload``: what ``design.design_payload`` takes. Integral limits:
+    Table B.3 ("all payloads").
+    """
+    spec = design_payload(payload)
+    params = manipulator_parameters()
+    for gain_set in controller_parameters().gain_sets:
+        if spec == params.payload(gain_set.payload):
+            return table_gains(gain_set.name)
+    points = tuned_designs()
+    mass = payload_mass_kg(spec)
+    masses = [p[0] for p in points]
+    w = float(np.clip((mass - masses[0]) / (masses[-1] - masses[0]), 0.0, 1.0))
+    inertia = ControllerModel(spec if spec is not None else "none").effective_inertia(params.pose(DESIGN_POSE))
+    rows = []
+    for i in range(NUM_JOINTS):
+        low, high = points[0][3][i], points[-1][3][i]
+        blend = {f.name: (1 - w) * getattr(low, f.name) + w * getattr(high, f.name)
+                 for f in dataclasses.fields(DesignParameters)}
+        rows.append(gains_from_poles(inertia[i], blend["zeta"], blend["natural_frequency_rad_s"],
+                                     blend["pole_ratio"], blend["kd1_time_s"]))
+    kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
+    return JointGains(kp, ki, kd1, kd2, table_integral_limits(),
+                      source=f"gain schedule for {mass:g} kg (designs interpolated between Tables B.2 and B.1)")
