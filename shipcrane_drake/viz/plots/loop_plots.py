@@ -68,43 +68,46 @@ def _open_loop_bode(analysis, path: Path) -> Path:
     return path
 
 
-def _closed_loop_bode(analysis, path: Path) -> Path:
+def _closed_loop_figure(analysis, path: Path, draw, *, reference: float, xlabel: str, ylabel: str,
+                        title: str, grid_which: str = "major") -> Path:
+    """One axes, a curve per joint of its closed loop as simulated (``draw(ax, joint, model, T)``)."""
     fig = Figure(figsize=(10, 5), constrained_layout=True)
     ax = fig.subplots()
     for joint in analysis.joints:
         implemented, _ = _model_names(joint)
         _, closed = joint.transfer_functions(implemented)
-        ax.semilogx(_FREQUENCIES, 20 * np.log10(np.abs(closed(1j * _FREQUENCIES))),
-                    label=f"joint {joint.joint}: BW {joint.variants[implemented].bandwidth_rad_s:.2f} rad/s")
-    ax.axhline(-3, color="k", lw=0.8, ls=":")
-    ax.set_ylim(-60, 10)
-    ax.set_xlabel("frequency (rad/s)")
-    ax.set_ylabel("|q_measured / q_desired| (dB)")
-    ax.set_title("Closed loop as simulated, -3 dB line (Sec. 2.4.4)\n" + _title(analysis), fontsize=9)
+        draw(ax, joint, implemented, closed)
+    ax.axhline(reference, color="k", lw=0.8, ls=":")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title + "\n" + _title(analysis), fontsize=9)
     ax.legend(fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, which=grid_which, alpha=0.3)
     fig.savefig(path, dpi=110)
     return path
+
+
+def _closed_loop_bode(analysis, path: Path) -> Path:
+    def draw(ax, joint, implemented, closed):
+        ax.semilogx(_FREQUENCIES, 20 * np.log10(np.abs(closed(1j * _FREQUENCIES))),
+                    label=f"joint {joint.joint}: BW {joint.variants[implemented].bandwidth_rad_s:.2f} rad/s")
+        ax.set_ylim(-60, 10)
+
+    return _closed_loop_figure(analysis, path, draw, reference=-3, xlabel="frequency (rad/s)",
+                               ylabel="|q_measured / q_desired| (dB)",
+                               title="Closed loop as simulated, -3 dB line (Sec. 2.4.4)", grid_which="both")
 
 
 def _step(analysis, path: Path) -> Path:
-    fig = Figure(figsize=(10, 5), constrained_layout=True)
-    ax = fig.subplots()
     t = np.linspace(0.0, 6.0, 1200)
-    for joint in analysis.joints:
-        implemented, _ = _model_names(joint)
-        _, closed = joint.transfer_functions(implemented)
+
+    def draw(ax, joint, implemented, closed):
         response = control.step_response(closed, t)
         ax.plot(response.time, np.squeeze(response.outputs), label=f"joint {joint.joint}")
-    ax.axhline(1.0, color="k", lw=0.8, ls=":")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("q_measured / step size")
-    ax.set_title("Closed-loop step responses as simulated (linear model, no limits)\n" + _title(analysis),
-                 fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
-    fig.savefig(path, dpi=110)
-    return path
+
+    return _closed_loop_figure(analysis, path, draw, reference=1.0, xlabel="time (s)",
+                               ylabel="q_measured / step size",
+                               title="Closed-loop step responses as simulated (linear model, no limits)")
 
 
 def _root_locus(analysis, path: Path) -> Path:
