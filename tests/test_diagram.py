@@ -7,6 +7,7 @@ from shipcrane_drake.checks.config_checks import validate_config
 
 from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.errors import ConfigError
+from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.diagram.builder import LOGGED_SIGNALS, build_diagram
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.manipulator import arm_tool
@@ -119,6 +120,24 @@ def test_builder_refuses_bad_configuration_naming_the_field(config, field):
     with pytest.raises(ConfigError) as info:
         build_diagram(config)
     assert field in str(info.value)
+
+
+@pytest.mark.parametrize("gains, extra, source", [
+    ("heavy", {}, "Table B.1 (heavy)"),
+    ("auto", {"payload": "light"}, "Table B.2 (light)"),
+    ("file", {"gain_file": "medium-700kg.yaml"}, "medium-700kg"),
+    ("custom", {"custom_gains": PidGains(kp=[1.0] * 6, ki=[2.0] * 6, kd1=[3.0] * 6, kd2=[4.0] * 6)}, "custom gains"),
+])
+def test_the_pid_is_built_from_the_selected_joint_gains(gains, extra, source):
+    """Every gain choice reaches the JointPidController as one JointGains (Eq. 2.11-2.12)."""
+    _, handles = build_diagram(DiagramConfig(gains=gains, **extra), logging=False)
+    assert isinstance(handles.gains, JointGains) and handles.gains.source == source
+    if gains != "file":
+        np.testing.assert_array_equal(handles.gains.integral_limits, [3000, 3000, 1000, 500, 500, 100])  # Table B.3
+    pid = handles.systems["pid"]
+    context = pid.CreateDefaultContext()
+    pid.set_initial_state(context, handles.q0, q_desired=handles.q0 + 1e-3)
+    np.testing.assert_allclose(pid.GetOutputPort("tau_pid").Eval(context), handles.gains.kp * 1e-3, rtol=1e-12)
 
 
 def test_all_problems_are_reported_at_once():
