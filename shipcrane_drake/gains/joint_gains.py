@@ -35,7 +35,8 @@ def _joint_array(name: str, value) -> np.ndarray:
     return array
 
 
-@dataclasses.dataclass(frozen=True)
+# eq=False: a field-by-field == of arrays has no single truth value; compare the arrays.
+@dataclasses.dataclass(frozen=True, eq=False)
 class JointGains:
     """Gains of Eq. 2.11 and limits of Eq. 2.12 for joints 1-6 (read-only arrays of 6).
 
