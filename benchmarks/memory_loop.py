@@ -30,7 +30,7 @@ def main() -> None:
     parser.add_argument("--scenario", default="heavy-payload")
     args = parser.parse_args()
 
-    from shipcrane_drake.scenarios.schema import load_scenario
+    from shipcrane_drake.scenarios.scenario import load_scenario
     from shipcrane_drake.studies.run import run_study
 
     start = time.perf_counter()

@@ -70,7 +70,7 @@ def _config(case):
     from shipcrane_drake.config.commands import CommandSegment
 
     if case.startswith("scenario:"):
-        from shipcrane_drake.scenarios.schema import load_scenario
+        from shipcrane_drake.scenarios.scenario import load_scenario
 
         scenario = load_scenario(case.split(":", 1)[1])
         return scenario.diagram_config(scenario.variants[0])
@@ -403,7 +403,7 @@ def main(argv=None):
 
 def scenario_table(seconds, repeats):
     """Each bundled scenario (first run, first ``seconds``) against its plant alone."""
-    from shipcrane_drake.scenarios.schema import bundled_scenarios
+    from shipcrane_drake.scenarios.scenario import bundled_scenarios
 
     names = sorted(bundled_scenarios())
     print(f"Each bundled scenario's first run, {seconds:g} s simulated, "

@@ -24,6 +24,9 @@ import pytest
 from shipcrane_drake.scenarios.scenario import bundled_scenarios
 
 REPO = Path(__file__).resolve().parents[1]
+# The new environment's processes must not import the checkout through a
+# PYTHONPATH of the calling shell.
+CLEAN_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +48,8 @@ def installed(tmp_path_factory):
     venv.EnvBuilder(with_pip=False).create(env_dir)
     python = env_dir / "bin" / "python"
     site = Path(subprocess.check_output(
-        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], text=True).strip())
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], text=True,
+        env=CLEAN_ENV).strip())
     # The test environment's dependencies, not its shipcrane_drake: a plain
     # path line (no .pth processing there, so no editable finder).
     (site / "test_environment.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
@@ -63,15 +67,14 @@ def installed(tmp_path_factory):
 
 def _shipcrane(installed, *args):
     python, work = installed
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
     return subprocess.run([str(python), "-m", "shipcrane_drake", *args], cwd=work, capture_output=True, text=True,
-                          timeout=600, env=env)
+                          timeout=600, env=CLEAN_ENV)
 
 
 def test_the_wheel_is_what_runs(installed):
     python, work = installed
     where = subprocess.check_output([str(python), "-c", "import shipcrane_drake; print(shipcrane_drake.__file__)"],
-                                    cwd=work, text=True).strip()
+                                    cwd=work, text=True, env=CLEAN_ENV).strip()
     assert Path(where).is_relative_to(python.parent.parent), where
 
 
@@ -86,7 +89,7 @@ def test_validate_a_bundled_file_of_the_installed_package(installed):
     python, work = installed
     data = subprocess.check_output(
         [str(python), "-c", "from shipcrane_drake.model.parameters import DATA_DIR; print(DATA_DIR)"],
-        cwd=work, text=True).strip()
+        cwd=work, text=True, env=CLEAN_ENV).strip()
     assert Path(data).is_relative_to(python.parent.parent)
     result = _shipcrane(installed, "validate", str(Path(data) / "scenarios" / "heavy-payload.yaml"))
     assert result.returncode == 0, result.stderr
