@@ -40,7 +40,7 @@ def installed(tmp_path_factory):
     shutil.copytree(REPO / "shipcrane_drake", source / "shipcrane_drake",
                     ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(root / "dist"),
-                            str(source)], capture_output=True, text=True, timeout=600)
+                            str(source)], capture_output=True, text=True, timeout=600, env=CLEAN_ENV)
     assert built.returncode == 0, built.stderr[-3000:]
     (wheel,) = (root / "dist").glob("shipcrane_drake-*.whl")
 
@@ -54,11 +54,12 @@ def installed(tmp_path_factory):
     # path line (no .pth processing there, so no editable finder).
     (site / "test_environment.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     installed_wheel = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps",
-                                      "-q", str(wheel)], capture_output=True, text=True, timeout=600)
+                                      "-q", str(wheel)], capture_output=True, text=True, timeout=600,
+                                     env=CLEAN_ENV)
     if installed_wheel.returncode != 0:  # pip before 22.3 has no --python: install with the target's path
         installed_wheel = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q",
                                           "--target", str(site), str(wheel)], capture_output=True, text=True,
-                                         timeout=600)
+                                         timeout=600, env=CLEAN_ENV)
     assert installed_wheel.returncode == 0, installed_wheel.stderr[-3000:]
     work = root / "work"
     work.mkdir()
