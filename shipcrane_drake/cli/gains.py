@@ -146,7 +146,7 @@ def cmd_design(args) -> int:
 def _design_table(design) -> str:
     g = design.gains
     lines = [
-        f"Designed gains (gain_design.py) for payload {design.payload} ({design.payload_mass_kg:.2f} kg), "
+        f"Designed gains (gains/design.py) for payload {design.payload} ({design.payload_mass_kg:.2f} kg), "
         f"zeta {design.zeta}, third pole {design.pole_ratio:g} x wn, KD1 = {design.kd1_time_s:g} s x Kp, "
         f"design model {'with' if design.derivative_filter else 'without'} the Eq. 2.10 filter",
         f"{'joint':>5} {'J':>9} {'f_res Hz':>8} {'BW rad/s':>8} {'Kp':>10} {'KI':>10} {'KD1':>10} {'KD2':>10} {'S':>8}",

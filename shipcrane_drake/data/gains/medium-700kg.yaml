@@ -1,6 +1,6 @@
 # Joint PID gains of Eq. 2.11 (Kp, KI, KD1, KD2) and Eq. 2.12 limits, joints 1-6;
 # units as Tables B.1-B.3 (N m/rad ...; per metre for joint 3).
-# Written by `shipcrane gains design` (shipcrane_drake/gain_design.py): pole placement on
+# Written by `shipcrane gains design` (shipcrane_drake/gains/design.py): pole placement on
 # J s^2 (Eq. 2.13) at the pose's J = diag M(q); see docs/model.md "Gain design".
 name: medium-700kg
 source: shipcrane gains design
