@@ -2,7 +2,8 @@
 
 ``run_study(scenario, variant)`` simulates one variant of a scenario and
 returns a ``StudyRun``: the simulation result and its metrics (the
-``metrics.json`` contract of the CLI). The error measures:
+``metrics.json`` contract of the CLI). The error measures
+(:mod:`shipcrane_drake.studies.metrics`):
 
 * translational error: distance between the end-effector and the commanded
   Cartesian path (the integral of the operator's command, ``x_reference``);
@@ -22,10 +23,24 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from shipcrane_drake.analysis.feasibility import table_c2_variant
+from shipcrane_drake.checks.config_checks import config_warnings, validate_config
 from shipcrane_drake.config.diagram_config import DiagramConfig
-from shipcrane_drake.model.parameters import thesis_results
-from shipcrane_drake.scenarios.scenario import Scenario, Variant
 from shipcrane_drake.diagram.simulate import SimulationResult, simulate, tracking_errors
+from shipcrane_drake.errors import ScenarioError
+from shipcrane_drake.model.friction import torque_dependent_magnitude
+from shipcrane_drake.model.manipulator import resolve_payload
+from shipcrane_drake.model.parameters import controller_parameters, thesis_results
+from shipcrane_drake.scenarios.checks import scenario_problems, scenario_warnings
+from shipcrane_drake.scenarios.scenario import Scenario, Variant
+from shipcrane_drake.schema import instance_problems
+from shipcrane_drake.studies.metrics import (
+    axis_error,
+    peak,
+    peak_joint_error_deg,
+    repeatability_metrics,
+    segment_metrics,
+)
 
 LB_PER_KG = 1.0 / 0.45359237
 
@@ -39,84 +54,6 @@ class StudyRun:
     metrics: dict
     errors: dict  # t, translational_m, orientation_deg, (axis_error_m)
     extraction: object = None  # FrictionExtraction for that analysis
-
-
-def segment_windows(config: DiagramConfig):
-    """[(name, start s, end s)] of each command segment incl. its settling."""
-    windows, t = [], 0.0
-    for segment in config.commands:
-        windows.append((segment.name, t, t + segment.total_s))
-        t += segment.total_s
-    return windows
-
-
-def _segment_metrics(scenario: Scenario, config: DiagramConfig, t, translational, orientation):
-    targets = thesis_results().targets
-    target_of = {}
-    for group in scenario.segment_targets:
-        for name in group.segments:
-            target_of[name] = targets[group.target]
-    rows = []
-    for name, start, end in segment_windows(config):
-        inside = (t >= start) & (t <= end + 1e-9)
-        if not np.any(inside):
-            continue
-        target = target_of.get(name)
-        peak_t = float(translational[inside].max())
-        peak_o = float(orientation[inside].max())
-        rows.append(
-            {
-                "name": name,
-                "start_s": start,
-                "end_s": end,
-                "peak_translational_error_m": peak_t,
-                "peak_orientation_error_deg": peak_o,
-                "target_translational_m": None if target is None else target.translational_m,
-                "target_orientation_deg": None if target is None else target.orientation_deg,
-                "target_source": None if target is None else target.source,
-                "meets_target": None
-                if target is None
-                else bool(peak_t <= target.translational_m and peak_o <= target.orientation_deg),
-            }
-        )
-    return rows
-
-
-def _repeatability_metrics(scenario, config, result):
-    """Final errors after each out-and-back move (Sec. 4.3.4, Table 4.5)."""
-    t, state = result.signals["joint_state"]
-    model = result.handles.controller_model
-    start = model.end_effector_pose(result.handles.q0).translation()
-    finals = []
-    for name, _, end in segment_windows(config):
-        if not name.startswith("back-"):
-            continue
-        # The sample at (or just before, within one log period) the end of settling.
-        i = min(np.searchsorted(t, end - 1e-9), len(t) - 1)
-        if t[i] < end - config.log_period_s - 1e-9:
-            break  # the run stopped before this move settled
-        finals.append(float(np.linalg.norm(model.end_effector_pose(state[i, :6]).translation() - start)))
-    target = thesis_results().targets["repeatability_mean"]
-    mean = float(np.mean(finals)) if finals else float("nan")
-    return {
-        "final_errors_m": finals,
-        "max_final_error_m": float(np.max(finals)) if finals else float("nan"),
-        "mean_final_error_m": mean,
-        "target_mean_final_error_m": target.translational_m,
-        "meets_repeatability_target": bool(finals) and mean <= target.translational_m,
-    }
-
-
-def _axis_error(result, axis):
-    from shipcrane_drake.diagram.simulate import end_effector_poses
-
-    t, state = result.signals["joint_state"]
-    _, x_ref = result.signals["x_reference"]
-    n = min(len(t), len(x_ref))
-    positions, _ = end_effector_poses(result.handles, state[:n, :6])
-    axis = np.asarray(axis, dtype=float)
-    axis = axis / np.linalg.norm(axis)
-    return (positions - x_ref[:n, :3]) @ axis
 
 
 def run_study(
@@ -134,11 +71,6 @@ def run_study(
     warnings go into ``metrics["input_warnings"]``.
     ``visualization`` and ``realtime_rate`` go to ``simulation.simulate``.
     """
-    from shipcrane_drake.checks.config_checks import config_warnings, validate_config
-    from shipcrane_drake.errors import ScenarioError
-    from shipcrane_drake.scenarios.checks import scenario_problems, scenario_warnings
-    from shipcrane_drake.schema import instance_problems
-
     problems = instance_problems(scenario) or scenario_problems(scenario)
     if variant is not None:
         problems += instance_problems(variant, path="variant")
@@ -153,10 +85,8 @@ def run_study(
                       realtime_rate=realtime_rate)
     t, translational, orientation = tracking_errors(result)
     errors = {"t": t, "translational_m": translational, "orientation_deg": orientation}
-    segments = _segment_metrics(scenario, config, t, translational, orientation)
+    segments = segment_metrics(scenario, config, t, translational, orientation)
     payload = config.payload_choice()
-    from shipcrane_drake.model.manipulator import resolve_payload
-
     spec = resolve_payload(payload)
     metrics = {
         "scenario": scenario.name,
@@ -177,10 +107,10 @@ def run_study(
         "stop_reason": result.stop_reason,
         "input_warnings": warnings,
         "stop": None if result.stop is None else result.stop.as_dict(),
-        "peak_translational_error_m": _peak(translational),
+        "peak_translational_error_m": peak(translational),
         "mean_translational_error_m": float(translational.mean()) if translational.size else float("nan"),
-        "peak_orientation_error_deg": _peak(orientation),
-        "peak_joint_error_deg": _peak_joint_error_deg(result),
+        "peak_orientation_error_deg": peak(orientation),
+        "peak_joint_error_deg": peak_joint_error_deg(result),
         "segments": segments,
         "orientation_error_definition": "angle of R_ref^T R (the rotation between commanded and actual end-effector orientation), degrees",
         "translational_error_definition": "distance between the end-effector and the commanded Cartesian path (integral of the operator's command), metres",
@@ -189,12 +119,12 @@ def run_study(
     meets = all(targeted) if targeted else True
     extraction = None
     if scenario.analysis == "repeatability":
-        metrics.update(_repeatability_metrics(scenario, config, result))
+        metrics.update(repeatability_metrics(config, result))
         meets = metrics["meets_repeatability_target"]
     elif scenario.analysis == "resolution":
-        axis_error = _axis_error(result, scenario.resolution_axis)
-        errors["axis_error_m"] = axis_error
-        metrics["peak_axis_error_m"] = _peak(np.abs(axis_error))
+        along = axis_error(result, scenario.resolution_axis)
+        errors["axis_error_m"] = along
+        metrics["peak_axis_error_m"] = peak(np.abs(along))
     elif scenario.analysis == "friction_extraction":
         extraction = _friction_extraction(scenario, result)
         metrics["fitted_sigma"] = [float(v) for v in extraction.fitted_sigma]
@@ -207,27 +137,8 @@ def run_study(
     return StudyRun(scenario, variant, config, result, metrics, errors, extraction)
 
 
-def _peak(values) -> float:
-    """max (NaN for a run stopped before its first sample)."""
-    return float(values.max()) if values.size else float("nan")
-
-
-def _peak_joint_error_deg(result) -> list:
-    from shipcrane_drake.model.parameters import manipulator_parameters
-
-    _, q_desired = result.signals["q_desired"]
-    _, state = result.signals["joint_state"]
-    n = min(len(q_desired), len(state))
-    if n == 0:
-        return [float("nan")] * 6
-    error = np.abs(q_desired[:n] - state[:n, :6]).max(axis=0)
-    prismatic = manipulator_parameters().is_prismatic()
-    return [float(e) if p else float(np.rad2deg(e)) for e, p in zip(error, prismatic)]
-
-
 def extraction_true_sigma(scenario, config) -> list:
-    from shipcrane_drake.analysis.feasibility import table_c2_variant
-
+    """sigma1..sigma4 of Eq. 3.10 (Table C.2, the config's friction table) of the studied joint."""
     j = scenario.friction_extraction.joint - 4
     return [float(s[j]) for s in table_c2_variant(config.friction_table)]
 
@@ -252,16 +163,10 @@ def extraction_arrays(scenario, result):
     }
 
 
-def torque_dependent_magnitude(qdot, tau, *sigma):
-    from shipcrane_drake.model.friction import torque_dependent_magnitude as magnitude
-
-    return magnitude(qdot, tau, *sigma)
-
-
 def _friction_extraction(scenario, result):
+    """Sec. 4.3.6: Eq. 4.3 fitted to the studied joint's Friedland-Park record (Table B.5 gains)."""
+    # deferred: scipy (optimize, signal) is loaded only by a friction-extraction study
     from shipcrane_drake.analysis.friction_extraction import extract_friction_model
-
-    from shipcrane_drake.model.parameters import controller_parameters
 
     arrays = extraction_arrays(scenario, result)
     fp = controller_parameters().friedland_park

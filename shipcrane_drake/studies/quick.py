@@ -1,0 +1,39 @@
+"""Quick mode: a study shortened for a smoke test (``shipcrane report --quick``,
+``shipcrane faults --quick``, the notebooks' short mode).
+
+:func:`apply_quick` cuts a scenario's run in place by :data:`QUICK_RULES`; the
+numbers of a quick run are not comparable with the thesis's (Chapter 4), and
+the report says so in its heading.
+"""
+
+QUICK_DURATION_S = 8.0
+QUICK_EXTRACTION_DURATION_S = 16.0
+QUICK_REPEATABILITY_MOVES = 3
+QUICK_RULES = (
+    f"every run is cut to at most {QUICK_DURATION_S:g} s of simulated time, except: "
+    f"repeatability runs only its first {QUICK_REPEATABILITY_MOVES} moves (to the end of their settling), "
+    f"and friction extraction runs {QUICK_EXTRACTION_DURATION_S:g} s (it needs joint 6 moving for longer "
+    "than the estimator's learning transient)"
+)
+
+
+def apply_quick(scenario, variant) -> list[str]:
+    """Shortens a scenario's run in place for quick mode; returns what changed."""
+    changes = []
+    if scenario.repeatability is not None:
+        if scenario.repeatability.count > QUICK_REPEATABILITY_MOVES:
+            changes.append(f"repeatability.count {scenario.repeatability.count} -> {QUICK_REPEATABILITY_MOVES}")
+            scenario.repeatability.count = QUICK_REPEATABILITY_MOVES
+        if variant.max_segments is not None and variant.max_segments > QUICK_REPEATABILITY_MOVES:
+            changes.append(f"max_segments {variant.max_segments} -> {QUICK_REPEATABILITY_MOVES}")
+            variant.max_segments = QUICK_REPEATABILITY_MOVES
+        # a little past the last settling, so that its final sample is logged
+        config = scenario.diagram_config(variant)
+        scenario.duration_s = scenario.duration_for(config) + 2 * config.log_period_s
+        return changes
+    cap = QUICK_EXTRACTION_DURATION_S if scenario.analysis == "friction_extraction" else QUICK_DURATION_S
+    full = scenario.duration_for(scenario.diagram_config(variant))
+    if full > cap:
+        changes.append(f"duration_s {full:g} -> {cap:g}")
+        scenario.duration_s = cap
+    return changes
