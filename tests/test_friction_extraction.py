@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from shipcrane_drake.analysis import friction_extraction as fx
+from shipcrane_drake.analysis import friction_fit
 from shipcrane_drake.model.friction import torque_dependent_magnitude
 from shipcrane_drake.model.parameters import friction_parameters
 from shipcrane_drake.viz.plots import friction_extraction_plots as fplots
@@ -272,7 +273,7 @@ def test_constant_speed_cannot_separate_sigma1_and_warns():
     true = torque_dependent_magnitude(qdot, tau, *SIGMA_J6)
     with pytest.warns(RuntimeWarning, match="ill-conditioned"):
         r = fx.extract_friction_model(t, qdot, tau, a_hat, true)
-    assert r.jacobian_condition > fx.ILL_CONDITIONED
+    assert r.jacobian_condition > friction_fit.ILL_CONDITIONED
     # It still reproduces the friction at the recorded speed ...
     assert r.mean_percent_error < 1.0
     # ... but not at another speed, unless sigma1 happened to come out right.
@@ -290,7 +291,7 @@ def test_without_true_friction(record):
 
 
 def test_percent_error_is_eq_4_4_and_undefined_at_zero():
-    out = fx.percent_error([110.0, 5.0, 90.0], [100.0, 0.0, -100.0])
+    out = friction_fit.percent_error([110.0, 5.0, 90.0], [100.0, 0.0, -100.0])
     np.testing.assert_allclose(out[[0, 2]], [10.0, 10.0])
     assert np.isnan(out[1])
 
