@@ -8,6 +8,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from shipcrane_drake.errors import UserInputError
@@ -101,6 +102,44 @@ def test_save_run_figures_of_a_short_run(tmp_path):
     write_run(run, tmp_path / "run")
     again = save_record_figures(load_run(tmp_path / "run"))
     assert {p.name for p in again} == names
+
+
+def test_repeatability_figures_plot_the_metrics_numbers(tmp_path):
+    """The repeatability figures show metrics.json's moves and numbers (Table 4.5).
+
+    Two moves: the run ends at the end of the last settling, whose sample is
+    logged just before it (within one log period). The metrics count that
+    move; the figures once had their own cut-off, dropped it and showed other
+    numbers (24 moves and 3.40 mm where metrics.json had 25 and 3.36 mm).
+    """
+    from shipcrane_drake.report.run_files import load_run, write_run
+    from shipcrane_drake.studies.run import run_study
+    from shipcrane_drake.viz.plots.run_view import final_offsets, view_of_record, view_of_run
+    from shipcrane_drake.viz.plots.study_figures import (
+        figure_comparison_final_errors,
+        figure_repeatability_final_errors,
+        figure_repeatability_scatter,
+    )
+
+    scenario = load_scenario("repeatability")
+    scenario.repeatability.count = 2
+    run = run_study(scenario)
+    write_run(run, tmp_path)
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    finals = metrics["final_errors_m"]
+    assert len(finals) == 2
+    numbers = (f"{len(finals)} moves, max {1000 * metrics['max_final_error_m']:.2f} mm, "
+               f"mean {1000 * metrics['mean_final_error_m']:.2f} mm")
+    for view in (view_of_run(run), view_of_record(load_run(tmp_path))):
+        names, offsets = final_offsets(view)
+        assert names == ["1", "2"]
+        np.testing.assert_allclose(np.linalg.norm(offsets, axis=1), finals, rtol=1e-9)
+        assert numbers in figure_repeatability_scatter(view)._suptitle.get_text()
+        for figure in (figure_repeatability_final_errors(view), figure_comparison_final_errors([("a", view)], "s")):
+            axes = figure.axes[0]
+            assert [bar.get_height() for bar in axes.patches] == [1000 * f for f in finals]
+            mean = f"mean {1000 * metrics['mean_final_error_m']:.2f} mm"
+            assert any(mean in text.get_text() for text in axes.get_legend().get_texts())
 
 
 def _metrics(variant, peak, mean, **switches):

@@ -706,11 +706,11 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
                 f"mean ratio >= 5 and uncompensated mean > {mm * target:g} mm", ok, {"mean_ratio": ratio}))
 
     if scenario.analysis == "resolution":
-        from shipcrane_drake.viz.plots.run_figures import step_response_fractions, view_of_record
+        from shipcrane_drake.viz.plots.run_view import step_fractions, view_of_record
 
         fractions = {}
         for name, record in records.items():
-            values = [f for _, f in step_response_fractions(view_of_record(record, axis=scenario.resolution_axis))]
+            values = step_fractions(view_of_record(record, axis=scenario.resolution_axis))
             fractions[name] = sum(values) / len(values) if values else None
         base_fraction = fractions.get(roles["base"])
         base_peak = base.get("peak_axis_error_m")
@@ -882,7 +882,7 @@ def _software() -> str:
 
 
 def _figure_caption(name: str, scenario: str, variant: Optional[str]) -> str:
-    from shipcrane_drake.viz.plots.run_figures import thesis_figure
+    from shipcrane_drake.viz.plots.figure_parts import thesis_figure
 
     stem = Path(name).stem
     kinds = {
@@ -1007,7 +1007,7 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
             from shipcrane_drake.report.run_files import load_run
 
             records = {variant: load_run(out_dir / name / variant) for variant in ok}
-            from shipcrane_drake.viz.plots.run_figures import save_comparison_figures
+            from shipcrane_drake.viz.plots.comparison_figures import save_comparison_figures
 
             comparison = save_comparison_figures(records, scenario, out_dir / name)
         except Exception as error:
