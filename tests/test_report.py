@@ -12,7 +12,10 @@ import numpy as np
 import pytest
 
 from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.report.report import Document, measure_findings, run_job, run_report
+from shipcrane_drake.report.document import Document
+from shipcrane_drake.report.findings import measure_findings
+from shipcrane_drake.report.jobs import run_job
+from shipcrane_drake.report.report import run_report
 from shipcrane_drake.scenarios.scenario import load_scenario
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

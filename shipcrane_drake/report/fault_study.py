@@ -5,24 +5,34 @@ and every listed study (heavy-payload, light-payload, resolution,
 repeatability, ship-motion: the thesis's targets), writes a scenario file
 ``OUT/scenarios/<fault>--<study>.yaml`` (the bundled scenario, its main
 variant only, with the fault's ``faults:`` section: each can be rerun with
-``shipcrane run``), runs them all in parallel through the report's job
-machinery (``report._run_jobs``: one fresh process per run, progress, failures
-recorded), each into ``OUT/<fault>/<study>/``, then writes
+``shipcrane run``), runs them all in parallel through the report's job pool
+(:func:`shipcrane_drake.report.jobs.run_jobs`: one fresh process per run,
+progress, failures recorded), each into ``OUT/<fault>/<study>/``, then writes
 
 * ``OUT/faults.md``: the table faults x studies, which Chapter 4 targets still
   hold (with the numbers), and the runs stopped by a runaway check;
 * ``OUT/faults.json``: the same, with every run's metrics.
 
-``quick=True`` shortens the runs as ``shipcrane report --quick`` does.
+``quick=True`` shortens the runs as ``shipcrane report --quick`` does
+(:func:`shipcrane_drake.studies.quick.apply_quick`).
 """
 
 import dataclasses
 import datetime
 import json
-import os
 import time
 from pathlib import Path
 from typing import Optional
+
+import yaml
+
+from shipcrane_drake.config.faults import FAULTS_FILE
+from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.report.findings import summary_rows
+from shipcrane_drake.report.jobs import Job, run_jobs, worker_count
+from shipcrane_drake.report.progress import ReportProgress
+from shipcrane_drake.report.run_files import check_out_dir, write_json, write_text
+from shipcrane_drake.scenarios.scenario import load_scenario, resolve_scenario_path
 
 RESULTS_JSON = "faults.json"
 RESULTS_MD = "faults.md"
@@ -39,13 +49,6 @@ class FaultRun:
 
 def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optional[list] = None) -> list:
     """The scenario files of the study (one per fault and study); returns FaultRuns."""
-    import yaml
-
-    from shipcrane_drake.errors import UserInputError
-    from shipcrane_drake.config.faults import FAULTS_FILE
-    from shipcrane_drake.report.report import _atomic_text
-    from shipcrane_drake.scenarios.scenario import resolve_scenario_path
-
     data = yaml.safe_load(FAULTS_FILE.read_text())
     entries = data["faults"]
     names = [entry["name"] for entry in entries]
@@ -65,7 +68,7 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
             document["faults"] = entry.get("faults") or {}
             document["description"] = f"{document.get('description', '')} -- fault: {entry['description']}"
             path = folder / f"{entry['name']}--{study}.yaml"
-            _atomic_text(path, yaml.safe_dump(document, sort_keys=False))
+            write_text(path, yaml.safe_dump(document, sort_keys=False))
             runs.append(FaultRun(entry["name"], study, path, document["variants"][0]["name"],
                                  out_dir / entry["name"] / study))
     return runs, {entry["name"]: entry["description"] for entry in chosen}, study_names
@@ -74,22 +77,15 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
 def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, overwrite: bool = False,
                     faults: Optional[list] = None, studies: Optional[list] = None, stream=None) -> int:
     """Runs every (fault, study); writes faults.md and faults.json. Returns 0, 1 if a run failed, 130."""
-    from shipcrane_drake.errors import UserInputError
-    from shipcrane_drake.report.report import Job, ReportProgress, _check_out_dir, _run_jobs
-
     out_dir = Path(out_dir)
-    _check_out_dir(out_dir, overwrite)
-    if jobs is not None and jobs < 1:
-        raise UserInputError(f"--jobs {jobs}: must be >= 1")
+    check_out_dir(out_dir, overwrite)
+    workers = worker_count(jobs)
     runs, descriptions, study_names = write_scenarios(out_dir, faults, studies)
     plan = []
     for run in runs:
-        from shipcrane_drake.scenarios.scenario import load_scenario
-
         scenario = load_scenario(str(run.scenario_file))
         estimate = sum(c.total_s for c in scenario.diagram_config(scenario.variants[0]).commands)
         plan.append(Job(len(plan), str(run.scenario_file), run.variant, run.directory, estimate))
-    workers = jobs or os.cpu_count() or 1
     display = ReportProgress(len(plan), stream)
     display.message(f"faults: {len(plan)} runs ({len(descriptions)} faults x {len(study_names)} studies) on "
                     f"{min(workers, len(plan))} worker processes into {out_dir}/" + (" (QUICK)" if quick else ""))
@@ -97,7 +93,7 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
     t0 = time.monotonic()
     interrupted = False
     try:
-        results = _run_jobs(plan, workers, quick, display)
+        results = run_jobs(plan, workers, quick, display)
     except KeyboardInterrupt:
         interrupted, results = True, {}
     display.close()
@@ -111,11 +107,8 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
         "faults": descriptions,
         "table": table,
     }
-    from shipcrane_drake.report.run_files import write_json
-    from shipcrane_drake.report.report import _atomic_text
-
     write_json(out_dir / RESULTS_JSON, summary)
-    _atomic_text(out_dir / RESULTS_MD, fault_markdown(summary))
+    write_text(out_dir / RESULTS_MD, fault_markdown(summary))
     failed = [row for row in table for cell in row["cells"].values() if cell["status"] == "failed"]
     display.message(f"wrote {out_dir / RESULTS_MD} and {RESULTS_JSON}" + (f"; {len(failed)} runs FAILED" if failed else ""))
     if interrupted:
@@ -125,9 +118,6 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
 
 def _cell(run: FaultRun, result: dict) -> dict:
     """What one run says: each target's pass/fail and numbers, and a stop if any."""
-    from shipcrane_drake.report.report import summary_rows
-    from shipcrane_drake.scenarios.scenario import load_scenario
-
     if result.get("status") != "ok":
         return {"status": "failed", "error": result.get("error"), "targets": [], "stop": None}
     metrics = result["metrics"]

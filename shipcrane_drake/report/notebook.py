@@ -1,15 +1,16 @@
 """Small helpers the notebooks share (no study logic lives in a notebook).
 
-``SHIPCRANE_NOTEBOOK_SHORT=1`` in the environment selects the report's quick
-mode (shortened runs), which the test suite uses to execute every notebook.
+``SHIPCRANE_NOTEBOOK_SHORT=1`` in the environment selects quick mode
+(:mod:`shipcrane_drake.studies.quick`: shortened runs), which the test suite
+uses to execute every notebook.
 """
 
 import os
 import tempfile
 from pathlib import Path
 
-from shipcrane_drake.report.report import apply_quick
 from shipcrane_drake.scenarios.scenario import load_scenario
+from shipcrane_drake.studies.quick import apply_quick
 from shipcrane_drake.studies.run import run_study
 
 
@@ -41,7 +42,8 @@ def figure_folder(name: str) -> Path:
 
 
 def show_images(paths) -> None:
-    from IPython.display import Image, display
+    """Shows the PNGs of ``paths`` in the notebook."""
+    from IPython.display import Image, display  # deferred: IPython is there only inside a notebook
 
     for path in paths:
         if str(path).endswith(".png"):

@@ -1,7 +1,10 @@
 """Writing and reading a run's results: metrics.json and timeseries.npz.
 
 Files are written atomically (a temporary file in the same folder, then
-``os.replace``), so a reader never sees half a file.
+``os.replace``), so a reader never sees half a file; :func:`write_json` and
+:func:`write_text` do the same for the report's and the fault study's own
+files, and :func:`check_out_dir` refuses an output folder that would mix
+old and new results.
 
 ``timeseries.npz`` holds, for every logged signal NAME, the arrays
 ``NAME`` (samples x width) and ``NAME__t`` (sample times, s), plus the
@@ -18,14 +21,24 @@ from pathlib import Path
 
 import numpy as np
 
-from shipcrane_drake.diagram.builder import LOGGED_SIGNALS
 from shipcrane_drake.config.faults import FAULT_SIGNALS
+from shipcrane_drake.diagram.builder import LOGGED_SIGNALS
+from shipcrane_drake.errors import UserInputError
 
 METRICS_FILE = "metrics.json"
 TIMESERIES_FILE = "timeseries.npz"
 
 
-def _atomic_write(path: Path, write) -> None:
+def check_out_dir(out_dir: Path, overwrite: bool) -> None:
+    """``--out``: a folder, empty unless ``overwrite`` (UserInputError otherwise)."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UserInputError(f"--out {out_dir}: exists and is not a folder")
+    if out_dir.exists() and any(out_dir.iterdir()) and not overwrite:
+        raise UserInputError(f"--out {out_dir}: the folder exists and is not empty; pass --overwrite or choose another")
+
+
+def atomic_write(path: Path, write) -> None:
+    """Calls ``write(binary stream)`` on a temporary file beside ``path``, then moves it to ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -48,7 +61,11 @@ def _json_default(value):
 
 def write_json(path: Path, data: dict) -> None:
     text = json.dumps(data, indent=2, default=_json_default, allow_nan=True)
-    _atomic_write(Path(path), lambda stream: stream.write(text.encode()))
+    write_text(path, text)
+
+
+def write_text(path: Path, text: str) -> None:
+    atomic_write(Path(path), lambda stream: stream.write(text.encode()))
 
 
 def write_run(run, out_dir: Path) -> list[Path]:
@@ -72,7 +89,7 @@ def write_run(run, out_dir: Path) -> list[Path]:
     arrays["__units__"] = np.array(json.dumps(units))
     arrays["__descriptions__"] = np.array(json.dumps(descriptions))
     timeseries = out_dir / TIMESERIES_FILE
-    _atomic_write(timeseries, lambda stream: np.savez_compressed(stream, **arrays))
+    atomic_write(timeseries, lambda stream: np.savez_compressed(stream, **arrays))
     metrics = out_dir / METRICS_FILE
     write_json(metrics, run.metrics)
     return [metrics, timeseries]

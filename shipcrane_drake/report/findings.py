@@ -1,0 +1,324 @@
+"""The thesis's findings, measured on our runs, and the summary table (Chapter 4).
+
+:func:`measure_findings` judges the thesis's qualitative findings of one
+study from its variants' metrics (friction compensation vs none and vs a
+frictionless plant, Fig. 4.5; ship motion compensated and not vs none,
+Fig. 4.13; repeatability with and without compensation, Table 4.5; the
+square-wave response, Fig. 4.9; the extracted friction model, Table 4.8);
+:func:`variant_roles` tells which variant plays which part from the
+switches in its metrics. :func:`summary_rows` are the rows of the report's
+summary table: each target of the study (Tables 4.1, 4.3; Sec. 4.3.3-4.3.6)
+against the thesis's result and ours. Every number comes from the runs'
+metrics and :mod:`shipcrane_drake.studies.metrics`, never from the figures.
+"""
+
+import re
+from typing import Optional
+
+from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
+from shipcrane_drake.report.document import fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_ratio, is_finite
+from shipcrane_drake.studies.metrics import axis_track, step_response_fractions, unit
+
+
+def _ratio(a, b):
+    """a / b, or None where either is missing or not finite or b is 0."""
+    if a is None or b is None or not is_finite(a) or not is_finite(b) or b == 0:
+        return None
+    return float(a) / float(b)
+
+
+_SPAN = re.compile(r"^([A-Z])\s*-\s*([A-Z])")
+
+
+def _span_of(segment_names: list[str]) -> Optional[str]:
+    """'A-E' for segments A-B ... D-E raise."""
+    first, last = _SPAN.match(segment_names[0] or ""), _SPAN.match(segment_names[-1] or "")
+    return f"{first.group(1)}-{last.group(2)}" if first and last else None
+
+
+def variant_roles(scenario, results_by_variant: dict) -> dict:
+    """role -> variant name: base (the first), no_compensation, frictionless,
+    ship_uncompensated, no_ship (from the variants' switches in the metrics)."""
+    roles = {}
+    base_name = scenario.variants[0].name
+    base = results_by_variant.get(base_name)
+    if base is None:
+        return roles
+    roles["base"] = base_name
+    bm = base["metrics"]
+    for name, result in results_by_variant.items():
+        if name == base_name:
+            continue
+        m = result["metrics"]
+        if m["plant_friction"] and not m["friction_compensation"] and bm["friction_compensation"]:
+            roles.setdefault("no_compensation", name)
+        elif not m["plant_friction"] and bm["plant_friction"]:
+            roles.setdefault("frictionless", name)
+        elif bm["ship_motion"] and not m["ship_motion"]:
+            roles.setdefault("no_ship", name)
+        elif bm["ship_motion"] and m["ship_motion"] and bm["ship_compensation"] and not m["ship_compensation"]:
+            roles.setdefault("ship_uncompensated", name)
+    return roles
+
+
+def _finding(study, name, thesis, ours, criterion, reproduced, numbers=None) -> dict:
+    verdict = {True: "reproduced", False: "NOT reproduced", None: "not judged"}[reproduced]
+    return {"study": study, "finding": name, "thesis": thesis, "ours": ours, "criterion": criterion,
+            "reproduced": reproduced, "verdict": verdict, "numbers": numbers or {}}
+
+
+def _segment_ratio(base, other):
+    """(largest per-segment ratio other/base of the peak translational errors, segment)."""
+    peaks = {s["name"]: s["peak_translational_error_m"] for s in base["segments"]}
+    best = (None, None)
+    for s in other["segments"]:
+        r = _ratio(s["peak_translational_error_m"], peaks.get(s["name"]))
+        if r is not None and (best[0] is None or r > best[0]):
+            best = (r, s["name"])
+    return best
+
+
+def step_fraction(record, axis) -> Optional[float]:
+    """Resolution: the mean fraction of each commanded step a run travelled along
+    ``axis`` (Fig. 4.9), from its folder (``load_run``); None without the axis error."""
+    if "error__axis_error_m" not in record.series:
+        return None
+    t, x_ref = record.signal("x_reference")
+    commanded, actual = axis_track(x_ref, unit(axis), record.series["error__axis_error_m"])
+    values = [f for _, f in step_response_fractions(t[: len(commanded)], commanded, actual,
+                                                      record.metrics.get("segments", []))]
+    return sum(values) / len(values) if values else None
+
+
+def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[dict]:
+    """The thesis's qualitative findings of one study, measured on our runs."""
+    study = scenario.name
+    roles = variant_roles(scenario, results_by_variant)
+    if "base" not in roles:
+        return []
+    base = results_by_variant[roles["base"]]["metrics"]
+    findings = []
+    thesis = thesis_results()
+    mm = 1000.0
+
+    if "no_compensation" in roles:
+        other = results_by_variant[roles["no_compensation"]]["metrics"]
+        peak_ratio = _ratio(other["peak_translational_error_m"], base["peak_translational_error_m"])
+        mean_ratio = _ratio(other["mean_translational_error_m"], base["mean_translational_error_m"])
+        seg_ratio, seg_name = _segment_ratio(base, other)
+        exceeds = not other["meets_targets"]
+        numbers = {"peak_ratio": peak_ratio, "mean_ratio": mean_ratio, "max_segment_ratio": seg_ratio,
+                   "max_segment": seg_name, "no_compensation_exceeds_target": exceeds}
+        ours = (
+            f"without compensation peak {fmt_cm(other['peak_translational_error_m'])} vs "
+            f"{fmt_cm(base['peak_translational_error_m'])} ({fmt_ratio(peak_ratio)}), mean ratio {fmt_ratio(mean_ratio)}; "
+            f"largest per-segment ratio {fmt_ratio(seg_ratio)} ({seg_name}); "
+            f"without compensation the targets are {'missed' if exceeds else 'still met'}"
+        )
+        if scenario.analysis == "repeatability":
+            pass  # judged on the final errors below
+        elif study == "heavy-payload" or scenario.thesis_result == "heavy-payload":
+            ok = seg_ratio is not None and seg_ratio >= 5 and peak_ratio is not None and peak_ratio >= 2 and exceeds
+            findings.append(_finding(
+                study, "friction compensation vs none",
+                "without compensation the error grows 'by nearly a factor of 10 in some parts' and exceeds the "
+                "target (Fig. 4.5)", ours,
+                "peak ratio >= 2 (several-fold), largest per-segment ratio >= 5 (nearly 10x in parts), "
+                "uncompensated run misses its targets", ok, numbers))
+        elif scenario.analysis == "resolution":
+            pass  # judged on the step response below
+        else:
+            findings.append(_finding(
+                study, "friction compensation vs none",
+                "not run by the thesis for this task (Sec. 4.3.1 and 4.4: compensation is critical)", ours,
+                "informational", None, numbers))
+
+    if "frictionless" in roles:
+        other = results_by_variant[roles["frictionless"]]["metrics"]
+        peak_ratio = _ratio(base["peak_translational_error_m"], other["peak_translational_error_m"])
+        mean_ratio = _ratio(base["mean_translational_error_m"], other["mean_translational_error_m"])
+        ok = None
+        if peak_ratio is not None and mean_ratio is not None:
+            ok = 0.8 <= peak_ratio <= 1.25 and 0.8 <= mean_ratio <= 1.25
+        findings.append(_finding(
+            study, "compensated vs frictionless plant",
+            "'the friction compensation allows the mechanical system to behave very nearly like a frictionless "
+            "system' (Fig. 4.5): ratio ~1",
+            f"compensated / frictionless: peak {fmt_cm(base['peak_translational_error_m'])} / "
+            f"{fmt_cm(other['peak_translational_error_m'])} = {fmt_ratio(peak_ratio)}, mean ratio {fmt_ratio(mean_ratio)}",
+            "peak and mean ratios within 0.8-1.25", ok, {"peak_ratio": peak_ratio, "mean_ratio": mean_ratio}))
+
+    if "no_ship" in roles:
+        none = results_by_variant[roles["no_ship"]]["metrics"]
+        if "ship_uncompensated" in roles:
+            unc = results_by_variant[roles["ship_uncompensated"]]["metrics"]
+            ratio = _ratio(unc["peak_translational_error_m"], none["peak_translational_error_m"])
+            seg_ratio, seg_name = _segment_ratio(none, unc)
+            findings.append(_finding(
+                study, "uncompensated ship motion vs no ship motion",
+                "'without compensation, the peak tracking error is nearly doubled' (Fig. 4.13): ratio ~2",
+                f"peak {fmt_cm(unc['peak_translational_error_m'])} vs {fmt_cm(none['peak_translational_error_m'])}: "
+                f"{fmt_ratio(ratio)} (mean ratio {fmt_ratio(_ratio(unc['mean_translational_error_m'], none['mean_translational_error_m']))}, "
+                f"largest per-segment peak ratio {fmt_ratio(seg_ratio)} in {seg_name})",
+                "peak ratio within 1.5-2.5", None if ratio is None else 1.5 <= ratio <= 2.5,
+                {"peak_ratio": ratio, "max_segment_ratio": seg_ratio, "max_segment": seg_name}))
+        peak_ratio = _ratio(base["peak_translational_error_m"], none["peak_translational_error_m"])
+        mean_ratio = _ratio(base["mean_translational_error_m"], none["mean_translational_error_m"])
+        ok = None if peak_ratio is None or mean_ratio is None else (
+            0.9 <= peak_ratio <= 1.1 and 0.9 <= mean_ratio <= 1.1)
+        findings.append(_finding(
+            study, "compensated ship motion vs no ship motion",
+            "'the peak and average tracking errors ... are virtually identical to those in the case with no ship "
+            "motion' (Fig. 4.13): ratio ~1",
+            f"peak {fmt_cm(base['peak_translational_error_m'])} vs {fmt_cm(none['peak_translational_error_m'])}: "
+            f"{fmt_ratio(peak_ratio)}, mean ratio {fmt_ratio(mean_ratio)}",
+            "peak and mean ratios within 0.9-1.1", ok, {"peak_ratio": peak_ratio, "mean_ratio": mean_ratio}))
+
+    if scenario.analysis == "repeatability":
+        findings.append(_finding(
+            study, "repeatability with compensation",
+            f"max {mm * thesis.results['repeatability'].max_final_error_m:.1f} mm, mean "
+            f"{mm * thesis.results['repeatability'].mean_final_error_m:.1f} mm (Table 4.5); target mean < "
+            f"{mm * thesis.targets['repeatability_mean'].translational_m:g} mm",
+            f"{len(base.get('final_errors_m', []))} moves: max {fmt_mm(base.get('max_final_error_m'))}, "
+            f"mean {fmt_mm(base.get('mean_final_error_m'))}",
+            f"mean final error < {mm * thesis.targets['repeatability_mean'].translational_m:g} mm",
+            bool(base.get("meets_repeatability_target")),
+            {"max_m": base.get("max_final_error_m"), "mean_m": base.get("mean_final_error_m")}))
+        if "no_compensation" in roles:
+            other = results_by_variant[roles["no_compensation"]]["metrics"]
+            ratio = _ratio(other.get("mean_final_error_m"), base.get("mean_final_error_m"))
+            target = thesis.targets["repeatability_mean"].translational_m
+            ok = None if ratio is None else (ratio >= 5 and other.get("mean_final_error_m", 0) > target)
+            findings.append(_finding(
+                study, "repeatability without compensation",
+                f"max {mm * thesis.results['repeatability'].max_final_error_uncompensated_m:.1f} mm, mean "
+                f"{mm * thesis.results['repeatability'].mean_final_error_uncompensated_m:.1f} mm (Table 4.5): "
+                f"~13x the compensated mean, above the {mm * target:g} mm target",
+                f"{len(other.get('final_errors_m', []))} moves: max {fmt_mm(other.get('max_final_error_m'))}, "
+                f"mean {fmt_mm(other.get('mean_final_error_m'))}; mean ratio to compensated {fmt_ratio(ratio)}",
+                f"mean ratio >= 5 and uncompensated mean > {mm * target:g} mm", ok, {"mean_ratio": ratio}))
+
+    if scenario.analysis == "resolution":
+        fractions = {name: step_fraction(record, scenario.resolution_axis) for name, record in records.items()}
+        base_fraction = fractions.get(roles["base"])
+        base_peak = base.get("peak_axis_error_m")
+        findings.append(_finding(
+            study, "resolution with compensation",
+            "tracks the 1 cm square wave with < 3 mm error (Fig. 4.9)",
+            f"peak error along the axis {fmt_mm(base_peak)}, peak translational {fmt_mm(base['peak_translational_error_m'])}; "
+            f"travels {'-' if base_fraction is None else f'{100 * base_fraction:.0f} %'} of each commanded step",
+            f"peak error < {mm * thesis.targets['resolution'].translational_m:g} mm",
+            None if base_peak is None else base["peak_translational_error_m"] < thesis.targets["resolution"].translational_m,
+            {"step_fraction": base_fraction}))
+        if "no_compensation" in roles:
+            other = results_by_variant[roles["no_compensation"]]["metrics"]
+            fraction = fractions.get(roles["no_compensation"])
+            findings.append(_finding(
+                study, "resolution without compensation",
+                "'the control system is virtually unresponsive to a 1cm Cartesian trajectory at this frequency' (Fig. 4.9)",
+                f"travels {'-' if fraction is None else f'{100 * fraction:.0f} %'} of each commanded step "
+                f"(compensated: {'-' if base_fraction is None else f'{100 * base_fraction:.0f} %'}); "
+                f"peak error along the axis {fmt_mm(other.get('peak_axis_error_m'))}",
+                "mean fraction of each step travelled < 25 %", None if fraction is None else fraction < 0.25,
+                {"step_fraction": fraction}))
+
+    if scenario.analysis == "friction_extraction":
+        value = base.get("mean_percent_error")
+        target = base.get("target_percent_error")
+        findings.append(_finding(
+            study, "extracted friction model accuracy (Eq. 4.4)",
+            f"mean error {thesis.results['friction-extraction'].mean_percent_error:g} % (Table 4.8): "
+            "'better than 99% accuracy'",
+            f"mean error {'-' if value is None else f'{value:.3g} %'}; fitted sigma "
+            f"{fmt_list(base.get('fitted_sigma'))} vs true {fmt_list(base.get('true_sigma'))}",
+            f"mean error < {target:g} %" if target else "informational",
+            None if value is None or not target else value < target, {"mean_percent_error": value}))
+
+    if scenario.analysis == "tracking" and study in ("heavy-payload", "light-payload"):
+        if study == "heavy-payload":
+            value = base["peak_orientation_error_deg"]
+            findings.append(_finding(
+                study, "orientation error", "'the peak angular tracking error is less than 1 deg' (Sec. 4.3.1)",
+                f"peak orientation error {fmt_deg(value)}", "< 1 deg", value < 1.0, {"peak_deg": value}))
+        else:
+            joints = base.get("peak_joint_error_deg") or []  # deg, metres for the prismatic joint 3
+            if joints:
+                prismatic = manipulator_parameters().is_prismatic()
+                value, joint = max((v, j + 1) for j, v in enumerate(joints) if not prismatic[j])
+                per_joint = ", ".join(
+                    f"q{j + 1} {1000 * v:.2f} mm" if prismatic[j] else f"q{j + 1} {v:.2f} deg"
+                    for j, v in enumerate(joints))
+                findings.append(_finding(
+                    study, "peak joint error", "1.04 deg, in joint 6 during B-C (Sec. 4.3.2)",
+                    f"{value:.2f} deg in joint {joint} ({per_joint})",
+                    "informational", None, {"peak_deg": value, "joint": joint}))
+    return findings
+
+
+def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]:
+    """Rows of the summary table for one study (its main variant)."""
+    data = thesis_results()
+    thesis = data.results.get(scenario.thesis_result)
+    base_name = scenario.variants[0].name
+    base = results_by_variant.get(base_name)
+    rows = []
+    source = thesis.source if thesis else "-"
+
+    def row(measure, target, thesis_text, ours, passed):
+        rtf = None if base is None else base["metrics"]["realtime_factor"]
+        rows.append({"study": f"{scenario.study} {scenario.name}", "measure": measure, "target": target,
+                     "thesis": thesis_text, "ours": ours, "pass": passed, "realtime_factor": rtf})
+
+    if base is None:
+        row("(all)", "-", "-", f"FAILED: {errors.get(base_name, 'not run')}", None)
+        return rows
+    m = base["metrics"]
+    segments = {s["name"]: s for s in m["segments"]}
+    single = len(scenario.segment_targets) == 1
+    for group in scenario.segment_targets:
+        target = data.targets[group.target]
+        present = [segments[n] for n in group.segments if n in segments]
+        span = _span_of(group.segments) if group.segments else None
+        label = f"motions {span}" if span and len(group.segments) > 1 else ", ".join(group.segments[:3]) + (
+            " ..." if len(group.segments) > 3 else "")
+        if scenario.analysis == "resolution":
+            label = "square-wave edges"
+        thesis_text = "-"
+        if thesis is not None:
+            if span and span in thesis.segment_peaks_m:
+                thesis_text = f"{fmt_cm(thesis.segment_peaks_m[span])} peak ({thesis.source})"
+            elif single and thesis.peak_translational_m is not None:
+                thesis_text = f"{fmt_cm(thesis.peak_translational_m)} peak ({thesis.source})"
+                if scenario.analysis == "resolution":
+                    thesis_text = f"< {fmt_mm(thesis.peak_translational_m)} ({thesis.source})"
+        if not present:
+            row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target.source})",
+                thesis_text, "not reached in this run", None)
+            continue
+        peak_t = max(s["peak_translational_error_m"] for s in present)
+        peak_o = max(s["peak_orientation_error_deg"] for s in present)
+        passed = all(s["meets_target"] for s in present) and m["complete"]
+        partial = "" if len(present) == len(group.segments) else f" ({len(present)}/{len(group.segments)} segments run)"
+        row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target.source})", thesis_text,
+            f"{fmt_cm(peak_t)}, {fmt_deg(peak_o)}{partial}", passed)
+    if thesis is not None and thesis.mean_translational_m is not None:
+        row("all motions: peak / mean", "-",
+            f"{fmt_cm(thesis.peak_translational_m)} / {fmt_cm(thesis.mean_translational_m)} ({source})",
+            f"{fmt_cm(m['peak_translational_error_m'])} / {fmt_cm(m['mean_translational_error_m'])}", None)
+    if scenario.analysis == "repeatability":
+        target = data.targets["repeatability_mean"]
+        row("final error after each move: max / mean", f"mean < {fmt_mm(target.translational_m)} ({target.source})",
+            f"{fmt_mm(thesis.max_final_error_m)} / {fmt_mm(thesis.mean_final_error_m)} ({source})" if thesis else "-",
+            f"{fmt_mm(m.get('max_final_error_m'))} / {fmt_mm(m.get('mean_final_error_m'))} "
+            f"({len(m.get('final_errors_m', []))} moves)", bool(m.get("meets_repeatability_target")))
+    if scenario.analysis == "resolution" and "peak_axis_error_m" in m:
+        row("peak error along the axis", "-", "-", fmt_mm(m["peak_axis_error_m"]), None)
+    if scenario.analysis == "friction_extraction":
+        value, target = m.get("mean_percent_error"), m.get("target_percent_error")
+        row("Eq. 4.4 mean error of the extracted model", f"< {target:g} % (Sec. 4.3.6)" if target else "-",
+            f"{thesis.mean_percent_error:g} % ({source})" if thesis and thesis.mean_percent_error is not None else "-",
+            "-" if value is None else f"{value:.3g} %", None if value is None or not target else value < target)
+    if scenario.analysis == "tracking" and m.get("ship_motion") and thesis is not None and thesis.note:
+        row("vs no ship motion", "-", f"{thesis.note} ({source})", "see the findings below", None)
+    return rows

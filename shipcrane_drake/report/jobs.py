@@ -1,0 +1,264 @@
+"""The report's job pool: each (scenario, variant) run in its own fresh process.
+
+A :class:`Job` names a scenario (bundled, or a scenario file) and a variant.
+:func:`run_jobs` runs jobs in a ``ProcessPoolExecutor`` with the "spawn"
+start method and one task per worker process, longest first; a job gets
+only the NAMES, and :func:`run_job` (in the worker) loads the scenario,
+shortens it in quick mode (:func:`shipcrane_drake.studies.quick.apply_quick`),
+simulates it (``run_study``), writes ``<directory>/`` (``metrics.json``,
+``timeseries.npz``, the figures of ``save_run_figures``, ``run.log``: the
+process's own output, and for a scenario's main variant its 3D replay) and
+returns its metrics. Workers report simulated-time progress through a
+``multiprocessing`` queue to the parent's :class:`~shipcrane_drake.report.progress.ReportProgress`.
+A job that fails (an exception, or its process dying) is recorded and the
+others go on; a job whose pool broke before it started is run again once.
+
+:func:`plan` lists the jobs of the bundled studies in thesis order. Used by
+``shipcrane report`` (:mod:`shipcrane_drake.report.report`) and ``shipcrane
+faults`` (:mod:`shipcrane_drake.report.fault_study`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+from concurrent.futures.process import BrokenProcessPool
+import dataclasses
+import multiprocessing
+import os
+import queue as queue_module
+import re
+import sys
+import time
+import traceback
+from pathlib import Path
+from typing import Optional
+
+from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.report.progress import ReportProgress, finished_line
+from shipcrane_drake.scenarios.checks import scenario_problems
+from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
+from shipcrane_drake.studies.quick import apply_quick
+
+PROGRESS_INTERVAL_S = 0.5  # wall time between a worker's progress messages
+RUN_LOG = "run.log"
+REPLAY_FILE = "replay.html"
+
+
+@dataclasses.dataclass
+class Job:
+    """One run of the pool: ``scenario`` (a bundled name or a file) and ``variant``, into ``directory``."""
+
+    id: int
+    scenario: str
+    variant: str
+    directory: Path
+    estimate_s: float = 0.0  # simulated time expected (for ordering)
+    attempts: int = 0
+
+
+_QUEUE = None
+
+
+def init_worker(progress_queue) -> None:
+    """The worker's end of the progress queue (the pool's initializer)."""
+    global _QUEUE
+    _QUEUE = progress_queue
+
+
+def _send(message) -> None:
+    if _QUEUE is not None:
+        try:
+            _QUEUE.put_nowait(message)
+        except Exception:  # progress is best effort
+            pass
+
+
+def _redirect_output(path: Path) -> None:
+    """The worker's stdout and stderr (Python and C++) into ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.dup2(handle, 1)
+    os.dup2(handle, 2)
+    os.close(handle)
+
+
+def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, quick: bool,
+            redirect: bool = True, replays: bool = True) -> dict:
+    """One (scenario, variant): simulate, write, plot (and, for a scenario's
+    main variant when ``replays``, its 3D replay). Never raises."""
+    start = time.monotonic()
+    directory = Path(directory)
+    out = {"id": job_id, "scenario": scenario_name, "variant": variant_name, "status": "failed",
+           "quick_changes": [], "figures": [], "figure_error": None, "error": None, "traceback": None}
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        for stale in ("metrics.json", "timeseries.npz", REPLAY_FILE):  # never report an earlier run's files
+            (directory / stale).unlink(missing_ok=True)
+        if redirect:
+            _redirect_output(directory / RUN_LOG)
+        _send(("start", job_id, os.getpid(), time.time()))
+        # deferred: matplotlib (its Agg backend chosen first) and the pydrake stack load in the
+        # worker only, after its output goes to run.log; a failure is then the job's error
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from shipcrane_drake.report.run_files import write_run  # deferred, as above
+        from shipcrane_drake.studies.run import run_study  # deferred, as above
+        from shipcrane_drake.viz.plots.run_figures import save_run_figures  # deferred, as above
+
+        scenario = load_scenario(scenario_name)
+        variant = scenario.variant(variant_name)
+        if quick:
+            out["quick_changes"] = apply_quick(scenario, variant)
+        problems = scenario_problems(scenario)
+        if problems:
+            raise ValueError(f"scenario {scenario_name!r} is not valid: " + "; ".join(problems))
+        last = [0.0]
+
+        def progress(t, t_end, wall):
+            now = time.monotonic()
+            if now - last[0] >= PROGRESS_INTERVAL_S or t >= t_end:
+                last[0] = now
+                _send(("progress", job_id, t, t_end, wall))
+
+        view = _replay_view() if replays and variant_name == scenario.variants[0].name else None
+        run = run_study(scenario, variant, progress=progress, visualization=view)
+        write_run(run, directory)
+        if view is not None:
+            _write_replay(view, directory, out)
+        out["metrics"] = run.metrics
+        out["status"] = "ok"
+        try:
+            out["figures"] = [str(Path(p).relative_to(directory)) for p in save_run_figures(run, directory)]
+        except Exception as error:  # the run is still good
+            out["figure_error"] = f"{type(error).__name__}: {error}"
+            traceback.print_exc()
+    except BaseException as error:  # KeyboardInterrupt included: report, don't hang the pool
+        out["error"] = f"{type(error).__name__}: {error}"
+        out["traceback"] = traceback.format_exc()
+        traceback.print_exc()
+    out["wall_time_s"] = time.monotonic() - start
+    sys.stdout.flush()
+    sys.stderr.flush()
+    return out
+
+
+def _replay_view():
+    # deferred: Meshcat and the 3D view load in the worker that records a replay
+    from shipcrane_drake.viz.arm_view import REPLAY_PUBLISH_PERIOD_S, ArmView, start_meshcat
+
+    return ArmView(start_meshcat(), publish_period_s=REPLAY_PUBLISH_PERIOD_S, record=True)
+
+
+def _write_replay(view, directory: Path, out: dict) -> None:
+    """The main variant's 3D replay (``viz.arm_view.ArmView``); a failure leaves the run good."""
+    try:
+        start = time.monotonic()
+        path = view.write_replay(directory / REPLAY_FILE)
+        out.update(replay=REPLAY_FILE, replay_bytes=path.stat().st_size, replay_write_s=time.monotonic() - start)
+    except Exception as error:
+        out["replay_error"] = f"{type(error).__name__}: {error}"
+        traceback.print_exc()
+
+
+# --------------------------------------------------------------------------
+# Running the jobs (parent)
+# --------------------------------------------------------------------------
+def worker_count(jobs: Optional[int]) -> int:
+    """``--jobs``: the worker processes (default ``os.cpu_count()``); UserInputError below 1."""
+    if jobs is not None and jobs < 1:
+        raise UserInputError(f"--jobs {jobs}: must be >= 1")
+    return jobs or os.cpu_count() or 1
+
+
+def plan(out_dir: Path, studies: Optional[list[str]]) -> list[Job]:
+    """The jobs of the bundled ``studies`` (default: all), in thesis order, into ``out_dir/<scenario>/<variant>``."""
+    bundled = bundled_scenarios()
+    names = list(bundled)
+    if studies:
+        unknown = [s for s in studies if s not in bundled]
+        if unknown:
+            raise UserInputError(f"--study {', '.join(unknown)}: not a bundled scenario; bundled are {sorted(bundled)}")
+        names = [n for n in names if n in set(studies)]
+    scenarios = sorted(((name, load_scenario(name)) for name in names), key=lambda p: (section_key(p[1].study), p[0]))
+    jobs = []
+    for name, scenario in scenarios:
+        for variant in scenario.variants:
+            try:
+                estimate = sum(c.total_s for c in scenario.diagram_config(variant).commands)
+            except Exception:
+                estimate = 0.0
+            jobs.append(Job(len(jobs), name, variant.name, out_dir / name / variant.name, estimate))
+    return jobs
+
+
+def section_key(study: str) -> tuple:
+    """'Sec. 4.3.10' -> (4, 3, 10): thesis order; unnumbered last."""
+    numbers = re.findall(r"\d+", study or "")
+    return tuple(int(n) for n in numbers) if numbers else (float("inf"),)
+
+
+def _drain(progress_queue, display: ReportProgress, jobs_by_id: dict, started: set) -> None:
+    """Hands the workers' queued start and progress messages to the display."""
+    while True:
+        try:
+            message = progress_queue.get_nowait()
+        except (queue_module.Empty, OSError, EOFError, ValueError):
+            return
+        kind, job_id = message[0], message[1]
+        if kind == "start":
+            started.add(job_id)
+            display.started(jobs_by_id[job_id])
+        elif kind == "progress":
+            display.progress(job_id, message[2], message[3])
+
+
+def run_jobs(jobs: list[Job], workers: int, quick: bool, display: ReportProgress, replays: bool = True) -> dict:
+    """Runs the jobs in a process pool; returns job id -> result dict."""
+    results = {}
+    jobs_by_id = {job.id: job for job in jobs}
+    pending = sorted(jobs, key=lambda j: -j.estimate_s)  # longest first: less idle time at the end
+    context = multiprocessing.get_context("spawn")
+    while pending:
+        progress_queue = context.Queue()
+        started: set = set()
+        with cf.ProcessPoolExecutor(
+            max_workers=max(1, min(workers, len(pending))), mp_context=context, max_tasks_per_child=1,
+            initializer=init_worker, initargs=(progress_queue,),
+        ) as pool:
+            futures = {}
+            for job in pending:
+                job.attempts += 1
+                futures[pool.submit(run_job, job.id, job.scenario, job.variant, str(job.directory), quick,
+                                    replays=replays)] = job
+            pending = []
+            try:
+                while futures:
+                    done, _ = cf.wait(futures, timeout=0.25, return_when=cf.FIRST_COMPLETED)
+                    _drain(progress_queue, display, jobs_by_id, started)
+                    for future in done:
+                        job = futures.pop(future)
+                        try:
+                            result = future.result()
+                        except BrokenProcessPool as error:
+                            if job.id in started or job.attempts >= 2:
+                                result = {"status": "failed", "wall_time_s": 0.0,
+                                          "error": f"the worker process died ({error}); see {job.directory / RUN_LOG}"}
+                            else:  # never started: the pool broke under it, run it again
+                                pending.append(job)
+                                continue
+                        except Exception as error:
+                            result = {"status": "failed", "wall_time_s": 0.0, "error": f"{type(error).__name__}: {error}"}
+                        results[job.id] = result
+                        display.finished(job, finished_line(job, result), result.get("status") == "ok")
+                    display.refresh()
+            except KeyboardInterrupt:
+                for future, job in futures.items():
+                    future.cancel()
+                    results.setdefault(job.id, {"status": "failed", "wall_time_s": 0.0, "error": "interrupted (Ctrl-C)"})
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+        progress_queue.close()
+    return results

@@ -1,0 +1,113 @@
+"""The report's progress display: one status line for all jobs, one line per finished job.
+
+On a terminal the status line (jobs done/total, elapsed time, each running
+job's simulated time) is redrawn in place; otherwise it is printed every
+:data:`STATUS_INTERVAL_S`. :func:`finished_line` is a finished job's line
+(its wall time, real-time factor, peak error, targets).
+"""
+
+import shutil
+import sys
+import threading
+import time
+
+STATUS_INTERVAL_S = 30.0  # non-interactive status lines
+
+
+class ReportProgress:
+    """One status line for all jobs, plus one line per finished job."""
+
+    def __init__(self, total: int, stream=None):
+        self.stream = stream or sys.stderr
+        self.interactive = self.stream.isatty()
+        self.total = total
+        self.done = 0
+        self.failed = 0
+        self.running = {}  # job id -> [label, t, t_end]
+        self.start = time.monotonic()
+        self._last_status = 0.0
+        self._closed = False
+        self._lock = threading.Lock()
+
+    def elapsed(self) -> str:
+        seconds = int(time.monotonic() - self.start)
+        return f"{seconds // 60:d}:{seconds % 60:02d}"
+
+    def started(self, job) -> None:
+        with self._lock:
+            self.running.setdefault(job.id, [f"{job.scenario}/{job.variant}", 0.0, float("nan")])
+
+    def progress(self, job_id: int, t: float, t_end: float) -> None:
+        with self._lock:
+            if job_id in self.running:
+                self.running[job_id][1:] = [t, t_end]
+
+    def finished(self, job, line: str, ok: bool) -> None:
+        with self._lock:
+            self.running.pop(job.id, None)
+            self.done += 1
+            self.failed += 0 if ok else 1
+            self._write_line(f"[{self.done}/{self.total} {self.elapsed()}] {line}")
+
+    def message(self, line: str) -> None:
+        with self._lock:
+            self._write_line(line)
+
+    def _status_text(self) -> str:
+        parts = [f"report: {self.done}/{self.total} done" + (f" ({self.failed} failed)" if self.failed else ""),
+                 f"{len(self.running)} running", f"elapsed {self.elapsed()}"]
+        jobs = []
+        for label, t, t_end in self.running.values():
+            jobs.append(f"{label} {t:.0f}/{t_end:.0f} s" if t_end == t_end else f"{label} starting")
+        return ", ".join(parts) + (" | " + "; ".join(jobs) if jobs else "")
+
+    def _write_line(self, line: str) -> None:
+        if self.interactive:
+            self.stream.write("\r\033[K" + line + "\n")
+            if not self._closed:
+                self._draw()
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+    def _draw(self) -> None:
+        width = shutil.get_terminal_size((120, 20)).columns
+        text = self._status_text()
+        if len(text) > width - 1:
+            text = text[: width - 4] + "..."
+        self.stream.write("\r\033[K" + text)
+        self.stream.flush()
+
+    def refresh(self) -> None:
+        with self._lock:
+            now = time.monotonic()
+            if self.interactive:
+                self._draw()
+            elif now - self._last_status >= STATUS_INTERVAL_S:
+                self._last_status = now
+                self.stream.write(self._status_text() + "\n")
+                self.stream.flush()
+
+    def close(self) -> None:
+        self._closed = True
+        if self.interactive:
+            self.stream.write("\r\033[K")
+            self.stream.flush()
+
+
+def finished_line(job, result: dict) -> str:
+    """The line of a finished :class:`~shipcrane_drake.report.jobs.Job` and its result."""
+    if result.get("status") != "ok":
+        return f"{job.scenario} [{job.variant}] FAILED after {result.get('wall_time_s', 0):.1f} s: {result.get('error')}"
+    m = result["metrics"]
+    extra = ""
+    if "mean_final_error_m" in m:
+        extra = f", mean final error {1000 * m['mean_final_error_m']:.2f} mm"
+    if "mean_percent_error" in m:
+        extra = f", Eq. 4.4 error {m['mean_percent_error']:.2f} %"
+    return (
+        f"{job.scenario} [{job.variant}]: {result['wall_time_s']:.1f} s wall, {m['sim_time_s']:.1f} s simulated "
+        f"({m['realtime_factor']:.2f}x real time), peak {100 * m['peak_translational_error_m']:.2f} cm{extra}, "
+        f"targets {'met' if m['meets_targets'] else 'MISSED'}"
+        + ("" if not result.get("figure_error") else f" (figures failed: {result['figure_error']})")
+    )
