@@ -60,8 +60,6 @@ from shipcrane_drake.report.run_files import check_out_dir, load_run, write_json
 from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.studies.quick import QUICK_RULES
 from shipcrane_drake.version import __version__
-from shipcrane_drake.viz.plots.comparison_figures import save_comparison_figures
-from shipcrane_drake.viz.plots.figure_parts import thesis_figure
 
 
 def _rel(path: Path, out_dir: Path) -> str:
@@ -100,6 +98,9 @@ FIGURE_CAPTIONS = {
 
 
 def _figure_caption(name: str, scenario: str, variant: Optional[str]) -> str:
+    # deferred: matplotlib loads only when a report is written (the CLI imports this module at start)
+    from shipcrane_drake.viz.plots.figure_parts import thesis_figure
+
     stem = Path(name).stem
     match = re.match(r"fig_4_(\d+)_", stem)
     if match:
@@ -197,6 +198,9 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         records, comparison, comparison_error = {}, [], None
         try:
             records = {variant: load_run(out_dir / name / variant) for variant in ok}
+            # deferred: matplotlib loads only when a report is written (the CLI imports this module at start)
+            from shipcrane_drake.viz.plots.comparison_figures import save_comparison_figures
+
             comparison = save_comparison_figures(records, scenario, out_dir / name)
         except Exception as error:
             comparison_error = f"{type(error).__name__}: {error}"
