@@ -69,7 +69,7 @@ def run_study(
     ``config`` overrides the variant's DiagramConfig (e.g. CLI switches).
     Every input is checked first (ScenarioError lists the problems); the
     warnings go into ``metrics["input_warnings"]``.
-    ``visualization`` and ``realtime_rate`` go to ``simulation.simulate``.
+    ``visualization`` and ``realtime_rate`` go to ``diagram.simulate.simulate``.
     """
     problems = instance_problems(scenario) or scenario_problems(scenario)
     if variant is not None:
