@@ -8,6 +8,7 @@ schedule, gain files, the CLI and the 700 kg scenario on the light task
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -406,3 +407,27 @@ def test_medium_payload_with_designed_gains_meets_the_light_task_targets():
     assert metrics["peak_translational_error_m"] <= target.translational_m
     assert metrics["peak_orientation_error_deg"] <= target.orientation_deg
     assert metrics["meets_targets"]
+
+
+def test_the_design_hint_names_a_gain_file_any_scenario_finds(tmp_path):
+    """The printed gain_file resolves from a scenario in another folder (absolute) and beside it (name)."""
+    import re
+    import subprocess
+    import sys
+
+    work = tmp_path / "work"
+    (work / "gains").mkdir(parents=True)
+    result = subprocess.run([sys.executable, "-m", "shipcrane_drake", "gains", "design", "--payload", "700",
+                             "--out", "gains/g700.yaml"], cwd=work, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    absolute, name = re.search(r"gain_file: (\S+)` \(or `gain_file: (\S+)` in a scenario file in", result.stdout).groups()
+    assert Path(absolute).is_absolute() and Path(absolute).is_file() and name == "g700.yaml"
+    scenario = "name: mine\ndiagram: {{payload: none, gains: file, gain_file: {}}}\n"
+    elsewhere = tmp_path / "elsewhere.yaml"
+    elsewhere.write_text(scenario.format(absolute))
+    beside = work / "gains" / "beside.yaml"
+    beside.write_text(scenario.format(name))
+    from shipcrane_drake.scenarios.checks import check_scenario_source
+
+    for path in (elsewhere, beside):
+        assert check_scenario_source(str(path)).errors == [], path

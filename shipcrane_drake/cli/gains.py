@@ -136,7 +136,10 @@ def cmd_design(args) -> int:
     print(format_analysis(analysis))
     if args.out:
         path = write_gain_file(design, args.out, args.name or "")
-        print(f"\nwrote {path} (name it in a scenario: gains: file, gain_file: {path})")
+        # A relative path would only resolve from this folder: a scenario
+        # elsewhere finds the file by its absolute path, one beside it by name.
+        print(f"\nwrote {path}\nname it in a scenario: `gains: file` and `gain_file: {Path(path).resolve()}`"
+              f" (or `gain_file: {Path(path).name}` in a scenario file in {Path(path).resolve().parent})")
     else:
         print("\n# gain file (use --out FILE to write it):")
         print(gain_file_text(design, args.name or f"designed-{design.payload}"))
