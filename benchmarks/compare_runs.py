@@ -110,7 +110,8 @@ def list_runs(tree: Path, env: dict) -> list:
         if match is None:
             sys.exit(f"compare_runs: cannot read the variants of the list line {line!r}")
         name = line.split()[0]
-        runs += [(name, v.strip()) for v in match.group(1).split(",") if v.strip()]
+        # an entry is "variant" or "variant 99 s" (a variant with its own simulated time)
+        runs += [(name, v.split()[0]) for v in match.group(1).split(",") if v.strip()]
     return runs
 
 

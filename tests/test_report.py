@@ -176,3 +176,31 @@ def test_document_renders_markdown_and_escaped_html():
     assert "| 1 \\| 2 | **bold** |" in doc.markdown()
     page = doc.html("t")
     assert "Title &lt;x&gt;" in page and "<strong>bold</strong>" in page and 'src="s/v/fig.png"' in page
+
+
+def test_the_eta_is_the_simulated_time_left_at_the_rate_so_far():
+    import io
+
+    from shipcrane_drake.report.jobs import Job
+    from shipcrane_drake.report.progress import ETA_AFTER_S, ReportProgress
+
+    jobs = [Job(i, "s", f"v{i}", Path("."), estimate_s=s) for i, s in enumerate((100.0, 100.0, 50.0))]
+    display = ReportProgress(len(jobs), io.StringIO(), planned_s={j.id: j.estimate_s for j in jobs})
+    start = display.start
+    assert display.eta_s(now=start + ETA_AFTER_S / 2) is None  # no rate yet
+    display.started(jobs[0])
+    display.started(jobs[1])
+    display.progress(0, 100.0, 100.0)
+    display.progress(1, 25.0, 100.0)
+    display.finished(jobs[0], "done", True)  # 100 s done, 25 s of job 1 running: 125 of 250 s
+    assert display.eta_s(now=start + 50.0) == pytest.approx(125.0 * 50.0 / 125.0)
+
+
+def test_list_shows_each_study_s_simulated_time():
+    from shipcrane_drake.cli.run import list_scenarios
+
+    lines = {line.split()[0]: line for line in list_scenarios().splitlines()}
+    # Sec. 4.3.1: 2 + (8 + 2) + (8 + 2) + 4 + (4 + 2) + (5 + 4) s; Sec. 4.3.2: 7 + 26 + 10 + 6 + 7 s.
+    assert " 41 s " in lines["heavy-payload"] and " 56 s " in lines["light-payload"]
+    # The uncompensated repeatability run repeats the first 15 of the 25 moves (Sec. 4.3.4).
+    assert "no-friction-compensation 99 s" in lines["repeatability"]

@@ -16,15 +16,26 @@ from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.run_files import write_run
 from shipcrane_drake.scenarios.checks import check_scenario_source
 from shipcrane_drake.scenarios.scenario import Scenario, bundled_scenarios, load_scenario
+from shipcrane_drake.studies.quick import planned_duration_s
 from shipcrane_drake.studies.run import run_study
 
 
 def list_scenarios() -> str:
+    """One line per bundled scenario: name, thesis section, simulated time, description, variants.
+
+    The simulated time is the main variant's; a variant that runs for another
+    time shows its own (e.g. repeatability's shorter uncompensated run).
+    """
     lines = []
     for name in bundled_scenarios():
         scenario = load_scenario(name)
-        variants = ", ".join(v.name for v in scenario.variants)
-        lines.append(f"{name:<22} {scenario.study:<11} {scenario.description}  [variants: {variants}]")
+        main = planned_duration_s(scenario, scenario.variants[0])
+        variants = []
+        for variant in scenario.variants:
+            own = planned_duration_s(scenario, variant)
+            variants.append(variant.name if own == main else f"{variant.name} {own:.0f} s")
+        lines.append(f"{name:<22} {scenario.study:<11} {main:>4.0f} s  {scenario.description}  "
+                     f"[variants: {', '.join(variants)}]")
     return "\n".join(lines)
 
 

@@ -33,6 +33,7 @@ from shipcrane_drake.report.jobs import Job, run_jobs, worker_count
 from shipcrane_drake.report.progress import ReportProgress
 from shipcrane_drake.report.run_files import check_out_dir, write_json, write_text
 from shipcrane_drake.scenarios.scenario import load_scenario, resolve_scenario_path
+from shipcrane_drake.studies.quick import planned_duration_s
 
 RESULTS_JSON = "faults.json"
 RESULTS_MD = "faults.md"
@@ -84,9 +85,9 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
     plan = []
     for run in runs:
         scenario = load_scenario(str(run.scenario_file))
-        estimate = sum(c.total_s for c in scenario.diagram_config(scenario.variants[0]).commands)
+        estimate = planned_duration_s(scenario, scenario.variants[0], quick)
         plan.append(Job(len(plan), str(run.scenario_file), run.variant, run.directory, estimate))
-    display = ReportProgress(len(plan), stream)
+    display = ReportProgress(len(plan), stream, planned_s={j.id: j.estimate_s for j in plan})
     display.message(f"faults: {len(plan)} runs ({len(descriptions)} faults x {len(study_names)} studies) on "
                     f"{min(workers, len(plan))} worker processes into {out_dir}/" + (" (QUICK)" if quick else ""))
     started = datetime.datetime.now().astimezone()

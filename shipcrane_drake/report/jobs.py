@@ -37,7 +37,7 @@ from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.progress import ReportProgress, finished_line
 from shipcrane_drake.scenarios.checks import scenario_problems
 from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
-from shipcrane_drake.studies.quick import apply_quick
+from shipcrane_drake.studies.quick import apply_quick, planned_duration_s
 
 PROGRESS_INTERVAL_S = 0.5  # wall time between a worker's progress messages
 RUN_LOG = "run.log"
@@ -52,7 +52,7 @@ class Job:
     scenario: str
     variant: str
     directory: Path
-    estimate_s: float = 0.0  # simulated time expected (for ordering)
+    estimate_s: float = 0.0  # simulated time expected, s (for ordering and the ETA)
     attempts: int = 0
 
 
@@ -173,8 +173,11 @@ def worker_count(jobs: Optional[int]) -> int:
     return jobs or os.cpu_count() or 1
 
 
-def plan(out_dir: Path, studies: Optional[list[str]]) -> list[Job]:
-    """The jobs of the bundled ``studies`` (default: all), in thesis order, into ``out_dir/<scenario>/<variant>``."""
+def plan(out_dir: Path, studies: Optional[list[str]], quick: bool = False) -> list[Job]:
+    """The jobs of the bundled ``studies`` (default: all), in thesis order, into ``out_dir/<scenario>/<variant>``.
+
+    Each job's ``estimate_s`` is its simulated time (quick mode's if ``quick``).
+    """
     bundled = bundled_scenarios()
     names = list(bundled)
     if studies:
@@ -186,10 +189,7 @@ def plan(out_dir: Path, studies: Optional[list[str]]) -> list[Job]:
     jobs = []
     for name, scenario in scenarios:
         for variant in scenario.variants:
-            try:
-                estimate = sum(c.total_s for c in scenario.diagram_config(variant).commands)
-            except Exception:
-                estimate = 0.0
+            estimate = planned_duration_s(scenario, variant, quick)
             jobs.append(Job(len(jobs), name, variant.name, out_dir / name / variant.name, estimate))
     return jobs
 

@@ -135,11 +135,11 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     out_dir = Path(out_dir)
     check_out_dir(out_dir, overwrite)
     workers = worker_count(jobs)
-    jobs_plan = plan(out_dir, studies)
+    jobs_plan = plan(out_dir, studies, quick)
     if not jobs_plan:
         raise UserInputError("no studies to run")
     out_dir.mkdir(parents=True, exist_ok=True)
-    display = ReportProgress(len(jobs_plan), stream)
+    display = ReportProgress(len(jobs_plan), stream, planned_s={j.id: j.estimate_s for j in jobs_plan})
     display.message(
         f"report: {len(jobs_plan)} runs of {len({j.scenario for j in jobs_plan})} studies on {min(workers, len(jobs_plan))} "
         f"worker processes into {out_dir}/" + (" (QUICK: shortened runs)" if quick else "")

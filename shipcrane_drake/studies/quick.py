@@ -6,6 +6,8 @@ numbers of a quick run are not comparable with the thesis's (Chapter 4), and
 the report says so in its heading.
 """
 
+import copy
+
 QUICK_DURATION_S = 8.0
 QUICK_EXTRACTION_DURATION_S = 16.0
 QUICK_REPEATABILITY_MOVES = 3
@@ -15,6 +17,21 @@ QUICK_RULES = (
     f"and friction extraction runs {QUICK_EXTRACTION_DURATION_S:g} s (it needs joint 6 moving for longer "
     "than the estimator's learning transient)"
 )
+
+
+def planned_duration_s(scenario, variant, quick: bool = False) -> float:
+    """The simulated seconds a run of ``variant`` will take (quick mode's if ``quick``).
+
+    For ordering the jobs and for the progress display's ETA; the scenario is
+    not changed. 0 when the scenario's commands cannot be generated.
+    """
+    if quick:
+        scenario, variant = copy.deepcopy(scenario), copy.deepcopy(variant)
+        apply_quick(scenario, variant)
+    try:
+        return float(scenario.duration_for(scenario.diagram_config(variant)))
+    except (ValueError, FileNotFoundError, RecursionError):
+        return 0.0
 
 
 def apply_quick(scenario, variant) -> list[str]:
