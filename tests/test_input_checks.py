@@ -4,6 +4,7 @@ Each test asserts that the message names the field (and its YAML line where
 there is one) and the allowed range, and that the CLI answers exit code 2.
 """
 
+import dataclasses
 import math
 import textwrap
 
@@ -340,8 +341,78 @@ def test_yaml_load_typed_errors_are_translated_to_field_and_line():
 
 def test_the_heavy_task_reaches_joint_2s_limit_and_says_so(capsys):
     """A finding of the replay: A-B (0.1 m down from pose A) ends at q2 = -95 deg,
-    Table A.1's limit; the IK stops there. A warning, not an error."""
+    Table A.1's limit; the IK stops there. The scenario allows it (its file says
+    why), so it is a warning; without the allowance it is an error."""
     assert main(["validate", "heavy-payload"]) == 0
     err = capsys.readouterr().err
-    assert "warning: diagram.commands[0] ('A-B') (line 15): the Cartesian path takes joint 2 to -95.1" in err
-    assert "[-95, -25] deg" in err
+    assert "warning: diagram.commands[0] ('A-B') (line 20): the Cartesian path takes joint 2 to -95.1" in err
+    assert "[-95, -25] deg" in err and "(allowed by allow_joint_limit_stops)" in err
+    assert main(["validate", "heavy-payload", "--set", "diagram.allow_joint_limit_stops=false"]) == 2
+    err = capsys.readouterr().err
+    assert "takes joint 2 to -95.1" in err and "set allow_joint_limit_stops: true to run it anyway" in err
+
+
+# ---- angle units (issue 18 item 9) --------------------------------------------
+def test_degree_and_radian_fields_give_the_same_motion():
+    from shipcrane_drake.config.commands import CommandSegment
+
+    in_rad = CommandSegment(mode="joint", joint_delta=[0.1, 0, 0.05, 0, math.pi / 3, 0], rotation_rad=[0, 0, math.pi / 6])
+    in_deg = CommandSegment(mode="joint", joint_delta_deg=[math.degrees(0.1), 0, 0.05, 0, 60, 0],
+                            rotation_deg=[0, 0, 30])
+    assert in_deg.validate() == []
+    np.testing.assert_allclose(in_deg.joint_motion(), in_rad.joint_motion(), rtol=1e-15)
+    np.testing.assert_allclose(in_deg.rotation_vector(), in_rad.rotation_vector(), rtol=1e-15)
+    assert in_deg.joint_motion()[2] == 0.05  # joint 3 stays in metres
+    from shipcrane_drake.systems.joystick import JoystickRateSource  # what the diagram plays
+
+    for mode in ("joint", "cartesian"):
+        rad, deg = (JoystickRateSource([dataclasses.replace(c, mode=mode)]) for c in (in_rad, in_deg))
+        for a, b in zip(rad.velocity_at(0.4), deg.velocity_at(0.4)):
+            np.testing.assert_allclose(a, b, rtol=1e-15)
+        assert np.any(rad.velocity_at(0.4)[0 if mode == "cartesian" else 1] != 0)
+
+
+def test_an_angle_in_the_wrong_unit_is_named():
+    text = joined("""\
+        name: x
+        diagram:
+          payload: light
+          commands:
+            - {name: turn, mode: joint, duration_s: 5, joint_delta: [0, 0, 0, 0, 30, 0]}
+            - {name: both, mode: joint, duration_s: 5, joint_delta: [0, 0, 0, 0, 1, 0], joint_delta_deg: [0, 0, 0, 0, 60, 0]}
+        """)
+    assert "diagram.commands[0].joint_delta[4] (line 5): 30 rad = 1719 deg is more than a turn" in text
+    assert "did you mean degrees? (joint_delta_deg)" in text
+    assert "diagram.commands[1].joint_delta_deg (line 6): give joint_delta or joint_delta_deg, not both" in text
+
+
+def test_degrees_that_look_like_radians_warn():
+    report = check_scenario_text(textwrap.dedent("""\
+        name: x
+        diagram:
+          payload: light
+          start_q: [1.57, -60, 1.0, 45, 30, 0]
+          commands:
+            - {name: turn, mode: joint, duration_s: 5, joint_delta_deg: [0, 0, 0, 0, 1.047, 0]}
+        """), source="test.yaml")
+    assert report.errors == []
+    assert any(w.startswith("diagram.start_q[0] (line 4): 1.57 deg: did you mean 1.57 rad = 90.0 deg?")
+               for w in report.warnings), report.warnings
+    assert any("commands[0].joint_delta_deg[4] (line 6): 1.047 deg: did you mean 1.047 rad = 60.0 deg?" in w
+               for w in report.warnings), report.warnings
+
+
+def test_a_path_past_a_joint_range_is_an_error_unless_allowed():
+    document = """\
+        name: x
+        diagram:
+          payload: light
+          allow_joint_limit_stops: {allow}
+          commands:
+            - {{name: drop, mode: cartesian, duration_s: 5, translation_m: [0, 0, -0.2]}}
+        """
+    refused = check_scenario_text(textwrap.dedent(document.format(allow="false")), source="test.yaml")
+    assert any("outside Table A.1's range" in e and "allow_joint_limit_stops: true" in e for e in refused.errors)
+    allowed = check_scenario_text(textwrap.dedent(document.format(allow="true")), source="test.yaml")
+    assert allowed.errors == []
+    assert any("(allowed by allow_joint_limit_stops)" in w for w in allowed.warnings)

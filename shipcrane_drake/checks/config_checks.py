@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from shipcrane_drake.checks.motion import check_commands, start_singularity
+from shipcrane_drake.config.commands import PRISMATIC_JOINT_INDEX, looks_like_radians
 from shipcrane_drake.errors import ConfigError, PayloadError, ShipMotionError
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
 from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
@@ -154,10 +155,27 @@ def config_problems(config):
             return errors, warnings  # the replay would only repeat it, segment by segment
         else:
             warnings.append(text + "; only joint-mode segments can leave it")
+    warnings += _unit_warnings(config)
     if any(segment.validate() for segment in config.commands):
         return errors, warnings  # bad segments: reported by DiagramConfig.problems(), not replayable
-    path_errors, path_warnings = check_commands(q0, config.commands, tool.a6_m, limit)
-    return errors + path_errors, warnings + path_warnings
+    path_errors, limit_stops = check_commands(q0, config.commands, tool.a6_m, limit)
+    if config.allow_joint_limit_stops:
+        warnings += [f"{text} (allowed by allow_joint_limit_stops)" for text in limit_stops]
+    else:
+        path_errors += [f"{text}; set allow_joint_limit_stops: true to run it anyway" for text in limit_stops]
+    return errors + path_errors, warnings
+
+
+def _unit_warnings(config) -> list[str]:
+    """Angles typed in degrees that look like radians (start_q, the segments' degree fields)."""
+    out = []
+    for j, value in enumerate(config.start_q):
+        if j != PRISMATIC_JOINT_INDEX and looks_like_radians(value):
+            out.append(f"start_q[{j}]: {value:g} deg: did you mean {value:g} rad = {math.degrees(value):.1f} deg? "
+                       "(start_q is in degrees, m for joint 3)")
+    for i, segment in enumerate(config.commands):
+        out += segment.unit_warnings(f"commands[{i}]")
+    return out
 
 
 def validate_config(config):

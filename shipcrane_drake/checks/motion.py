@@ -13,8 +13,10 @@ Along the way it finds, per segment and with the time:
   ``singularity_condition_limit`` — the IK's own test — where the IK would
   refuse to move;
 * a path that leaves Table A.1's joint ranges (the IK stops the joint there,
-  the rest of the move is lost: a warning, not an error; the heavy-payload
-  task's A-B reaches joint 2's -95 deg limit this way).
+  the rest of the move is lost): returned apart, as the limit stops, which
+  ``checks.config_checks`` makes errors unless the configuration allows them
+  (``allow_joint_limit_stops``; the heavy-payload task's A-B reaches joint 2's
+  -95 deg limit this way).
 
 The path's geometry does not depend on the segment's duration (only the
 speed along it does), so the replay steps along the path (about 5 mm or
@@ -117,7 +119,7 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
         T = segment.duration_s
         s_peak = peak_speed(1.0, T, segment.profile, segment.ramp_fraction)
         if segment.mode == "joint":
-            delta = np.asarray(segment.joint_delta, dtype=float)
+            delta = segment.joint_motion()
             rates = np.abs(delta) * s_peak
             peak_at = t + _time_of_fraction(segment, np.array([0.5]))[0]
             segments.append(SegmentReplay(k, segment.name, "joint", t, rates, np.full(NUM_JOINTS, peak_at)))
@@ -130,7 +132,7 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
                 row = params.dh.rows[j]
                 warnings.append((
                     k,
-                    f"{label}.joint_delta: takes joint {j + 1} from {_shown(j, q[j]):.3f} to "
+                    f"{label}.{'joint_delta_deg' if segment.joint_delta_deg else 'joint_delta'}: takes joint {j + 1} from {_shown(j, q[j]):.3f} to "
                     f"{_shown(j, q_end[j]):.3f} {_unit(j)}, outside Table A.1's range "
                     f"[{row.lower:g}, {row.upper:g}] {_unit(j)}; it reaches the limit at t = {when:.2f} s "
                     "and stops there (the rest of the move is lost)",
@@ -139,7 +141,7 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
             t += segment.total_s
             continue
         translation = np.asarray(segment.translation_m, dtype=float)
-        rotation = np.asarray(segment.rotation_rad, dtype=float)
+        rotation = segment.rotation_vector()
         D = np.concatenate([rotation, translation])  # [angular; translational], as J's rows
         with np.errstate(over="ignore"):  # an overflow to inf is reported just below
             length = max(np.linalg.norm(translation), np.linalg.norm(rotation))
@@ -240,7 +242,7 @@ _CHECKED: dict = {}  # content key -> (errors, warnings); build_diagram re-check
 
 
 def check_commands(q0, commands, a6_m: float, condition_limit: float):
-    """(errors, warnings) of the commands from q0 (SI), cached by their content."""
+    """(errors, joint-limit stops) of the commands from q0 (SI), cached by their content."""
     commands = list(commands)
     q0 = np.asarray(q0, dtype=float)
     key = repr((q0.tolist(), [dataclasses.astuple(c) for c in commands], a6_m, condition_limit))

@@ -27,6 +27,11 @@ class CommandSegment:
     angle, base coordinates) in ``duration_s``. ``mode`` "joint": move the
     joints by ``joint_delta`` (rad, m for joint 3) in ``duration_s``.
 
+    Every angle a person types names its unit: ``rotation_rad`` or
+    ``rotation_deg``, ``joint_delta`` (rad) or ``joint_delta_deg`` (deg; m
+    for joint 3), one of each pair. ``rotation_vector()`` and
+    ``joint_motion()`` give the SI values the blocks use.
+
     ``profile`` "trapezoid" (default): how an operator moves a joystick —
     deflect, hold, release: constant speed with raised-cosine ramps of
     ``ramp_fraction`` of the motion time at each end; peak speed
@@ -45,6 +50,21 @@ class CommandSegment:
     joint_delta: List[float] = field(default_factory=lambda: [0.0] * 6)
     profile: str = "trapezoid"
     ramp_fraction: float = 0.25
+    rotation_deg: List[float] = field(default_factory=list)  # instead of rotation_rad
+    joint_delta_deg: List[float] = field(default_factory=list)  # instead of joint_delta (deg, m for joint 3)
+
+    def rotation_vector(self) -> np.ndarray:
+        """The commanded rotation vector, rad (axis x angle, base coordinates)."""
+        if self.rotation_deg:
+            return np.deg2rad(np.asarray(self.rotation_deg, dtype=float))
+        return np.asarray(self.rotation_rad, dtype=float)
+
+    def joint_motion(self) -> np.ndarray:
+        """The commanded joint moves, rad (m for joint 3)."""
+        if self.joint_delta_deg:
+            values = np.asarray(self.joint_delta_deg, dtype=float)
+            return np.where(np.arange(len(values)) == PRISMATIC_JOINT_INDEX, values, np.deg2rad(values))
+        return np.asarray(self.joint_delta, dtype=float)
 
     def validate(self, where: str = "segment") -> list[str]:
         """Problems with this segment, each naming the field (empty if none)."""
@@ -65,7 +85,46 @@ class CommandSegment:
             value = np.asarray(getattr(self, name), dtype=float)
             if value.shape != (length,) or not np.all(np.isfinite(value)):
                 problems.append(f"{where}.{name}: {getattr(self, name)} must be {length} finite numbers")
+        for name, length, other in (("rotation_deg", 3, "rotation_rad"), ("joint_delta_deg", 6, "joint_delta")):
+            given = getattr(self, name)
+            if not given:
+                continue
+            value = np.asarray(given, dtype=float)
+            if value.shape != (length,) or not np.all(np.isfinite(value)):
+                problems.append(f"{where}.{name}: {given} must be {length} finite numbers")
+            elif np.any(np.asarray(getattr(self, other), dtype=float) != 0):
+                problems.append(f"{where}.{name}: give {other} or {name}, not both")
+        if not problems:
+            problems += self._more_than_a_turn(where)
         return problems
+
+    def _more_than_a_turn(self, where: str) -> list[str]:
+        """A radian field holding what looks like degrees: no joint of the arm turns a full turn."""
+        problems = []
+        joints = np.asarray(self.joint_delta, dtype=float)
+        for j in np.flatnonzero(np.abs(joints) > 2 * math.pi):
+            if j != PRISMATIC_JOINT_INDEX:
+                problems.append(
+                    f"{where}.joint_delta[{j}]: {joints[j]:g} rad = {math.degrees(joints[j]):.0f} deg is more than "
+                    f"a turn (no joint of Table A.1 has that range): did you mean degrees? (joint_delta_deg)")
+        angle = float(np.linalg.norm(np.asarray(self.rotation_rad, dtype=float)))
+        if angle > 2 * math.pi:
+            problems.append(
+                f"{where}.rotation_rad: a turn of {angle:g} rad = {math.degrees(angle):.0f} deg is more than a full "
+                "turn: did you mean degrees? (rotation_deg)")
+        return problems
+
+    def unit_warnings(self, where: str = "segment") -> list[str]:
+        """Degree fields whose values look like radians (e.g. 1.047 deg where pi/3 rad was meant)."""
+        out = []
+        for name in ("rotation_deg", "joint_delta_deg"):
+            for j, value in enumerate(getattr(self, name)):
+                if name == "joint_delta_deg" and j == PRISMATIC_JOINT_INDEX:
+                    continue
+                if looks_like_radians(value):
+                    out.append(f"{where}.{name}[{j}]: {value:g} deg: did you mean {value:g} rad "
+                               f"= {math.degrees(value):.1f} deg?")
+        return out
 
     @property
     def total_s(self) -> float:
@@ -73,6 +132,21 @@ class CommandSegment:
 
 
 PROFILES = ("trapezoid", "cosine")
+PRISMATIC_JOINT_INDEX = 2  # joint 3, the extension: m in every joint field (Table A.1)
+RADIAN_LOOK_STEP = math.pi / 36  # 5 deg: the angles people command are multiples of it
+
+
+def looks_like_radians(value_deg: float) -> bool:
+    """A degree value that is a round angle in radians (within typing precision) but not a whole degree.
+
+    1.5708 or 1.57 (pi/2), 1.047 (pi/3), 0.785 (pi/4) look like radians;
+    0, 30, 1.0 or 2.5 degrees do not.
+    """
+    value = abs(float(value_deg))
+    if value == 0 or value > 2 * math.pi or value == round(value) or value * 2 == round(value * 2):
+        return False
+    steps = value / RADIAN_LOOK_STEP
+    return abs(steps - round(steps)) < 0.02 and round(steps) > 0
 
 
 def peak_speed(distance: float, duration_s: float, profile: str = "trapezoid", ramp_fraction: float = 0.25) -> float:

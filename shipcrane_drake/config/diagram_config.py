@@ -116,6 +116,9 @@ class DiagramConfig:
         singularity_condition_limit: the Jacobian condition number above which
             Cartesian steps are refused (Sec. 2.3.3).
         ik_path_correction_gain: 1/s, keeps FK(q_desired) on the commanded path.
+        allow_joint_limit_stops: run commands whose path leaves Table A.1's
+            joint ranges (the IK stops the joint at its limit and the rest of
+            that segment is lost); False (default): such a path is an error.
         runaway: the checks that stop a diverging run (runaway.py).
         faults: sensor and model faults (faults.py); None = none.
     """
@@ -141,6 +144,7 @@ class DiagramConfig:
     bristle_damping_ratio: float = 0.3
     singularity_condition_limit: float = 100.0
     ik_path_correction_gain: float = 10.0
+    allow_joint_limit_stops: bool = False
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
     faults: Optional[FaultConfig] = None
 

@@ -37,11 +37,11 @@ class JoystickRateSource(LeafSystem):
         self._starts = np.concatenate([[0.0], np.cumsum([s.total_s for s in segments])])
         self._mode = np.array([MODES[s.mode] for s in segments] + [MODE_CARTESIAN])
         self._cartesian = np.array(
-            [np.concatenate([s.rotation_rad, s.translation_m]) if s.mode == "cartesian" else np.zeros(6) for s in segments]
+            [np.concatenate([s.rotation_vector(), s.translation_m]) if s.mode == "cartesian" else np.zeros(6) for s in segments]
             + [np.zeros(6)]
         )
         self._joint = np.array(
-            [np.asarray(s.joint_delta, float) if s.mode == "joint" else np.zeros(6) for s in segments]
+            [s.joint_motion() if s.mode == "joint" else np.zeros(6) for s in segments]
             + [np.zeros(6)]
         )
         self._durations = np.array([s.duration_s for s in segments] + [1.0])

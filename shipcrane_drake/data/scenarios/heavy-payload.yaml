@@ -10,6 +10,11 @@ diagram:
   payload: heavy
   gains: auto
   start_pose: A
+  # A-B's 0.1 m lowering takes joint 2 from pose A's -95 deg (Table A.1's limit) to -95.12 deg at
+  # the very end of the move (kinematic replay): the IK holds joint 2 at its limit and the last
+  # ~0.1 mm of the lowering is lost. The thesis gives pose A only as "extended horizontally";
+  # which q3 (and so q2) it means is for the calibration of pose A (issue 14) to decide.
+  allow_joint_limit_stops: true
   commands:
     # "Payload is lowered approximately 0.1 meters vertically in 2 seconds."
     - {name: A-B, mode: cartesian, duration_s: 2.0, translation_m: [0.0, 0.0, -0.1]}
