@@ -66,7 +66,7 @@ MOVE_S = 5.0
 # --------------------------------------------------------------------------
 def _config(case):
     from shipcrane_drake.config.diagram_config import DiagramConfig
-    from shipcrane_drake.model.ship_motion import thesis_ship_motion
+    from shipcrane_drake.model.ship_frames import thesis_ship_motion
     from shipcrane_drake.config.commands import CommandSegment
 
     if case.startswith("scenario:"):
@@ -103,7 +103,8 @@ def _build_plant_alone(config):
     from shipcrane_drake import add_manipulator
     from shipcrane_drake.diagram.builder import build_diagram
     from shipcrane_drake.model.parameters import manipulator_parameters
-    from shipcrane_drake.model.ship_motion import add_ship_deck, connect_ship_motion
+    from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
+    from shipcrane_drake.model.ship_deck import add_ship_deck
 
     # The solver the diagram's plant uses (whatever diagram.py chooses).
     _, reference = build_diagram(config, logging=False)
@@ -220,7 +221,6 @@ def install_profiler():
     from pydrake.systems import framework
 
     import shipcrane_drake.diagram.builder  # noqa: F401
-    import shipcrane_drake.model.ship_motion as ship_motion
     import shipcrane_drake.diagram.simulate  # noqa: F401
 
     timings = collections.defaultdict(lambda: [0, 0.0])
@@ -284,8 +284,6 @@ def install_profiler():
         return original_producer(*args, **kwargs)
 
     framework.ValueProducer = producer
-    if hasattr(ship_motion, "ValueProducer"):
-        ship_motion.ValueProducer = producer
     return timings
 
 

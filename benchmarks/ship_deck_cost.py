@@ -1,12 +1,12 @@
 """What the moving deck costs: real-time factor of 10 s at a 1 ms step.
 
 (a) the arm with the heavy payload, base welded to the world;
-(b) the same arm welded to the PD-driven deck of ``shipcrane_drake.model.ship_motion``,
+(b) the same arm welded to the PD-driven deck of ``shipcrane_drake.model.ship_deck``,
     driven by ``thesis_ship_motion()`` (Tables 4.6-4.7).
 
 Both hold pose A the same way: stiff PD-controlled arm actuators (SAP, so (a)
 uses SAP too) plus the Eq. 3.4 holding torque computed from ``gravity_in_base``
-(``FixedBaseSensors`` in (a), ``ShipMotionDriver`` in (b)), so the difference is
+(a constant upright field in (a), ``ShipMotionDriver``'s in (b)), so the difference is
 the deck's five joints, their implicit PD terms and the driver.
 
 Usage: .venv/bin/python benchmarks/ship_deck_cost.py [--seconds 10] [--repeats 3]
@@ -23,7 +23,9 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from shipcrane_drake import add_manipulator
-from shipcrane_drake.model import ship_motion as sm
+from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
+from shipcrane_drake.model.ship_deck import add_ship_deck
+from shipcrane_drake.model.ship_frames import thesis_ship_motion
 from shipcrane_drake.model.parameters import manipulator_parameters
 
 TIME_STEP = 1e-3
@@ -54,11 +56,11 @@ class Eq34Holding(LeafSystem):
 
 
 def build(moving: bool):
-    spec = sm.thesis_ship_motion()
+    spec = thesis_ship_motion()
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(TIME_STEP))
     plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
-    deck = sm.add_ship_deck(plant) if moving else None
+    deck = add_ship_deck(plant) if moving else None
     arm = add_manipulator(plant, PAYLOAD, base_parent_frame=deck.base_frame if deck else None)
     for i in range(plant.num_actuators()):
         actuator = plant.get_joint_actuator(JointActuatorIndex(i))
@@ -68,13 +70,13 @@ def build(moving: bool):
     q_A = manipulator_parameters().pose("A")
     hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q_A, np.zeros(6)])))
     builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(arm))
-    sensors = (
-        sm.connect_ship_motion(builder, plant, deck, spec)
-        if moving
-        else builder.AddSystem(sm.FixedBaseSensors())
-    )
+    if moving:
+        field = connect_ship_motion(builder, plant, deck, spec).GetOutputPort("gravity_in_base")
+    else:  # a fixed, upright base: the field is gravity
+        upright = [0.0, 0.0, -manipulator_parameters().gravity_m_s2]
+        field = builder.AddSystem(ConstantVectorSource(upright)).get_output_port()
     compensator = builder.AddSystem(Eq34Holding(q_A))
-    builder.Connect(sensors.GetOutputPort("gravity_in_base"), compensator.get_input_port())
+    builder.Connect(field, compensator.get_input_port())
     builder.Connect(compensator.get_output_port(), plant.get_actuation_input_port(arm))
     diagram = builder.Build()
     simulator = Simulator(diagram)

@@ -39,7 +39,7 @@ def test_every_thesis_block_is_a_named_system():
 
 
 def test_ship_motion_adds_the_deck_and_its_driver():
-    from shipcrane_drake.model.ship_motion import thesis_ship_motion
+    from shipcrane_drake.model.ship_frames import thesis_ship_motion
 
     diagram, handles = build_diagram(DiagramConfig(ship_motion=thesis_ship_motion()))
     assert "ShipMotionDriver" in system_names(diagram)
@@ -148,7 +148,7 @@ def test_all_problems_are_reported_at_once():
 
 
 def test_ship_motion_compensation_reduces_the_drift_of_a_held_pose():
-    from shipcrane_drake.model.ship_motion import thesis_ship_motion
+    from shipcrane_drake.model.ship_frames import thesis_ship_motion
 
     drift = {}
     for compensate in (True, False):

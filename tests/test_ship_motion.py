@@ -21,8 +21,12 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from shipcrane_drake import add_manipulator
-from shipcrane_drake.model import ship_motion as sm
+from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
+from shipcrane_drake.errors import ShipMotionError
+from shipcrane_drake.model import ship_frames as frames
+from shipcrane_drake.model.ship_deck import add_ship_deck, default_deck_gains
 from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.systems.ship_motion_driver import ShipMotionDriver
 
 TIME_STEP = 1e-3
 ARM_KP = 1e8  # N m/rad (N/m for joint 3): a test fixture to keep the arm still
@@ -39,7 +43,7 @@ def g():
 # --------------------------------------------------------------------------
 def test_thesis_spec_is_tables_4_6_and_4_7():
     p = ship_motion_parameters()
-    spec = sm.thesis_ship_motion()
+    spec = frames.thesis_ship_motion()
     assert spec.roll_amplitude_deg == p.roll_amplitude_deg
     assert spec.roll_period_s == p.roll_period_s
     assert spec.pitch_amplitude_deg == p.pitch_amplitude_deg
@@ -49,21 +53,21 @@ def test_thesis_spec_is_tables_4_6_and_4_7():
         p.transverse_amplitude_g,
         p.vertical_amplitude_g,
     )
-    for name in sm.TRANSLATION_NAMES:
+    for name in frames.TRANSLATION_NAMES:
         assert getattr(spec, f"{name}_period_s") == p.acceleration_period_s
     # Eq. 4.2: A(t) = g sin(2 pi t / T), all phases zero.
     assert all(getattr(spec, f.name) == 0 for f in dataclasses.fields(spec) if "phase" in f.name)
-    assert not spec.is_zero() and sm.ShipMotionSpec().is_zero()
+    assert not spec.is_zero() and frames.ShipMotionSpec().is_zero()
 
 
 def test_translation_is_the_d_alembert_of_eq_4_1_with_zero_mean_motion():
-    spec = sm.thesis_ship_motion()
+    spec = frames.thesis_ship_motion()
     period = spec.heave_period_s
     t = np.linspace(0.0, period, 20001)
-    p, v, a = sm.base_translation(spec, t)
+    p, v, a = frames.base_translation(spec, t)
     amps = np.array([spec.surge_amplitude_g, spec.sway_amplitude_g, spec.heave_amplitude_g])
     A = g() * np.sin(2 * np.pi * t / period)  # Eq. 4.2
-    np.testing.assert_allclose(sm.translational_field_term(spec, t), np.outer(amps, A), atol=1e-12)
+    np.testing.assert_allclose(frames.translational_field_term(spec, t), np.outer(amps, A), atol=1e-12)
     np.testing.assert_allclose(a, -np.outer(amps, A), atol=1e-12)
     # Zero-mean velocity and position over a period; derivatives consistent.
     dt = t[1] - t[0]
@@ -78,10 +82,10 @@ def test_translation_is_the_d_alembert_of_eq_4_1_with_zero_mean_motion():
 
 
 def test_rotations_follow_the_spec_and_eq_4_1():
-    spec = sm.thesis_ship_motion()
+    spec = frames.thesis_ship_motion()
     t = np.linspace(0.0, 21.0, 4001)
-    roll, roll_rate, roll_acc = sm.roll_motion(spec, t)
-    pitch, _, _ = sm.pitch_motion(spec, t)
+    roll, roll_rate, roll_acc = frames.roll_motion(spec, t)
+    pitch, _, _ = frames.pitch_motion(spec, t)
     np.testing.assert_allclose(
         roll, np.radians(spec.roll_amplitude_deg) * np.sin(2 * np.pi * t / spec.roll_period_s),
         atol=1e-15,
@@ -97,48 +101,48 @@ def test_rotations_follow_the_spec_and_eq_4_1():
     # active rotations): g_B = Rx(roll)^T Ry(pitch)^T [0, 0, -g] + field term,
     # with the field term rotated into base axes (level-frame translation).
     for ti in (0.0, 3.1, 7.7, 15.2):
-        p_, r_ = sm.base_tilt(spec, ti)
+        p_, r_ = frames.base_tilt(spec, ti)
         cr, sr, cp, sp = math.cos(r_), math.sin(r_), math.cos(p_), math.sin(p_)
         Rx_T = np.array([[1, 0, 0], [0, cr, sr], [0, -sr, cr]])
         Ry_T = np.array([[cp, 0, -sp], [0, 1, 0], [sp, 0, cp]])
-        expected = Rx_T @ Ry_T @ (np.array([0, 0, -g()]) + sm.translational_field_term(spec, ti))
-        np.testing.assert_allclose(sm.gravity_in_base(spec, ti), expected, atol=1e-12)
-        np.testing.assert_allclose(sm.tilt_from_rotation(sm.R_WB(p_, r_)), [p_, r_], atol=1e-14)
+        expected = Rx_T @ Ry_T @ (np.array([0, 0, -g()]) + frames.translational_field_term(spec, ti))
+        np.testing.assert_allclose(frames.gravity_in_base(spec, ti), expected, atol=1e-12)
+        np.testing.assert_allclose(frames.tilt_from_rotation(frames.R_WB(p_, r_)), [p_, r_], atol=1e-14)
         np.testing.assert_allclose(
-            sm.field_from_sensors([p_, r_], sm.base_acceleration_in_base(spec, ti)),
-            sm.gravity_in_base(spec, ti),
+            frames.field_from_sensors([p_, r_], frames.base_acceleration_in_base(spec, ti)),
+            frames.gravity_in_base(spec, ti),
             atol=1e-12,
         )
     # Positive roll lifts the base's +y side: gravity gets a -y component.
-    field = sm.field_from_sensors([0.0, math.radians(10.0)], np.zeros(3))
+    field = frames.field_from_sensors([0.0, math.radians(10.0)], np.zeros(3))
     assert field[1] < 0 and field[2] < 0
     # Positive pitch (about +y) lowers the +x side: gravity gets a +x component.
-    field = sm.field_from_sensors([math.radians(10.0), 0.0], np.zeros(3))
+    field = frames.field_from_sensors([math.radians(10.0), 0.0], np.zeros(3))
     assert field[0] > 0
 
 
 def test_deck_frame_is_the_rotation_about_the_base_origin():
     plant = MultibodyPlant(TIME_STEP)
-    deck = sm.add_ship_deck(plant)
+    deck = add_ship_deck(plant)
     plant.Finalize()
     context = plant.CreateDefaultContext()
-    spec = sm.thesis_ship_motion()
+    spec = frames.thesis_ship_motion()
     for t in (1.3, 4.0, 12.9):
         deck.set_state(plant, context, spec, t)
         X_WB = deck.deck_body.EvalPoseInWorld(context)
-        pitch, roll = sm.base_tilt(spec, t)
-        np.testing.assert_allclose(X_WB.rotation().matrix(), sm.R_WB(pitch, roll), atol=1e-14)
-        np.testing.assert_allclose(X_WB.translation(), sm.base_translation(spec, t)[0], atol=1e-12)
-        np.testing.assert_allclose(deck.joint_velocities(plant, context), sm.deck_velocities(spec, t))
+        pitch, roll = frames.base_tilt(spec, t)
+        np.testing.assert_allclose(X_WB.rotation().matrix(), frames.R_WB(pitch, roll), atol=1e-14)
+        np.testing.assert_allclose(X_WB.translation(), frames.base_translation(spec, t)[0], atol=1e-12)
+        np.testing.assert_allclose(deck.joint_velocities(plant, context), frames.deck_velocities(spec, t))
     names = [plant.get_joint_actuator(JointActuatorIndex(i)).joint().name()
              for i in range(plant.num_actuators())]
-    assert tuple(names) == sm.DECK_JOINT_NAMES  # desired-state order
+    assert tuple(names) == frames.DECK_JOINT_NAMES  # desired-state order
     assert all(a.has_controller() for a in deck.actuators)
 
 
 def test_add_ship_deck_needs_a_discrete_plant():
     with pytest.raises(ValueError, match="discrete"):
-        sm.add_ship_deck(MultibodyPlant(0.0))
+        add_ship_deck(MultibodyPlant(0.0))
 
 
 BAD_SPECS = [
@@ -154,25 +158,17 @@ BAD_SPECS = [
 
 @pytest.mark.parametrize("field,value,named", BAD_SPECS)
 def test_validate_names_the_bad_field(field, value, named):
-    spec = dataclasses.replace(sm.thesis_ship_motion(), **{field: value})
-    with pytest.raises(sm.ShipMotionError, match=rf"ship_motion\.{named}"):
+    spec = dataclasses.replace(frames.thesis_ship_motion(), **{field: value})
+    with pytest.raises(ShipMotionError, match=rf"ship_motion\.{named}"):
         spec.validate()
-    with pytest.raises(sm.ShipMotionError, match=named):
-        sm.ShipMotionDriver(spec, TIME_STEP)
+    with pytest.raises(ShipMotionError, match=named):
+        ShipMotionDriver(spec, TIME_STEP)
 
 
 def test_validate_accepts_zero_and_off_components():
-    sm.ShipMotionSpec().validate()
-    sm.ShipMotionSpec(roll_amplitude_deg=0.0, roll_period_s=0.0).validate()
-    sm.ShipMotionSpec(heave_amplitude_g=0.1, heave_period_s=8.0, heave_phase_deg=-90).validate()
-
-
-def test_fixed_base_sensors_are_constant():
-    sensors = sm.FixedBaseSensors()
-    context = sensors.CreateDefaultContext()
-    np.testing.assert_array_equal(sensors.GetOutputPort("base_tilt").Eval(context), [0, 0])
-    np.testing.assert_array_equal(sensors.GetOutputPort("base_acceleration").Eval(context), [0, 0, 0])
-    np.testing.assert_array_equal(sensors.GetOutputPort("gravity_in_base").Eval(context), [0, 0, -g()])
+    frames.ShipMotionSpec().validate()
+    frames.ShipMotionSpec(roll_amplitude_deg=0.0, roll_period_s=0.0).validate()
+    frames.ShipMotionSpec(heave_amplitude_g=0.1, heave_period_s=8.0, heave_phase_deg=-90).validate()
 
 
 # --------------------------------------------------------------------------
@@ -207,7 +203,7 @@ class Eq34Holding(LeafSystem):
 def build_arm_on_deck(spec, payload="heavy", time_step=TIME_STEP):
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(time_step))
-    deck = sm.add_ship_deck(plant)
+    deck = add_ship_deck(plant)
     arm = add_manipulator(plant, payload, base_parent_frame=deck.base_frame,
                           X_parent_base=RigidTransform())
     for i in range(plant.num_actuators()):
@@ -218,7 +214,7 @@ def build_arm_on_deck(spec, payload="heavy", time_step=TIME_STEP):
     q_A = manipulator_parameters().pose("A")
     hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q_A, np.zeros(6)])))
     builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(arm))
-    driver = sm.connect_ship_motion(builder, plant, deck, spec)
+    driver = connect_ship_motion(builder, plant, deck, spec)
     compensator = builder.AddSystem(Eq34Holding(payload, q_A))
     builder.Connect(driver.GetOutputPort("gravity_in_base"), compensator.get_input_port())
     builder.Connect(compensator.get_output_port(), plant.get_actuation_input_port(arm))
@@ -234,7 +230,7 @@ def build_arm_on_deck(spec, payload="heavy", time_step=TIME_STEP):
 
 @pytest.fixture(scope="module")
 def one_roll_period():
-    spec = sm.thesis_ship_motion()
+    spec = frames.thesis_ship_motion()
     diagram, plant, deck, arm, driver, logs, q_A = build_arm_on_deck(spec)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -253,7 +249,7 @@ def test_driver_feeds_the_desired_state_one_step_ahead(one_roll_period):
     t = context.get_time()
     np.testing.assert_allclose(
         driver.GetOutputPort("deck_desired_state").Eval(driver_context),
-        sm.deck_desired_state(spec, t + TIME_STEP),
+        frames.deck_desired_state(spec, t + TIME_STEP),
     )
 
 
@@ -262,7 +258,7 @@ def test_deck_tracks_the_commanded_motion(one_roll_period):
     log = data["deck"]
     t = log.sample_times()
     q = log.data()[:5]
-    q_cmd = np.array([sm.deck_positions(spec, ti) for ti in t]).T
+    q_cmd = np.array([frames.deck_positions(spec, ti) for ti in t]).T
     error = np.abs(q - q_cmd).max(axis=1)
     print("\ndeck tracking error max: x %.2e m, y %.2e m, z %.2e m, pitch %.2e rad, roll %.2e rad"
           % tuple(error))
@@ -275,7 +271,7 @@ def test_measured_tilt_is_the_commanded_within_one_percent(one_roll_period):
     log = data["base_tilt"]
     t = log.sample_times()
     measured = log.data()
-    commanded = np.array([sm.base_tilt(spec, ti) for ti in t]).T
+    commanded = np.array([frames.base_tilt(spec, ti) for ti in t]).T
     amplitude = np.radians([spec.pitch_amplitude_deg, spec.roll_amplitude_deg])
     relative = np.abs(measured - commanded).max(axis=1) / amplitude
     print("\ntilt error / amplitude: pitch %.2e, roll %.2e" % tuple(relative))
@@ -291,12 +287,12 @@ def test_measured_base_acceleration_is_the_commanded_within_one_percent(one_roll
     tilt = data["base_tilt"].data()
     amplitude = g() * np.array([spec.surge_amplitude_g, spec.sway_amplitude_g, spec.heave_amplitude_g])
     # (1) In base coordinates, against the commanded R_BW a_W.
-    commanded_B = np.array([sm.base_acceleration_in_base(spec, ti) for ti in t]).T
+    commanded_B = np.array([frames.base_acceleration_in_base(spec, ti) for ti in t]).T
     relative_B = np.abs(a_B - commanded_B).max(axis=1) / amplitude
     # (2) Rotated back to the level frame with the MEASURED tilt, against the
     # commanded sinusoids -amplitude g sin(w t) themselves.
-    a_W = np.array([sm.R_WB(p, r) @ a for p, r, a in zip(tilt[0], tilt[1], a_B.T)]).T
-    sinusoids = sm.base_translation(spec, t)[2]
+    a_W = np.array([frames.R_WB(p, r) @ a for p, r, a in zip(tilt[0], tilt[1], a_B.T)]).T
+    sinusoids = frames.base_translation(spec, t)[2]
     relative_W = np.abs(a_W - sinusoids).max(axis=1) / amplitude
     print("\nbase acceleration error / amplitude, base axes: x %.2e y %.2e z %.2e" % tuple(relative_B))
     print("base acceleration error / amplitude, level axes: x %.2e y %.2e z %.2e" % tuple(relative_W))
@@ -313,7 +309,7 @@ def test_measured_gravity_in_base_is_the_eq_3_4_field(one_roll_period):
     spec, data, _, _, _, _ = one_roll_period
     t = data["gravity_in_base"].sample_times()
     measured = data["gravity_in_base"].data()
-    commanded = np.array([sm.gravity_in_base(spec, ti) for ti in t]).T
+    commanded = np.array([frames.gravity_in_base(spec, ti) for ti in t]).T
     error = np.abs(measured - commanded).max(axis=1)
     print("\ngravity_in_base error (m/s^2): %.2e %.2e %.2e" % tuple(error))
     # 1 % of the smallest translational amplitude (surge, 0.078 g).
@@ -330,12 +326,12 @@ def test_arm_stays_still_on_the_moving_deck(one_roll_period):
 
 def test_sensors_read_the_plant_not_the_command():
     """With a deliberately soft deck the sensors follow the plant's real deck."""
-    spec = sm.thesis_ship_motion()
+    spec = frames.thesis_ship_motion()
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(TIME_STEP))
-    deck = sm.add_ship_deck(plant, gains=sm.default_deck_gains(natural_frequency_hz=0.5))
+    deck = add_ship_deck(plant, gains=default_deck_gains(natural_frequency_hz=0.5))
     plant.Finalize()
-    driver = sm.connect_ship_motion(builder, plant, deck, spec, weight_feedforward=False)
+    driver = connect_ship_motion(builder, plant, deck, spec, weight_feedforward=False)
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -344,11 +340,11 @@ def test_sensors_read_the_plant_not_the_command():
     simulator.AdvanceTo(2.0)
     driver_context = driver.GetMyContextFromRoot(context)
     q = deck.joint_positions(plant, plant_context)
-    commanded = sm.deck_positions(spec, 2.0)
+    commanded = frames.deck_positions(spec, 2.0)
     assert abs(q[2] - commanded[2]) > 0.1  # the soft deck sags under its weight
     np.testing.assert_allclose(driver.GetOutputPort("base_tilt").Eval(driver_context), q[3:], atol=1e-12)
     a_W = plant.get_generalized_acceleration_output_port(deck.model_instance).Eval(plant_context)[:3]
-    R_BW = sm.R_BW(q[3], q[4])
+    R_BW = frames.R_BW(q[3], q[4])
     np.testing.assert_allclose(
         driver.GetOutputPort("base_acceleration").Eval(driver_context), R_BW @ a_W, atol=1e-9
     )
@@ -357,5 +353,5 @@ def test_sensors_read_the_plant_not_the_command():
 def test_spec_loads_from_yaml():
     from pydrake.common.yaml import yaml_load_typed
 
-    spec = yaml_load_typed(schema=sm.ShipMotionSpec, data="roll_amplitude_deg: 13.0\nroll_period_s: 20.8\n")
+    spec = yaml_load_typed(schema=frames.ShipMotionSpec, data="roll_amplitude_deg: 13.0\nroll_period_s: 20.8\n")
     assert spec.validate().roll_period_s == 20.8 and spec.heave_amplitude_g == 0.0

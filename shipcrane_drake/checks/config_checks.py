@@ -26,7 +26,7 @@ from shipcrane_drake.config.commands import PRISMATIC_JOINT_INDEX, looks_like_ra
 from shipcrane_drake.errors import ConfigError, PayloadError, ShipMotionError
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
 from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
-from shipcrane_drake.model.ship_motion import MAX_TILT_AMPLITUDE_DEG, ROTATION_NAMES
+from shipcrane_drake.model.ship_frames import MAX_TILT_AMPLITUDE_DEG, ROTATION_NAMES
 from shipcrane_drake.schema import instance_problems
 
 # ---- thresholds of "absurd" input (errors); our choices, docs/model.md ------

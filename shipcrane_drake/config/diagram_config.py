@@ -22,7 +22,7 @@ from shipcrane_drake.gains.files import read_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, PidGainValues, manipulator_parameters
 from shipcrane_drake.config.runaway import RunawayLimits
-from shipcrane_drake.model.ship_motion import ShipMotionSpec
+from shipcrane_drake.model.ship_frames import ShipMotionSpec
 from shipcrane_drake.config.commands import CommandSegment
 
 

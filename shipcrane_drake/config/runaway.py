@@ -221,7 +221,7 @@ def workspace_holding_torques(payload="heavy", tilt_deg: Optional[float] = None,
     """
     from shipcrane_drake.model.controller_model import ControllerModel
     from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
-    from shipcrane_drake.model.ship_motion import R_BW, thesis_ship_motion
+    from shipcrane_drake.model.ship_frames import R_BW, thesis_ship_motion
 
     if tilt_deg is None:
         sea = thesis_ship_motion()

@@ -52,7 +52,8 @@ from shipcrane_drake.model.parameters import (
     manipulator_parameters,
 )
 from shipcrane_drake.config.runaway import attach_runaway_monitor
-from shipcrane_drake.model.ship_motion import add_ship_deck, connect_ship_motion
+from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
+from shipcrane_drake.model.ship_deck import add_ship_deck
 from shipcrane_drake.systems.contact_mode import ContactModeSchedule, FittedFrictionFeedforward
 from shipcrane_drake.systems.friedland_park import FriedlandParkEstimator
 from shipcrane_drake.systems.gravity_ship_compensator import GravityShipCompensator

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.diagram.builder import build_diagram
-from shipcrane_drake.model.ship_motion import thesis_ship_motion
+from shipcrane_drake.model.ship_frames import thesis_ship_motion
 
 REPO_DIAGRAM_DIR = Path(__file__).resolve().parents[2] / "diagrams"
 DIAGRAM_NAME = "position_control"

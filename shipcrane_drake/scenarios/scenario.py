@@ -39,7 +39,7 @@ from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters
-from shipcrane_drake.model.ship_motion import ShipMotionSpec, thesis_ship_motion
+from shipcrane_drake.model.ship_frames import ShipMotionSpec, thesis_ship_motion
 from shipcrane_drake.scenarios.generators import generator_problems, repeatability_commands, square_wave_commands
 from shipcrane_drake.schema import build, check_document, translate_loader_error
 

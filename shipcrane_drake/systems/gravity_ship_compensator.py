@@ -6,15 +6,15 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.model.ship_motion import R_BW
+from shipcrane_drake.model.ship_frames import R_BW
 
 
 class GravityShipCompensator(LeafSystem):
     """Feed-forward tau = -G'(q) (R(pitch, roll) g + a_ship), Eq. 3.2-3.4.
 
     R(pitch, roll) maps level-frame vectors into base coordinates
-    (``ship_motion.R_BW``; the conventions against Eq. 4.1 are in
-    ship_motion's docstring). Quasi-static (Sec. 3.3): no rotational-acceleration, centripetal or
+    (``ship_frames.R_BW``; the conventions against Eq. 4.1 are in
+    ship_frames' docstring). Quasi-static (Sec. 3.3): no rotational-acceleration, centripetal or
     Coriolis terms. G'(q) comes from the controller's own model of the arm and
     payload (which may differ from the simulated plant). a_ship is the field
     change that the base's translational acceleration a_base causes in base

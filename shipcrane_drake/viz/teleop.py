@@ -44,7 +44,7 @@ from pydrake.systems.framework import LeafSystem
 from shipcrane_drake.config.commands import MODE_CARTESIAN, MODE_JOINT
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.diagram.builder import DiagramHandles, build_diagram
-from shipcrane_drake.model.ship_motion import thesis_ship_motion
+from shipcrane_drake.model.ship_frames import thesis_ship_motion
 from shipcrane_drake.systems.live_joystick import LiveJoystickSource, OperatorCommand
 from shipcrane_drake.viz.arm_view import ArmView
 

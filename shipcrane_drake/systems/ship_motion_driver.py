@@ -1,0 +1,168 @@
+"""ShipMotionDriver: commands the ship deck and reads the base's sensors (Sec. 3.3, 4.3.5).
+
+The deck (``model/ship_deck.py``) follows the sinusoids of
+``model/ship_frames.py``; this block feeds it its desired state and measures
+what the base's sensors read (inclinometers, accelerometers) from the plant.
+
+Sensor outputs of :class:`ShipMotionDriver` (measured from the plant, not the
+commanded values):
+
+- ``base_tilt`` (2): [pitch, roll], rad, the angles of ``R_WB = Ry(pitch) Rx(roll)``
+  (``model/ship_frames.py``), what an ideal static inclinometer reads.
+- ``base_acceleration`` (3): the inertial translational acceleration of the
+  base origin, expressed in base coordinates, m/s^2, gravity excluded (what
+  Sec. 3.3 calls "the translational acceleration experienced due to the ship
+  motions"). NOT the specific force a real accelerometer reads (that is
+  ``base_acceleration - g_B``).
+- ``gravity_in_base`` (3): Eq. 3.4's field for the compensator,
+  ``R(pitch, roll) g + a_ship`` with R = Rx(roll)^T Ry(pitch)^T built from the
+  measured tilt and ``a_ship = -base_acceleration`` (d'Alembert; Eq. 4.1's
+  sign: the thesis adds the translational term to the field). At rest it is
+  [0, 0, -g]. The compensator's holding torque is then ``-G'(q) gravity_in_base``
+  with G' from a fixed-base model whose gravity is this field.
+
+The plant's ``body_poses`` and ``body_spatial_accelerations`` outputs are sampled
+for a discrete plant (they depend on its state only), so the driver's sensor
+outputs close no algebraic loop; the desired-state output depends on time only.
+Measured here (heavy payload at pose A, thesis motion, h = 1 ms, default
+gains): the sampled acceleration the plant reports at t_n is the deck's
+acceleration at t_n - h, to 2e-7 m/s^2 (one step of sensor latency: an error of
+at most w h = 3e-4 of the amplitude at 20.8 s); the tilt has no lag (the
+desired state is fed one step ahead) and tracks to 5e-7 rad.
+"""
+
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Multiplexer, PassThrough, Sine
+
+from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.ship_frames import DECK_JOINT_NAMES, ShipMotionSpec, deck_sinusoids
+
+
+class ShipMotionDriver(Diagram):
+    """Commands the deck and reads the base's sensors back from the plant.
+
+    A small diagram, so that what runs every step is C++ where it can be:
+
+    * ``deck_command`` (Drake ``Sine``, C++) and a ``Multiplexer``: the
+      deck's desired [q; v] at t + h, q_i = A_i sin(w_i (t + h) + phi_i). The
+      discrete plant's step from t_n reaches q(t_{n+1}), which removes the
+      one-step lag.
+    * ``inclinometers`` (``MatrixGain``, C++): the tilt is the deck's pitch
+      and roll joint angles (R_WB = Ry(pitch) Rx(roll), the chain of
+      :func:`add_ship_deck`), the reading of an ideal inclinometer.
+    * ``accelerometers`` (:class:`BaseAccelerometers`, Python): the base
+      origin's acceleration in base coordinates and Eq. 3.4's field.
+
+    Args:
+        spec: the motion (validated here).
+        period_s: the plant's time step h.
+
+    Input ports (vector, from the plant; sampled for a discrete plant):
+        ``deck_state`` (10): the ship instance's [q; v]
+            (``plant.get_state_output_port(deck.model_instance)``), in
+            DECK_JOINT_NAMES order, m and rad.
+        ``deck_acceleration`` (5): its generalized accelerations
+            (``plant.get_generalized_acceleration_output_port(...)``).
+
+    Output ports:
+        ``deck_desired_state`` (10): depends on time only.
+        ``base_tilt`` (2): measured [pitch, roll], rad.
+        ``base_acceleration`` (3): measured base-origin acceleration, base
+            coordinates, m/s^2, gravity excluded.
+        ``gravity_in_base`` (3): Eq. 3.4's R(pitch, roll) g + a_ship, a_ship =
+            -base_acceleration, from the measured tilt and acceleration.
+    """
+
+    def __init__(self, spec: ShipMotionSpec, period_s: float):
+        super().__init__()
+        if not (isinstance(period_s, (int, float)) and math.isfinite(period_s) and period_s > 0):
+            raise ValueError(f"ShipMotionDriver.period_s: {period_s!r} must be > 0")
+        self._spec = dataclasses.replace(spec).validate()
+        n = len(DECK_JOINT_NAMES)
+        amp, w, phase = deck_sinusoids(self._spec)
+        builder = DiagramBuilder()
+        command = builder.AddNamedSystem(
+            "deck_command", Sine(amp, w, phase + w * float(period_s), is_time_based=True)
+        )
+        desired = builder.AddNamedSystem("deck_desired_state", Multiplexer([n, n]))
+        builder.Connect(command.get_output_port(0), desired.get_input_port(0))
+        builder.Connect(command.get_output_port(1), desired.get_input_port(1))
+        select_tilt = np.zeros((2, 2 * n))
+        select_tilt[0, 3] = 1.0  # pitch
+        select_tilt[1, 4] = 1.0  # roll
+        inclinometers = builder.AddNamedSystem("inclinometers", MatrixGain(select_tilt))
+        accelerometers = builder.AddNamedSystem("accelerometers", BaseAccelerometers())
+        state_in = builder.AddNamedSystem("deck_state", PassThrough(2 * n))
+        builder.Connect(state_in.get_output_port(), inclinometers.get_input_port())
+        builder.Connect(state_in.get_output_port(), accelerometers.GetInputPort("deck_state"))
+        builder.ExportInput(state_in.get_input_port(), "deck_state")
+        builder.ExportInput(accelerometers.GetInputPort("deck_acceleration"), "deck_acceleration")
+        builder.ExportOutput(desired.get_output_port(), "deck_desired_state")
+        builder.ExportOutput(inclinometers.get_output_port(), "base_tilt")
+        builder.ExportOutput(accelerometers.GetOutputPort("base_acceleration"), "base_acceleration")
+        builder.ExportOutput(accelerometers.GetOutputPort("gravity_in_base"), "gravity_in_base")
+        builder.BuildInto(self)
+
+    @property
+    def spec(self) -> ShipMotionSpec:
+        return self._spec
+
+
+class BaseAccelerometers(LeafSystem):
+    """Base-origin acceleration in base coordinates, and Eq. 3.4's field.
+
+    The deck chain of :func:`add_ship_deck` puts the base origin at the end
+    of the three prismatic joints (the revolute joints turn about it), so its
+    acceleration in the level frame is the prismatic joints' accelerations
+    a_W; in base coordinates a_B = R_BW a_W, R_WB = Ry(pitch) Rx(roll) from
+    the deck's joint angles. Gravity excluded (the accelerometer of Sec. 3.3
+    as the thesis uses it, not a specific-force reading).
+
+    Input ports:
+        ``deck_state`` (10): the ship instance's [q; v], m and rad.
+        ``deck_acceleration`` (5): its generalized accelerations.
+    Output ports:
+        ``base_acceleration`` (3): a_B, m/s^2.
+        ``gravity_in_base`` (3): R(pitch, roll) g - a_B, m/s^2 (Eq. 3.4).
+    """
+
+    def __init__(self):
+        super().__init__()
+        n = len(DECK_JOINT_NAMES)
+        self._g = manipulator_parameters().gravity_m_s2
+        self._state = self.DeclareVectorInputPort("deck_state", 2 * n)
+        self._accel = self.DeclareVectorInputPort("deck_acceleration", n)
+        # Separate calculations: the feed-forward pulls base_acceleration every
+        # step, gravity_in_base is for whoever wants Eq. 3.4's field itself.
+        self.DeclareVectorOutputPort(
+            "base_acceleration", 3,
+            lambda context, output: output.SetFromVector(self._base_acceleration(context)),
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "gravity_in_base", 3, self._calc_field,
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
+
+    def _base_acceleration(self, context) -> np.ndarray:
+        """a_B = R_BW a_W = Rx(roll)^T Ry(pitch)^T a_W, written out (it runs every step)."""
+        q = self._state.Eval(context)
+        pitch, roll = float(q[3]), float(q[4])
+        ax, ay, az = self._accel.Eval(context)[:3].tolist()
+        cp, sp, cr, sr = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+        bx, bz = cp * ax - sp * az, sp * ax + cp * az
+        return np.array([bx, cr * ay + sr * bz, cr * bz - sr * ay])
+
+    def _calc_field(self, context, output) -> None:
+        q = self._state.Eval(context)
+        pitch, roll = float(q[3]), float(q[4])
+        # R(pitch, roll) g = Rx(roll)^T Ry(pitch)^T [0, 0, -g].
+        cp = math.cos(pitch)
+        g_B = -self._g * np.array([-math.sin(pitch), cp * math.sin(roll), cp * math.cos(roll)])
+        output.SetFromVector(g_B - self._base_acceleration(context))
+
