@@ -3,14 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
-from shipcrane_drake.systems.joint_pid import (
-    own_context,
-    positive_scalar_argument,
-    scalar_or_vector_argument,
-    vector_argument,
-)
+from shipcrane_drake.systems._arguments import positive_scalar_argument, scalar_or_vector_argument, vector_argument
+from shipcrane_drake.systems._discrete import DiscreteJointController
 
 __all__ = ["FriedlandParkEstimator", "mean_slope_of_power"]
 
@@ -58,7 +53,7 @@ def _sign(v: float) -> float:
     return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else (0.0 if v == 0.0 else v))
 
 
-class FriedlandParkEstimator(LeafSystem):
+class FriedlandParkEstimator(DiscreteJointController):
     r"""Friedland-Park estimator of the Coulomb friction magnitude (Eq. 3.15-3.22).
 
     Model (Fig. 3.8): J q-ddot = tau_applied - a sgn(q-dot), with the applied
@@ -150,19 +145,16 @@ class FriedlandParkEstimator(LeafSystem):
         n = self._k.size
         self._mu = vector_argument("mu", mu, n, size_from="k", positive=True)
         self._inertia = vector_argument("inertia", inertia, n, size_from="k", positive=True)
-        self._period = positive_scalar_argument("period", period)
+        period = positive_scalar_argument("period", period)
         tau_b = scalar_or_vector_argument("handover_time_constant_s",
                                           handover_time_constant_s, n, size_from="k",
                                           allow_inf=True, positive=True)
-        self._handover_decay = np.exp(-self._period / tau_b)
-        self._n = n
+        self._handover_decay = np.exp(-period / tau_b)
 
-        # Discrete state: friction_estimate (its own group, a Drake state
-        # output port) and one group for the rest: a_hat (n) | z (n) |
-        # v_prev (n) | tau_prev (n) | offset (n) | [started, contact at the
-        # last update].
-        self._estimate_index = self.DeclareDiscreteState(n)
-        self._internal_index = self.DeclareDiscreteState(5 * n + 2)
+        # Discrete state: friction_estimate (the output group, a Drake state
+        # output port) and the internal group: a_hat (n) | z (n) | v_prev (n)
+        # | tau_prev (n) | offset (n) | [started, contact at the last update].
+        self._declare_state(n, period, 5 * n + 2)
         self._a_hat_slice = slice(0, n)
         self._z_slice = slice(n, 2 * n)
         self._v_prev_slice = slice(2 * n, 3 * n)
@@ -173,12 +165,9 @@ class FriedlandParkEstimator(LeafSystem):
         self._tau = self.DeclareVectorInputPort("tau_pid", n)
         self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
         self._contact = self.DeclareVectorInputPort("contact_mode", 1)
-        self.DeclareVectorOutputPort(
-            "friction_magnitude", n, self._calc_magnitude,
-            {self.discrete_state_ticket(self._internal_index)})
-        self.DeclareStateOutputPort("friction_estimate", self._estimate_index)
-
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._declare_internal_output("friction_magnitude", self._a_hat_slice)
+        self.DeclareStateOutputPort("friction_estimate", self._output_index)
+        self._declare_update()
 
         # Plain-float constants of the update, per joint: (J k, k, mu) and the
         # hand-over decay.
@@ -189,15 +178,6 @@ class FriedlandParkEstimator(LeafSystem):
         # Exponents of the one numpy power call per update: |v_prev|^mu,
         # |v|^mu, |v_mid|^(mu - 1).
         self._exponents = np.concatenate([self._mu, self._mu, self._mu - 1.0])
-
-    # ---- properties -------------------------------------------------------
-    @property
-    def num_joints(self) -> int:
-        return self._n
-
-    @property
-    def period_s(self) -> float:
-        return self._period
 
     def _w(self, v):
         """J k |v|^mu, the Eq. 3.18 term."""
@@ -214,17 +194,14 @@ class FriedlandParkEstimator(LeafSystem):
         a_hat = vector_argument("a_hat", a_hat, self._n, nonnegative=False)
         sign = np.zeros(self._n) if v is None else np.sign(
             vector_argument("v", v, self._n, nonnegative=False))
-        context = own_context(self, context)
+        context = self._own_context(context)
         internal = context.get_discrete_state(self._internal_index).value().copy()
         internal[self._a_hat_slice] = a_hat
         internal[5 * self._n:] = [0.0, 0.0]
         context.SetDiscreteState(self._internal_index, internal)
-        context.SetDiscreteState(self._estimate_index, a_hat * sign)
+        context.SetDiscreteState(self._output_index, a_hat * sign)
 
-    # ---- output and the update ---------------------------------------------
-    def _calc_magnitude(self, context, output):
-        output.set_value(context.get_discrete_state(self._internal_index).value()[self._a_hat_slice])
-
+    # ---- the update ---------------------------------------------------------
     def _update(self, context, discrete_state):
         # Plain floats, the same operations in the same order as the numpy
         # form of the docstring (w(v) = J k |v|^mu, Eq. 3.18).
@@ -273,7 +250,7 @@ class FriedlandParkEstimator(LeafSystem):
             if has_ff:
                 if not contact_prev:
                     if started:
-                        estimate_prev = context.get_discrete_state(self._estimate_index).value().tolist()
+                        estimate_prev = context.get_discrete_state(self._output_index).value().tolist()
                     else:
                         estimate_prev = self._zeros
                     offset = [e - f for e, f in zip(estimate_prev, ff)]
@@ -283,6 +260,6 @@ class FriedlandParkEstimator(LeafSystem):
             else:
                 estimate = [a * s for a, s in zip(a_hat, sign)]
 
-        discrete_state.set_value(self._estimate_index, np.array(estimate))
+        discrete_state.set_value(self._output_index, np.array(estimate))
         discrete_state.set_value(self._internal_index, np.array(
             a_hat + z + v + tau + offset + [1.0, float(contact)]))

@@ -3,130 +3,21 @@
 The control law is Eq. 2.11, with the "low-pass derivative" of Eq. 2.10
 applied to both the desired and the measured joint positions, and the
 integral anti-windup of Eq. 2.12 (limits of Table B.3 on K_I * integral).
-
-This module also holds the argument checks shared by the controller blocks of
-``shipcrane_drake.systems`` (:func:`vector_argument`,
-:func:`positive_scalar_argument`, :func:`bool_argument`).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Optional
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
-__all__ = [
-    "JointPidController",
-    "vector_argument",
-    "positive_scalar_argument",
-    "bool_argument",
-    "scalar_or_vector_argument",
-    "own_context",
-]
+from shipcrane_drake.systems._arguments import positive_scalar_argument, vector_argument
+from shipcrane_drake.systems._discrete import DiscreteJointController
+
+__all__ = ["JointPidController"]
 
 
-# --------------------------------------------------------------------------
-# Argument checks (shared by the blocks of this package)
-# --------------------------------------------------------------------------
-def vector_argument(
-    name: str,
-    value,
-    size: Optional[int] = None,
-    *,
-    size_from: str = "",
-    allow_inf: bool = False,
-    positive: bool = False,
-    nonnegative: bool = True,
-) -> np.ndarray:
-    """``value`` as a 1-D float array, or a ValueError naming ``name``.
-
-    ``size``: the required length (None: any length >= 1; ``size_from`` names
-    the argument the length comes from, for the message). Entries must be
-    finite (``allow_inf``: +inf allowed), and >= 0 (``nonnegative``) or > 0
-    (``positive``).
-    """
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a vector of numbers, got {value!r}") from None
-    if array.ndim == 0:
-        raise ValueError(
-            f"{name}: expected a vector"
-            + (f" of {size} values" if size is not None else "")
-            + f", got the scalar {value!r}"
-        )
-    if array.ndim != 1:
-        raise ValueError(f"{name}: expected a 1-D vector, got shape {array.shape}")
-    if size is None and array.size == 0:
-        raise ValueError(f"{name}: expected at least one value, got an empty vector")
-    if size is not None and array.size != size:
-        origin = f" (the length of {size_from})" if size_from else ""
-        raise ValueError(f"{name}: expected {size} values{origin}, got {array.size}: {value!r}")
-    if np.any(np.isnan(array)):
-        raise ValueError(f"{name}: NaN is not allowed, got {value!r}")
-    if allow_inf:
-        if np.any(array == -np.inf):
-            raise ValueError(f"{name}: -inf is not allowed, got {value!r}")
-    elif not np.all(np.isfinite(array)):
-        raise ValueError(f"{name}: values must be finite, got {value!r}")
-    if positive and np.any(array <= 0):
-        raise ValueError(f"{name}: values must be > 0, got {value!r}")
-    if nonnegative and np.any(array < 0):
-        raise ValueError(f"{name}: values must be >= 0, got {value!r}")
-    return array.copy()
-
-
-def positive_scalar_argument(name: str, value, *, allow_inf: bool = False) -> float:
-    """``value`` as a float > 0 (finite unless ``allow_inf``), or a ValueError."""
-    if isinstance(value, bool):
-        raise ValueError(f"{name}: expected a number > 0, got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number > 0, got {value!r}") from None
-    if math.isnan(number) or not number > 0 or (math.isinf(number) and not allow_inf):
-        allowed = "(0, inf]" if allow_inf else "(0, inf), finite"
-        raise ValueError(f"{name}: must be in {allowed}, got {value!r}")
-    return number
-
-
-def own_context(system, context):
-    """``system``'s own context, given it or a root (diagram) context holding it."""
-    try:
-        system.ValidateContext(context)
-        return context
-    except RuntimeError:
-        return system.GetMyMutableContextFromRoot(context)
-
-
-def scalar_or_vector_argument(name: str, value, size: int, *, size_from: str = "",
-                              allow_inf: bool = False, positive: bool = False) -> np.ndarray:
-    """A scalar (broadcast to ``size``) or a vector of ``size``, checked as above."""
-    if isinstance(value, bool):
-        raise ValueError(f"{name}: expected a number or a vector, got {value!r}")
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number or a vector, got {value!r}") from None
-    if array.ndim == 0:
-        array = np.full(size, float(array))
-    checked = vector_argument(name, array, size, size_from=size_from,
-                              allow_inf=allow_inf, positive=positive)
-    return checked
-
-
-def bool_argument(name: str, value) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name}: expected True or False, got {value!r}")
-    return bool(value)
-
-
-# --------------------------------------------------------------------------
-# The controller
-# --------------------------------------------------------------------------
-class JointPidController(LeafSystem):
+class JointPidController(DiscreteJointController):
     r"""Modified PID of Eq. 2.11 with the Eq. 2.10 filter and Eq. 2.12 anti-windup.
 
     Continuous law (Laplace domain, per joint, e = q_desired - q_measured)::
@@ -202,15 +93,13 @@ class JointPidController(LeafSystem):
             "integral_limit", integral_limit, n, size_from="kp", allow_inf=True
         )
         self._pole = positive_scalar_argument("filter_pole_rad_s", filter_pole_rad_s)
-        self._period = positive_scalar_argument("period_s", period_s)
-        self._n = n
-        self._phi = math.exp(-self._pole * self._period)
+        period_s = positive_scalar_argument("period_s", period_s)
+        self._phi = math.exp(-self._pole * period_s)
 
-        # Discrete state: tau_pid (its own group, a Drake state output port)
-        # and one group for the rest, laid out below (one read and two writes
-        # per update).
-        self._tau_index = self.DeclareDiscreteState(n)
-        self._internal_index = self.DeclareDiscreteState(5 * n + 1)
+        # Discrete state: tau_pid (the output group, a Drake state output
+        # port) and the internal group, laid out below (one read and two
+        # writes per update).
+        self._declare_state(n, period_s, 5 * n + 1)
         self._vd_slice = slice(0, n)
         self._vm_slice = slice(n, 2 * n)
         self._qd_prev_slice = slice(2 * n, 3 * n)
@@ -220,12 +109,10 @@ class JointPidController(LeafSystem):
 
         self._q_desired = self.DeclareVectorInputPort("q_desired", n)
         self._q_measured = self.DeclareVectorInputPort("q_measured", n)
-        self.DeclareStateOutputPort("tau_pid", self._tau_index)
-        internal = {self.discrete_state_ticket(self._internal_index)}
-        self.DeclareVectorOutputPort("v_filtered", n, self._calc_v_filtered, internal)
-        self.DeclareVectorOutputPort("integral_torque", n, self._calc_integral, internal)
-
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self.DeclareStateOutputPort("tau_pid", self._output_index)
+        self._declare_internal_output("v_filtered", self._vm_slice)
+        self._declare_internal_output("integral_torque", self._integral_slice)
+        self._declare_update()
 
         # Plain-float constants of the update (same values as the numpy forms:
         # (1 - phi), ki T / 2 evaluated as (ki * T) * 0.5).
@@ -238,15 +125,6 @@ class JointPidController(LeafSystem):
                 self._limit.tolist(),
             )
         )
-
-    # ---- properties -------------------------------------------------------
-    @property
-    def num_joints(self) -> int:
-        return self._n
-
-    @property
-    def period_s(self) -> float:
-        return self._period
 
     def gains(self):
         """(kp, ki, kd1, kd2, integral_limit) as copies."""
@@ -291,19 +169,10 @@ class JointPidController(LeafSystem):
         )
         context.SetDiscreteState(self._internal_index, internal)
         context.SetDiscreteState(
-            self._tau_index, self._kp * (qd - qm) + integral + self._kd1 * vd - self._kd2 * vm
+            self._output_index, self._kp * (qd - qm) + integral + self._kd1 * vd - self._kd2 * vm
         )
 
-    def _own_context(self, context):
-        return own_context(self, context)
-
     # ---- outputs and the update --------------------------------------------
-    def _calc_v_filtered(self, context, output):
-        output.set_value(context.get_discrete_state(self._internal_index).value()[self._vm_slice])
-
-    def _calc_integral(self, context, output):
-        output.set_value(context.get_discrete_state(self._internal_index).value()[self._integral_slice])
-
     def _update(self, context, discrete_state):
         # Plain floats: the same operations, in the same order, as the numpy
         # form in the class docstring (six joints: numpy's per-call overhead
@@ -336,5 +205,5 @@ class JointPidController(LeafSystem):
         new[2 * n : 3 * n] = qd
         new[3 * n : 4 * n] = qm
         new[self._started_offset] = 1.0
-        discrete_state.set_value(self._tau_index, np.array(tau))
+        discrete_state.set_value(self._output_index, np.array(tau))
         discrete_state.set_value(self._internal_index, np.array(new))

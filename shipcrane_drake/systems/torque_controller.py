@@ -3,20 +3,19 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
-from shipcrane_drake.systems.joint_pid import (
+from shipcrane_drake.systems._arguments import (
     bool_argument,
-    own_context,
     positive_scalar_argument,
     scalar_or_vector_argument,
     vector_argument,
 )
+from shipcrane_drake.systems._discrete import DiscreteJointController
 
 __all__ = ["TorqueController"]
 
 
-class TorqueController(LeafSystem):
+class TorqueController(DiscreteJointController):
     r"""PI torque loops on the load cells of joints 1-3 (Eq. 3.11-3.14), digital.
 
     **The analogue loop (Fig. 3.5/3.6).** Per joint, at the motor shaft:
@@ -147,7 +146,7 @@ class TorqueController(LeafSystem):
             "joint_ratio", joint_ratio, n, size_from="kp", positive=True)
         self._screw_ratio = vector_argument(
             "screw_ratio", screw_ratio, n, size_from="kp", positive=True)
-        self._period = positive_scalar_argument("period_s", period_s)
+        period_s = positive_scalar_argument("period_s", period_s)
         self._enabled = bool_argument("enabled", enabled)
         if (isinstance(load_cell_delay_samples, bool)
                 or not isinstance(load_cell_delay_samples, (int, np.integer))
@@ -163,18 +162,16 @@ class TorqueController(LeafSystem):
             tau_b = scalar_or_vector_argument(
                 "handover_time_constant_s", handover_time_constant_s, n,
                 size_from="kp", allow_inf=True, positive=True)
-        self._handover_decay = np.exp(-self._period / tau_b)
-        self._n = n
-        self._gain = self._kp + self._ki * self._period  # G of the docstring
+        self._handover_decay = np.exp(-period_s / tau_b)
+        self._gain = self._kp + self._ki * period_s  # G of the docstring
 
         d = self._delay
-        # Discrete state: tau_motor (its own group, a Drake state output port)
-        # and one group for the rest: friction (n) | integral (n) | command
+        # Discrete state: tau_motor (the output group, a Drake state output
+        # port) and the internal group: friction (n) | integral (n) | command
         # history (n d, newest first) | previous tau_d / N (n) | hand-over
         # offset (n) | [number of valid history samples, contact mode at the
         # last update, started].
-        self._tau_index = self.DeclareDiscreteState(n)
-        self._internal_index = self.DeclareDiscreteState(n * (4 + d) + 3)
+        self._declare_state(n, period_s, n * (4 + d) + 3)
         self._friction_slice = slice(0, n)
         self._integral_slice = slice(n, 2 * n)
         self._history_slice = slice(2 * n, (2 + d) * n)
@@ -186,12 +183,9 @@ class TorqueController(LeafSystem):
         self._load_cell = self.DeclareVectorInputPort("load_cell_force", n)
         self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
         self._contact = self.DeclareVectorInputPort("contact_mode", 1)
-        self.DeclareStateOutputPort("tau_motor", self._tau_index)
-        self.DeclareVectorOutputPort(
-            "tau_friction_measured", n, self._calc_friction_measured,
-            {self.discrete_state_ticket(self._internal_index)})
-
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self.DeclareStateOutputPort("tau_motor", self._output_index)
+        self._declare_internal_output("tau_friction_measured", self._friction_slice)
+        self._declare_update()
 
         # Plain-float constants of the update (the numpy forms' values:
         # 1 + G, Ki T, hand-over decay; per joint).
@@ -205,14 +199,6 @@ class TorqueController(LeafSystem):
         self._zeros = [0.0] * n
 
     # ---- properties -------------------------------------------------------
-    @property
-    def num_joints(self) -> int:
-        return self._n
-
-    @property
-    def period_s(self) -> float:
-        return self._period
-
     @property
     def enabled(self) -> bool:
         return self._enabled
@@ -243,8 +229,8 @@ class TorqueController(LeafSystem):
                                  nonnegative=False) / self._joint_ratio
         tau = tau_dm if tau_motor is None else vector_argument(
             "tau_motor", tau_motor, n, nonnegative=False)
-        context = own_context(self, context)
-        context.SetDiscreteState(self._tau_index, tau)
+        context = self._own_context(context)
+        context.SetDiscreteState(self._output_index, tau)
         context.SetDiscreteState(self._internal_index, np.concatenate([
             np.zeros(n),  # friction
             np.where(self._ki > 0, tau, 0.0),  # integral
@@ -254,10 +240,7 @@ class TorqueController(LeafSystem):
             [float(self._delay), 0.0, 1.0],
         ]))
 
-    # ---- output and the update ---------------------------------------------
-    def _calc_friction_measured(self, context, output):
-        output.set_value(context.get_discrete_state(self._internal_index).value()[self._friction_slice])
-
+    # ---- the update ---------------------------------------------------------
     def _update(self, context, discrete_state):
         # Plain floats, the same operations in the same order as the numpy
         # form of the class docstring.
@@ -298,7 +281,7 @@ class TorqueController(LeafSystem):
         else:
             if not contact_prev:
                 if started:
-                    tau_prev = context.get_discrete_state(self._tau_index).value().tolist()
+                    tau_prev = context.get_discrete_state(self._output_index).value().tolist()
                     offset = [(a - b) - f for a, b, f in zip(tau_prev, tau_dm_prev, ff)]
                 else:
                     offset = self._zeros
@@ -311,7 +294,7 @@ class TorqueController(LeafSystem):
                 for t, kp, r, f, positive in zip(tau, self._kp_list, tau_dm, friction, self._ki_positive)
             ]
 
-        discrete_state.set_value(self._tau_index, np.array(tau))
+        discrete_state.set_value(self._output_index, np.array(tau))
         discrete_state.set_value(self._internal_index, np.array(
             friction + integral + tau + history[: (d - 1) * n] + tau_dm + offset
             + [min(valid + 1.0, float(d)), float(contact), 1.0]))

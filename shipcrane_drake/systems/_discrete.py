@@ -1,0 +1,60 @@
+"""DiscreteJointController: what the digital joint controllers share.
+
+The joint PID (Eq. 2.10-2.12), the load-cell torque loops (Eq. 3.11-3.14)
+and the Friedland-Park estimators (Eq. 3.15-3.22) are each a digital
+controller of n joints with:
+
+* one periodic discrete update every period T, at t = kT (offset 0), on the
+  inputs sampled at that instant;
+* two discrete-state groups: the main output (n values, its own group, so it
+  is a Drake state output port: no Python call when it is read, and no direct
+  feedthrough) and the block's internal state (laid out by the block; its
+  other outputs are slices of it, with the internal group as their only
+  prerequisite).
+"""
+
+from pydrake.systems.framework import LeafSystem
+
+from shipcrane_drake.systems._arguments import own_context
+
+
+class DiscreteJointController(LeafSystem):
+    """Base of the digital joint controllers (see the module docstring).
+
+    A subclass calls, in its ``__init__`` after ``super().__init__()`` and its
+    argument checks: :meth:`_declare_state` (before its ports), then
+    :meth:`_declare_internal_output` for each output read from the internal
+    state, ``DeclareStateOutputPort(name, self._output_index)`` for the main
+    output, and :meth:`_declare_update`; it defines
+    ``_update(context, discrete_state)``.
+    """
+
+    def _declare_state(self, num_joints: int, period_s: float, internal_size: int) -> None:
+        self._n = num_joints
+        self._period = period_s
+        self._output_index = self.DeclareDiscreteState(num_joints)
+        self._internal_index = self.DeclareDiscreteState(internal_size)
+
+    def _declare_internal_output(self, name: str, part: slice) -> None:
+        """An output port of n values: the slice ``part`` of the internal state."""
+        internal = self._internal_index
+
+        def calc(context, output):
+            output.set_value(context.get_discrete_state(internal).value()[part])
+
+        self.DeclareVectorOutputPort(name, self._n, calc, {self.discrete_state_ticket(internal)})
+
+    def _declare_update(self) -> None:
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+    @property
+    def num_joints(self) -> int:
+        return self._n
+
+    @property
+    def period_s(self) -> float:
+        return self._period
+
+    def _own_context(self, context):
+        """This system's context, given it or a root context containing it."""
+        return own_context(self, context)
