@@ -65,10 +65,13 @@ def test_condition_check_decides_as_the_svd(model, rng, margin, monkeypatch):
     svd = ik_module._singular_values
     monkeypatch.setattr(ik_module, "_singular_values", lambda A: calls.append(1) or svd(A))
     steps, accepted = 300, 0
+    context = ik.CreateDefaultContext()  # the bounds are discrete state
+    update = context.get_discrete_state().Clone()
     for _ in range(steps):
         J = ik._jacobian_at(q, q.tobytes())
         q_new = q + 2e-3 * rng.standard_normal(6)
-        decided = ik._condition_below_limit(J, q.tobytes(), q_new)
+        decided = ik._condition_below_limit(J, q.tobytes(), q_new, context.get_discrete_state(), update)
+        context.get_mutable_discrete_state().SetFrom(update)
         assert decided == (not ik.condition_number(q_new) > ik.condition_limit)
         if decided:
             q, accepted = q_new, accepted + 1

@@ -51,10 +51,11 @@ class GravityShipCompensator(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self.DeclareStateOutputPort("tau_gravity", self._state)
         self._minus_g = float(self.g_world[2])
-        # Memos (pure functions, valid for any context): the field of the last
-        # sensor reading, and the feed-forward of the last (q, field). Holding
-        # still on a fixed base both repeat exactly and are not recomputed.
-        # Each memo is one (key, value) tuple, read and replaced whole.
+        # Memos of pure functions, keyed by their whole input, so valid for
+        # any context (not state): the field of the last sensor reading
+        # (tilt, acceleration), and the feed-forward of the last (q, field).
+        # Holding still on a fixed base both repeat exactly and are not
+        # recomputed. Each memo is one (key, value) tuple, read and replaced whole.
         self._field_memo = (None, None)
         self._tau_memo = (None, None)
 

@@ -115,21 +115,26 @@ class ResolvedRateIK(LeafSystem):
         self._v_group = self._groups["v_desired"]
         self._x_group = self._groups["x_reference"]
         self._status_group = self._groups["status"]
+        # The singular-value bounds of the last Jacobian whose SVD or bound was
+        # computed (see _condition_below_limit): [upper bound of sigma_max,
+        # lower bound of sigma_min, the positions q (6) they hold at]. Run
+        # history, so it is state; zero (no bound known) in a new context.
+        self._bounds_group = self.DeclareDiscreteState(8)
         self.DeclarePeriodicDiscreteUpdateEvent(self.h, 0.0, self._update)
         for name, group in self._groups.items():
             self.DeclareStateOutputPort(name, group)
         self._lower_list = self.q_lower.tolist()
         self._upper_list = self.q_upper.tolist()
-        # Memo of the last update (a pure function of the inputs and of q_d,
-        # X_ref: holding still, the same step repeats exactly and is not
-        # recomputed) and of the last Jacobian (the step's condition check at
-        # the new q_d is the next step's J(q_d)). Valid for any context.
-        # Each memo is one (key, value) tuple, read and replaced whole.
+        # Memos of pure functions, keyed by their whole input, so valid for
+        # any context (not state): the last update's (q_d, v_d, X_ref, status),
+        # a function of (mode, command, q_d, X_ref) (holding still, the same
+        # step repeats exactly and is not recomputed; the singular-value
+        # bounds only decide whether an SVD is needed, not the outcome), and
+        # the last Jacobian J(q) (the step's condition check at the new q_d
+        # is the next step's J(q_d)). Each memo is one (key, value) tuple,
+        # read and replaced whole.
         self._memo = (None, None)
         self._jacobian_memo = (None, None)
-        # (positions as bytes, upper bound of sigma_max, lower bound of
-        # sigma_min) of the Jacobian there (see _condition_below_limit).
-        self._sv_bounds = None
 
     def initial_state(self, q0) -> np.ndarray:
         """q_d | v_d | p_ref | R_ref | status (26) at rest at q0 with X_ref = FK(q0)."""
@@ -146,6 +151,7 @@ class ResolvedRateIK(LeafSystem):
         state = self.initial_state(q0)
         for name, sl in self._slices.items():
             context.SetDiscreteState(self._groups[name], state[sl])
+        context.SetDiscreteState(self._bounds_group, np.zeros(8))
 
     def condition_number(self, q) -> float:
         s = np.linalg.svd(self.model.jacobian(q), compute_uv=False)
@@ -170,7 +176,7 @@ class ResolvedRateIK(LeafSystem):
         if memo[0] == key:
             result = memo[1]
         else:
-            result = self._step(joint_mode, command, q, key[2], x_ref)
+            result = self._step(joint_mode, command, q, key[2], x_ref, xd, discrete_state)
             self._memo = (key, result)
         q_new, v_new, x_new, status = result
         # The update buffer starts as a copy of the state: unchanged groups
@@ -182,8 +188,12 @@ class ResolvedRateIK(LeafSystem):
             discrete_state.set_value(self._x_group, x_new)
         discrete_state.set_value(self._status_group, status)
 
-    def _step(self, joint_mode, command, q, q_key, x_ref):
-        """(q_d, v_d, X_ref, status) after one period; None = unchanged."""
+    def _step(self, joint_mode, command, q, q_key, x_ref, xd, discrete_state):
+        """(q_d, v_d, X_ref, status) after one period; None = unchanged.
+
+        ``xd``, ``discrete_state``: the state and the update buffer, for the
+        singular-value bounds (the only group written here).
+        """
         h = self.h
         if joint_mode:
             qdot = command
@@ -226,7 +236,7 @@ class ResolvedRateIK(LeafSystem):
             map(operator.gt, q_list, self._upper_list)
         ):
             return None, _ZERO_RATE, None, _STATUS_LIMIT
-        if not self._condition_below_limit(J, q_key, q_new):
+        if not self._condition_below_limit(J, q_key, q_new, xd, discrete_state):
             return None, _ZERO_RATE, None, _STATUS_SINGULAR
         p_next = [x_list[0] + h * V_list[3], x_list[1] + h * V_list[4], x_list[2] + h * V_list[5]]
         if V_list[0] == 0.0 and V_list[1] == 0.0 and V_list[2] == 0.0:
@@ -235,7 +245,7 @@ class ResolvedRateIK(LeafSystem):
             R_next = (rotation_exp(h * V[0:3]) @ R_ref).reshape(9).tolist()
         return q_new, qdot, np.array(p_next + R_next), _STATUS_CLEAR
 
-    def _condition_below_limit(self, J, q_key, q_new) -> bool:
+    def _condition_below_limit(self, J, q_key, q_new, xd, discrete_state) -> bool:
         """condition_number(q_new) <= condition_limit, decided as the SVD decides it.
 
         The SVD is skipped when a rigorous bound settles the question: by
@@ -247,21 +257,23 @@ class ResolvedRateIK(LeafSystem):
         below it too (its relative rounding error is of order 1e-16 times the
         condition number); otherwise the SVD is computed and compared exactly
         as before. The decision, hence every output, is the same as with the
-        SVD at every step.
+        SVD at every step. The bounds are kept in the state group
+        ``_bounds_group`` (read from ``xd``, written to ``discrete_state``).
         """
         key = q_new.tobytes()
         J_new = self._jacobian_at(q_new, key)
-        bounds = self._sv_bounds
-        if bounds is not None and bounds[0] == q_key:
+        bounds = xd.value(self._bounds_group)  # [upper, lower, q (6)]
+        if bounds[2:].tobytes() == q_key:
             D = J_new - J
             change = math.sqrt(float(np.vdot(D, D))) * (1.0 + 1e-12)
-            upper, lower = bounds[1] + change, bounds[2] - change
+            upper, lower = float(bounds[0]) + change, float(bounds[1]) - change
             if lower > 0.0 and upper < self.condition_limit * lower * (1.0 - 1e-9):
-                self._sv_bounds = (key, upper, lower)
+                discrete_state.set_value(self._bounds_group, np.array([upper, lower] + q_new.tolist()))
                 return True
         s = _singular_values(J_new)
         margin = 1e-12 * float(s[0])
-        self._sv_bounds = (key, float(s[0]) + margin, float(s[-1]) - margin)
+        discrete_state.set_value(self._bounds_group,
+                                 np.array([float(s[0]) + margin, float(s[-1]) - margin] + q_new.tolist()))
         condition = np.inf if s[-1] == 0 else float(s[0] / s[-1])
         return not condition > self.condition_limit
 
