@@ -4,18 +4,21 @@ import numpy as np
 import pytest
 
 from shipcrane_drake.checks.config_checks import validate_config
-
 from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.gains.joint_gains import JointGains
-from shipcrane_drake.diagram.builder import LOGGED_SIGNALS, build_diagram
+from shipcrane_drake.diagram.builder import build_diagram
+from shipcrane_drake.diagram.logged_signals import BASE_MOTION, JOYSTICK, LOGGED_SIGNALS
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.manipulator import arm_tool
 from shipcrane_drake.diagram.simulate import simulate, tracking_errors
 from shipcrane_drake.config.commands import CommandSegment
+from shipcrane_drake.model.ship_frames import thesis_ship_motion
+from shipcrane_drake.systems.joystick import JoystickRateSource
+from shipcrane_drake.systems.ship_motion_driver import FixedBase, ShipMotionDriver
 
 BLOCKS = [
-    "JoystickRateSource",
+    JOYSTICK,
     "ResolvedRateIK",
     "JointPidController",
     "GravityShipCompensator",
@@ -34,15 +37,23 @@ def test_every_thesis_block_is_a_named_system():
     names = system_names(diagram)
     for block in BLOCKS:
         assert block in names
-    assert "ShipMotionDriver" not in names  # fixed base: no deck, no driver
+    assert isinstance(handles.systems[JOYSTICK], JoystickRateSource)
+    assert isinstance(handles.systems[BASE_MOTION], FixedBase)  # fixed base: no deck, no driver
     assert handles.deck is None
 
 
-def test_ship_motion_adds_the_deck_and_its_driver():
-    from shipcrane_drake.model.ship_frames import thesis_ship_motion
+def test_every_logged_signal_names_a_system_and_its_port():
+    for config in (DiagramConfig(), DiagramConfig(ship_motion=thesis_ship_motion())):
+        _, handles = build_diagram(config)
+        for name, signal in LOGGED_SIGNALS.items():
+            port = handles.systems[signal.system].GetOutputPort(signal.port)
+            assert handles.loggers[name].get_input_port().size() == port.size()
+        assert set(handles.systems) == {system.get_name() for system in handles.systems.values()}
 
+
+def test_ship_motion_adds_the_deck_and_its_driver():
     diagram, handles = build_diagram(DiagramConfig(ship_motion=thesis_ship_motion()))
-    assert "ShipMotionDriver" in system_names(diagram)
+    assert isinstance(handles.systems[BASE_MOTION], ShipMotionDriver)
     assert handles.deck is not None
 
 
@@ -134,7 +145,7 @@ def test_the_pid_is_built_from_the_selected_joint_gains(gains, extra, source):
     assert isinstance(handles.gains, JointGains) and handles.gains.source == source
     if gains != "file":
         np.testing.assert_array_equal(handles.gains.integral_limits, [3000, 3000, 1000, 500, 500, 100])  # Table B.3
-    pid = handles.systems["pid"]
+    pid = handles.systems["JointPidController"]
     context = pid.CreateDefaultContext()
     pid.set_initial_state(context, handles.q0, q_desired=handles.q0 + 1e-3)
     np.testing.assert_allclose(pid.GetOutputPort("tau_pid").Eval(context), handles.gains.kp * 1e-3, rtol=1e-12)
@@ -148,8 +159,6 @@ def test_all_problems_are_reported_at_once():
 
 
 def test_ship_motion_compensation_reduces_the_drift_of_a_held_pose():
-    from shipcrane_drake.model.ship_frames import thesis_ship_motion
-
     drift = {}
     for compensate in (True, False):
         config = DiagramConfig(payload="light", ship_motion=thesis_ship_motion(), ship_compensation=compensate)

@@ -31,8 +31,8 @@ def test_committed_svg_was_rendered_from_the_current_dot(dot):
 
 def test_every_block_is_drawn(dot):
     for block in [
-        "JoystickRateSource", "ResolvedRateIK", "JointPidController", "GravityShipCompensator",
-        "TorqueController", "FriedlandParkEstimator", "JointFrictionPlant", "ShipMotionDriver",
+        "joystick", "ResolvedRateIK", "JointPidController", "GravityShipCompensator",
+        "TorqueController", "FriedlandParkEstimator", "JointFrictionPlant", "base_motion",
     ]:
         assert f"name={block}" in dot
 

@@ -102,7 +102,7 @@ def test_load_cell_dropout_falls_back_to_the_friction_model():
     assert np.all(measured[after, 1] == 0.0) and np.all(valid[after, 1] == 0.0) and np.all(valid[:, [0, 2]] == 1)
     assert np.all(used[after, 1] > 0)  # the model's stand-in, not the 0 N
     # After the loss the loop measures the Table C.1 model's friction (Eq. 3.12 with the stand-in).
-    fallback = result.handles.systems["load_cell_fallback"]
+    fallback = result.handles.systems["LoadCellFallback"]
     _, tau_motor = result.signal("tau_motor")
     _, state = result.signal("joint_state")
     _, f_hat = result.signal("tau_friction_measured")
@@ -123,7 +123,7 @@ def test_base_sensor_bias_moves_the_feedforward():
     _, tilt = result.signal("base_tilt_measured")
     _, accel = result.signal("base_acceleration_measured")
     assert np.allclose(tilt, np.deg2rad([0.5, -0.3])) and np.allclose(accel, [0.1, 0.0, -0.2])
-    gravity = result.handles.systems["gravity"]
+    gravity = result.handles.systems["GravityShipCompensator"]
     q = result.signal("joint_state")[1][-1, :6]
     expected = gravity.feedforward(q, np.deg2rad([0.5, -0.3]), [0.1, 0.0, -0.2])
     assert np.allclose(result.signal("tau_gravity")[1][-1], expected, rtol=1e-3, atol=1e-3)
@@ -139,7 +139,7 @@ def test_payload_mass_error_scales_the_payloads_share_of_the_gravity_feedforward
     def feedforward(mass_error):
         faults = FaultConfig(payload_model=PayloadModelError(mass_error=mass_error)) if mass_error else None
         _, handles = build_diagram(DiagramConfig(payload="heavy", faults=faults), logging=False)
-        return handles.systems["gravity"].feedforward(handles.q0), handles
+        return handles.systems["GravityShipCompensator"].feedforward(handles.q0), handles
 
     true, _ = feedforward(0.0)
     arm_only, _ = feedforward(-1.0)
@@ -150,7 +150,7 @@ def test_payload_mass_error_scales_the_payloads_share_of_the_gravity_feedforward
     # Only the gravity model is wrong: the IK's model and the plant carry the true payload.
     spec = resolve_payload("heavy")
     assert handles.controller_model.total_mass_kg == pytest.approx(ControllerModel(spec).total_mass_kg)
-    assert handles.systems["gravity"].model.total_mass_kg == pytest.approx(
+    assert handles.systems["GravityShipCompensator"].model.total_mass_kg == pytest.approx(
         ControllerModel(spec).total_mass_kg + 0.1 * spec.mass_kg)
     plant_mass = handles.plant.CalcTotalMass(handles.plant.CreateDefaultContext())
     assert plant_mass == pytest.approx(ControllerModel(spec).total_mass_kg)

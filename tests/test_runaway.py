@@ -6,21 +6,23 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import LeafSystem
 
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, table_gains
 from shipcrane_drake.report.run_files import load_run, write_run
 from shipcrane_drake.model.parameters import manipulator_parameters
-from shipcrane_drake.config.runaway import (
-    EXIT_INTERRUPTED,
-    EXIT_RUNAWAY,
-    RunawayLimits,
-    actuator_limits,
-    workspace_holding_torques,
-)
+from shipcrane_drake.analysis.holding_torques import workspace_holding_torques
+from shipcrane_drake.config.faults import EncoderFault, FaultConfig, LoadCellFault
+from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY, RunawayLimits
+from shipcrane_drake.diagram.builder import build_diagram
+from shipcrane_drake.model.parameters import actuator_limits
 from shipcrane_drake.scenarios.scenario import load_scenario
-from shipcrane_drake.diagram.simulate import simulate
+from shipcrane_drake.diagram.simulate import run_diagram, simulate
+from shipcrane_drake.systems import sensor_faults
+from shipcrane_drake.systems.runaway_monitor import TRACKING_CHECK_PERIOD_S, event_due
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.config.commands import CommandSegment
 
@@ -128,22 +130,25 @@ def test_divergence_that_drake_catches_first_is_a_clean_solver_failure_stop():
     assert len(result.signals["joint_state"][0]) >= 1
 
 
+def nan_from_50_ms(monkeypatch, block, calc: str, port: str, index: int):
+    """Makes ``block``'s output ``calc`` read NaN at ``index`` from t = 0.05 s (its input ``port`` otherwise)."""
+
+    def nan_after_50_ms(self, context, output):
+        value = getattr(self, port).Eval(context).copy()
+        if context.get_time() >= 0.05:
+            value[index] = np.nan
+        output.set_value(value)
+
+    monkeypatch.setattr(block, calc, nan_after_50_ms)
+
+
 def test_nan_in_a_controller_is_caught_before_the_plant_uses_it(monkeypatch):
     """A NaN in joint 2's load-cell reading (a software fault) from t = 0.05 s.
 
     The torque loop's command goes NaN at its 0.05 s update; the 1 ms check
     at 0.051 s stops the run before the plant's step uses it.
     """
-    from shipcrane_drake.config.faults import FaultConfig, LoadCellFault
-    from shipcrane_drake.systems import sensor_faults
-
-    def nan_after_50_ms(self, context, output):
-        force = self._force.Eval(context).copy()
-        if context.get_time() >= 0.05:
-            force[1] = np.nan
-        output.set_value(force)
-
-    monkeypatch.setattr(sensor_faults.LoadCellFaultBlock, "_calc_force", nan_after_50_ms)
+    nan_from_50_ms(monkeypatch, sensor_faults.LoadCellFaultBlock, "_calc_force", "_force", 1)
     config = DiagramConfig(payload="light", faults=FaultConfig(load_cells=LoadCellFault()))
     config.runaway.check_period_s = 0.001
     result = simulate(config, duration_s=0.2)
@@ -155,19 +160,52 @@ def test_nan_in_a_controller_is_caught_before_the_plant_uses_it(monkeypatch):
 
 def test_nan_reaching_the_controller_model_is_a_clean_stop(monkeypatch):
     """A NaN encoder reading reaches the gravity model (Drake refuses it): still a stop record."""
-    from shipcrane_drake.config.faults import EncoderFault, FaultConfig
-    from shipcrane_drake.systems import sensor_faults
-
-    def nan_after_50_ms(self, context, output):
-        q = self._q.Eval(context).copy()
-        if context.get_time() >= 0.05:
-            q[4] = np.nan
-        output.set_value(q)
-
-    monkeypatch.setattr(sensor_faults.EncoderFaultBlock, "_calc", nan_after_50_ms)
+    nan_from_50_ms(monkeypatch, sensor_faults.EncoderFaultBlock, "_calc", "_q", 4)
     result = simulate(DiagramConfig(payload="light", faults=FaultConfig(encoder=EncoderFault())), duration_s=0.2)
     assert result.stop.reason == "solver_failure" and result.stop.time_s == pytest.approx(0.05)
     assert "AllFinite" in result.stop.message
+
+
+def test_a_diagram_run_twice_gives_the_same_stop_and_logs():
+    """Every run state (the monitor's stop, the IK's singular-value bounds, the
+    controllers' states) lives in the Context: a second run of the same diagram,
+    in a new context, needs no reset and repeats the first exactly."""
+    stopping = heavy_study(motor_torque_limits=[26.0, 20.0, 12.5, 26000.0, 9000.0, 9000.0])
+    moving = load_scenario("heavy-payload")
+    for scenario, duration_s, reason in ((stopping, 0.3, "torque_limit"), (moving, 0.5, None)):
+        config = scenario.diagram_config(scenario.variants[0])
+        diagram, handles = build_diagram(config)
+        runs = []
+        for _ in range(2):
+            simulator, stop, _ = run_diagram(diagram, handles, duration_s)
+            runs.append((stop, handles.logs(simulator.get_context())))
+        (stop_1, logs_1), (stop_2, logs_2) = runs
+        assert stop_1 == stop_2 and (stop_1 is None) == (reason is None)
+        assert reason is None or stop_1.reason == reason
+        assert logs_1.keys() == logs_2.keys()
+        for name in logs_1:
+            np.testing.assert_array_equal(logs_1[name][0], logs_2[name][0])
+            np.testing.assert_array_equal(logs_1[name][1], logs_2[name][1])
+        handles.release()
+
+
+def test_the_monitors_schedule_is_drakes():
+    """RunawayMonitor.stop tells which checks are due at an instant as Drake schedules them."""
+
+    class Clock(LeafSystem):
+        def __init__(self, periods):
+            super().__init__()
+            self.times = {p: [] for p in periods}
+            for p in periods:
+                self.DeclarePeriodicPublishEvent(p, 0.0, lambda context, p=p: self.times[p].append(context.get_time()))
+
+    periods = (RunawayLimits().check_period_s, TRACKING_CHECK_PERIOD_S, 0.001, 0.003)
+    clock = Clock(periods)
+    simulator = Simulator(clock)
+    simulator.AdvanceTo(5.0)
+    instants = sorted({t for times in clock.times.values() for t in times})
+    for p in periods:
+        assert [t for t in instants if event_due(t, p)] == clock.times[p]
 
 
 def test_ctrl_c_gives_the_same_record(tmp_path):

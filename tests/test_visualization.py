@@ -49,7 +49,7 @@ def _pad(axes=(0.0, 0.0, 0.0, 0.0), buttons=()):
 def test_default_diagram_has_no_viewer_systems():
     diagram, handles = build_diagram(DiagramConfig(), logging=False)
     names = {system.get_name() for system in diagram.GetSystems()}
-    assert "JoystickRateSource" in names
+    assert "joystick" in names
     assert not names & {"PathTraceDrawer", "IkStatusMonitor", "LiveJoystickSource"}
     assert not any("Meshcat" in type(system).__name__ for system in diagram.GetSystems())
     assert "meshcat_visualizer" not in handles.systems

@@ -1,8 +1,8 @@
 """Sensor and model faults as scenario options (the ``faults:`` section).
 
 Each fault is off unless its group is given; an enabled fault adds its own
-named block to the diagram (``FaultWiring``), between the sensor and the
-controllers, so the default diagram is unchanged. Random faults draw from
+named block to the diagram (``diagram/fault_wiring.py``), between the sensor
+and the controllers, so the default diagram is unchanged. Random faults draw from
 ``numpy.random.default_rng([seed, k])`` (k fixed per block), reseeded at every
 ``Simulator.Initialize()``: a run is reproducible from its scenario file.
 
@@ -23,18 +23,14 @@ docs/model.md ("Sensor and model faults") explains them.
 """
 
 
-import copy
 import dataclasses
-import functools
 import math
 from dataclasses import field
 from typing import List, Optional
 
-from pydrake.common.yaml import yaml_load_typed
-
 from shipcrane_drake.model.parameters import DATA_DIR, NUM_JOINTS
 
-FAULTS_FILE = DATA_DIR / "faults.yaml"
+FAULTS_FILE = DATA_DIR / "faults.yaml"  # the faults and studies of ``shipcrane faults``
 
 # name -> (unit, description) of the signals logged when a fault is enabled.
 FAULT_SIGNALS = {
@@ -249,196 +245,3 @@ class FaultConfig:
 
     def enabled(self) -> list[str]:
         return [name for name in self.GROUPS if getattr(self, name) is not None]
-
-
-# --------------------------------------------------------------------------
-# Study magnitudes (data/faults.yaml)
-# --------------------------------------------------------------------------
-@dataclasses.dataclass
-class StudyFault:
-    name: str = ""
-    description: str = ""
-    faults: FaultConfig = field(default_factory=FaultConfig)
-
-
-@dataclasses.dataclass
-class FaultStudyData:
-    studies: List[str] = field(default_factory=list)
-    faults: List[StudyFault] = field(default_factory=list)
-
-
-@functools.lru_cache(maxsize=None)
-def _study_data() -> FaultStudyData:
-    return yaml_load_typed(schema=FaultStudyData, filename=str(FAULTS_FILE))
-
-
-def study_faults() -> FaultStudyData:
-    """The faults and studies of ``shipcrane faults`` (a copy; data/faults.yaml)."""
-    return copy.deepcopy(_study_data())
-
-
-# --------------------------------------------------------------------------
-# Wiring into build_diagram
-# --------------------------------------------------------------------------
-class FaultWiring:
-    """Inserts the enabled faults' blocks into a diagram being built.
-
-    Each method takes the port the controller would read and returns the port
-    to connect instead (the same one when that fault is off), so that
-    ``build_diagram`` stays one line per insertion. ``loggers`` collects the
-    faults' extra logged signals (:data:`FAULT_SIGNALS`).
-    """
-
-    def __init__(self, builder, config):
-        self.builder = builder
-        self.faults = config.faults
-        self.log_period_s = config.log_period_s
-        self.period_s = config.controller_period_s
-        self.systems = {}
-        self._log_requests = []  # (name, port), loggers are added by add_loggers
-
-    def _group(self, name):
-        return None if self.faults is None else getattr(self.faults, name)
-
-    def _add(self, role, system, name):
-        system.set_name(name)
-        self.builder.AddSystem(system)
-        self.systems[role] = system
-        return system
-
-    def _log(self, name, port):
-        self._log_requests.append((name, port))
-
-    def encoder(self, q_port):
-        fault = self._group("encoder")
-        if fault is None:
-            return q_port
-        from shipcrane_drake.systems.sensor_faults import EncoderFaultBlock
-
-        block = self._add("encoder_fault", EncoderFaultBlock(fault, self.period_s, seed=(self.faults.seed, 1)),
-                          "EncoderFault")
-        self.builder.Connect(q_port, block.get_input_port(0))
-        self._log("q_encoder", block.get_output_port(0))
-        return block.get_output_port(0)
-
-    def base_sensors(self, tilt_port, acceleration_port):
-        fault = self._group("base_sensors")
-        if fault is None:
-            return tilt_port, acceleration_port
-        from shipcrane_drake.systems.sensor_faults import BaseSensorFaultBlock
-
-        block = self._add("base_sensor_fault", BaseSensorFaultBlock(fault, self.period_s, seed=(self.faults.seed, 2)),
-                          "BaseSensorFault")
-        self.builder.Connect(tilt_port, block.GetInputPort("base_tilt"))
-        self.builder.Connect(acceleration_port, block.GetInputPort("base_acceleration"))
-        tilt, acceleration = block.GetOutputPort("base_tilt"), block.GetOutputPort("base_acceleration")
-        self._log("base_tilt_measured", tilt)
-        self._log("base_acceleration_measured", acceleration)
-        return tilt, acceleration
-
-    def load_cells(self, force_port, tau_motor_port, joint_state_port, friction_parameters):
-        """The torque loops' load-cell input: faulted and, if set, the fall-back."""
-        fault = self._group("load_cells")
-        if fault is None:
-            return force_port
-        from shipcrane_drake.systems.sensor_faults import LoadCellFallback, LoadCellFaultBlock
-
-        block = self._add("load_cell_fault", LoadCellFaultBlock(fault, self.period_s, seed=(self.faults.seed, 3)),
-                          "LoadCellFault")
-        self.builder.Connect(force_port, block.get_input_port(0))
-        self._log("load_cell_measured", block.GetOutputPort("load_cell_force"))
-        self._log("load_cell_valid", block.GetOutputPort("valid"))
-        if not (fault.fallback and fault.dropout_joints):
-            return block.GetOutputPort("load_cell_force")
-        fallback = self._add("load_cell_fallback", LoadCellFallback(friction_parameters), "LoadCellFallback")
-        self.builder.Connect(block.GetOutputPort("load_cell_force"), fallback.GetInputPort("load_cell_force"))
-        self.builder.Connect(block.GetOutputPort("valid"), fallback.GetInputPort("valid"))
-        self.builder.Connect(tau_motor_port, fallback.GetInputPort("tau_motor"))
-        self.builder.Connect(joint_state_port, fallback.GetInputPort("joint_state"))
-        self._log("load_cell_used", fallback.get_output_port(0))
-        return fallback.get_output_port(0)
-
-    def gravity_model(self, controller_model):
-        """The gravity compensator's model: ``controller_model``, or it with the payload mass wrong."""
-        fault = self._group("payload_model")
-        if fault is None or fault.mass_error == 0.0:
-            return controller_model
-        return GravityModelWithMassError(controller_model, fault.mass_error)
-
-    def friction_drift(self):
-        """The JointFrictionPlant's drift (a FrictionDrift or None)."""
-        return self._group("friction_drift")
-
-    def wind(self, plant, arm):
-        fault = self._group("wind")
-        if fault is None:
-            return
-        from shipcrane_drake.systems.wind_disturbance import WindDisturbance
-
-        body, point = wind_application(plant, arm)
-        block = self._add("wind", WindDisturbance(fault, body.index(), point, seed=(self.faults.seed, 4)),
-                          "WindDisturbance")
-        self.builder.Connect(block.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
-        self._log("wind_force", block.GetOutputPort("wind_force"))
-
-    def add_loggers(self) -> dict:
-        """VectorLogSinks of the faults' signals, name -> logger."""
-        from pydrake.systems.primitives import LogVectorOutput
-
-        loggers = {}
-        for name, port in self._log_requests:
-            logger = LogVectorOutput(port, self.builder, self.log_period_s)
-            logger.set_name(f"log_{name}")
-            loggers[name] = logger
-        return loggers
-
-
-class GravityModelWithMassError:
-    """A ControllerModel's G'(q) (Eq. 3.2) with the payload's mass times (1 + mass_error).
-
-    G'(q) = sum_b m_b J_b^T; the payload's term m_p J_p^T (J_p: Jacobian of
-    its COM) is added ``mass_error`` times more. Without a payload: unchanged.
-    The payload's inertia does not enter G'. (A separate plant with the
-    scaled payload would be refused above 3000 lb, yet a belief may exceed it.)
-    """
-
-    def __init__(self, model, mass_error: float):
-        from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
-
-        self.model = model
-        self.mass_error = float(mass_error)
-        plant = model.plant
-        self._plant = plant
-        self._context = plant.CreateDefaultContext()
-        self._kv = JacobianWrtVariable.kV
-        self._world = plant.world_frame()
-        self._payload = None
-        for i in range(plant.num_model_instances()):
-            instance = ModelInstanceIndex(i)
-            if plant.HasBodyNamed("payload", instance):
-                body = plant.GetBodyByName("payload", instance)
-                self._payload = (body.body_frame(), body.default_com(), body.default_mass())
-        self.total_mass_kg = model.total_mass_kg + (0.0 if self._payload is None else mass_error * self._payload[2])
-
-    def gravity_matrix(self, q):
-        G = self.model.gravity_matrix(q)
-        if self._payload is None:
-            return G
-        frame, com, mass = self._payload
-        self._plant.SetPositions(self._context, q)
-        J = self._plant.CalcJacobianTranslationalVelocity(self._context, self._kv, frame, com, self._world, self._world)
-        return G + (self.mass_error * mass) * J.T
-
-
-def wind_application(plant, arm):
-    """(body, point in body frame) where the wind acts: the payload's COM, else link 6's origin."""
-    import numpy as np
-    from pydrake.multibody.tree import ModelInstanceIndex
-
-    for i in range(plant.num_model_instances()):
-        instance = ModelInstanceIndex(i)
-        if plant.GetModelInstanceName(instance).startswith("payload_") and plant.HasBodyNamed("payload", instance):
-            body = plant.GetBodyByName("payload", instance)
-            return body, np.asarray(body.default_com(), dtype=float)
-    frame = plant.GetFrameByName("end_effector", arm)
-    return frame.body(), frame.GetFixedPoseInBodyFrame().translation()

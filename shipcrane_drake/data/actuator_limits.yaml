@@ -1,5 +1,5 @@
 # Actuator limits and runaway bounds: OUR CHOICE, the thesis gives none
-# (docs/model.md, "Runaway stops"). Read by shipcrane_drake/runaway.py.
+# (docs/model.md, "Runaway stops"). Read by shipcrane_drake/model/parameters.py.
 #
 # motor_torque_limits: the largest command each actuator may be given, in the
 # units of the `tau_motor` signal: motor-shaft N m for joints 1-3 (before the
@@ -9,7 +9,7 @@
 # base or on a deck tilted up to 13 deg (Sec. 3.3: ship rotations "< 13
 # degrees"), rounded up: the factor 2 leaves room for accelerating the payload
 # and for the friction the controllers compensate. The holding torques
-# (motor side) were found by `runaway.workspace_holding_torques("heavy")`
+# (motor side) were found by `analysis.holding_torques.workspace_holding_torques("heavy")`
 # (20000 seeded random poses and tilts):
 #   [12.8, 41.6, 6.25, 12888, 4424, 4475]  (N m; N m; N m; N m; N m; N m)
 # The Chapter 4 studies' largest commands are 37 N m (joint 2) and 13.0 kN m

@@ -4,42 +4,36 @@ One ``DiagramBuilder`` holds the simulated arm (a discrete ``MultibodyPlant``
 and its ``SceneGraph``, on a fixed base or on a PD-driven ship deck) and one
 ``LeafSystem`` per block of the thesis (Figs. 2.3, 2.4, 3.2, 3.5, 3.9):
 
-    JoystickRateSource -> ResolvedRateIK -> JointPidController --+
+    joystick -> ResolvedRateIK -> JointPidController ------------+
                                       GravityShipCompensator ----+--> sum
                        FriedlandParkEstimator (joints 4-6) ------+     |
         joints 1-3: TorqueController (load cells) <---------------- tau_desired
         joints 4-6: direct drive                                      |
                      JointFrictionPlant (actuators, screws, friction) <+
                             -> MultibodyPlant actuation
-    ShipMotionDriver: deck motion and base sensors (or constant sensors)
+    base_motion: the ShipMotionDriver (deck motion, base sensors) or a FixedBase
 
-Signal routing (sums, splits) uses Drake's C++ primitives (Adder,
-Demultiplexer, Multiplexer, MatrixGain): they cost a few microseconds a step,
-a Python block ~7 us.
+Each system is added under a name (its class's, or its role's where the class
+varies: ``joystick``, ``base_motion``); the logged signals
+(``logged_signals.py``), the runaway guard and ``DiagramHandles.systems`` find
+them by that name. Signal routing (sums, splits) uses Drake's C++ primitives
+(Adder, Demultiplexer, Multiplexer, MatrixGain): they cost a few microseconds
+a step, a Python block ~7 us.
 """
 
-import dataclasses
-
 import numpy as np
-from pydrake.multibody.plant import (
-    AddMultibodyPlantSceneGraph,
-    DiscreteContactApproximation,
-    MultibodyPlant,
-)
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, DiscreteContactApproximation
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import (
-    Adder,
-    ConstantVectorSource,
-    Demultiplexer,
-    LogVectorOutput,
-    MatrixGain,
-    Multiplexer,
-)
+from pydrake.systems.primitives import Adder, Demultiplexer, MatrixGain, Multiplexer
 
 from shipcrane_drake.checks.config_checks import validate_config
 from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.diagram.fault_wiring import FaultWiring
+from shipcrane_drake.diagram.handles import DiagramHandles
+from shipcrane_drake.diagram.logged_signals import BASE_MOTION, JOYSTICK, LOGGED_SIGNALS, add_loggers
+from shipcrane_drake.diagram.runaway_guard import attach_runaway_monitor
+from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.config.faults import FaultWiring
 from shipcrane_drake.gains.files import load_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains, table_gains
 from shipcrane_drake.gains.schedule import scheduled_gains
@@ -51,8 +45,6 @@ from shipcrane_drake.model.parameters import (
     friction_parameters,
     manipulator_parameters,
 )
-from shipcrane_drake.config.runaway import attach_runaway_monitor
-from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
 from shipcrane_drake.model.ship_deck import add_ship_deck
 from shipcrane_drake.systems.contact_mode import ContactModeSchedule, FittedFrictionFeedforward
 from shipcrane_drake.systems.friedland_park import FriedlandParkEstimator
@@ -61,115 +53,13 @@ from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
 from shipcrane_drake.systems.joint_pid import JointPidController
 from shipcrane_drake.systems.joystick import JoystickRateSource
 from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK
+from shipcrane_drake.systems.ship_motion_driver import FixedBase
 from shipcrane_drake.systems.torque_controller import TorqueController
+
+__all__ = ["build_diagram", "DiagramHandles", "LOGGED_SIGNALS"]
 
 SCREW_JOINTS = slice(0, 3)  # joints 1-3: motors through screws, load cells
 DIRECT_JOINTS = slice(3, 6)  # joints 4-6: direct drive, adaptive estimators
-
-# name -> (system attribute in handles.systems, output port, unit, description)
-LOGGED_SIGNALS = {
-    "joint_state": ("plant_state", None, "rad | m, rad/s | m/s", "measured q (6) then v (6)"),
-    "q_desired": ("ik", "q_desired", "rad | m", "desired joint positions"),
-    "v_desired": ("ik", "v_desired", "rad/s | m/s", "desired joint velocities"),
-    "x_reference": ("ik", "x_reference", "m, -", "commanded path: p (3) then R row-major (9)"),
-    "ik_status": ("ik", "status", "0/1", "[singularity refused, joint limit] this step"),
-    "segment_index": ("joystick", "segment_index", "-", "operator segment (-1 after the last)"),
-    "tau_pid": ("pid", "tau_pid", "N m | N", "PID torque, Eq. 2.11"),
-    "integral_torque": ("pid", "integral_torque", "N m | N", "K_I x integral, Eq. 2.12"),
-    "tau_gravity": ("gravity", "tau_gravity", "N m | N", "gravity and ship feed-forward, Eq. 3.4"),
-    "tau_desired": ("tau_sum", None, "N m | N", "joint effort the controller asks for"),
-    "tau_motor": ("motor_mux", None, "N m", "motor torques: motor shaft (1-3), joint (4-6)"),
-    "tau_joint": ("friction_plant", "tau_joint", "N m | N", "effort applied to the joints"),
-    "tau_friction": ("friction_plant", "tau_friction", "N m | N", "true friction, joint side"),
-    "tau_friction_motor": ("friction_plant", "tau_friction_motor", "N m", "true friction, motor side"),
-    "load_cell_force": ("friction_plant", "load_cell_force", "N", "load cells of joints 1-3"),
-    "tau_friction_measured": ("torque_controller", "tau_friction_measured", "N m", "friction seen by the load cells (motor side), Eq. 3.12"),
-    "friction_magnitude": ("estimator", "friction_magnitude", "N m", "Friedland-Park a-hat, joints 4-6"),
-    "friction_estimate": ("estimator", "friction_estimate", "N m", "a-hat sgn(q-dot), joints 4-6"),
-    "base_tilt": ("base_sensors", "base_tilt", "rad", "inclinometers [pitch, roll]"),
-    "base_acceleration": ("base_sensors", "base_acceleration", "m/s^2", "base translational acceleration, base coordinates"),
-}
-
-
-@dataclasses.dataclass
-class DiagramHandles:
-    """What `build_diagram` returns besides the diagram: systems, loggers, model.
-
-    ``systems`` maps a role ("plant", "ik", "pid", ...) to the system;
-    ``loggers`` maps a signal name of ``LOGGED_SIGNALS`` to its VectorLogSink.
-    """
-
-    config: DiagramConfig
-    plant: MultibodyPlant
-    scene_graph: object
-    arm: object
-    controller_model: ControllerModel
-    q0: np.ndarray
-    systems: dict
-    loggers: dict
-    deck: object = None
-    gains: JointGains = None  # the joint PID's (Eq. 2.11-2.12)
-    effective_inertia: np.ndarray = None
-    discrete_solver: str = ""  # the plant's discrete contact approximation (e.g. "kSap")
-
-    def initialize(self, diagram: Diagram, root_context) -> None:
-        """Puts the plant at rest at q0 and the controllers in steady state there."""
-        plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
-        self.plant.SetPositions(plant_context, self.arm, self.q0)
-        self.plant.SetVelocities(plant_context, self.arm, np.zeros(NUM_JOINTS))
-        if self.deck is not None:
-            self.deck.set_state(self.plant, plant_context, self.config.ship_motion, 0.0)
-        for role in ("ik", "pid", "gravity"):
-            system = self.systems[role]
-            system.set_initial_state(system.GetMyMutableContextFromRoot(root_context), self.q0)
-        tau_hold = self.systems["gravity"].feedforward(self.q0)
-        torque_controller = self.systems["torque_controller"]
-        torque_controller.set_initial_state(
-            torque_controller.GetMyMutableContextFromRoot(root_context), tau_hold[SCREW_JOINTS]
-        )
-
-    def release(self) -> None:
-        """Lets Python free the built diagram once it is no longer used.
-
-        pydrake keeps a diagram and its systems alive together through
-        reference cycles (sets in their ``__dict__``); the Python callbacks of
-        our LeafSystems are held by their C++ side, which the garbage
-        collector cannot see, so a finished diagram is never collected and
-        each build leaks ~4 MB (drake#23930; ``benchmarks/memory_loop.py``).
-        This empties those sets and drops the handles' references to the
-        systems (``plant``, ``scene_graph``, ``arm``, ``deck``, ``systems``,
-        ``loggers`` become None or empty), so that the diagram is freed when
-        the caller drops it and its simulator. Call it only when nothing will
-        use the diagram, its context or its systems again: a system kept
-        elsewhere would outlive the C++ diagram that owns it. ``config``,
-        ``controller_model`` (a separate plant), ``q0``, ``gains`` and
-        ``effective_inertia`` stay usable.
-        """
-        roots = [self.plant, self.scene_graph, *self.systems.values(), *self.loggers.values()]
-        seen, stack = set(), [r for r in roots if r is not None]
-        while stack:
-            obj = stack.pop()
-            if id(obj) in seen:
-                continue
-            seen.add(id(obj))
-            peers = getattr(obj, "__dict__", {}).get(_REF_CYCLE_PEERS)
-            if peers:
-                stack.extend(peers)
-                peers.clear()
-        self.plant = self.scene_graph = self.arm = self.deck = None
-        self.systems, self.loggers = {}, {}
-
-    def logs(self, root_context) -> dict:
-        """signal name -> (times (n,), values (n, width)) of every logged signal."""
-        out = {}
-        for name, logger in self.loggers.items():
-            log = logger.FindLog(root_context)
-            out[name] = (log.sample_times().copy(), log.data().T.copy())
-        return out
-
-
-# The attribute in which pydrake keeps the objects a system's lifetime is tied to.
-_REF_CYCLE_PEERS = "_pydrake_internal_ref_cycle_peers"
 
 
 def _named(builder, system, name):
@@ -198,7 +88,8 @@ def build_diagram(
     ``visualization.ArmView``) that adds a 3D view; None (default) adds nothing.
     ``command_source``: a LeafSystem with JoystickRateSource's output ports
     used in its place (e.g. ``systems.live_joystick.LiveJoystickSource`` for
-    teleoperation); None: ``JoystickRateSource(config.commands)``.
+    teleoperation); None: ``JoystickRateSource(config.commands)``. Either is
+    named ``joystick``.
 
     Returns:
         (diagram, handles). Call ``handles.initialize(diagram, context)`` on a
@@ -233,13 +124,11 @@ def build_diagram(
     controller_model = ControllerModel(payload)
     inertia = controller_model.effective_inertia(q0)
     gains = _gains(config, payload_spec)
-    systems = {"plant": plant}
     faults = FaultWiring(builder, config)  # inserts only the enabled faults' blocks
 
     if command_source is None:
-        joystick = _named(builder, JoystickRateSource(config.commands), "JoystickRateSource")
-    else:
-        joystick = builder.AddSystem(command_source)
+        command_source = JoystickRateSource(config.commands)
+    joystick = _named(builder, command_source, JOYSTICK)
     ik = _named(
         builder,
         ResolvedRateIK(
@@ -309,15 +198,6 @@ def build_diagram(
         ),
         "JointFrictionPlant",
     )
-    systems.update(
-        joystick=joystick,
-        ik=ik,
-        pid=pid,
-        gravity=gravity,
-        torque_controller=torque_controller,
-        estimator=estimator,
-        friction_plant=friction_plant,
-    )
 
     # Operator -> IK -> PID.
     for port in ("cartesian_velocity", "joint_velocity", "mode"):
@@ -331,18 +211,13 @@ def build_diagram(
     builder.Connect(q_measured, pid.GetInputPort("q_measured"))
     builder.Connect(q_measured, gravity.GetInputPort("q_measured"))
     builder.Connect(plant.get_state_output_port(arm), friction_plant.GetInputPort("joint_state"))
-    systems["plant_state"] = plant
 
-    # Base sensors: the deck's, or an upright fixed base.
+    # Base sensors: the deck's, or those of an upright fixed base.
     if deck is not None:
-        base_sensors = connect_ship_motion(builder, plant, deck, config.ship_motion, name="ShipMotionDriver")
-        tilt, accel = base_sensors.GetOutputPort("base_tilt"), base_sensors.GetOutputPort("base_acceleration")
+        base = connect_ship_motion(builder, plant, deck, config.ship_motion, name=BASE_MOTION)
     else:
-        tilt_source = _named(builder, ConstantVectorSource(np.zeros(2)), "fixed_base_tilt")
-        accel_source = _named(builder, ConstantVectorSource(np.zeros(3)), "fixed_base_acceleration")
-        tilt, accel = tilt_source.get_output_port(), accel_source.get_output_port()
-        base_sensors = None
-    tilt_read, accel_read = faults.base_sensors(tilt, accel)
+        base = _named(builder, FixedBase(), BASE_MOTION)
+    tilt_read, accel_read = faults.base_sensors(base.GetOutputPort("base_tilt"), base.GetOutputPort("base_acceleration"))
     builder.Connect(tilt_read, gravity.GetInputPort("base_tilt"))
     builder.Connect(accel_read, gravity.GetInputPort("base_acceleration"))
 
@@ -365,7 +240,6 @@ def build_diagram(
         to_six = _named(builder, MatrixGain(pad), "friction_estimate_to_joints")
         builder.Connect(estimator.GetOutputPort("friction_estimate"), to_six.get_input_port())
         builder.Connect(to_six.get_output_port(), tau_sum.get_input_port(2))
-    systems["tau_sum"] = tau_sum
 
     # Joints 1-3 through the torque loops, joints 4-6 direct to their motors.
     desired_split = _named(builder, Demultiplexer([3, 3]), "split_tau_desired")
@@ -374,7 +248,6 @@ def build_diagram(
     motor_mux = _named(builder, Multiplexer([3, 3]), "tau_motor_mux")
     builder.Connect(torque_controller.GetOutputPort("tau_motor"), motor_mux.get_input_port(0))
     builder.Connect(desired_split.get_output_port(1), motor_mux.get_input_port(1))
-    systems["motor_mux"] = motor_mux
     builder.Connect(motor_mux.get_output_port(), friction_plant.GetInputPort("tau_motor"))
     load_cells = faults.load_cells(
         friction_plant.GetOutputPort("load_cell_force"), torque_controller.GetOutputPort("tau_motor"),
@@ -395,34 +268,18 @@ def build_diagram(
             builder.Connect(v_split.get_output_port(1), fitted.GetInputPort("v_measured"))
             builder.Connect(desired_split.get_output_port(1), fitted.GetInputPort("tau_motor"))
             builder.Connect(fitted.get_output_port(), estimator.GetInputPort("friction_feedforward"))
-        systems["contact_schedule"] = schedule
-    monitor = attach_runaway_monitor(builder, config, systems, arm, controller_model)
-    if monitor is not None:
-        systems["runaway_monitor"] = monitor
+    attach_runaway_monitor(builder, config, arm, controller_model)
 
     if visualization is not None:
-        systems.update(visualization.add_to_builder(
-            builder, plant, scene_graph, arm, controller_model, systems, ship=deck is not None))
+        visualization.add_to_builder(builder, plant, scene_graph, arm, controller_model,
+                                     {system.get_name(): system for system in builder.GetSystems()},
+                                     ship=deck is not None)
 
-    # Logging.
     loggers = {}
-    for name, (role, port_name, _, _) in (LOGGED_SIGNALS.items() if logging else ()):
-        if role == "base_sensors":
-            port = tilt if name == "base_tilt" else accel
-        elif role == "plant_state":
-            port = plant.get_state_output_port(arm)
-        elif port_name is None:
-            port = systems[role].get_output_port(0)
-        else:
-            port = systems[role].GetOutputPort(port_name)
-        logger = LogVectorOutput(port, builder, config.log_period_s)
-        logger.set_name(f"log_{name}")
-        loggers[name] = logger
     if logging:
+        loggers = add_loggers(builder, config.log_period_s)
         loggers.update(faults.add_loggers())
-    systems.update(faults.systems)
-    if base_sensors is not None:
-        systems["ship_motion"] = base_sensors
+    systems = {system.get_name(): system for system in builder.GetSystems()}
 
     diagram = builder.Build()
     diagram.set_name("shipcrane_position_control")

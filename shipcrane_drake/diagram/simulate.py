@@ -5,7 +5,9 @@
 cleanly with what was computed so far), then returns a ``SimulationResult``
 whose ``signals`` map each logged signal to (times, values). A run stopped
 early (the RunawayMonitor's checks, Ctrl-C, a Drake error in a step) has
-``completed`` False and a ``stop`` record (runaway.RunStop).
+``completed`` False and a ``stop`` record (systems.runaway_monitor.RunStop).
+``run_diagram`` does the advancing for a diagram already built; every run
+state lives in the Simulator's new Context, so a diagram may be run again.
 """
 
 import dataclasses
@@ -16,11 +18,14 @@ from typing import Callable, Optional
 import numpy as np
 from pydrake.systems.analysis import Simulator, SimulatorStatus
 
-from shipcrane_drake.config.diagram_config import DiagramConfig
-from shipcrane_drake.errors import ConfigError
-from shipcrane_drake.diagram.builder import LOGGED_SIGNALS, DiagramHandles, build_diagram
 from shipcrane_drake.checks.config_checks import MAX_SIMULATED_S
-from shipcrane_drake.config.runaway import RunStop, interrupted_stop, solver_failure_stop
+from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.diagram.builder import build_diagram
+from shipcrane_drake.diagram.handles import DiagramHandles
+from shipcrane_drake.diagram.logged_signals import LOGGED_SIGNALS
+from shipcrane_drake.diagram.runaway_guard import MONITOR_NAME
+from shipcrane_drake.errors import ConfigError
+from shipcrane_drake.systems.runaway_monitor import RunStop, interrupted_stop, solver_failure_stop
 
 ProgressCallback = Callable[[float, float, float], None]  # (sim time, end time, wall s)
 
@@ -85,35 +90,9 @@ def simulate(
                 or not 0 < value <= MAX_SIMULATED_S:
             raise ConfigError([f"{name}: {value!r} must be a number in (0, {MAX_SIMULATED_S:g}] s"])
     diagram, handles = build_diagram(config, visualization=visualization)
-    simulator = Simulator(diagram)
-    simulator.set_target_realtime_rate(realtime_rate)
-    context = simulator.get_mutable_context()
-    handles.initialize(diagram, context)
-    monitor = handles.systems.get("runaway_monitor")
-    if monitor is not None:
-        monitor.reset()
-    simulator.Initialize()
-    t_end = end_time(config, duration_s)
-    stop = None
-    start = time.perf_counter()
-    try:
-        t = 0.0
-        while t < t_end - 1e-12:
-            t = min(t + chunk_s, t_end)
-            status = simulator.AdvanceTo(t)
-            if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-                stop = monitor.stop if monitor is not None and monitor.stop is not None else RunStop(
-                    "solver_failure", context.get_time(), message=status.FormatMessage())
-                break
-            if progress is not None:
-                progress(t, t_end, time.perf_counter() - start)
-    except KeyboardInterrupt:
-        stop = interrupted_stop(context.get_time())
-    except (RuntimeError, SystemExit) as error:
-        # Drake's own failures: a diverged contact solve (RuntimeError), a
-        # non-finite position reaching a model (its DRAKE_DEMAND: SystemExit).
-        stop = solver_failure_stop(context.get_time(), error)
-    wall = time.perf_counter() - start
+    simulator, stop, wall = run_diagram(diagram, handles, end_time(config, duration_s), progress=progress,
+                                        chunk_s=chunk_s, realtime_rate=realtime_rate)
+    context = simulator.get_context()
     completed, reason = stop is None, "" if stop is None else stop.message
     result = SimulationResult(
         config=config,
@@ -132,6 +111,44 @@ def simulate(
             visualization.detach()
         handles.release()
     return result
+
+
+def run_diagram(diagram, handles: DiagramHandles, t_end: float, progress: Optional[ProgressCallback] = None,
+                chunk_s: float = 1.0, realtime_rate: float = 0.0):
+    """Simulates a built diagram from a new context to ``t_end``: (simulator, stop or None, wall s).
+
+    The context (``simulator.get_context()``, holding the logs) is initialized
+    by ``handles.initialize``; the stop is the RunawayMonitor's (computed from
+    the context it stopped the run at), Ctrl-C's or a Drake error's, None for
+    a run that reached ``t_end``.
+    """
+    simulator = Simulator(diagram)
+    simulator.set_target_realtime_rate(realtime_rate)
+    context = simulator.get_mutable_context()
+    handles.initialize(diagram, context)
+    monitor = handles.systems.get(MONITOR_NAME)
+    simulator.Initialize()
+    stop = None
+    start = time.perf_counter()
+    try:
+        t = 0.0
+        while t < t_end - 1e-12:
+            t = min(t + chunk_s, t_end)
+            status = simulator.AdvanceTo(t)
+            if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+                recorded = None if monitor is None else monitor.stop(context)
+                stop = recorded if recorded is not None else RunStop(
+                    "solver_failure", context.get_time(), message=status.FormatMessage())
+                break
+            if progress is not None:
+                progress(t, t_end, time.perf_counter() - start)
+    except KeyboardInterrupt:
+        stop = interrupted_stop(context.get_time())
+    except (RuntimeError, SystemExit) as error:
+        # Drake's own failures: a diverged contact solve (RuntimeError), a
+        # non-finite position reaching a model (its DRAKE_DEMAND: SystemExit).
+        stop = solver_failure_stop(context.get_time(), error)
+    return simulator, stop, time.perf_counter() - start
 
 
 def end_effector_poses(handles: DiagramHandles, q_samples: np.ndarray):

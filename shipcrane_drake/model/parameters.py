@@ -436,6 +436,28 @@ def ship_motion_parameters() -> ShipMotionParameters:
 
 
 # --------------------------------------------------------------------------
+# Actuator limits and runaway bounds (data/actuator_limits.yaml): ours, the
+# thesis gives none (docs/model.md, "Runaway stops")
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class ActuatorLimits:
+    """data/actuator_limits.yaml (our choices; see that file and docs/model.md)."""
+
+    motor_torque_limits: List[float] = field(default_factory=list)
+    tracking_error_limit_m: float = 0.0
+    joint_error_limit_deg: float = 0.0
+    joint_error_limit_m: float = 0.0
+    joint_limit_tolerance_deg: float = 0.0
+    joint_limit_tolerance_m: float = 0.0
+
+
+@functools.lru_cache(maxsize=None)
+def actuator_limits() -> ActuatorLimits:
+    """The actuators' command limits and the runaway checks' default bounds."""
+    return _load(ActuatorLimits, "actuator_limits.yaml")
+
+
+# --------------------------------------------------------------------------
 # Chapter 4's targets and results (data/thesis_results.yaml)
 # --------------------------------------------------------------------------
 @dataclasses.dataclass

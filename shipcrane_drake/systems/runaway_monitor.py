@@ -1,22 +1,96 @@
-"""RunawayMonitor: stops a diverging run and records when, where and why."""
+"""RunawayMonitor: stops a diverging run and records when, where and why (RunStop).
+
+Not a thesis block: a guard around the simulated system (config/runaway.py
+holds its bounds, diagram/runaway_guard.py adds it to the diagram,
+docs/model.md "Runaway stops" explains the checks). ``simulate`` turns what it
+records, or Ctrl-C (:func:`interrupted_stop`) or a Drake error during a step
+(:func:`solver_failure_stop`), into the run's :class:`RunStop`.
+"""
+
+import dataclasses
+from typing import Optional
 
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from shipcrane_drake.config.runaway import ResolvedLimits, RunStop
+from shipcrane_drake.config.runaway import ResolvedLimits
+from shipcrane_drake.systems._arguments import own_context
+
+
+@dataclasses.dataclass
+class RunStop:
+    """Why a run ended before its end time.
+
+    Attributes:
+        reason: one of ``config.runaway.STOP_REASONS``.
+        time_s: simulated time of the check that found it (the crossing was
+            within one ``check_period_s`` before), or of the interruption.
+        joint: the joint (1-6) concerned, None for the end-effector or none.
+        signal: the logged signal checked (e.g. "tau_motor"), or "".
+        value, limit, unit: the offending value and its bound (signed value;
+            the bound is on its magnitude, or a range end for joint_limit).
+        message: one human-readable line.
+    """
+
+    reason: str
+    time_s: float
+    joint: Optional[int] = None
+    signal: str = ""
+    value: Optional[float] = None
+    limit: Optional[float] = None
+    unit: str = ""
+    message: str = ""
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @property
+    def where(self) -> str:
+        if self.joint is not None:
+            return f"joint {self.joint}"
+        return "end-effector" if self.reason == "tracking_error" else (self.signal or "-")
+
+
+def interrupted_stop(time_s: float) -> RunStop:
+    return RunStop("interrupted", float(time_s), message=f"interrupted (Ctrl-C) at t = {time_s:.3f} s")
+
+
+def solver_failure_stop(time_s: float, error: Exception) -> RunStop:
+    text = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+    return RunStop(
+        "solver_failure", float(time_s), signal="plant",
+        message=f"the simulation failed at t = {time_s:.3f} s: {text}",
+    )
+
 
 TRACKING_CHECK_PERIOD_S = 0.05  # the end-effector distance check, s
+
+
+def event_due(t: float, period_s: float) -> bool:
+    """Whether a periodic event of ``period_s`` (offset 0) fires at ``t``.
+
+    Drake schedules it at exactly k * period_s (``GetNextSampleTime``), the
+    time the Simulator then sets; checked against the events' own times
+    (tests/test_runaway.py).
+    """
+    return round(t / period_s) * period_s == t
 
 
 class RunawayMonitor(LeafSystem):
     """Checks the run every ``check_period_s``; requests termination on a runaway.
 
-    Not a thesis block: a guard around the simulated system (runaway.py,
-    docs/model.md "Runaway stops"). A periodic publish event (no state, no
-    output, nothing computed between checks) evaluates its inputs and, on the
-    first violated bound, stores a :class:`RunStop` in ``self.stop`` and
+    Not a thesis block: a guard around the simulated system (module
+    docstring). A periodic publish event (no state, no output, nothing
+    computed between checks) evaluates the inputs and, on a violated bound,
     returns ``EventStatus.ReachedTermination``, which makes
-    ``Simulator.AdvanceTo`` return early. Checked in this order:
+    ``Simulator.AdvanceTo`` return early, at the end of the step that reached
+    the check's instant, before any block updates on what it saw. The
+    monitor keeps no record of its own (nothing to reset between runs): the
+    :class:`RunStop` is a function of the Context, :meth:`stop`, computed by
+    the same checks as the events. (A publish cannot write state; an
+    unrestricted update, which could, runs in the same phase as the discrete
+    MultibodyPlant's own step, so the plant would step on a NaN command
+    before the check stopped it.) Checked in this order:
     non-finite values, joint range (Table A.1 +- tolerance), actuator
     command, |a-hat| (joints 4-6; if ``check_estimator``), end-effector
     distance from the commanded path (controller's kinematics, as the IK's
@@ -47,7 +121,6 @@ class RunawayMonitor(LeafSystem):
         self.model = controller_model
         self.check_estimator = bool(check_estimator)
         self.in_contact = in_contact
-        self.stop = None
         self._ports = {
             name: self.DeclareVectorInputPort(name, size)
             for name, size in (("joint_state", 12), ("q_desired", 6), ("x_reference", 12),
@@ -62,15 +135,30 @@ class RunawayMonitor(LeafSystem):
         self._high = np.concatenate([self.upper + limits.joint_limit_tolerance, limits.motor_torque,
                                      estimator_bound, limits.joint_error])
         self._tracking_squared = limits.tracking_error_m ** 2
+        self.check_period_s = float(check_period_s)
         self.DeclarePeriodicPublishEvent(check_period_s, 0.0, self._check)
         # The end-effector's distance needs forward kinematics (~10 us): checked
         # less often; a path error grows over tenths of a second, not steps.
         self.tracking_period_s = max(check_period_s, TRACKING_CHECK_PERIOD_S)
-        if np.isfinite(limits.tracking_error_m):
+        self._tracking = bool(np.isfinite(limits.tracking_error_m))
+        if self._tracking:
             self.DeclarePeriodicPublishEvent(self.tracking_period_s, 0.0, self._check_tracking)
 
-    def reset(self) -> None:
-        self.stop = None
+    def stop(self, context) -> Optional[RunStop]:
+        """The stop that the checks due at ``context``'s time find there, or None.
+
+        Once ``Simulator.AdvanceTo`` returned at this monitor's request, this is
+        why (the context is the one the checks saw). ``context``: this
+        system's or a root context. Where both checks are due and both find a
+        bound violated, the end-effector check's record is the one returned.
+        """
+        context = own_context(self, context)
+        t = context.get_time()
+        stop = self._basic_stop(context) if event_due(t, self.check_period_s) else None
+        if self._tracking and event_due(t, self.tracking_period_s):
+            tracking = self._tracking_stop(context)
+            stop = stop if tracking is None else tracking
+        return stop
 
     # ------------------------------------------------------------------
     def _unit(self, joint_index: int) -> str:
@@ -82,29 +170,34 @@ class RunawayMonitor(LeafSystem):
         return f"{np.rad2deg(value):.4g} deg"
 
     def _check(self, context):
+        return self._terminate(self._basic_stop(context))
+
+    def _check_tracking(self, context):
+        return self._terminate(self._tracking_stop(context))
+
+    def _terminate(self, stop):
+        return EventStatus.DidNothing() if stop is None else EventStatus.ReachedTermination(self, stop.message)
+
+    def _basic_stop(self, context):
+        """The every-period check: a fast bounds test, then find_stop (no end-effector distance) on a failure."""
         ports = self._ports
-        state = ports["joint_state"].Eval(context)
+        joint_state = ports["joint_state"].Eval(context)
         x_reference = ports["x_reference"].Eval(context)
-        q = state[:6]
+        q = joint_state[:6]
         x = np.concatenate([q, np.abs(ports["tau_motor"].Eval(context)),
                             np.abs(ports["friction_magnitude"].Eval(context)),
                             np.abs(ports["q_desired"].Eval(context) - q)])
-        if np.isfinite(state.sum() + x_reference.sum()) and ((x >= self._low) & (x <= self._high)).all():
-            return EventStatus.DidNothing()
-        return self._stop_with(self.find_stop(context, tracking=False))
+        if np.isfinite(joint_state.sum() + x_reference.sum()) and ((x >= self._low) & (x <= self._high)).all():
+            return None
+        return self.find_stop(context, tracking=False)
 
-    def _check_tracking(self, context):
+    def _tracking_stop(self, context):
+        """The end-effector distance check, then find_stop on a failure."""
         q = self._ports["joint_state"].Eval(context)[:6]
         error = self.model.end_effector_pose(q).translation() - self._ports["x_reference"].Eval(context)[:3]
         if error @ error <= self._tracking_squared:  # NaN fails it: find_stop names it
-            return EventStatus.DidNothing()
-        return self._stop_with(self.find_stop(context))
-
-    def _stop_with(self, stop):
-        if stop is None:
-            return EventStatus.DidNothing()
-        self.stop = stop
-        return EventStatus.ReachedTermination(self, stop.message)
+            return None
+        return self.find_stop(context)
 
     def find_stop(self, context, tracking: bool = True):
         """The first violated bound at this context, as a RunStop (or None).

@@ -3,6 +3,7 @@
 The deck (``model/ship_deck.py``) follows the sinusoids of
 ``model/ship_frames.py``; this block feeds it its desired state and measures
 what the base's sensors read (inclinometers, accelerometers) from the plant.
+:class:`FixedBase` gives the same sensor ports for a base welded to the world.
 
 Sensor outputs of :class:`ShipMotionDriver` (measured from the plant, not the
 commanded values):
@@ -166,3 +167,25 @@ class BaseAccelerometers(LeafSystem):
         g_B = -self._g * np.array([-math.sin(pitch), cp * math.sin(roll), cp * math.cos(roll)])
         output.SetFromVector(g_B - self._base_acceleration(context))
 
+
+
+class FixedBase(Diagram):
+    """:class:`ShipMotionDriver`'s counterpart for a base welded to the world.
+
+    An upright base that does not move: its inclinometers and accelerometers
+    (Sec. 3.3) read zero, on the same two ports as the driver's. Two C++
+    constant sources, computed once, not every step. No inputs.
+
+    Output ports:
+        ``base_tilt`` (2): [pitch, roll] = 0, rad.
+        ``base_acceleration`` (3): 0, m/s^2.
+    """
+
+    def __init__(self):
+        super().__init__()
+        builder = DiagramBuilder()
+        inclinometers = builder.AddNamedSystem("inclinometers", ConstantVectorSource(np.zeros(2)))
+        accelerometers = builder.AddNamedSystem("accelerometers", ConstantVectorSource(np.zeros(3)))
+        builder.ExportOutput(inclinometers.get_output_port(), "base_tilt")
+        builder.ExportOutput(accelerometers.get_output_port(), "base_acceleration")
+        builder.BuildInto(self)

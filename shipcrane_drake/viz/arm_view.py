@@ -207,7 +207,7 @@ class ArmView:
 
     def add_to_builder(self, builder, plant, scene_graph, arm, controller_model, systems: dict,
                        ship: bool = False) -> dict:
-        """Adds the viewer's systems; returns them by role (for ``handles.systems``)."""
+        """Adds the viewer's systems (``systems``: the diagram's, by name); returns the added ones by role."""
         self.meshcat.Delete()
         params = MeshcatVisualizerParams(role=Role.kIllustration, publish_period=self.publish_period_s,
                                          prefix=VISUALIZER_PREFIX)
@@ -222,8 +222,8 @@ class ArmView:
         self.tracer = builder.AddSystem(tracer)
         builder.Connect(plant.get_body_poses_output_port(), tracer.GetInputPort("body_poses"))
         builder.Connect(plant.get_state_output_port(arm), tracer.GetInputPort("joint_state"))
-        builder.Connect(systems["ik"].GetOutputPort("x_reference"), tracer.GetInputPort("x_reference"))
-        builder.Connect(systems["ik"].GetOutputPort("status"), tracer.GetInputPort("ik_status"))
+        builder.Connect(systems["ResolvedRateIK"].GetOutputPort("x_reference"), tracer.GetInputPort("x_reference"))
+        builder.Connect(systems["ResolvedRateIK"].GetOutputPort("status"), tracer.GetInputPort("ik_status"))
         set_default_camera(self.meshcat, ship)
         return {"meshcat_visualizer": self.visualizer, "path_tracer": self.tracer}
 

@@ -228,7 +228,7 @@ class TeleopView(ArmView):
         monitor = IkStatusMonitor(self.panel)
         monitor.set_name("IkStatusMonitor")
         self.monitor = builder.AddSystem(monitor)
-        builder.Connect(systems["ik"].GetOutputPort("status"), monitor.GetInputPort("ik_status"))
+        builder.Connect(systems["ResolvedRateIK"].GetOutputPort("status"), monitor.GetInputPort("ik_status"))
         added["ik_status_monitor"] = self.monitor
         return added
 
@@ -281,7 +281,6 @@ def run_teleop(
     if on_start is not None:
         on_start(panel)
     source = LiveJoystickSource(panel.command, poll_period_s=POLL_PERIOD_S)
-    source.set_name("LiveJoystickSource")
     view = TeleopView(meshcat, panel)
     diagram, handles = build_diagram(config, visualization=view, command_source=source)
     simulator = Simulator(diagram)

@@ -1,0 +1,41 @@
+"""attach_runaway_monitor: the RunawayMonitor wired into build_diagram's diagram."""
+
+from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.systems.runaway_monitor import RunawayMonitor
+
+MONITOR_NAME = "RunawayMonitor"
+
+
+def attach_runaway_monitor(builder, config, arm, controller_model):
+    """Adds a RunawayMonitor to ``builder`` when ``config.runaway.enabled``; returns it or None.
+
+    Reads the systems it watches from ``builder`` by name: ``plant`` (the
+    arm's state), ``ResolvedRateIK`` (q_desired, x_reference),
+    ``tau_motor_mux`` (the actuator commands), ``FriedlandParkEstimator``
+    (a-hat) and, when present, ``ContactModeSchedule`` (an estimator windup in
+    contact says so).
+    """
+    limits = config.runaway
+    if limits is None or not limits.enabled:
+        return None
+    params = manipulator_parameters()
+    schedule = (builder.GetSubsystemByName("ContactModeSchedule")
+                if builder.HasSubsystemNamed("ContactModeSchedule") else None)
+    monitor = builder.AddNamedSystem(MONITOR_NAME, RunawayMonitor(
+        limits.resolved(),
+        lower=params.joint_lower_limits(),
+        upper=params.joint_upper_limits(),
+        prismatic=params.is_prismatic(),
+        controller_model=controller_model,
+        check_period_s=limits.check_period_s,
+        check_estimator=config.friction_compensation,
+        in_contact=None if schedule is None else schedule.in_contact,
+    ))
+    plant, ik = builder.GetSubsystemByName("plant"), builder.GetSubsystemByName("ResolvedRateIK")
+    builder.Connect(plant.get_state_output_port(arm), monitor.GetInputPort("joint_state"))
+    builder.Connect(ik.GetOutputPort("q_desired"), monitor.GetInputPort("q_desired"))
+    builder.Connect(ik.GetOutputPort("x_reference"), monitor.GetInputPort("x_reference"))
+    builder.Connect(builder.GetSubsystemByName("tau_motor_mux").get_output_port(0), monitor.GetInputPort("tau_motor"))
+    builder.Connect(builder.GetSubsystemByName("FriedlandParkEstimator").GetOutputPort("friction_magnitude"),
+                    monitor.GetInputPort("friction_magnitude"))
+    return monitor
