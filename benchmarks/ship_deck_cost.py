@@ -4,10 +4,12 @@
 (b) the same arm welded to the PD-driven deck of ``shipcrane_drake.model.ship_deck``,
     driven by ``thesis_ship_motion()`` (Tables 4.6-4.7).
 
-Both hold pose A the same way: stiff PD-controlled arm actuators (SAP, so (a)
-uses SAP too) plus the Eq. 3.4 holding torque computed from ``gravity_in_base``
-(a constant upright field in (a), ``ShipMotionDriver``'s in (b)), so the difference is
-the deck's five joints, their implicit PD terms and the driver.
+Both hold pose A the same way (``diagram.ship_wiring.build_held_arm``, the
+rig of tests/test_ship_motion.py): stiff PD-controlled arm actuators (SAP, so
+(a) uses SAP too) plus the Eq. 3.4 holding torque computed from the base's
+field (upright gravity in (a), ``ShipMotionDriver``'s ``gravity_in_base`` in
+(b)), so the difference is the deck's five joints, their implicit PD terms
+and the driver.
 
 Usage: .venv/bin/python benchmarks/ship_deck_cost.py [--seconds 10] [--repeats 3]
 """
@@ -16,70 +18,21 @@ import argparse
 import time
 
 import numpy as np
-from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
-from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource
 
-from shipcrane_drake import add_manipulator
-from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
-from shipcrane_drake.model.ship_deck import add_ship_deck
+from shipcrane_drake.diagram.ship_wiring import build_held_arm
 from shipcrane_drake.model.ship_frames import thesis_ship_motion
-from shipcrane_drake.model.parameters import manipulator_parameters
 
 TIME_STEP = 1e-3
 PAYLOAD = "heavy"
 ARM_KP, ARM_KD = 1e8, 1e6  # benchmark fixture: holds the arm still
 
 
-class Eq34Holding(LeafSystem):
-    """tau = -Gf(q_A) gravity_in_base (Eq. 3.4 at a fixed pose; Gf computed once)."""
-
-    def __init__(self, q):
-        super().__init__()
-        plant = MultibodyPlant(0.0)
-        add_manipulator(plant, PAYLOAD)
-        plant.Finalize()
-        context = plant.CreateDefaultContext()
-        plant.SetPositions(context, q)
-        columns = []
-        for axis in np.eye(3):
-            plant.mutable_gravity_field().set_gravity_vector(axis)
-            columns.append(plant.CalcGravityGeneralizedForces(context))
-        self._G = np.array(columns).T
-        self._field = self.DeclareVectorInputPort("gravity_in_base", 3)
-        self.DeclareVectorOutputPort("tau", 6, self._calc)
-
-    def _calc(self, context, output):
-        output.SetFromVector(-self._G @ self._field.Eval(context))
-
-
 def build(moving: bool):
     spec = thesis_ship_motion()
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(TIME_STEP))
-    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
-    deck = add_ship_deck(plant) if moving else None
-    arm = add_manipulator(plant, PAYLOAD, base_parent_frame=deck.base_frame if deck else None)
-    for i in range(plant.num_actuators()):
-        actuator = plant.get_joint_actuator(JointActuatorIndex(i))
-        if actuator.model_instance() == arm:
-            actuator.set_controller_gains(PdControllerGains(p=ARM_KP, d=ARM_KD))
-    plant.Finalize()
-    q_A = manipulator_parameters().pose("A")
-    hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q_A, np.zeros(6)])))
-    builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(arm))
-    if moving:
-        field = connect_ship_motion(builder, plant, deck, spec).GetOutputPort("gravity_in_base")
-    else:  # a fixed, upright base: the field is gravity
-        upright = [0.0, 0.0, -manipulator_parameters().gravity_m_s2]
-        field = builder.AddSystem(ConstantVectorSource(upright)).get_output_port()
-    compensator = builder.AddSystem(Eq34Holding(q_A))
-    builder.Connect(field, compensator.get_input_port())
-    builder.Connect(compensator.get_output_port(), plant.get_actuation_input_port(arm))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
+    rig = build_held_arm(spec if moving else None, PAYLOAD, TIME_STEP, arm_kp=ARM_KP, arm_kd=ARM_KD)
+    plant, deck, arm, q_A = rig.plant, rig.deck, rig.arm, rig.q
+    simulator = Simulator(rig.builder.Build())
     plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     plant.SetPositions(plant_context, arm, q_A)
     if moving:

@@ -22,3 +22,11 @@ def params():
 @pytest.fixture
 def rng():
     return np.random.default_rng(20050408)  # the thesis's signature date
+
+
+@pytest.fixture(scope="session")
+def meshcat():
+    """One Meshcat server (localhost) for every test that draws."""
+    from shipcrane_drake.viz.arm_view import start_meshcat  # deferred: only the drawing tests start a server
+
+    return start_meshcat()

@@ -48,6 +48,14 @@ class SampledSource(LeafSystem):
         output.SetFromVector(np.atleast_1d(self._f(int(round(context.get_time() / T)))))
 
 
+def connect_contact_mode(builder, block, contact=None, feedforward=None):
+    """Feeds ``block``'s contact-mode inputs (Sec. 3.7) from sampled functions of k, if given."""
+    for port, size, function in (("contact_mode", 1, contact), ("friction_feedforward", 3, feedforward)):
+        if function is not None:
+            source = builder.AddSystem(SampledSource(size, function))
+            builder.Connect(source.get_output_port(), block.GetInputPort(port))
+
+
 class LoadCellRig(LeafSystem):
     """Motor + transmission + load cell of Fig. 3.5: F = rho (tau_motor - f).
 
@@ -318,13 +326,7 @@ def run_torque_loop(u_motor, friction, steps, *, discrete_rig=False, delay=1,
     builder.Connect(desired.get_output_port(), controller.GetInputPort("tau_desired"))
     builder.Connect(controller.GetOutputPort("tau_motor"), rig.get_input_port())
     builder.Connect(rig.get_output_port(), controller.GetInputPort("load_cell_force"))
-    if contact is not None:
-        source = builder.AddSystem(SampledSource(1, contact))
-        builder.Connect(source.get_output_port(), controller.GetInputPort("contact_mode"))
-    if feedforward is not None:
-        source = builder.AddSystem(SampledSource(3, feedforward))
-        builder.Connect(source.get_output_port(),
-                        controller.GetInputPort("friction_feedforward"))
+    connect_contact_mode(builder, controller, contact, feedforward)
     loggers = [LogVectorOutput(controller.GetOutputPort(name), builder, period)
                for name in ("tau_motor", "tau_friction_measured")]
     return run(builder, loggers, steps, setup, period)
@@ -487,13 +489,7 @@ def run_fp_rig(v_desired, steps, v0, contact=None, feedforward=None, a_hat0=None
     builder.Connect(control.get_output_port(), adder.get_input_port(0))
     builder.Connect(estimator.GetOutputPort("friction_estimate"), adder.get_input_port(1))
     builder.Connect(adder.get_output_port(), joint.get_input_port())
-    if contact is not None:
-        source = builder.AddSystem(SampledSource(1, contact))
-        builder.Connect(source.get_output_port(), estimator.GetInputPort("contact_mode"))
-    if feedforward is not None:
-        source = builder.AddSystem(SampledSource(3, feedforward))
-        builder.Connect(source.get_output_port(),
-                        estimator.GetInputPort("friction_feedforward"))
+    connect_contact_mode(builder, estimator, contact, feedforward)
     loggers = [LogVectorOutput(estimator.GetOutputPort("friction_magnitude"), builder, T),
                LogVectorOutput(estimator.GetOutputPort("friction_estimate"), builder, T),
                LogVectorOutput(joint.get_output_port(), builder, T)]

@@ -13,15 +13,13 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
+from pydrake.multibody.tree import JointActuatorIndex
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
 
-from shipcrane_drake import add_manipulator
-from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
+from shipcrane_drake.diagram.ship_wiring import build_held_arm, connect_ship_motion
 from shipcrane_drake.errors import ShipMotionError
 from shipcrane_drake.model import ship_frames as frames
 from shipcrane_drake.model.ship_deck import add_ship_deck, default_deck_gains
@@ -174,58 +172,17 @@ def test_validate_accepts_zero_and_off_components():
 # --------------------------------------------------------------------------
 # Closed loop: the arm on the moving deck
 # --------------------------------------------------------------------------
-class Eq34Holding(LeafSystem):
-    """tau = -Gf(q_A) field: Eq. 3.4's holding torque at a fixed pose, fed through.
-
-    Gf is linear in the field, so its three columns are computed once on a
-    fixed-base copy of the arm. Direct feedthrough from ``gravity_in_base``.
-    """
-
-    def __init__(self, payload, q):
-        super().__init__()
-        plant = MultibodyPlant(0.0)
-        add_manipulator(plant, payload)
-        plant.Finalize()
-        context = plant.CreateDefaultContext()
-        plant.SetPositions(context, q)
-        columns = []
-        for axis in np.eye(3):
-            plant.mutable_gravity_field().set_gravity_vector(axis)
-            columns.append(plant.CalcGravityGeneralizedForces(context))
-        self._G = np.array(columns).T  # generalized force of gravity per unit field
-        self._field = self.DeclareVectorInputPort("gravity_in_base", 3)
-        self.DeclareVectorOutputPort("tau", 6, self._calc)
-
-    def _calc(self, context, output):
-        output.SetFromVector(-self._G @ self._field.Eval(context))
-
-
 def build_arm_on_deck(spec, payload="heavy", time_step=TIME_STEP):
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step))
-    deck = add_ship_deck(plant)
-    arm = add_manipulator(plant, payload, base_parent_frame=deck.base_frame,
-                          X_parent_base=RigidTransform())
-    for i in range(plant.num_actuators()):
-        actuator = plant.get_joint_actuator(JointActuatorIndex(i))
-        if actuator.model_instance() == arm:
-            actuator.set_controller_gains(PdControllerGains(p=ARM_KP, d=ARM_KD))
-    plant.Finalize()
-    q_A = manipulator_parameters().pose("A")
-    hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q_A, np.zeros(6)])))
-    builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(arm))
-    driver = connect_ship_motion(builder, plant, deck, spec)
-    compensator = builder.AddSystem(Eq34Holding(payload, q_A))
-    builder.Connect(driver.GetOutputPort("gravity_in_base"), compensator.get_input_port())
-    builder.Connect(compensator.get_output_port(), plant.get_actuation_input_port(arm))
+    rig = build_held_arm(spec, payload, time_step, arm_kp=ARM_KP, arm_kd=ARM_KD)
+    builder, plant, deck, arm, driver = rig.builder, rig.plant, rig.deck, rig.arm, rig.driver
     logs = {
         name: LogVectorOutput(driver.GetOutputPort(name), builder, time_step)
         for name in ("base_tilt", "base_acceleration", "gravity_in_base")
     }
     logs["deck"] = LogVectorOutput(plant.get_state_output_port(deck.model_instance), builder, time_step)
     logs["arm"] = LogVectorOutput(plant.get_state_output_port(arm), builder, time_step)
-    diagram = builder.Build()  # no algebraic loop: plant -> driver -> compensator -> plant
-    return diagram, plant, deck, arm, driver, logs, q_A
+    diagram = builder.Build()  # no algebraic loop: plant -> driver -> holding torque -> plant
+    return diagram, plant, deck, arm, driver, logs, rig.q
 
 
 @pytest.fixture(scope="module")

@@ -28,13 +28,9 @@ from shipcrane_drake.viz.teleop import (
     run_teleop,
     teleop_config,
 )
-from shipcrane_drake.viz.arm_view import ACTUAL_PATH, COMMANDED_PATH, REPLAY_PUBLISH_PERIOD_S, ArmView, start_meshcat
+from shipcrane_drake.viz.arm_view import ACTUAL_PATH, COMMANDED_PATH, REPLAY_PUBLISH_PERIOD_S, ArmView
 
-
-@pytest.fixture(scope="module")
-def meshcat():
-    return start_meshcat()
-
+# ``meshcat``: the Meshcat server of tests/conftest.py.
 
 def _pad(axes=(0.0, 0.0, 0.0, 0.0), buttons=()):
     values = [0.0] * 17

@@ -11,6 +11,9 @@ controller of n joints with:
   feedthrough) and the block's internal state (laid out by the block; its
   other outputs are slices of it, with the internal group as their only
   prerequisite).
+
+The torque loops and the estimators also share the optional inputs of the
+contact mode (Sec. 3.7): ``friction_feedforward`` (n) and ``contact_mode`` (1).
 """
 
 from pydrake.systems.framework import LeafSystem
@@ -22,18 +25,42 @@ class DiscreteJointController(LeafSystem):
     """Base of the digital joint controllers (see the module docstring).
 
     A subclass calls, in its ``__init__`` after ``super().__init__()`` and its
-    argument checks: :meth:`_declare_state` (before its ports), then
-    :meth:`_declare_internal_output` for each output read from the internal
-    state, ``DeclareStateOutputPort(name, self._output_index)`` for the main
-    output, and :meth:`_declare_update`; it defines
+    argument checks: :meth:`_declare_state` (before its ports), then its input
+    ports (:meth:`_declare_contact_mode_inputs` among them if it has a contact
+    mode), :meth:`_declare_internal_output` for each output read from the
+    internal state, ``DeclareStateOutputPort(name, self._output_index)`` for
+    the main output, and :meth:`_declare_update`; it defines
     ``_update(context, discrete_state)``.
     """
 
-    def _declare_state(self, num_joints: int, period_s: float, internal_size: int) -> None:
+    def _declare_state(self, num_joints: int, period_s: float, parts, flags: int) -> list:
+        """The two state groups; the internal one holds ``parts`` (their sizes, in
+        order) then ``flags`` values. Returns the parts' slices, then the flags'."""
         self._n = num_joints
         self._period = period_s
         self._output_index = self.DeclareDiscreteState(num_joints)
-        self._internal_index = self.DeclareDiscreteState(internal_size)
+        slices, start = [], 0
+        for size in list(parts) + [flags]:
+            slices.append(slice(start, start + size))
+            start += size
+        self._internal_index = self.DeclareDiscreteState(start)
+        return slices
+
+    def _declare_contact_mode_inputs(self) -> None:
+        """The contact mode's optional inputs: ``friction_feedforward`` (n), ``contact_mode`` (1)."""
+        self._feedforward = self.DeclareVectorInputPort("friction_feedforward", self._n)
+        self._contact = self.DeclareVectorInputPort("contact_mode", 1)
+        self._zeros = [0.0] * self._n
+
+    def _read_contact_mode(self, context):
+        """(feed-forward connected, its n values (zeros if not), in contact) as sampled now.
+
+        Unconnected, ``contact_mode`` means no contact; >= 0.5 means contact.
+        """
+        has_ff = self._feedforward.HasValue(context)
+        ff = self._feedforward.Eval(context).tolist() if has_ff else self._zeros
+        contact = bool(self._contact.HasValue(context) and self._contact.Eval(context)[0] >= 0.5)
+        return has_ff, ff, contact
 
     def _declare_internal_output(self, name: str, part: slice) -> None:
         """An output port of n values: the slice ``part`` of the internal state."""

@@ -154,17 +154,12 @@ class FriedlandParkEstimator(DiscreteJointController):
         # Discrete state: friction_estimate (the output group, a Drake state
         # output port) and the internal group: a_hat (n) | z (n) | v_prev (n)
         # | tau_prev (n) | offset (n) | [started, contact at the last update].
-        self._declare_state(n, period, 5 * n + 2)
-        self._a_hat_slice = slice(0, n)
-        self._z_slice = slice(n, 2 * n)
-        self._v_prev_slice = slice(2 * n, 3 * n)
-        self._tau_prev_slice = slice(3 * n, 4 * n)
-        self._offset_slice = slice(4 * n, 5 * n)
+        (self._a_hat_slice, self._z_slice, self._v_prev_slice, self._tau_prev_slice,
+         self._offset_slice, _) = self._declare_state(n, period, [n] * 5, flags=2)
 
         self._v = self.DeclareVectorInputPort("v_measured", n)
         self._tau = self.DeclareVectorInputPort("tau_pid", n)
-        self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
-        self._contact = self.DeclareVectorInputPort("contact_mode", 1)
+        self._declare_contact_mode_inputs()
         self._declare_internal_output("friction_magnitude", self._a_hat_slice)
         self.DeclareStateOutputPort("friction_estimate", self._output_index)
         self._declare_update()
@@ -174,7 +169,6 @@ class FriedlandParkEstimator(DiscreteJointController):
         self._joint_constants = tuple(zip(
             (self._inertia * self._k).tolist(), self._k.tolist(), self._mu.tolist()))
         self._decay_list = self._handover_decay.tolist()
-        self._zeros = [0.0] * n
         # Exponents of the one numpy power call per update: |v_prev|^mu,
         # |v|^mu, |v_mid|^(mu - 1).
         self._exponents = np.concatenate([self._mu, self._mu, self._mu - 1.0])
@@ -216,10 +210,7 @@ class FriedlandParkEstimator(DiscreteJointController):
 
         v = self._v.Eval(context).tolist()
         tau = self._tau.Eval(context).tolist()
-        has_ff = self._feedforward.HasValue(context)
-        ff = self._feedforward.Eval(context).tolist() if has_ff else self._zeros
-        contact = bool(self._contact.HasValue(context)
-                       and self._contact.Eval(context)[0] >= 0.5)
+        has_ff, ff, contact = self._read_contact_mode(context)
         sign = [_sign(vj) for vj in v]
 
         if not contact:

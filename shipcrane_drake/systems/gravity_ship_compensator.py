@@ -1,11 +1,16 @@
-"""GravityShipCompensator: gravity and ship-motion feed-forward, Eq. 3.2-3.4."""
+"""GravityShipCompensator: gravity and ship-motion feed-forward, Eq. 3.2-3.4.
+
+Also :class:`FixedPoseHolding`, the same holding torque at one fixed pose (a rig).
+"""
 
 import math
 
 import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
 from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.model.manipulator import add_manipulator
 from shipcrane_drake.model.ship_frames import R_BW
 
 
@@ -111,3 +116,37 @@ class GravityShipCompensator(LeafSystem):
             tau = -self.model.gravity_matrix(q) @ field
             self._tau_memo = (key, tau)
         discrete_state.set_value(self._state, tau)
+
+
+class FixedPoseHolding(LeafSystem):
+    """Eq. 3.4's holding torque at one fixed pose, fed through: tau = -G_f(q) field.
+
+    G_f is linear in the field (the gravity vector in base coordinates), so
+    its three columns are computed once, on a fixed-base copy of the arm and
+    ``payload`` at ``q``. Not a thesis block: the rig that holds the arm still
+    on the moving deck, so that the deck's motion and the base's sensors can
+    be measured (``diagram.ship_wiring.build_held_arm``).
+
+    Input port:
+        gravity_in_base (3): the field in base coordinates, m/s^2.
+    Output port (direct feedthrough):
+        tau (6): N m (N, joint 3).
+    """
+
+    def __init__(self, payload, q):
+        super().__init__()
+        plant = MultibodyPlant(0.0)
+        add_manipulator(plant, payload)
+        plant.Finalize()
+        context = plant.CreateDefaultContext()
+        plant.SetPositions(context, q)
+        columns = []
+        for axis in np.eye(3):
+            plant.mutable_gravity_field().set_gravity_vector(axis)
+            columns.append(plant.CalcGravityGeneralizedForces(context))
+        self._G = np.array(columns).T  # generalized force of gravity per unit field
+        self._field = self.DeclareVectorInputPort("gravity_in_base", 3)
+        self.DeclareVectorOutputPort("tau", 6, self._calc)
+
+    def _calc(self, context, output):
+        output.SetFromVector(-self._G @ self._field.Eval(context))

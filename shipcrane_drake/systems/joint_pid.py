@@ -97,15 +97,12 @@ class JointPidController(DiscreteJointController):
         self._phi = math.exp(-self._pole * period_s)
 
         # Discrete state: tau_pid (the output group, a Drake state output
-        # port) and the internal group, laid out below (one read and two
-        # writes per update).
-        self._declare_state(n, period_s, 5 * n + 1)
-        self._vd_slice = slice(0, n)
-        self._vm_slice = slice(n, 2 * n)
-        self._qd_prev_slice = slice(2 * n, 3 * n)
-        self._qm_prev_slice = slice(3 * n, 4 * n)
-        self._integral_slice = slice(4 * n, 5 * n)
-        self._started_offset = 5 * n  # 0: no sample taken yet
+        # port) and the internal group (one read and two writes per update).
+        # internal: vd (n) | vm (n) | qd_prev (n) | qm_prev (n) | integral (n) |
+        # started (0: no sample taken yet).
+        (self._vd_slice, self._vm_slice, self._qd_prev_slice, self._qm_prev_slice,
+         self._integral_slice, started) = self._declare_state(n, period_s, [n] * 5, flags=1)
+        self._started_offset = started.start
 
         self._q_desired = self.DeclareVectorInputPort("q_desired", n)
         self._q_measured = self.DeclareVectorInputPort("q_measured", n)

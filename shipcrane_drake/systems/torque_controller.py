@@ -171,18 +171,12 @@ class TorqueController(DiscreteJointController):
         # history (n d, newest first) | previous tau_d / N (n) | hand-over
         # offset (n) | [number of valid history samples, contact mode at the
         # last update, started].
-        self._declare_state(n, period_s, n * (4 + d) + 3)
-        self._friction_slice = slice(0, n)
-        self._integral_slice = slice(n, 2 * n)
-        self._history_slice = slice(2 * n, (2 + d) * n)
-        self._tau_dm_prev_slice = slice((2 + d) * n, (3 + d) * n)
-        self._offset_slice = slice((3 + d) * n, (4 + d) * n)
-        self._flags_slice = slice((4 + d) * n, (4 + d) * n + 3)
+        (self._friction_slice, self._integral_slice, self._history_slice, self._tau_dm_prev_slice,
+         self._offset_slice, self._flags_slice) = self._declare_state(n, period_s, [n, n, n * d, n, n], flags=3)
 
         self._tau_desired = self.DeclareVectorInputPort("tau_desired", n)
         self._load_cell = self.DeclareVectorInputPort("load_cell_force", n)
-        self._feedforward = self.DeclareVectorInputPort("friction_feedforward", n)
-        self._contact = self.DeclareVectorInputPort("contact_mode", 1)
+        self._declare_contact_mode_inputs()
         self.DeclareStateOutputPort("tau_motor", self._output_index)
         self._declare_internal_output("tau_friction_measured", self._friction_slice)
         self._declare_update()
@@ -196,7 +190,6 @@ class TorqueController(DiscreteJointController):
         self._kp_list = self._kp.tolist()
         self._ki_positive = (self._ki > 0).tolist()
         self._decay_list = self._handover_decay.tolist()
-        self._zeros = [0.0] * n
 
     # ---- properties -------------------------------------------------------
     @property
@@ -262,10 +255,7 @@ class TorqueController(DiscreteJointController):
             friction = [h - f / rho for h, f, rho in zip(oldest, load_cell, self._screw_ratio_list)]
         else:
             friction = self._zeros
-        has_ff = self._feedforward.HasValue(context)
-        ff = self._feedforward.Eval(context).tolist() if has_ff else self._zeros
-        contact = bool(self._contact.HasValue(context)
-                       and self._contact.Eval(context)[0] >= 0.5)
+        has_ff, ff, contact = self._read_contact_mode(context)
 
         if not self._enabled:
             tau = tau_dm
