@@ -13,12 +13,11 @@ from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, table_gains
 from shipcrane_drake.report.run_files import load_run, write_run
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.parameters import actuator_limits, manipulator_parameters
 from shipcrane_drake.analysis.holding_torques import workspace_holding_torques
 from shipcrane_drake.config.faults import EncoderFault, FaultConfig, LoadCellFault
 from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY, RunawayLimits
 from shipcrane_drake.diagram.builder import build_diagram
-from shipcrane_drake.model.parameters import actuator_limits
 from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.diagram.simulate import run_diagram, simulate
 from shipcrane_drake.systems import sensor_faults
