@@ -96,7 +96,8 @@ def test_joint_limit_stop():
     q0 = np.where(params.is_prismatic(), pose_a, np.rad2deg(pose_a))
     q0[3] = 100.0
     config = DiagramConfig(payload="light", start_q=q0.tolist(), commands=[
-        CommandSegment(name="up", mode="joint", duration_s=1.0, joint_delta=[0, 0, 0, np.deg2rad(8.0), 0, 0])])
+        CommandSegment(name="up", mode="joint", duration_s=1.0, joint_delta=[0, 0, 0, np.deg2rad(8.0), 0, 0])],
+        allow_joint_limit_stops=True)  # the path runs into joint 4's stop: the point of the test
     config.runaway.joint_limit_tolerance_deg = -2.0
     result = simulate(config, duration_s=1.2)
     stop = result.stop
