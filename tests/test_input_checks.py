@@ -27,6 +27,12 @@ def joined(text: str) -> str:
     return "\n".join(report.errors)
 
 
+def assert_reported(text: str, *messages: str) -> None:
+    """Every message is in the checks' output ``text``; all the missing ones are listed."""
+    missing = [m for m in messages if m not in text]
+    assert not missing, "not reported:\n  " + "\n  ".join(missing) + "\nreported:\n" + text
+
+
 def validate_cli(tmp_path, capsys, text: str, *extra):
     path = tmp_path / "scenario.yaml"
     path.write_text(textwrap.dedent(text))
@@ -59,11 +65,14 @@ def test_wrong_types_are_all_reported_at_once():
           start_q: 5
         repeatability: {count: 2.5, mean_departure_m: 0.1, peak_speed_m_s: 0.05}
         """)
-    assert "name (line 1): a list given: expected a string" in text
-    assert "duration_s (line 2): 'soon' is not a number: expected a finite number or null" in text
-    assert "diagram.friction_compensation (line 4): '3' is not true or false" in text
-    assert "diagram.start_q (line 5): the value '5' given: expected a list of finite numbers" in text
-    assert "repeatability.count (line 6): '2.5' is not an integer" in text
+    assert_reported(
+        text,
+        "name (line 1): a list given: expected a string",
+        "duration_s (line 2): 'soon' is not a number: expected a finite number or null",
+        "diagram.friction_compensation (line 4): '3' is not true or false",
+        "diagram.start_q (line 5): the value '5' given: expected a list of finite numbers",
+        "repeatability.count (line 6): '2.5' is not an integer",
+    )
 
 
 @pytest.mark.parametrize("token", [".nan", ".inf", "-.inf", "1e400"])
@@ -74,8 +83,11 @@ def test_nan_and_infinity_are_rejected(token):
           commands:
             - {{name: a, duration_s: 2.0, translation_m: [0.0, {token}, 0.0]}}
         """)
-    assert f"diagram.commands[0].translation_m[1] (line 4): {token} is not finite" in text
-    assert "no NaN or infinity" in text
+    assert_reported(
+        text,
+        f"diagram.commands[0].translation_m[1] (line 4): {token} is not finite",
+        "no NaN or infinity",
+    )
 
 
 def test_negative_durations_and_periods():
@@ -89,11 +101,14 @@ def test_negative_durations_and_periods():
         ship_motion: custom
         ship_motion_spec: {roll_amplitude_deg: 5, roll_period_s: -20}
         """)
-    assert "duration_s (line 2): -3.0 must be a finite number > 0 (s)" in text
-    assert "diagram.log_period_s (line 4): -0.01 must be in (0, 1] s" in text
-    assert "diagram.commands[0].duration_s (line 6): -2.0 must be a finite number >= 0 (s)" in text
-    assert "diagram.commands[0].settle_s (line 6): -1.0 must be a finite number >= 0 (s)" in text
-    assert "ship_motion_spec.roll_period_s (line 8): -20.0 must be > 0 (s)" in text
+    assert_reported(
+        text,
+        "duration_s (line 2): -3.0 must be a finite number > 0 (s)",
+        "diagram.log_period_s (line 4): -0.01 must be in (0, 1] s",
+        "diagram.commands[0].duration_s (line 6): -2.0 must be a finite number >= 0 (s)",
+        "diagram.commands[0].settle_s (line 6): -1.0 must be a finite number >= 0 (s)",
+        "ship_motion_spec.roll_period_s (line 8): -20.0 must be > 0 (s)",
+    )
 
 
 def test_start_positions_outside_table_a1():
@@ -101,8 +116,11 @@ def test_start_positions_outside_table_a1():
         name: x
         diagram: {start_q: [0, -100, 1.1, 90, 30, 300]}
         """)
-    assert "diagram.start_q[1] (line 2): joint 2 at -100.0 deg is outside Table A.1's range [-95.0, -25.0] deg" in text
-    assert "diagram.start_q[5] (line 2): joint 6 at 300.0 deg is outside Table A.1's range [-45.0, 225.0] deg" in text
+    assert_reported(
+        text,
+        "diagram.start_q[1] (line 2): joint 2 at -100.0 deg is outside Table A.1's range [-95.0, -25.0] deg",
+        "diagram.start_q[5] (line 2): joint 6 at 300.0 deg is outside Table A.1's range [-45.0, 225.0] deg",
+    )
 
 
 def test_a_start_pose_in_the_wrist_singularity():
@@ -113,8 +131,11 @@ def test_a_start_pose_in_the_wrist_singularity():
           commands:
             - {name: up, mode: cartesian, duration_s: 5.0, translation_m: [0, 0, 0.1]}
         """)
-    assert "diagram.start_q (line 3): the start pose is in the q5 = 0 wrist singularity (q5 = 0.50 deg" in text
-    assert "> singularity_condition_limit 100" in text
+    assert_reported(
+        text,
+        "diagram.start_q (line 3): the start pose is in the q5 = 0 wrist singularity (q5 = 0.50 deg",
+        "> singularity_condition_limit 100",
+    )
     # Starting there is allowed when the first move is in joint mode (Sec. 2.3.3).
     report = check_scenario_text(textwrap.dedent("""\
         name: x
@@ -151,8 +172,11 @@ def test_a_cartesian_move_beyond_the_workspace_is_an_error():
           commands:
             - {name: far, mode: cartesian, duration_s: 1.0, translation_m: [1.0e+200, 1.0e+200, 0]}
         """)
-    assert "diagram.commands[0] ('far')" in text
-    assert "one Cartesian segment may move at most 20 m (rad)" in text
+    assert_reported(
+        text,
+        "diagram.commands[0] ('far')",
+        "one Cartesian segment may move at most 20 m (rad)",
+    )
 
 
 def test_joint_speed_limits_for_joint_and_cartesian_segments():
@@ -164,8 +188,11 @@ def test_joint_speed_limits_for_joint_and_cartesian_segments():
             - {name: dash, mode: cartesian, duration_s: 0.5, translation_m: [0, 0, 0.2]}
         """)
     # 3 rad in 2 s, trapezoid: peak 3 / (0.75 * 2) = 2 rad/s = 114.6 deg/s.
-    assert "diagram.commands[0] ('spin').duration_s (line 4): 2 s is too fast" in text
-    assert "joint 6 at 115 deg/s" in text and "beyond its speed limit 34.6 deg/s" in text
+    assert_reported(
+        text,
+        "diagram.commands[0] ('spin').duration_s (line 4): 2 s is too fast",
+        "joint 6 at 115 deg/s" in text and "beyond its speed limit 34.6 deg/s",
+    )
     assert "allowed is duration_s >= 6.63 s" in text  # 2 s * 114.6 / 34.6
     assert "diagram.commands[1] ('dash').duration_s (line 5): 0.5 s is too fast: the cartesian move needs joint" in text
 
@@ -223,9 +250,12 @@ def test_ship_motion_beyond_the_design_data_warns_and_the_warning_reaches_the_me
         """), source="rough.yaml")
     assert report.errors == []
     text = "\n".join(report.warnings)
-    assert "ship_motion_spec.roll_amplitude_deg (line 4): 20.0 deg is beyond the sea-state design data" in text
-    assert "(13 deg)" in text
-    assert "ship_motion_spec.pitch_period_s (line 4): 5 s with 2 deg gives 3.16 deg/s^2" in text
+    assert_reported(
+        text,
+        "ship_motion_spec.roll_amplitude_deg (line 4): 20.0 deg is beyond the sea-state design data",
+        "(13 deg)",
+        "ship_motion_spec.pitch_period_s (line 4): 5 s with 2 deg gives 3.16 deg/s^2",
+    )
     run = run_study(report.scenario)
     assert any("roll_amplitude_deg" in w for w in run.metrics["input_warnings"])
 
@@ -236,9 +266,12 @@ def test_absurd_ship_motion_is_an_error():
         ship_motion: custom
         ship_motion_spec: {roll_amplitude_deg: 50, roll_period_s: 20, heave_amplitude_g: 1.5, heave_period_s: 0.5}
         """)
-    assert "ship_motion_spec.roll_amplitude_deg (line 3): 50.0 deg is not a ship motion: allowed is 0 to 45 deg" in text
-    assert "ship_motion_spec.heave_amplitude_g (line 3): 1.5 g is not a ship motion: allowed is 0 to 1 g" in text
-    assert "ship_motion_spec.heave_period_s (line 3): 0.5 s is not a ship motion: allowed is >= 2 s" in text
+    assert_reported(
+        text,
+        "ship_motion_spec.roll_amplitude_deg (line 3): 50.0 deg is not a ship motion: allowed is 0 to 45 deg",
+        "ship_motion_spec.heave_amplitude_g (line 3): 1.5 g is not a ship motion: allowed is 0 to 1 g",
+        "ship_motion_spec.heave_period_s (line 3): 0.5 s is not a ship motion: allowed is >= 2 s",
+    )
 
 
 def test_gains_of_the_wrong_sign_or_length():
@@ -252,8 +285,11 @@ def test_gains_of_the_wrong_sign_or_length():
             kd1: [1, 1, 1, 1, 1, 1]
             kd2: [1, 1, 1, 1, 1, 1]
         """)
-    assert "diagram.custom_gains.kp (line 5): 5 values given, 6 needed (joints 1-6)" in text
-    assert "diagram.custom_gains.ki (line 6): [1.0, 1.0, 1.0, 1.0, 1.0, -1.0] must be finite and >= 0" in text
+    assert_reported(
+        text,
+        "diagram.custom_gains.kp (line 5): 5 values given, 6 needed (joints 1-6)",
+        "diagram.custom_gains.ki (line 6): [1.0, 1.0, 1.0, 1.0, 1.0, -1.0] must be finite and >= 0",
+    )
 
 
 def test_set_overrides_are_checked_like_the_file(tmp_path, capsys):
@@ -279,9 +315,12 @@ def test_api_arguments_are_checked_before_building():
     with pytest.raises(ConfigError) as raised:
         build_diagram(config)
     text = "\n".join(raised.value.problems)
-    assert "plant_time_step_s: nan is not finite" in text
-    assert "start_q: ndarray given: expected a list of finite numbers (use .tolist())" in text
-    assert "commands[0].duration_s: '2' is not a number" in text
+    assert_reported(
+        text,
+        "plant_time_step_s: nan is not finite",
+        "start_q: ndarray given: expected a list of finite numbers (use .tolist())",
+        "commands[0].duration_s: '2' is not a number",
+    )
 
 
 def test_yaml_syntax_errors_give_line_and_column(tmp_path, capsys):
@@ -381,9 +420,12 @@ def test_an_angle_in_the_wrong_unit_is_named():
             - {name: turn, mode: joint, duration_s: 5, joint_delta: [0, 0, 0, 0, 30, 0]}
             - {name: both, mode: joint, duration_s: 5, joint_delta: [0, 0, 0, 0, 1, 0], joint_delta_deg: [0, 0, 0, 0, 60, 0]}
         """)
-    assert "diagram.commands[0].joint_delta[4] (line 5): 30 rad = 1719 deg is more than a turn" in text
-    assert "did you mean degrees? (joint_delta_deg)" in text
-    assert "diagram.commands[1].joint_delta_deg (line 6): give joint_delta or joint_delta_deg, not both" in text
+    assert_reported(
+        text,
+        "diagram.commands[0].joint_delta[4] (line 5): 30 rad = 1719 deg is more than a turn",
+        "did you mean degrees? (joint_delta_deg)",
+        "diagram.commands[1].joint_delta_deg (line 6): give joint_delta or joint_delta_deg, not both",
+    )
 
 
 def test_degrees_that_look_like_radians_warn():
