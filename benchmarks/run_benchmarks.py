@@ -106,7 +106,7 @@ def _build_plant_alone(config):
     from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
     from shipcrane_drake.model.ship_deck import add_ship_deck
 
-    # The solver the diagram's plant uses (whatever diagram.py chooses).
+    # The solver the diagram's plant uses (whatever diagram/builder.py chooses).
     _, reference = build_diagram(config, logging=False)
     approximation = reference.plant.get_discrete_contact_approximation()
 

@@ -114,7 +114,7 @@ def config_problems(config):
     """(errors, warnings) beyond DiagramConfig.problems' own field checks.
 
     Bounds of durations, bristle and gain signs, the start pose's
-    singularity, and the kinematic replay of the commands (motion_checks).
+    singularity, and the kinematic replay of the commands (checks/motion.py).
     """
 
     errors, warnings = [], []

@@ -16,7 +16,7 @@ Commands:
     shipcrane generate-urdf [--out DIR]                 rewrite urdf/ from the
                                                         parameter files
     shipcrane gains analyse|design ...                  loop analysis and gain
-                                                        design (cli_gains.py)
+                                                        design (cli/gains.py)
 
 Input errors end with a message listing every problem and exit code 2
 (``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed, 3

@@ -1,6 +1,6 @@
 """The scenario commands of the ``shipcrane`` CLI: list, validate, run.
 
-Kept apart from ``cli.py`` (argument parsing) so each stays readable.
+Kept apart from ``cli/main.py`` (argument parsing) so each stays readable.
 """
 
 import dataclasses

@@ -1,6 +1,6 @@
 """The viewing commands of the ``shipcrane`` CLI: ``run --meshcat/--replay`` and ``teleop``.
 
-Kept apart from ``cli.py`` (argument parsing) and ``cli_run.py`` (scenarios).
+Kept apart from ``cli/main.py`` (argument parsing) and ``cli/run.py`` (scenarios).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 # Fault magnitudes of `shipcrane faults`: OUR CHOICES, the thesis gives no
 # sensor data (docs/model.md, "Sensor and model faults"). Each entry is the
-# `faults:` section of a scenario (schema: shipcrane_drake/faults.py); the
+# `faults:` section of a scenario (schema: shipcrane_drake/config/faults.py); the
 # study runs the main variant of each listed Chapter 4 scenario under each
 # (ship-motion: the light task on the moving deck, compensated, where the
 # base-sensor faults matter most).

@@ -24,7 +24,7 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 
-from shipcrane_drake.model import urdf as urdf_generator
+from shipcrane_drake.model import urdf
 from shipcrane_drake.errors import PayloadError
 from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.model.parameters import MASS_TOLERANCE_KG, InertiaEntries, PayloadSpec, manipulator_parameters
@@ -176,10 +176,10 @@ def _arm_urdf_text(tool_name: str) -> tuple[str, str | None]:
     An installed wheel has no urdf/ folder; the generator writes the same text
     (tests/test_urdf.py keeps the committed files equal to it).
     """
-    path = urdf_generator.REPO_URDF_DIR / urdf_generator.arm_urdf_filename(tool_name)
-    if (urdf_generator.REPO_URDF_DIR / "package.xml").is_file() and path.exists():
+    path = urdf.REPO_URDF_DIR / urdf.arm_urdf_filename(tool_name)
+    if (urdf.REPO_URDF_DIR / "package.xml").is_file() and path.exists():
         return path.read_text(), str(path)
-    return urdf_generator.generate_arm_urdf(tool_name), None
+    return urdf.generate_arm_urdf(tool_name), None
 
 
 def add_manipulator(
@@ -216,7 +216,7 @@ def add_manipulator(
     if model_name is not None:
         parser.SetAutoRenaming(False)
         text = text.replace(
-            f'<robot name="{urdf_generator.ARM_MODEL_NAME}">', f'<robot name="{model_name}">', 1
+            f'<robot name="{urdf.ARM_MODEL_NAME}">', f'<robot name="{model_name}">', 1
         )
     (arm,) = parser.AddModelsFromString(text, "urdf")
     parent = base_parent_frame if base_parent_frame is not None else plant.world_frame()
@@ -227,7 +227,7 @@ def add_manipulator(
     )
     if spec is not None:
         (payload_instance,) = parser.AddModelsFromString(
-            urdf_generator.generate_payload_urdf(spec), "urdf"
+            urdf.generate_payload_urdf(spec), "urdf"
         )
         plant.WeldFrames(
             plant.GetFrameByName("end_effector", arm),

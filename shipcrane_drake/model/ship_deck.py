@@ -141,7 +141,7 @@ class ShipDeck:
 
 # The deck's look in the viewer (visual only, no collision; the thesis gives
 # no ship): a steel deck plate under the arm's pedestal (whose foot is 0.7 m
-# below the base frame, urdf_generator), bulwarks along both sides and a hatch
+# below the base frame, model/urdf.py), bulwarks along both sides and a hatch
 # cover ahead of the arm, so the motion of Table 4.7 reads as a ship's.
 DECK_TOP_Z_M = -0.7
 DECK_SIZE_M = (9.0, 6.0, 0.15)
