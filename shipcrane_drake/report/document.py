@@ -2,7 +2,12 @@
 and the number formats of its tables (cm, mm, deg, ratios, verdicts).
 
 ``report.md`` and ``report.html`` hold the same content; the HTML references
-the PNGs relatively and needs nothing else.
+the PNGs relatively and needs nothing else. :meth:`Document.toc` places a
+table of contents of the level-2 headings (linked to their sections in both
+renderings). Verdicts are words ("pass", "FAIL", "reproduced", "NOT
+reproduced"), so they read in print and in Markdown; the HTML colours them
+too (classes ``pass`` and ``fail``: a table cell holding one verdict, or a
+bold verdict in the text).
 """
 
 import html
@@ -36,13 +41,41 @@ class Document:
     def code(self, text: str):
         self.blocks.append(("pre", text))
 
+    def toc(self, title: str = "Contents", level: int = 2):
+        """A table of contents here: a heading ``title`` and a link to every heading of ``level``."""
+        self.blocks.append(("toc", level, title))
+
+    # ---- Anchors and the contents -----------------------------------------
+    def _anchors(self, style) -> dict:
+        """Block index -> a unique anchor of each heading (and of each contents' title)."""
+        anchors, seen = {}, {}
+        for i, block in enumerate(self.blocks):
+            if block[0] in ("h", "toc"):
+                base = style(block[2]) or "section"
+                count = seen.get(base, 0)
+                seen[base] = count + 1
+                anchors[i] = base if count == 0 else f"{base}-{count}"
+        return anchors
+
+    def contents(self) -> list[tuple[str, str]]:
+        """(heading text, HTML anchor) of every entry of the table of contents."""
+        levels = [b[1] for b in self.blocks if b[0] == "toc"]
+        anchors = self._anchors(html_anchor)
+        return [(block[2], anchors[i]) for i, block in enumerate(self.blocks)
+                if levels and block[0] == "h" and block[1] == levels[0]]
+
     # ---- Markdown -------------------------------------------------------
     def markdown(self) -> str:
         out = []
+        anchors = self._anchors(github_anchor)
         for block in self.blocks:
             kind = block[0]
             if kind == "h":
                 out.append("#" * block[1] + " " + block[2])
+            elif kind == "toc":
+                entries = [f"- [{b[2]}](#{anchors[i]})" for i, b in enumerate(self.blocks)
+                           if b[0] == "h" and b[1] == block[1]]
+                out.append("#" * block[1] + " " + block[2] + "\n\n" + "\n".join(entries))
             elif kind == "p":
                 out.append(block[1])
             elif kind == "ul":
@@ -68,16 +101,29 @@ class Document:
         text = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", text)
         text = re.sub(r"(?<![\w*])\*([^*]+)\*(?![\w*])", r"<em>\1</em>", text)
         text = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', text)
+        for word, kind in VERDICT_CLASSES.items():
+            text = text.replace(f"<strong>{word}</strong>", f'<strong class="{kind}">{word}</strong>')
         return text
+
+    @classmethod
+    def _cell(cls, text) -> str:
+        kind = VERDICT_CLASSES.get(str(text).strip().strip("*"))
+        return f'<td class="{kind}">' if kind else "<td>"
 
     def html(self, title: str) -> str:
         body = []
-        for block in self.blocks:
+        anchors = self._anchors(html_anchor)
+        for index, block in enumerate(self.blocks):
             kind = block[0]
             if kind == "h":
                 level = block[1]
-                anchor = re.sub(r"[^a-z0-9]+", "-", block[2].lower()).strip("-")
-                body.append(f'<h{level} id="{anchor}">{self._inline(block[2])}</h{level}>')
+                body.append(f'<h{level} id="{anchors[index]}">{self._inline(block[2])}</h{level}>')
+            elif kind == "toc":
+                level = block[1]
+                entries = "".join(f'<li><a href="#{anchors[i]}">{self._inline(b[2])}</a></li>'
+                                  for i, b in enumerate(self.blocks) if b[0] == "h" and b[1] == level)
+                body.append(f'<nav class="toc" aria-label="{html.escape(block[2], quote=True)}">'
+                            f'<h{level} id="{anchors[index]}">{self._inline(block[2])}</h{level}><ul>{entries}</ul></nav>')
             elif kind == "p":
                 body.append(f"<p>{self._inline(block[1])}</p>")
             elif kind == "ul":
@@ -85,7 +131,7 @@ class Document:
             elif kind == "table":
                 header, rows = block[1], block[2]
                 head = "".join(f"<th>{self._inline(h)}</th>" for h in header)
-                lines = "".join("<tr>" + "".join(f"<td>{self._inline(c)}</td>" for c in row) + "</tr>" for row in rows)
+                lines = "".join("<tr>" + "".join(f"{self._cell(c)}{self._inline(c)}</td>" for c in row) + "</tr>" for row in rows)
                 body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{lines}</tbody></table>")
             elif kind == "img":
                 src = html.escape(block[1], quote=True)
@@ -102,6 +148,11 @@ class Document:
             "th{background:#eee}tr:nth-child(even) td{background:#fafafa}"
             "img{max-width:100%;border:1px solid #ddd}figure{margin:1.2em 0}figcaption{font-size:0.85em;color:#555}"
             "code,pre{background:#f4f4f4;font-size:0.9em}pre{padding:0.6em;overflow-x:auto}"
+            "td.pass,strong.pass{color:#17692f;font-weight:600}td.pass{background:#e6f4ea!important}"
+            "td.fail,strong.fail{color:#b3261e;font-weight:700}td.fail{background:#fce8e6!important}"
+            "nav.toc{background:#f7f7f9;border:1px solid #ddd;padding:0.2em 1.2em 0.6em;margin:1em 0}"
+            "nav.toc ul{margin:0;padding-left:1.2em}nav.toc h2{font-size:1.1em}"
+            "@media print{nav.toc{border:none;background:none}a{color:inherit;text-decoration:none}}"
         )
         return (
             "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
@@ -109,6 +160,23 @@ class Document:
             + "\n".join(body)
             + "\n</body>\n</html>\n"
         )
+
+
+# The verdict words and their HTML class (colour); the words stay, for print.
+VERDICT_CLASSES = {"pass": "pass", "FAIL": "fail", "yes": "pass", "no": "fail",
+                   "reproduced": "pass", "NOT reproduced": "fail"}
+
+
+def html_anchor(text: str) -> str:
+    """The HTML id of a heading: lower case, runs of other characters as one '-'."""
+    return re.sub(r"[^a-z0-9]+", "-", str(text).lower()).strip("-")
+
+
+def github_anchor(text: str) -> str:
+    """The anchor a code host (GitHub) gives a Markdown heading: lower case, punctuation
+    dropped, each space a '-'."""
+    text = re.sub(r"[`*_\[\]()]", "", str(text).lower())
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
 
 
 # --------------------------------------------------------------------------

@@ -13,7 +13,8 @@ returns its metrics. Workers report simulated-time progress through a
 A job that fails (an exception, or its process dying) is recorded and the
 others go on; a job whose pool broke before it started is run again once.
 
-:func:`plan` lists the jobs of the bundled studies in thesis order. Used by
+:func:`plan` lists the jobs of the bundled studies in the report's order
+(:func:`section_key`: Chapter 4's in the thesis's order, then the others). Used by
 ``shipcrane report`` (:mod:`shipcrane_drake.report.report`) and ``shipcrane
 faults`` (:mod:`shipcrane_drake.report.fault_study`).
 """
@@ -194,10 +195,18 @@ def plan(out_dir: Path, studies: Optional[list[str]], quick: bool = False) -> li
     return jobs
 
 
+REPORT_CHAPTER = 4  # the studies the report reproduces: Chapter 4's, first
+
+
 def section_key(study: str) -> tuple:
-    """'Sec. 4.3.10' -> (4, 3, 10): thesis order; unnumbered last."""
-    numbers = re.findall(r"\d+", study or "")
-    return tuple(int(n) for n in numbers) if numbers else (float("inf"),)
+    """The report's order of a study by its thesis section: Chapter 4's sections
+    first, in the thesis's order ('Sec. 4.3.10' -> (0, 4, 3, 10)), then the
+    studies of other sections (the medium payload of Sec. 2.4.2 comes after
+    Chapter 4: it is ours, not one of the thesis's studies), then unnumbered."""
+    numbers = tuple(int(n) for n in re.findall(r"\d+", study or ""))
+    if not numbers:
+        return (2,)
+    return (0 if numbers[0] == REPORT_CHAPTER else 1,) + numbers
 
 
 def _drain(progress_queue, display: ReportProgress, jobs_by_id: dict, started: set) -> None:

@@ -258,6 +258,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         "Cartesian path; orientation error = angle of the rotation between the commanded and the actual "
         "end-effector orientation. Each segment's peak is taken over its motion and settling time."
     )
+    doc.toc()
     if failed:
         doc.heading(2, "Failed runs")
         doc.bullets([f"{j['scenario']} [{j['variant']}]: {j['error']} (see `{j['directory']}/{RUN_LOG}`)" for j in failed])
