@@ -204,3 +204,111 @@ def test_list_shows_each_study_s_simulated_time():
     assert " 41 s " in lines["heavy-payload"] and " 56 s " in lines["light-payload"]
     # The uncompensated repeatability run repeats the first 15 of the 25 moves (Sec. 4.3.4).
     assert "no-friction-compensation 99 s" in lines["repeatability"]
+
+
+# --------------------------------------------------------------------------
+# The report reads like a paper (issue 18, item 11)
+# --------------------------------------------------------------------------
+THESIS_ORDER = ["heavy-payload", "light-payload", "resolution", "repeatability", "ship-motion",
+                "friction-extraction", "medium-payload"]
+
+
+def test_studies_follow_the_thesis_order_with_the_medium_payload_after_chapter_4(tmp_path):
+    """Sec. 4.3.1 ... 4.3.6, then the medium payload (Sec. 2.4.2: ours, after Chapter 4), in
+    the job plan and so in the document's sections and its contents."""
+    from shipcrane_drake.report.jobs import plan
+    from shipcrane_drake.report.report import _write_document
+
+    jobs = plan(tmp_path, None)
+    names = list(dict.fromkeys(job.scenario for job in jobs))
+    assert names == THESIS_ORDER
+    assert [load_scenario(n).study for n in names] == [
+        "Sec. 4.3.1", "Sec. 4.3.2", "Sec. 4.3.3", "Sec. 4.3.4", "Sec. 4.3.5", "Sec. 4.3.6", "Sec. 2.4.2"]
+    doc = Document()
+    summary = {"generated": "now", "software": "-", "jobs": [], "workers": 1, "wall_time_s": 0.0,
+               "interrupted": False, "summary_table": [], "findings": []}
+    sections = [(load_scenario(n), [], {}, {}, [], None, []) for n in names]  # as run_report, in plan order
+    _write_document(doc, summary, sections, tmp_path, quick=False)
+    studies = [text for text, _ in doc.contents() if text.startswith("Sec. ")]
+    assert [text.split()[2].rstrip(":") for text in studies] == THESIS_ORDER
+    markdown = doc.markdown()
+    positions = [markdown.index(f"\n## {load_scenario(n).study} {n}:") for n in names]
+    assert positions == sorted(positions)
+
+
+def test_the_report_has_contents_linked_to_every_study_section(quick_report):
+    out, _ = quick_report
+    page = (out / "report.html").read_text()
+    nav = re.search(r'<nav class="toc"[^>]*>(.*?)</nav>', page, re.S)
+    assert nav, "no table of contents"
+    links = re.findall(r'<a href="#([^"]+)">', nav.group(1))
+    sections = [a for a in re.findall(r'<h2 id="([^"]+)">', page) if a != "contents"]  # not the nav's own
+    assert sections and links == sections
+    assert any(anchor.startswith("sec-4-3-3-resolution") for anchor in links)
+    assert page.index("<nav") < page.index('<h2 id="summary">')
+    markdown = (out / "report.md").read_text()
+    assert "## Contents" in markdown
+    headings = re.findall(r"^## (.+)$", markdown, re.M)
+    for heading in headings:
+        if heading != "Contents":
+            assert f"- [{heading}](#" in markdown, heading
+
+
+def test_pass_and_fail_are_words_and_coloured_in_html(quick_report):
+    from shipcrane_drake.report.document import fmt_pass
+
+    doc = Document()
+    doc.table(["segment", "pass"], [["A-B", fmt_pass(True)], ["B-C", fmt_pass(False)], ["C-D", fmt_pass(None)]])
+    doc.para("finding -> **NOT reproduced**")
+    markdown, page = doc.markdown(), doc.html("t")
+    assert "| A-B | pass |" in markdown and "| B-C | **FAIL** |" in markdown  # words, for print
+    assert '<td class="pass">pass</td>' in page
+    assert '<td class="fail"><strong class="fail">FAIL</strong></td>' in page
+    assert "<td>-</td>" in page and '<strong class="fail">NOT reproduced</strong>' in page
+    assert "td.pass" in page and "td.fail" in page  # their colours
+    out, _ = quick_report
+    report = (out / "report.html").read_text()
+    assert re.search(r'<td class="(pass|fail)">', report)
+
+
+def test_every_point_of_the_heavy_path_is_labelled():
+    """A to F on the heavy task's 3D path (Fig. 4.2), E too: the move D-E is two segments
+    ('D-E lateral', 'D-E raise'), and E ends the second. The data the figure draws."""
+    from shipcrane_drake.studies.metrics import segment_windows
+    from shipcrane_drake.viz.plots.run_figures import path_point_labels
+
+    scenario = load_scenario("heavy-payload")
+    windows = segment_windows(scenario.diagram_config(scenario.variants[0]))
+    assert [w[0] for w in windows] == ["A-B", "B-C", "C-D", "D-E lateral", "D-E raise", "E-F"]
+    segments = [{"name": name, "start_s": start, "end_s": end} for name, start, end in windows]
+    t = np.linspace(0.0, windows[-1][2], 2001)
+    commanded = np.c_[t, np.sin(t), 0.1 * t]  # distinct points: none merge
+    labels = [", ".join(names) for _, names, _ in path_point_labels(t, commanded, segments)]
+    assert labels == ["A", "B", "C", "D", "E", "F"]
+
+
+def test_log_axes_are_ticked_with_plain_numbers():
+    from shipcrane_drake.viz.plots.figure_parts import new_figure, plain_log_ticks
+
+    axes = new_figure().add_subplot()
+    axes.set_yscale("log")
+    plain_log_ticks(axes.yaxis)
+    major, minor = axes.yaxis.get_major_formatter(), axes.yaxis.get_minor_formatter()
+    assert [major(v) for v in (0.01, 0.1, 1.0, 10.0, 100.0)] == ["0.01", "0.1", "1", "10", "100"]
+    assert [minor(v) for v in (0.2, 5.0)] == ["0.2", "5"]
+
+
+def test_error_figure_legends_sit_outside_the_axes():
+    """The legend of the error figures is right of the axes: the target line along the top
+    of the translational error figure is never under it."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from shipcrane_drake.viz.plots.figure_parts import finish_time_axes, new_figure
+
+    fig = new_figure()
+    axes = fig.add_subplot()
+    axes.plot([0, 1], [1, 1], label="target")
+    finish_time_axes(axes, 0, 1, "error")
+    FigureCanvasAgg(fig).draw()
+    legend_box = axes.get_legend().get_window_extent()
+    assert legend_box.x0 >= axes.get_window_extent().x1

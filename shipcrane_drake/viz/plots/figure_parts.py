@@ -3,7 +3,9 @@
 Which thesis figure each of ours stands in for (:func:`thesis_figure`), the
 variant styles, and the drawing pieces: the command segments shaded and
 named on a time axis, the per-segment targets as a step line, joint values in
-degrees or metres, and a new figure and its saving.
+degrees or metres, log axes with plain-number ticks, legends outside the
+axes (a target line along the top or a curve is never under one), and a new
+figure and its saving.
 
 Figures are built on ``matplotlib.figure.Figure`` directly: no pyplot state,
 nothing shown, nothing to close, safe in worker processes without a display.
@@ -13,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from shipcrane_drake.model.parameters import manipulator_parameters
 
@@ -133,7 +136,28 @@ def finish_time_axes(axes, t_min, t_max, ylabel):
     axes.set_ylim(bottom=0)
     axes.set_xlabel("time (s)")
     axes.set_ylabel(ylabel)
-    axes.legend(loc="upper right", fontsize=8)
+    legend_outside(axes)
+
+
+def legend_outside(axes, **kwargs):
+    """The legend of ``axes`` to the right of it, outside the plot: it covers no
+    curve and no target line (``loc="best"`` still covers a target along the top)."""
+    return axes.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
+                       fontsize=kwargs.pop("fontsize", 8), **kwargs)
+
+
+def plain_number(value, _position=None) -> str:
+    """A tick label as a plain number: 0.01, 0.5, 2, 100 (not 10^-2)."""
+    return f"{value:g}"
+
+
+def plain_log_ticks(axis, minor_labels: bool = True) -> None:
+    """A log ``axis`` (``axes.xaxis``/``axes.yaxis``) ticked with plain numbers:
+    1, 10, 100 and, with ``minor_labels``, 2, 3 and 5 of each decade (an axis
+    spanning less than a decade still gets a few labels)."""
+    axis.set_major_formatter(FuncFormatter(plain_number))
+    axis.set_minor_locator(LogLocator(subs=(2.0, 3.0, 5.0) if minor_labels else "auto"))
+    axis.set_minor_formatter(FuncFormatter(plain_number) if minor_labels else NullFormatter())
 
 
 def new_figure(width=9.0, height=4.8) -> Figure:

@@ -24,6 +24,8 @@ import control
 import numpy as np
 from matplotlib.figure import Figure
 
+from shipcrane_drake.viz.plots.figure_parts import plain_log_ticks
+
 __all__ = ["save_loop_figures"]
 
 _FREQUENCIES = np.logspace(-2, 3, 600)
@@ -64,6 +66,7 @@ def _open_loop_bode(analysis, path: Path) -> Path:
                      fontsize=9)
     ax_mag.grid(True, which="both", alpha=0.3)
     ax_phase.grid(True, which="both", alpha=0.3)
+    plain_log_ticks(ax_phase.xaxis, minor_labels=False)
     fig.savefig(path, dpi=110)
     return path
 
@@ -92,6 +95,7 @@ def _closed_loop_bode(analysis, path: Path) -> Path:
         ax.semilogx(_FREQUENCIES, 20 * np.log10(np.abs(closed(1j * _FREQUENCIES))),
                     label=f"joint {joint.joint}: BW {joint.variants[implemented].bandwidth_rad_s:.2f} rad/s")
         ax.set_ylim(-60, 10)
+        plain_log_ticks(ax.xaxis, minor_labels=False)
 
     return _closed_loop_figure(analysis, path, draw, reference=-3, xlabel="frequency (rad/s)",
                                ylabel="|q_measured / q_desired| (dB)",

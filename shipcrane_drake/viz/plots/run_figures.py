@@ -42,6 +42,7 @@ from shipcrane_drake.viz.plots.figure_parts import (
     MAX_SEGMENT_LABELS,
     finish_time_axes,
     joint_units,
+    legend_outside,
     new_figure,
     prismatic_joints,
     save,
@@ -62,11 +63,19 @@ from shipcrane_drake.viz.plots.study_figures import (
 _SEGMENT_NAME = re.compile(r"^([A-Z])\s*-\s*([A-Z])(.*)$")
 
 
-def _end_label(name: str, index: int, count: int) -> Optional[str]:
-    """Label of the point a segment ends at: 'B' for 'A-B', the move number for 'out-3'."""
+def _end_label(name: str, next_name: Optional[str], count: int) -> Optional[str]:
+    """Label of the point a segment ends at: 'B' for 'A-B', the move number for 'out-3'.
+
+    A move split into parts ('D-E lateral', 'D-E raise') ends at E after its
+    last part: the part followed by a segment of another move gets the label.
+    """
     match = _SEGMENT_NAME.match(name)
     if match:
-        return match.group(2) if not match.group(3).strip() else None
+        if not match.group(3).strip():
+            return match.group(2)
+        following = _SEGMENT_NAME.match(next_name or "")
+        same_move = following is not None and following.group(1, 2) == match.group(1, 2)
+        return None if same_move else match.group(2)
     if name.startswith("out-"):
         return name[4:]
     if count <= MAX_SEGMENT_LABELS:
@@ -91,37 +100,45 @@ def _set_equal_3d(axes, points):
     axes.set_box_aspect((1, 1, 1))
 
 
+def path_point_labels(t, commanded, segments) -> list:
+    """The labelled points of the 3D path: [(point, [labels], small)], the start first.
+
+    Each segment's end point on the commanded path (at the sample of its end,
+    motion and settling) that the run reached, named by :func:`_end_label`;
+    end points that coincide (within 2 % of the path's extent) share one label.
+    """
+    points = [[commanded[0], [_start_label(segments)], False]]
+    extent = max(float(np.ptp(commanded, axis=0).max()), 1e-6)
+    for i, seg in enumerate(segments):
+        following = segments[i + 1]["name"] if i + 1 < len(segments) else None
+        label = _end_label(seg["name"], following, len(segments))
+        if label is None or seg["end_s"] > t[-1] + 1e-6:
+            continue
+        p = commanded[settled_sample(t, seg["end_s"])]
+        small = seg["name"].startswith("out-") or len(segments) > MAX_SEGMENT_LABELS
+        for entry in points[1:]:
+            if np.linalg.norm(entry[0] - p) < 0.02 * extent:
+                entry[1].append(label)
+                break
+        else:
+            points.append([p, [label], small])
+    return [tuple(entry) for entry in points]
+
+
 def figure_path_3d(view: RunView) -> Figure:
     t, commanded, actual = commanded_and_actual(view)
     fig = new_figure(7.5, 6.5)
     axes = fig.add_subplot(projection="3d")
     axes.plot(*commanded.T, color="0.3", ls="--", lw=1.2, label="commanded")
     axes.plot(*actual.T, color="tab:blue", lw=1.0, label="actual")
-    segments = view.segments()
-    axes.scatter(*commanded[0], color="k", s=25)
-    axes.text(*commanded[0], f" {_start_label(segments)}", fontsize=9, weight="bold")
-    extent = max(float(np.ptp(commanded, axis=0).max()), 1e-6)
-    points = []  # [point, [labels], small]: end points that coincide share one label
-    for i, seg in enumerate(segments):
-        label = _end_label(seg["name"], i, len(segments))
-        if label is None or seg["end_s"] > t[-1] + 1e-6:
-            continue
-        p = commanded[settled_sample(t, seg["end_s"])]
-        small = seg["name"].startswith("out-") or len(segments) > MAX_SEGMENT_LABELS
-        for entry in points:
-            if np.linalg.norm(entry[0] - p) < 0.02 * extent:
-                entry[1].append(label)
-                break
-        else:
-            points.append([p, [label], small])
-    for p, labels, small in points:
-        axes.scatter(*p, color="k", s=8 if small else 20)
+    for k, (p, labels, small) in enumerate(path_point_labels(t, commanded, view.segments())):
+        axes.scatter(*p, color="k", s=25 if k == 0 else (8 if small else 20))
         axes.text(*p, " " + ", ".join(labels), fontsize=6 if small else 9, weight="normal" if small else "bold")
     _set_equal_3d(axes, np.vstack([commanded, actual]))
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
     axes.set_zlabel("z (m)")
-    axes.legend(loc="upper left", fontsize=8)
+    fig.legend(loc="outside lower center", ncols=2, fontsize=8)  # outside: a legend in the 3D box hides the path
     axes.set_title(
         f"End-effector path in base coordinates: {view.label}\n{thesis_figure(view.scenario, 'path')}",
         fontsize=10,
@@ -194,8 +211,7 @@ def figure_joint_positions(view: RunView) -> Figure:
             middle = float(np.mean(desired[:, j]))
             pad = max(np.abs(actual[:, j] - middle).max(), 1e-3 if prismatic[j] else 0.05) * 1.5
             axes.set_ylim(middle - pad, middle + pad)
-        if j == 0:
-            axes.legend(loc="best", fontsize=8)
+    fig.legend(*panels[0].get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8)
     return titled(fig, f"Joint positions, desired vs actual: {view.label}", view.scenario, "joint_positions")
 
 
@@ -218,14 +234,14 @@ def figure_ship_motion(view: RunView) -> Figure:
     for k, name in enumerate(("pitch", "roll")):
         top.plot(t, np.rad2deg(tilt[:, k]), label=name)
     top.set_ylabel("base tilt (deg)")
-    top.legend(loc="upper right", fontsize=8)
+    legend_outside(top)
     t, acceleration = view.signal("base_acceleration")
     g = manipulator_parameters().gravity_m_s2
     for k, name in enumerate(("x (longitudinal)", "y (transverse)", "z (vertical)")):
         bottom.plot(t, acceleration[:, k] / g, label=name)
     bottom.set_ylabel("base acceleration (g)")
     bottom.set_xlabel("time (s)")
-    bottom.legend(loc="upper right", fontsize=8)
+    legend_outside(bottom)
     return titled(fig, f"Ship motion measured by the base sensors: {view.label}", view.scenario, "ship_motion")
 
 

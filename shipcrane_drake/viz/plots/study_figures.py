@@ -17,11 +17,14 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from matplotlib.patches import Circle
 
 from shipcrane_drake.viz.plots.figure_parts import (
     REPEATABILITY_CIRCLE_M,
+    legend_outside,
     new_figure,
+    plain_log_ticks,
     shade_segments,
     styles,
     thesis_figure,
@@ -54,11 +57,11 @@ def _finish_square_wave(top, bottom, segments, t_min, t_max):
             bottom.axhline(sign * 1000 * target, color="crimson", ls="--", lw=1.0,
                            label=f"target +/-{1000 * target:g} mm" if sign > 0 else None)
     top.set_ylabel("position along the axis (mm)")
-    top.legend(loc="upper right", fontsize=8)
+    legend_outside(top)
     bottom.set_ylabel("error along the axis (mm)")
     bottom.set_xlabel("time (s)")
     bottom.set_xlim(t_min, t_max)
-    bottom.legend(loc="upper right", fontsize=8)
+    legend_outside(bottom)
 
 
 def figure_square_wave(view: RunView) -> Figure:
@@ -149,8 +152,9 @@ def _final_error_bars(axes, sets):
         axes.bar(x, errors_mm, width=width, color=color, label=mean)
     axes.axhline(1000 * REPEATABILITY_CIRCLE_M, color="crimson", ls="--", lw=1.0, label="3 mm (target for the mean)")
     axes.set_xlabel("move")
+    axes.xaxis.set_major_locator(MaxNLocator(integer=True))  # moves 1, 2, 3, not 0.5, 1.0
     axes.set_ylabel("final error |p - p_start| (mm)")
-    axes.legend(loc="upper right", fontsize=8)
+    legend_outside(axes)
 
 
 def figure_repeatability_final_errors(view: RunView) -> Figure:
@@ -184,5 +188,6 @@ def figure_comparison_final_errors(views, scenario_name) -> Figure:
     axes = fig.add_subplot()
     _final_error_bars(axes, [(name, view, styles(k)[0]) for k, (name, view) in enumerate(views)])
     axes.set_yscale("log")
+    plain_log_ticks(axes.yaxis)
     return titled(fig, f"Final error after each move and settling, per variant: {scenario_name}",
                   scenario_name, "comparison_repeatability_final_errors")
