@@ -28,7 +28,15 @@ from shipcrane_drake.viz.teleop import (
     run_teleop,
     teleop_config,
 )
-from shipcrane_drake.viz.arm_view import ACTUAL_PATH, COMMANDED_PATH, REPLAY_PUBLISH_PERIOD_S, ArmView
+from shipcrane_drake.viz.arm_view import (
+    ACTUAL_PATH,
+    COMMANDED_PATH,
+    REPLAY_LEGEND_ID,
+    REPLAY_PUBLISH_PERIOD_S,
+    REPLAY_TIME_ID,
+    ArmView,
+    replay_title,
+)
 
 # ``meshcat``: the Meshcat server of tests/conftest.py.
 
@@ -60,8 +68,24 @@ def replay(meshcat, tmp_path_factory):
     scenario.duration_s = 2.0
     view = ArmView(meshcat, publish_period_s=REPLAY_PUBLISH_PERIOD_S, record=True)
     run = run_study(scenario, visualization=view)
-    path = view.write_replay(tmp_path_factory.mktemp("replay") / "replay.html")
+    path = view.write_replay(tmp_path_factory.mktemp("replay") / "replay.html", title=replay_title(run.metrics),
+                             duration_s=run.metrics["sim_time_s"])
     return run, view, path
+
+
+def test_replay_page_has_a_title_a_clock_and_a_legend(replay):
+    """A reviewer's page: which study, variant and payload; the simulated time while it
+    plays (Meshcat's animation clock); and what the blue and red paths are."""
+    run, _, path = replay
+    page = path.read_text()
+    title = replay_title(run.metrics)
+    assert title == "Sec. 4.3.1 heavy-payload [compensated]: heavy payload (1361 kg)"
+    assert f"<title>{title}</title>" in page and f">{title}</div>" in page
+    assert f'id="{REPLAY_TIME_ID}"' in page and "viewer.animator" in page and "/ 2.0 s" in page
+    assert f'id="{REPLAY_LEGEND_ID}"' in page
+    assert "commanded path" in page and "actual end-effector path" in page
+    assert "background:rgb(26, 89, 242)" in page and "background:rgb(230, 38, 26)" in page  # blue, red
+    assert page.index(f'id="{REPLAY_TIME_ID}"') < page.rindex("</body>")
 
 
 def test_replay_is_a_self_contained_page_with_the_path_lines(replay, meshcat):
@@ -93,6 +117,19 @@ def test_replay_renders_in_headless_chromium(replay, tmp_path):
     # Not blank: Meshcat's empty page is a grey gradient (no coloured pixel);
     # the orange arm, blue wrist and green payload fill a few percent.
     assert coloured_fraction(png) > 0.005
+
+
+def test_run_replay_alone_does_not_announce_a_meshcat_server(tmp_path, capfd):
+    """--replay records into a file: no "listening for connections" URL to open (that is
+    --meshcat's); the page is titled with the run."""
+    replay = tmp_path / "replay.html"
+    code = main(["run", "heavy-payload", "--set", "duration_s=0.3", "--replay", str(replay), "--no-plots",
+                 "--out", str(tmp_path / "out")])
+    out, err = capfd.readouterr()
+    assert code in (0, 1)
+    assert "listening for connections" not in out + err and "http://localhost" not in out + err
+    assert f"replay: wrote {replay}" in err
+    assert "heavy-payload [compensated]: heavy payload" in replay.read_text()
 
 
 def test_run_replay_flag_refuses_a_non_html_file(tmp_path, capsys):

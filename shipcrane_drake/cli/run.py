@@ -139,7 +139,7 @@ def run_scenario_command(args) -> int:
     run = run_study(scenario, variant, config=config, progress=Progress(f"{scenario.name} [{variant.name}]"),
                     visualization=view, realtime_rate=1.0 if live else 0.0)
     written = write_run(run, out)
-    written += finish_run_view(view, live, replay)
+    written += finish_run_view(view, live, replay, metrics=run.metrics)
     if not args.no_plots:
         # deferred: matplotlib (~0.4 s) only when figures are drawn
         from shipcrane_drake.viz.plots.run_figures import save_run_figures

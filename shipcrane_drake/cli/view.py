@@ -16,6 +16,7 @@ from shipcrane_drake.viz.arm_view import (
     ArmView,
     LIVE_PUBLISH_PERIOD_S,
     REPLAY_PUBLISH_PERIOD_S,
+    replay_title,
     start_meshcat,
 )
 from shipcrane_drake.viz.teleop import print_result, run_teleop, teleop_config
@@ -36,13 +37,17 @@ def check_replay_path(replay: Optional[str]) -> Optional[Path]:
 
 
 def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, stream=None):
+    """The ArmView of ``shipcrane run`` (None without --meshcat or --replay).
+
+    Drake's "Meshcat listening for connections at URL" only with --meshcat
+    (the live view, whose URL is the point); --replay alone records quietly.
+    """
     stream = stream or sys.stderr
-    """The ArmView of ``shipcrane run`` (None without --meshcat or --replay)."""
     if not live and replay is None:
         return None
 
     try:
-        meshcat = start_meshcat(port)
+        meshcat = start_meshcat(port, announce=live)
     except RuntimeError as error:
         raise UserInputError(f"--meshcat-port {port}: Meshcat could not start: {error}") from error
     if live:
@@ -52,14 +57,16 @@ def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, str
     return ArmView(meshcat, publish_period_s=period, record=replay is not None)
 
 
-def finish_run_view(view, live: bool, replay: Optional[Path], stream=None) -> list[Path]:
-    """Writes the replay; with --meshcat on a terminal, keeps the viewer open until Enter."""
+def finish_run_view(view, live: bool, replay: Optional[Path], stream=None, metrics: Optional[dict] = None) -> list[Path]:
+    """Writes the replay (titled by the run's ``metrics``); with --meshcat on a
+    terminal, keeps the viewer open until Enter."""
     stream = stream or sys.stderr
     if view is None:
         return []
     written = []
     if replay is not None:
-        written.append(view.write_replay(replay))
+        metrics = metrics or {}
+        written.append(view.write_replay(replay, title=replay_title(metrics), duration_s=metrics.get("sim_time_s")))
         size_mb = replay.stat().st_size / 1e6
         stream.write(f"replay: wrote {replay} ({size_mb:.1f} MB, self-contained, opens offline)\n")
     if live and sys.stdin.isatty():

@@ -128,7 +128,7 @@ def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, 
         run = run_study(scenario, variant, progress=progress, visualization=view)
         write_run(run, directory)
         if view is not None:
-            _write_replay(view, directory, out)
+            _write_replay(view, directory, out, run.metrics)
         out["metrics"] = run.metrics
         out["status"] = "ok"
         try:
@@ -150,14 +150,19 @@ def _replay_view():
     # deferred: Meshcat and the 3D view load in the worker that records a replay
     from shipcrane_drake.viz.arm_view import REPLAY_PUBLISH_PERIOD_S, ArmView, start_meshcat
 
-    return ArmView(start_meshcat(), publish_period_s=REPLAY_PUBLISH_PERIOD_S, record=True)
+    return ArmView(start_meshcat(announce=False), publish_period_s=REPLAY_PUBLISH_PERIOD_S, record=True)
 
 
-def _write_replay(view, directory: Path, out: dict) -> None:
-    """The main variant's 3D replay (``viz.arm_view.ArmView``); a failure leaves the run good."""
+def _write_replay(view, directory: Path, out: dict, metrics: dict) -> None:
+    """The main variant's 3D replay (``viz.arm_view.ArmView``), titled by the run's
+    ``metrics``; a failure leaves the run good."""
     try:
+        # deferred: as in _replay_view
+        from shipcrane_drake.viz.arm_view import replay_title
+
         start = time.monotonic()
-        path = view.write_replay(directory / REPLAY_FILE)
+        path = view.write_replay(directory / REPLAY_FILE, title=replay_title(metrics),
+                                 duration_s=metrics.get("sim_time_s"))
         out.update(replay=REPLAY_FILE, replay_bytes=path.stat().st_size, replay_write_s=time.monotonic() - start)
     except Exception as error:
         out["replay_error"] = f"{type(error).__name__}: {error}"

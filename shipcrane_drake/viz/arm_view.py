@@ -18,14 +18,21 @@ them is the tracking error the studies measure.
 
 ``record=True`` records every publish into Meshcat's animation;
 :meth:`ArmView.write_replay` then writes Meshcat's self-contained static HTML
-(three.js and the scene in one file; opens offline, no server).
+(three.js and the scene in one file; opens offline, no server) with an
+overlay for a reader (:func:`replay_page`): a title (study, variant,
+payload: :func:`replay_title`), the simulated time while it plays, and a
+legend of the two paths.
 
 Meshcat serves on localhost only (:func:`start_meshcat`); its URL is
-``meshcat.web_url()``.
+``meshcat.web_url()``. Drake's Meshcat logs "Meshcat listening for
+connections at URL" when it starts; a server started only to record a
+replay (``announce=False``) does not, since nobody is to open it.
 """
 
 from __future__ import annotations
 
+import html
+import logging
 from pathlib import Path
 from typing import Optional
 
@@ -63,12 +70,95 @@ ACTUAL_RGBA = Rgba(0.90, 0.15, 0.10, 1.0)
 REFUSAL_RGBA = Rgba(1.0, 0.0, 0.0, 0.6)
 
 
-def start_meshcat(port: Optional[int] = None) -> Meshcat:
-    """A Meshcat server bound to localhost (Drake's default is every interface)."""
+def start_meshcat(port: Optional[int] = None, announce: bool = True) -> Meshcat:
+    """A Meshcat server bound to localhost (Drake's default is every interface).
+
+    ``announce=False``: without Drake's "Meshcat listening for connections at
+    URL" (a server that only records a replay is not one to open). Drake logs
+    it at INFO through the "drake" Python logger, whose level pydrake passes
+    to its C++ logger; the level is lowered while the server starts only.
+    """
     params = MeshcatParams(host="localhost")
     if port is not None:
         params.port = int(port)
-    return Meshcat(params)
+    if announce:
+        return Meshcat(params)
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(max(logging.WARNING, level))
+    try:
+        return Meshcat(params)
+    finally:
+        logger.setLevel(level)
+
+
+def _css_colour(rgba: Rgba) -> str:
+    return f"rgb({round(255 * rgba.r())}, {round(255 * rgba.g())}, {round(255 * rgba.b())})"
+
+
+def replay_title(metrics: dict) -> str:
+    """The replay's title from a run's metrics: study, scenario, variant and payload."""
+    kg = metrics.get("payload_kg")
+    payload = f"{metrics.get('payload', '?')} payload" + (f" ({kg:.0f} kg)" if kg is not None else "")
+    study = metrics.get("study")
+    return (f"{study + ' ' if study else ''}{metrics.get('scenario', 'run')} [{metrics.get('variant', '-')}]: "
+            f"{payload}")
+
+
+REPLAY_OVERLAY_ID = "shipcrane-replay"
+REPLAY_TIME_ID = "shipcrane-replay-time"
+REPLAY_LEGEND_ID = "shipcrane-replay-legend"
+
+
+def replay_page(static_html: str, title: str, duration_s: Optional[float] = None) -> str:
+    """Meshcat's static page with a reader's overlay (top left; Meshcat's
+    controls are top right): ``title``, the simulated time of the frame shown
+    (Meshcat's animation clock: its time is the simulated time, the recording
+    runs at the publish rate from t = 0), updated while it plays or is
+    scrubbed, and a legend of the commanded (blue) and actual (red) paths. The
+    page's ``<title>`` becomes ``title`` too. ``replay.html#t=12.5`` opens it
+    paused at 12.5 s (a link to a moment)."""
+    total = f" / {duration_s:.1f} s" if duration_s else ""
+    overlay = f"""
+<div id="{REPLAY_OVERLAY_ID}" style="position:fixed;top:10px;left:10px;z-index:10;max-width:55vw;
+ font:14px/1.35 system-ui,sans-serif;color:#111;background:rgba(255,255,255,0.85);padding:8px 12px;
+ border-radius:6px;box-shadow:0 1px 4px rgba(0,0,0,0.25);pointer-events:none">
+ <div style="font-weight:600;font-size:15px">{html.escape(title)}</div>
+ <div>simulated time <span id="{REPLAY_TIME_ID}" style="font-variant-numeric:tabular-nums;font-weight:600">t = 0.00 s</span>{total}</div>
+ <div id="{REPLAY_LEGEND_ID}" style="margin-top:4px">
+  <span style="display:inline-block;width:22px;height:4px;vertical-align:middle;background:{_css_colour(COMMANDED_RGBA)}"></span>
+  commanded path &nbsp;
+  <span style="display:inline-block;width:22px;height:4px;vertical-align:middle;background:{_css_colour(ACTUAL_RGBA)}"></span>
+  actual end-effector path
+ </div>
+</div>
+<script>
+(function () {{
+  var shown = document.getElementById("{REPLAY_TIME_ID}");
+  var wanted = /(?:^#|&)t=([0-9.]+)/.exec(window.location.hash);  // replay.html#t=12.5: paused at 12.5 s
+  var seek = wanted ? parseFloat(wanted[1]) : null;
+  function tick() {{
+    var animator = (typeof viewer !== "undefined" && viewer) ? viewer.animator : null;
+    if (animator && animator.actions.length) {{
+      if (seek !== null) {{
+        animator.pause();
+        animator.seek(seek);
+        seek = null;
+      }}
+      var t = animator.actions.reduce(function (m, a) {{ return Math.max(m, a.time); }}, 0);
+      shown.textContent = "t = " + (isFinite(t) ? t : 0).toFixed(2) + " s";
+    }}
+    window.requestAnimationFrame(tick);
+  }}
+  tick();
+}})();
+</script>
+"""
+    page = static_html.replace("<title>Drake MeshCat</title>", f"<title>{html.escape(title)}</title>", 1)
+    at = page.rfind("</body>")
+    if at < 0:
+        return page + overlay
+    return page[:at] + overlay + page[at:]
 
 
 def set_default_camera(meshcat: Meshcat, ship: bool = False) -> None:
@@ -248,10 +338,12 @@ class ArmView:
     def static_html(self) -> str:
         return self.meshcat.StaticHtml()
 
-    def write_replay(self, path) -> Path:
-        """Writes the recorded run as one self-contained HTML file."""
+    def write_replay(self, path, title: str = "shipcrane_drake replay", duration_s: Optional[float] = None) -> Path:
+        """Writes the recorded run as one self-contained HTML file, with the
+        overlay of :func:`replay_page` (``title``: :func:`replay_title`;
+        ``duration_s``: the simulated time, shown beside the clock)."""
         self.finish()
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(self.static_html())
+        path.write_text(replay_page(self.static_html(), title, duration_s))
         return path

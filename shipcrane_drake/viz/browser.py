@@ -32,8 +32,9 @@ def find_chromium() -> Optional[str]:
 
 
 def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
-               budget_ms: int = VIRTUAL_TIME_BUDGET_MS, timeout_s: float = 60.0) -> Path:
-    """Renders ``page`` (a local file) to ``png`` in headless Chromium.
+               budget_ms: int = VIRTUAL_TIME_BUDGET_MS, timeout_s: float = 60.0, fragment: str = "") -> Path:
+    """Renders ``page`` (a local file; ``fragment``: its URL's ``#...``, e.g. a
+    replay's ``t=12``) to ``png`` in headless Chromium.
 
     First with ``--virtual-time-budget`` (the page's timers run ahead of the
     clock); on this machine some Meshcat replays (the moving deck's, whose
@@ -52,20 +53,20 @@ def screenshot(page: Path, png: Path, width: int = 1280, height: int = 800,
     problems = []
     for wait in (f"--virtual-time-budget={budget_ms}", f"--timeout={budget_ms}"):
         png.unlink(missing_ok=True)
-        problem = _run_chromium(chromium, page, png, width, height, wait, timeout_s)
+        problem = _run_chromium(chromium, page, png, width, height, wait, timeout_s, fragment)
         if problem is None and png.is_file():
             return png
         problems.append(f"{wait}: {problem or 'no screenshot written'}")
     raise RuntimeError("chromium wrote no screenshot of " + str(page) + ": " + "; ".join(problems))
 
 
-def _run_chromium(chromium, page, png, width, height, wait, timeout_s):
+def _run_chromium(chromium, page, png, width, height, wait, timeout_s, fragment=""):
     """None when Chromium ran to its end, else what went wrong."""
     with tempfile.TemporaryDirectory(prefix="shipcrane-chromium-", ignore_cleanup_errors=True) as profile:
         command = [
             chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
-            f"--screenshot={png}", f"--window-size={width},{height}", wait, page.as_uri(),
+            f"--screenshot={png}", f"--window-size={width},{height}", wait, page.as_uri() + (f"#{fragment}" if fragment else ""),
         ]
         # Its own process group, so that a timeout ends its helper processes
         # too (left running, they can stall the next Chromium).
