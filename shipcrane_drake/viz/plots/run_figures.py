@@ -131,9 +131,16 @@ def figure_path_3d(view: RunView) -> Figure:
     axes = fig.add_subplot(projection="3d")
     axes.plot(*commanded.T, color="0.3", ls="--", lw=1.2, label="commanded")
     axes.plot(*actual.T, color="tab:blue", lw=1.0, label="actual")
+    extent = max(float(np.ptp(commanded, axis=0).max()), 1e-6)
+    placed = []
     for k, (p, labels, small) in enumerate(path_point_labels(t, commanded, view.segments())):
         axes.scatter(*p, color="k", s=25 if k == 0 else (8 if small else 20))
-        axes.text(*p, " " + ", ".join(labels), fontsize=6 if small else 9, weight="normal" if small else "bold")
+        # near an earlier label (E and F are 2.5 cm apart): this one on the left, so both read
+        crowded = any(np.linalg.norm(p - q) < 0.08 * extent for q in placed)
+        text = ", ".join(labels)
+        axes.text(*p, f"{text}  " if crowded else f" {text}", ha="right" if crowded else "left",
+                  fontsize=6 if small else 9, weight="normal" if small else "bold")
+        placed.append(p)
     _set_equal_3d(axes, np.vstack([commanded, actual]))
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
