@@ -3,6 +3,7 @@
 Short runs only: a 2 s replay, two teleop sessions of at most 3 s.
 """
 
+import os
 import types
 
 import numpy as np
@@ -119,17 +120,33 @@ def test_replay_renders_in_headless_chromium(replay, tmp_path):
     assert coloured_fraction(png) > 0.005
 
 
-def test_run_replay_alone_does_not_announce_a_meshcat_server(tmp_path, capfd):
+def test_run_replay_alone_does_not_announce_a_meshcat_server(tmp_path):
     """--replay records into a file: no "listening for connections" URL to open (that is
-    --meshcat's); the page is titled with the run."""
+    --meshcat's); the page is titled with the run. A fresh process, as a user runs it:
+    Drake logs through Python's logging, which pytest would capture."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+
+    def shipcrane_run(*flags, out):
+        done = subprocess.run(
+            [sys.executable, "-m", "shipcrane_drake", "run", "heavy-payload", "--set", "duration_s=0.2",
+             "--no-plots", "--out", str(tmp_path / out), *flags],
+            capture_output=True, text=True, timeout=300, cwd=tmp_path, stdin=subprocess.DEVNULL,
+            env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")]))},
+        )
+        assert done.returncode in (0, 1), done.stderr
+        return done.stdout + done.stderr
+
     replay = tmp_path / "replay.html"
-    code = main(["run", "heavy-payload", "--set", "duration_s=0.3", "--replay", str(replay), "--no-plots",
-                 "--out", str(tmp_path / "out")])
-    out, err = capfd.readouterr()
-    assert code in (0, 1)
-    assert "listening for connections" not in out + err and "http://localhost" not in out + err
-    assert f"replay: wrote {replay}" in err
+    output = shipcrane_run("--replay", str(replay), out="quiet")
+    assert "listening for connections" not in output and "http://localhost" not in output
+    assert f"replay: wrote {replay}" in output
     assert "heavy-payload [compensated]: heavy payload" in replay.read_text()
+    live = shipcrane_run("--meshcat", out="live")  # live: the URL is the point
+    assert "Meshcat listening for connections at http://localhost:" in live
 
 
 def test_run_replay_flag_refuses_a_non_html_file(tmp_path, capsys):
