@@ -5,7 +5,9 @@ worker processes) and one 4 s run for the figures.
 """
 
 import json
+import os
 import re
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +32,11 @@ def assert_png(path: Path):
 @pytest.fixture(scope="module")
 def quick_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    code = run_report(out, jobs=2, quick=True, studies=["resolution"])
+    old = os.umask(0o022)  # the workers inherit it; every file must then be readable by others
+    try:
+        code = run_report(out, jobs=2, quick=True, studies=["resolution"])
+    finally:
+        os.umask(old)
     return out, code
 
 
@@ -70,6 +76,18 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     assert page.startswith("<!DOCTYPE html>") and "<table>" in page
     sources = re.findall(r'<img src="([^"]+)"', page)
     assert sources and all((out / s).is_file() for s in sources)
+
+
+def test_quick_report_files_are_readable_by_others_with_umask_022(quick_report):
+    """Issue 18, item 3: metrics.json, timeseries.npz, summary.json and report.html were -rw-------."""
+    out, _ = quick_report
+    files = [p for p in out.rglob("*") if p.is_file()]
+    names = {p.name for p in files}
+    assert {"metrics.json", "timeseries.npz", "summary.json", "report.md", "report.html", "replay.html",
+            "run.log", "square_wave.png"} <= names
+    unreadable = [f"{p.relative_to(out)} {oct(stat.S_IMODE(p.stat().st_mode))}" for p in files
+                  if stat.S_IMODE(p.stat().st_mode) & 0o044 != 0o044]
+    assert not unreadable
 
 
 def test_non_empty_out_dir_is_refused_without_overwrite(tmp_path):

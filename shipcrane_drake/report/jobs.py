@@ -77,7 +77,7 @@ def _send(message) -> None:
 def _redirect_output(path: Path) -> None:
     """The worker's stdout and stderr (Python and C++) into ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    handle = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)  # as open(path, "w"): the umask decides
     sys.stdout.flush()
     sys.stderr.flush()
     os.dup2(handle, 1)

@@ -1,7 +1,8 @@
 """Writing and reading a run's results: metrics.json and timeseries.npz.
 
 Files are written atomically (a temporary file in the same folder, then
-``os.replace``), so a reader never sees half a file; :func:`write_json` and
+``os.replace``), so a reader never sees half a file, with the mode a plain
+``open(path, "w")`` gives (0o666 less the umask); :func:`write_json` and
 :func:`write_text` do the same for the report's and the fault study's own
 files, and :func:`check_out_dir` refuses an output folder that would mix
 old and new results.
@@ -37,11 +38,30 @@ def check_out_dir(out_dir: Path, overwrite: bool) -> None:
         raise UserInputError(f"--out {out_dir}: the folder exists and is not empty; pass --overwrite or choose another")
 
 
+def _umask() -> int:
+    """The process's umask (read without changing it where Linux shows it)."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)  # elsewhere: set and restore
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: Path, write) -> None:
-    """Calls ``write(binary stream)`` on a temporary file beside ``path``, then moves it to ``path``."""
+    """Calls ``write(binary stream)`` on a temporary file beside ``path``, then moves it to ``path``.
+
+    The file gets the mode ``open(path, "w")`` would give it, 0o666 less the
+    umask (``mkstemp`` makes its temporary file 0o600, readable by its owner only).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(handle, 0o666 & ~_umask())
         with os.fdopen(handle, "wb") as stream:
             write(stream)
         os.replace(temporary, path)
