@@ -1,4 +1,5 @@
-"""The files a command writes (issue 18, item 3): their permissions."""
+"""The files a command writes (issue 18, items 3-4): their permissions, an
+``--out`` that is a file."""
 
 import os
 import stat
@@ -8,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from shipcrane_drake.cli.main import main
-from shipcrane_drake.report.run_files import atomic_write
+from shipcrane_drake.report.run_files import atomic_write, check_folder_path
+from shipcrane_drake.errors import UserInputError
 
 
 @contextmanager
@@ -49,3 +51,49 @@ def test_every_file_of_a_run_is_readable_by_others_with_umask_022(tmp_path, caps
     assert {"metrics.json", "timeseries.npz", "path_3d.png"} <= {p.name for p in written}
     for path in written:
         assert mode(path) & 0o044 == 0o044, f"{path.name}: {oct(mode(path))}"
+
+
+# --------------------------------------------------------------------------
+# Item 4: --out naming a file (or a path inside one) is an input mistake
+# --------------------------------------------------------------------------
+@pytest.fixture
+def a_file(tmp_path):
+    path = tmp_path / "results.txt"
+    path.write_text("a user's file\n")
+    return path
+
+
+def _exit_2_plainly(capsys, argv, flag="--out"):
+    assert main(argv) == 2, argv
+    err = capsys.readouterr().err
+    assert err.startswith(f"shipcrane: error: {flag} "), err
+    assert "internal error" not in err and "NotADirectoryError" not in err and "Traceback" not in err
+    return err
+
+
+@pytest.mark.parametrize("command", [
+    ["run", "resolution", "--no-plots"],
+    ["report", "--quick", "--study", "resolution"],
+    ["faults", "--quick", "--fault", "none", "--study", "resolution"],
+    ["gains", "analyse", "--payload", "heavy"],
+])
+def test_out_naming_a_file_exits_2_with_a_plain_message(a_file, capsys, command):
+    err = _exit_2_plainly(capsys, command + ["--out", str(a_file)])
+    assert "is a file, not a folder" in err
+    err = _exit_2_plainly(capsys, command + ["--out", str(a_file / "sub")])
+    assert f"cannot be created: {a_file} is a file, not a folder" in err
+    assert a_file.read_text() == "a user's file\n"
+
+
+def test_replay_or_gain_file_inside_a_file_exits_2(a_file, tmp_path, capsys):
+    err = _exit_2_plainly(capsys, ["run", "resolution", "--no-plots", "--out", str(tmp_path / "run"),
+                                   "--replay", str(a_file / "replay.html")], flag="--replay")
+    assert f"cannot be written: {a_file} is a file, not a folder" in err
+    err = _exit_2_plainly(capsys, ["gains", "design", "--payload", "heavy", "--out", str(a_file / "g.yaml")])
+    assert f"{a_file} is a file, not a folder" in err
+
+
+def test_check_folder_path(tmp_path, a_file):
+    assert check_folder_path(tmp_path / "new" / "deeper") == tmp_path / "new" / "deeper"
+    with pytest.raises(UserInputError, match="--out .*cannot be created: .* is a file"):
+        check_folder_path(a_file / "a" / "b")

@@ -30,6 +30,7 @@ from shipcrane_drake.gains.joint_gains import JointGains, table_gains
 from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
 from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.report.run_files import check_file_path, check_folder_path
 
 
 def parse_payload(text: str):
@@ -93,6 +94,8 @@ def _resolve_gains(choice: str, payload) -> JointGains:
 
 
 def cmd_analyse(args) -> int:
+    if args.out:
+        check_folder_path(args.out, "--out")
     try:
         payload = design_payload(parse_payload(args.payload))
         q, pose_label = parse_pose(args.pose)
@@ -120,6 +123,8 @@ def _argument_name(message: str) -> str:
 
 
 def cmd_design(args) -> int:
+    if args.out:
+        check_file_path(args.out, "--out")
     try:
         payload_arg = parse_payload(args.payload)
         q, pose_label = parse_pose(args.pose)

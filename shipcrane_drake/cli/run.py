@@ -13,7 +13,7 @@ import yaml
 from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
 from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
 from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.report.run_files import write_run
+from shipcrane_drake.report.run_files import check_out_dir, write_run
 from shipcrane_drake.scenarios.checks import check_scenario_source
 from shipcrane_drake.scenarios.scenario import Scenario, bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import planned_duration_s
@@ -131,8 +131,7 @@ def run_scenario_command(args) -> int:
     if args.no_ship_compensation:
         config.ship_compensation = False
     out = Path(args.out) if args.out else Path("out") / scenario.name / variant.name
-    if out.exists() and any(out.iterdir()) and not args.overwrite:
-        raise UserInputError(f"--out {out}: the folder exists and is not empty; pass --overwrite or choose another")
+    check_out_dir(out, args.overwrite)
 
     live, replay = getattr(args, "meshcat", False), check_replay_path(getattr(args, "replay", None))
     view = run_view(live, replay, getattr(args, "meshcat_port", None))

@@ -12,6 +12,7 @@ from typing import Optional
 from shipcrane_drake.checks.config_checks import validate_config
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.model.manipulator import resolve_payload
+from shipcrane_drake.report.run_files import check_file_path
 from shipcrane_drake.viz.arm_view import (
     ArmView,
     LIVE_PUBLISH_PERIOD_S,
@@ -31,9 +32,7 @@ def check_replay_path(replay: Optional[str]) -> Optional[Path]:
         raise UserInputError(f"--replay {replay}: the replay is an HTML page; give a FILE.html")
     if path.is_dir():
         raise UserInputError(f"--replay {replay}: is a folder; give a FILE.html")
-    if path.parent.exists() and not path.parent.is_dir():
-        raise UserInputError(f"--replay {replay}: {path.parent} is not a folder")
-    return path
+    return check_file_path(path, "--replay")  # not inside a file's "folder"
 
 
 def run_view(live: bool, replay: Optional[Path], port: Optional[int] = None, stream=None):

@@ -4,8 +4,8 @@ Files are written atomically (a temporary file in the same folder, then
 ``os.replace``), so a reader never sees half a file, with the mode a plain
 ``open(path, "w")`` gives (0o666 less the umask); :func:`write_json` and
 :func:`write_text` do the same for the report's and the fault study's own
-files, and :func:`check_out_dir` refuses an output folder that would mix
-old and new results.
+files. :func:`check_out_dir` refuses an output folder that would mix old and
+new results, or that is a file or lies inside one (:func:`check_folder_path`).
 
 ``timeseries.npz`` holds, for every logged signal NAME, the arrays
 ``NAME`` (samples x width) and ``NAME__t`` (sample times, s), plus the
@@ -30,12 +30,43 @@ METRICS_FILE = "metrics.json"
 TIMESERIES_FILE = "timeseries.npz"
 
 
-def check_out_dir(out_dir: Path, overwrite: bool) -> None:
-    """``--out``: a folder, empty unless ``overwrite`` (UserInputError otherwise)."""
-    if out_dir.exists() and not out_dir.is_dir():
-        raise UserInputError(f"--out {out_dir}: exists and is not a folder")
+def check_folder_path(path, flag: str = "--out") -> Path:
+    """``flag PATH`` names a folder to write into (created if missing): PATH,
+    if it exists, and its nearest existing parent must be folders.
+
+    UserInputError (the CLI's exit 2) otherwise, instead of the
+    NotADirectoryError or FileExistsError that creating it would raise.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise UserInputError(f"{flag} {path}: is a file, not a folder; give a folder (created if missing)")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise UserInputError(f"{flag} {path}: cannot be created: {parent} is a file, not a folder")
+            break
+    return path
+
+
+def check_file_path(path, flag: str) -> Path:
+    """``flag FILE`` names a file to write: not a folder, and its nearest existing
+    parent a folder (UserInputError otherwise, the CLI's exit 2)."""
+    path = Path(path)
+    if path.is_dir():
+        raise UserInputError(f"{flag} {path}: is a folder; give a file name")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise UserInputError(f"{flag} {path}: cannot be written: {parent} is a file, not a folder")
+            break
+    return path
+
+
+def check_out_dir(out_dir: Path, overwrite: bool, flag: str = "--out") -> None:
+    """``--out``: a folder (or one that can be created), empty unless ``overwrite`` (UserInputError otherwise)."""
+    out_dir = check_folder_path(out_dir, flag)
     if out_dir.exists() and any(out_dir.iterdir()) and not overwrite:
-        raise UserInputError(f"--out {out_dir}: the folder exists and is not empty; pass --overwrite or choose another")
+        raise UserInputError(f"{flag} {out_dir}: the folder exists and is not empty; pass --overwrite or choose another")
 
 
 def _umask() -> int:
