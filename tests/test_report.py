@@ -7,6 +7,7 @@ worker processes) and one 4 s run for the figures.
 import json
 import os
 import re
+import shutil
 import stat
 from pathlib import Path
 
@@ -88,6 +89,20 @@ def test_quick_report_files_are_readable_by_others_with_umask_022(quick_report):
     unreadable = [f"{p.relative_to(out)} {oct(stat.S_IMODE(p.stat().st_mode))}" for p in files
                   if stat.S_IMODE(p.stat().st_mode) & 0o044 != 0o044]
     assert not unreadable
+
+
+def test_quick_report_outputs_are_all_known_to_overwrite(quick_report, tmp_path):
+    """Issue 18, item 5: every file a report writes is one ``--overwrite`` removes."""
+    from shipcrane_drake.report.outputs import remove_report_outputs
+    from shipcrane_drake.scenarios.scenario import bundled_scenarios
+
+    out, _ = quick_report
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    (copy / "resolution" / "compensated" / "my_notes.txt").write_text("mine")
+    remove_report_outputs(copy, bundled_scenarios())
+    assert [p.relative_to(copy).as_posix() for p in copy.rglob("*") if p.is_file()] == [
+        "resolution/compensated/my_notes.txt"]
 
 
 def test_non_empty_out_dir_is_refused_without_overwrite(tmp_path):

@@ -155,7 +155,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", metavar="SCENARIO|FILE", help="a bundled scenario name or a .yaml file")
     run.add_argument("--variant", help="which variant of the scenario (default: the first)")
     run.add_argument("--out", help="output folder (default: out/SCENARIO/VARIANT)")
-    run.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    run.add_argument("--overwrite", action="store_true",
+                     help="allow writing into a non-empty --out; an earlier run's outputs there are removed first")
     run.add_argument("--no-friction-compensation", action="store_true", help="torque loops and estimators off")
     run.add_argument("--frictionless", action="store_true", help="plant without joint friction")
     run.add_argument("--no-ship-compensation", action="store_true", help="gravity feed-forward only (Eq. 3.2)")

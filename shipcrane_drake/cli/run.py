@@ -13,6 +13,7 @@ import yaml
 from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
 from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.report.outputs import remove_run_outputs
 from shipcrane_drake.report.run_files import check_out_dir, write_run
 from shipcrane_drake.scenarios.checks import check_scenario_source
 from shipcrane_drake.scenarios.scenario import Scenario, bundled_scenarios, load_scenario
@@ -112,7 +113,12 @@ def metrics_table(metrics: dict) -> str:
 
 def run_scenario_command(args) -> int:
     """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets, 3 stopped
-    by a runaway check (runaway.py), 130 interrupted (partial results written)."""
+    by a runaway check (runaway.py), 130 interrupted (partial results written).
+
+    ``--overwrite`` removes the outputs of an earlier run from ``--out``
+    (metrics.json, timeseries.npz, the PNGs the tool draws, replay.html,
+    run.log: :mod:`~shipcrane_drake.report.outputs`) once the inputs are
+    checked, just before the run; the folder's other files are kept."""
 
     checked = check_file(args.scenario, args.set or [])
     if checked.errors:
@@ -135,6 +141,8 @@ def run_scenario_command(args) -> int:
 
     live, replay = getattr(args, "meshcat", False), check_replay_path(getattr(args, "replay", None))
     view = run_view(live, replay, getattr(args, "meshcat_port", None))
+    if args.overwrite:  # the inputs are checked: no output of an earlier run stays beside the new ones
+        remove_run_outputs(out)
     run = run_study(scenario, variant, config=config, progress=Progress(f"{scenario.name} [{variant.name}]"),
                     visualization=view, realtime_rate=1.0 if live else 0.0)
     written = write_run(run, out)

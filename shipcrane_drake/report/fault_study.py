@@ -15,6 +15,8 @@ progress, failures recorded), each into ``OUT/<fault>/<study>/``, then writes
 
 ``quick=True`` shortens the runs as ``shipcrane report --quick`` does
 (:func:`shipcrane_drake.studies.quick.apply_quick`).
+``overwrite=True`` removes an earlier study's outputs first, and only those
+(:func:`shipcrane_drake.report.outputs.remove_fault_outputs`).
 """
 
 import dataclasses
@@ -30,13 +32,14 @@ from shipcrane_drake.config.faults import FAULTS_FILE
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.findings import summary_rows
 from shipcrane_drake.report.jobs import Job, run_jobs, worker_count
+from shipcrane_drake.report.outputs import FAULT_SCENARIOS_DIR, FAULTS_JSON, FAULTS_MD, remove_fault_outputs
 from shipcrane_drake.report.progress import ReportProgress
 from shipcrane_drake.report.run_files import check_out_dir, write_json, write_text
 from shipcrane_drake.scenarios.scenario import load_scenario, resolve_scenario_path
 from shipcrane_drake.studies.quick import planned_duration_s
 
-RESULTS_JSON = "faults.json"
-RESULTS_MD = "faults.md"
+RESULTS_JSON = FAULTS_JSON
+RESULTS_MD = FAULTS_MD
 
 
 @dataclasses.dataclass
@@ -48,19 +51,28 @@ class FaultRun:
     directory: Path
 
 
-def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optional[list] = None) -> list:
-    """The scenario files of the study (one per fault and study); returns FaultRuns."""
-    data = yaml.safe_load(FAULTS_FILE.read_text())
+def _faults_file() -> dict:
+    """data/faults.yaml: the faults and the studies run under each."""
+    return yaml.safe_load(FAULTS_FILE.read_text())
+
+
+def _chosen(data: dict, faults: Optional[list], studies: Optional[list]):
+    """(fault entries, study names) that ``--fault`` and ``--study`` choose (UserInputError for unknown ones)."""
     entries = data["faults"]
     names = [entry["name"] for entry in entries]
     for label, wanted, known in (("--fault", faults, names), ("--study", studies, data["studies"])):
         unknown = [w for w in wanted or [] if w not in known]
         if unknown:
             raise UserInputError(f"{label} {', '.join(unknown)}: not one of {known}")
-    chosen = [entry for entry in entries if not faults or entry["name"] in faults]
-    study_names = [s for s in data["studies"] if not studies or s in studies]
+    return ([entry for entry in entries if not faults or entry["name"] in faults],
+            [s for s in data["studies"] if not studies or s in studies])
+
+
+def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optional[list] = None) -> list:
+    """The scenario files of the study (one per fault and study); returns FaultRuns."""
+    chosen, study_names = _chosen(_faults_file(), faults, studies)
     runs = []
-    folder = out_dir / "scenarios"
+    folder = out_dir / FAULT_SCENARIOS_DIR
     folder.mkdir(parents=True, exist_ok=True)
     for entry in chosen:
         for study in study_names:
@@ -81,6 +93,10 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
     out_dir = Path(out_dir)
     check_out_dir(out_dir, overwrite)
     workers = worker_count(jobs)
+    data = _faults_file()
+    _chosen(data, faults, studies)  # the inputs are checked before anything is removed
+    if overwrite:  # no file of an earlier study stays beside the new one
+        remove_fault_outputs(out_dir, [entry["name"] for entry in data["faults"]], data["studies"])
     runs, descriptions, study_names = write_scenarios(out_dir, faults, studies)
     plan = []
     for run in runs:

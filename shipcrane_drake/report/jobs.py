@@ -35,14 +35,13 @@ from pathlib import Path
 from typing import Optional
 
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.report.outputs import REPLAY_FILE, RUN_LOG, remove_run_outputs
 from shipcrane_drake.report.progress import ReportProgress, finished_line
 from shipcrane_drake.scenarios.checks import scenario_problems
 from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import apply_quick, planned_duration_s
 
 PROGRESS_INTERVAL_S = 0.5  # wall time between a worker's progress messages
-RUN_LOG = "run.log"
-REPLAY_FILE = "replay.html"
 
 
 @dataclasses.dataclass
@@ -95,8 +94,7 @@ def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, 
            "quick_changes": [], "figures": [], "figure_error": None, "error": None, "traceback": None}
     try:
         directory.mkdir(parents=True, exist_ok=True)
-        for stale in ("metrics.json", "timeseries.npz", REPLAY_FILE):  # never report an earlier run's files
-            (directory / stale).unlink(missing_ok=True)
+        remove_run_outputs(directory)  # never report an earlier run's files (its PNGs included)
         if redirect:
             _redirect_output(directory / RUN_LOG)
         _send(("start", job_id, os.getpid(), time.time()))

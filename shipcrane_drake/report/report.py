@@ -54,10 +54,11 @@ import pydrake
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.document import Document, fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_pass
 from shipcrane_drake.report.findings import measure_findings, summary_rows
-from shipcrane_drake.report.jobs import RUN_LOG, plan, run_jobs, worker_count
+from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
+from shipcrane_drake.report.outputs import RUN_LOG, remove_report_outputs
 from shipcrane_drake.report.progress import ReportProgress
 from shipcrane_drake.report.run_files import check_out_dir, load_run, write_json, write_text
-from shipcrane_drake.scenarios.scenario import load_scenario
+from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import QUICK_RULES
 from shipcrane_drake.version import __version__
 
@@ -124,7 +125,9 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     """Runs every (bundled scenario, variant) and writes ``out_dir/report.md``.
 
     Args:
-        out_dir: the report folder (refused if not empty, unless ``overwrite``).
+        out_dir: the report folder (refused if not empty, unless ``overwrite``;
+            with it, an earlier report's outputs are removed first, and only
+            those: :func:`~shipcrane_drake.report.outputs.remove_report_outputs`).
         jobs: parallel worker processes (default ``os.cpu_count()``).
         quick: shortened runs (:data:`~shipcrane_drake.studies.quick.QUICK_RULES`), for a smoke test.
         studies: only these bundled scenarios (default: all).
@@ -138,6 +141,8 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     jobs_plan = plan(out_dir, studies, quick)
     if not jobs_plan:
         raise UserInputError("no studies to run")
+    if overwrite:  # the inputs are checked: no file of an earlier report stays beside the new one
+        remove_report_outputs(out_dir, bundled_scenarios())
     out_dir.mkdir(parents=True, exist_ok=True)
     display = ReportProgress(len(jobs_plan), stream, planned_s={j.id: j.estimate_s for j in jobs_plan})
     display.message(

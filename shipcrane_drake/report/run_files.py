@@ -5,7 +5,8 @@ Files are written atomically (a temporary file in the same folder, then
 ``open(path, "w")`` gives (0o666 less the umask); :func:`write_json` and
 :func:`write_text` do the same for the report's and the fault study's own
 files. :func:`check_out_dir` refuses an output folder that would mix old and
-new results, or that is a file or lies inside one (:func:`check_folder_path`).
+new results, or that is a file or lies inside one (:func:`check_folder_path`);
+``--overwrite`` clears an earlier run's outputs (:mod:`~shipcrane_drake.report.outputs`).
 
 ``timeseries.npz`` holds, for every logged signal NAME, the arrays
 ``NAME`` (samples x width) and ``NAME__t`` (sample times, s), plus the
@@ -25,9 +26,8 @@ import numpy as np
 from shipcrane_drake.config.faults import FAULT_SIGNALS
 from shipcrane_drake.diagram.builder import LOGGED_SIGNALS
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.report.outputs import METRICS_FILE, TIMESERIES_FILE
 
-METRICS_FILE = "metrics.json"
-TIMESERIES_FILE = "timeseries.npz"
 
 
 def check_folder_path(path, flag: str = "--out") -> Path:
