@@ -91,6 +91,25 @@ def test_quick_report_files_are_readable_by_others_with_umask_022(quick_report):
     assert not unreadable
 
 
+def test_quick_report_shows_the_segments_its_runs_cut_as_truncated(quick_report):
+    """Issue 18, item 1: quick mode cuts the resolution runs at 8 s, inside a square-wave edge.
+    That edge is truncated, not passed, in the summary and the per-segment table."""
+    out, _ = quick_report
+    summary = json.loads((out / "summary.json").read_text())
+    metrics = summary["jobs"][0]["metrics"]
+    assert metrics["complete"] is False and metrics["stop"] is None
+    cut = [s for s in metrics["segments"] if s["truncated"]]
+    assert len(cut) == 1 and cut[0]["end_s"] == pytest.approx(8.0) and cut[0]["scheduled_end_s"] > 8.0
+    edges = [r for r in summary["summary_table"] if r["measure"] == "square-wave edges"]
+    assert len(edges) == 1 and edges[0]["truncated"] is True and edges[0]["pass"] is None
+    markdown = (out / "report.md").read_text()
+    row = next(line for line in markdown.splitlines() if "| square-wave edges |" in line)
+    assert row.split("|")[-3].strip() == "truncated"
+    segment_row = next(line for line in markdown.splitlines() if line.startswith(f"| {cut[0]['name']} |"))
+    assert "(cut; of " in segment_row and segment_row.split("|")[-2].strip() == "truncated"
+    assert "truncated at 8.0 s" in markdown
+
+
 def test_quick_report_outputs_are_all_known_to_overwrite(quick_report, tmp_path):
     """Issue 18, item 5: every file a report writes is one ``--overwrite`` removes."""
     from shipcrane_drake.report.outputs import remove_report_outputs

@@ -20,7 +20,7 @@ REQUIRED_KEYS = {
 }
 SEGMENT_KEYS = {
     "name", "peak_translational_error_m", "peak_orientation_error_deg",
-    "target_translational_m", "target_orientation_deg", "meets_target",
+    "target_translational_m", "target_orientation_deg", "meets_target", "truncated",
 }
 
 
@@ -42,6 +42,10 @@ def test_metrics_json_carries_the_contract(heavy, tmp_path):
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert REQUIRED_KEYS <= set(metrics)
     assert all(SEGMENT_KEYS <= set(s) for s in metrics["segments"])
+    # a full run: every segment ran to its end, nothing is truncated
+    assert metrics["complete"] is True
+    assert metrics["truncated_segments"] == [] and metrics["segments_not_run"] == []
+    assert not any(s["truncated"] or "scheduled_end_s" in s for s in metrics["segments"])
     record = load_run(tmp_path)
     t, state = record.signal("joint_state")
     assert state.shape == (len(t), 12) and record.units["joint_state"]
@@ -129,4 +133,59 @@ def test_ship_motion_findings_shortened():
     none = runs["no-ship-motion"]["peak_translational_error_m"]
     assert runs["compensated"]["peak_translational_error_m"] == pytest.approx(none, rel=0.1)
     assert runs["uncompensated"]["peak_translational_error_m"] > 1.4 * none
-    assert runs["compensated"]["meets_targets"] and not runs["uncompensated"]["meets_targets"]
+    # 16 s cuts B-C: judged over what ran (the run is not complete, so meets_targets is false)
+    for metrics in runs.values():
+        assert metrics["complete"] is False and not metrics["meets_targets"]
+        assert metrics["truncated_segments"] == ["B-C"]
+    assert all(s["meets_target"] for s in runs["compensated"]["segments"])
+    assert not all(s["meets_target"] for s in runs["uncompensated"]["segments"])
+
+
+def test_a_shortened_run_marks_the_segment_it_cut(tmp_path):
+    """Issue 18, item 1: a run ended by ``duration_s`` before a segment's motion
+    and settling ended marks that segment truncated, judged over what ran;
+    the segments after it did not run; the run is not complete and says so."""
+    scenario = load_scenario("light-payload")  # A-B 0-7 s (5 s + 2 s settling), B-C 7-33 s, ...
+    scenario.duration_s = 8.0
+    run = run_study(scenario)
+    write_run(run, tmp_path)
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    by_name = {s["name"]: s for s in metrics["segments"]}
+    assert list(by_name) == ["A-B", "B-C"]
+    assert by_name["A-B"]["truncated"] is False and by_name["A-B"]["end_s"] == 7.0
+    cut = by_name["B-C"]
+    assert cut["truncated"] is True
+    assert (cut["start_s"], cut["end_s"], cut["scheduled_end_s"]) == (7.0, 8.0, 33.0)
+    t, error = run.errors["t"], run.errors["translational_m"]
+    assert t[-1] == pytest.approx(8.0)
+    assert cut["peak_translational_error_m"] == error[(t >= 7.0) & (t <= 8.0 + 1e-9)].max()  # over what ran
+    target = thesis_results().targets["light_all"].translational_m
+    assert cut["meets_target"] == (cut["peak_translational_error_m"] <= target)
+    assert metrics["truncated_segments"] == ["B-C"]
+    assert metrics["segments_not_run"] == ["C-D", "D-E", "E-F"]
+    assert metrics["complete"] is False and metrics["meets_targets"] is False and metrics["stop"] is None
+    warning = [w for w in metrics["input_warnings"] if w.startswith("duration_s: the run ended at 8 s")]
+    assert warning == run.run_warnings and len(warning) == 1
+    assert "truncated: B-C (7-33 s, cut at 8 s)" in warning[0] and "not run: C-D, D-E, E-F" in warning[0]
+
+
+def test_mark_truncated_at_the_boundaries():
+    """A segment that ends where the run ends has finished; one that starts there did not run."""
+    from shipcrane_drake.config.commands import CommandSegment
+    from shipcrane_drake.config.diagram_config import DiagramConfig
+    from shipcrane_drake.studies.metrics import mark_truncated, segments_not_run
+
+    config = DiagramConfig(commands=[CommandSegment(name="a", duration_s=1.0, settle_s=1.0),
+                                     CommandSegment(name="b", duration_s=2.0),
+                                     CommandSegment(name="c", duration_s=1.0)])
+    rows = [{"name": "a", "start_s": 0.0, "end_s": 2.0}, {"name": "b", "start_s": 2.0, "end_s": 4.0},
+            {"name": "c", "start_s": 4.0, "end_s": 5.0}]
+    assert [(r["name"], r["truncated"]) for r in mark_truncated(rows, 5.0)] == [("a", False), ("b", False), ("c", False)]
+    at_4 = mark_truncated(rows, 4.0)  # c's first sample at 4.0 s is all of it that ran
+    assert [(r["name"], r["truncated"], r["end_s"]) for r in at_4] == [("a", False, 2.0), ("b", False, 4.0)]
+    assert segments_not_run(config, 4.0) == ["c"]
+    at_3 = mark_truncated(rows, 3.0)
+    assert [(r["name"], r["truncated"], r["end_s"], r.get("scheduled_end_s")) for r in at_3] == [
+        ("a", False, 2.0, None), ("b", True, 3.0, 4.0)]
+    assert segments_not_run(config, 3.0) == ["c"] and segments_not_run(config, 5.0) == []
+    assert rows[1]["end_s"] == 4.0  # the rows given are not changed

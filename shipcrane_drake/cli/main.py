@@ -19,7 +19,8 @@ Commands:
                                                         design (cli/gains.py)
 
 Input errors end with a message listing every problem and exit code 2
-(``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed, 3
+(``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed (or the
+run was not complete: ``--duration`` ended it before its commands), 3
 stopped by a runaway check (NaN, joint or torque limit, tracking error,
 estimator windup), 130 interrupted; the last two write what was computed,
 marked incomplete. An unexpected internal error ends with a one-line message
@@ -157,6 +158,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="output folder (default: out/SCENARIO/VARIANT)")
     run.add_argument("--overwrite", action="store_true",
                      help="allow writing into a non-empty --out; an earlier run's outputs there are removed first")
+    run.add_argument("--duration", metavar="S",
+                     help="simulated seconds (default: the end of the commands); a segment the run does not finish "
+                          "is marked truncated")
     run.add_argument("--no-friction-compensation", action="store_true", help="torque loops and estimators off")
     run.add_argument("--frictionless", action="store_true", help="plant without joint friction")
     run.add_argument("--no-ship-compensation", action="store_true", help="gravity feed-forward only (Eq. 3.2)")

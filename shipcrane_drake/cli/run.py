@@ -4,12 +4,14 @@ Kept apart from ``cli/main.py`` (argument parsing) so each stays readable.
 """
 
 import dataclasses
+import math
 import sys
 import time
 from pathlib import Path
 
 import yaml
 
+from shipcrane_drake.checks.config_checks import MAX_SIMULATED_S
 from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
 from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
 from shipcrane_drake.errors import UserInputError
@@ -91,6 +93,8 @@ def metrics_table(metrics: dict) -> str:
         tt = "-" if seg["target_translational_m"] is None else f"{100 * seg['target_translational_m']:.1f} cm"
         to = "-" if seg["target_orientation_deg"] is None else f"{seg['target_orientation_deg']:.1f} deg"
         ok = "-" if seg["meets_target"] is None else ("yes" if seg["meets_target"] else "NO")
+        if seg.get("truncated"):
+            ok = "TRUNCATED" + ("" if seg["meets_target"] is None else f" (so far: {ok})")
         lines.append(
             f"{seg['name']:<16}{100 * seg['peak_translational_error_m']:>10.2f} cm{tt:>9}"
             f"{seg['peak_orientation_error_deg']:>10.2f} deg{to:>9}  {ok}"
@@ -107,19 +111,47 @@ def metrics_table(metrics: dict) -> str:
     ):
         if key in metrics:
             lines.append(f"{label}: {scale * metrics[key]:.3f} {unit}")
-    lines.append(f"meets targets: {'yes' if metrics['meets_targets'] else 'NO'}")
+    cut = [s for s in metrics["segments"] if s.get("truncated")]
+    for seg in cut:
+        lines.append(f"TRUNCATED: {seg['name']} ran {seg['start_s']:g}-{seg['end_s']:g} s of its "
+                     f"{seg['start_s']:g}-{seg['scheduled_end_s']:g} s (motion and settling); judged over what ran")
+    not_run = metrics.get("segments_not_run", [])
+    if not_run:
+        shown = ", ".join(not_run[:8]) + (f" and {len(not_run) - 8} more" if len(not_run) > 8 else "")
+        lines.append(f"not run: {shown}")
+    verdict = "yes" if metrics["meets_targets"] else "NO"
+    if not metrics.get("complete", True) and metrics.get("stop") is None:
+        verdict += f" (the run ended at {metrics['sim_time_s']:g} s, before its commands: not complete)"
+    lines.append(f"meets targets: {verdict}")
     return "\n".join(lines)
 
 
+def check_duration(value) -> float:
+    """``--duration S``: simulated seconds, a number in (0, MAX_SIMULATED_S]."""
+    try:
+        seconds = float(value)
+    except (TypeError, ValueError):
+        seconds = float("nan")
+    if not math.isfinite(seconds) or not 0 < seconds <= MAX_SIMULATED_S:
+        raise UserInputError(f"--duration {value}: must be a number of simulated seconds, > 0 and "
+                             f"<= {MAX_SIMULATED_S:g} s")
+    return seconds
+
+
 def run_scenario_command(args) -> int:
-    """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets, 3 stopped
-    by a runaway check (runaway.py), 130 interrupted (partial results written).
+    """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets (or was
+    not complete: ``--duration`` or ``--set duration_s`` ended it before its
+    commands), 3 stopped by a runaway check (runaway.py), 130 interrupted
+    (partial results written).
 
     ``--overwrite`` removes the outputs of an earlier run from ``--out``
     (metrics.json, timeseries.npz, the PNGs the tool draws, replay.html,
     run.log: :mod:`~shipcrane_drake.report.outputs`) once the inputs are
     checked, just before the run; the folder's other files are kept."""
 
+    duration = None if getattr(args, "duration", None) is None else check_duration(args.duration)
+    if duration is not None and any(item.split("=", 1)[0].strip() == "duration_s" for item in args.set or []):
+        raise UserInputError("--duration and --set duration_s=...: both set the simulated time; give one")
     checked = check_file(args.scenario, args.set or [])
     if checked.errors:
         name = checked.scenario.name if checked.scenario is not None and checked.scenario.name else args.scenario
@@ -127,6 +159,8 @@ def run_scenario_command(args) -> int:
             f"scenario {name!r} is not valid ({len(checked.errors)} problem(s)):\n  - " + "\n  - ".join(checked.errors)
         )
     scenario = checked.scenario
+    if duration is not None:
+        scenario.duration_s = duration
     print_warnings(checked.warnings)
     variant = scenario.variant(args.variant) if args.variant else scenario.variants[0]
     config = scenario.diagram_config(variant)
@@ -159,6 +193,7 @@ def run_scenario_command(args) -> int:
             print(f"figures of the stopped run failed: {type(error).__name__}: {error}", file=sys.stderr)
     print(metrics_table(run.metrics))
     print(f"wrote {len(written)} files to {out}/")
+    print_warnings(run.run_warnings)  # a shortened run: what it cut (also in metrics.json's input_warnings)
     if not run.result.completed:
 
         print(f"run stopped early: {run.result.stop_reason}; results so far were written", file=sys.stderr)

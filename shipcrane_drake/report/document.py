@@ -206,7 +206,10 @@ def fmt_ratio(value) -> str:
     return "-" if value is None else f"{value:.2f}x"
 
 
-def fmt_pass(value) -> str:
+def fmt_pass(value, truncated: bool = False) -> str:
+    """pass / **FAIL** / - (not judged); "truncated" for a target the run did not finish."""
+    if truncated:
+        return "truncated"
     return "-" if value is None else ("pass" if value else "**FAIL**")
 
 

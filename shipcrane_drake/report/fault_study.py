@@ -14,7 +14,8 @@ progress, failures recorded), each into ``OUT/<fault>/<study>/``, then writes
 * ``OUT/faults.json``: the same, with every run's metrics.
 
 ``quick=True`` shortens the runs as ``shipcrane report --quick`` does
-(:func:`shipcrane_drake.studies.quick.apply_quick`).
+(:func:`shipcrane_drake.studies.quick.apply_quick`); a target whose segments
+a shortened run cut is shown TRUNCATED, not held or missed.
 ``overwrite=True`` removes an earlier study's outputs first, and only those
 (:func:`shipcrane_drake.report.outputs.remove_fault_outputs`).
 """
@@ -30,7 +31,7 @@ import yaml
 
 from shipcrane_drake.config.faults import FAULTS_FILE
 from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.report.findings import summary_rows
+from shipcrane_drake.report.findings import is_truncated, summary_rows
 from shipcrane_drake.report.jobs import Job, run_jobs, worker_count
 from shipcrane_drake.report.outputs import FAULT_SCENARIOS_DIR, FAULTS_JSON, FAULTS_MD, remove_fault_outputs
 from shipcrane_drake.report.progress import ReportProgress
@@ -140,10 +141,11 @@ def _cell(run: FaultRun, result: dict) -> dict:
     metrics = result["metrics"]
     scenario = load_scenario(str(run.scenario_file))
     rows = summary_rows(scenario, {run.variant: result}, {})
-    targets = [{"measure": r["measure"], "target": r["target"], "ours": r["ours"], "pass": r["pass"]}
-               for r in rows if r["pass"] is not None]
+    targets = [{"measure": r["measure"], "target": r["target"], "ours": r["ours"], "pass": r["pass"],
+                "truncated": r.get("truncated", False)}
+               for r in rows if r["pass"] is not None or r.get("truncated")]
     return {
-        "status": "stopped" if not metrics.get("complete", True) else "ok",
+        "status": "stopped" if metrics.get("stop") else ("truncated" if is_truncated(metrics) else "ok"),
         "stop": metrics.get("stop"),
         "meets_targets": metrics.get("meets_targets"),
         "peak_translational_error_m": metrics.get("peak_translational_error_m"),
@@ -168,8 +170,7 @@ def _short(cell: dict) -> str:
         return f"FAILED ({cell.get('error')})"
     parts = []
     for target in cell["targets"]:
-        mark = "holds" if target["pass"] else "MISSED"
-        parts.append(f"{target['measure']}: {target['ours']} {mark}")
+        parts.append(f"{target['measure']}: {target['ours']} {_mark(target)}")
     text = "; ".join(parts) if parts else "-"
     if cell["status"] == "stopped" and cell.get("stop"):
         stop = cell["stop"]
@@ -178,12 +179,18 @@ def _short(cell: dict) -> str:
     return text
 
 
+def _mark(target: dict) -> str:
+    """holds / MISSED, or TRUNCATED: the run (a quick one) ended before the target's segments did."""
+    if target.get("truncated"):
+        return "TRUNCATED"
+    return "holds" if target["pass"] else "MISSED"
+
+
 def _verdict(cell: dict) -> str:
     """The table cell: each target, held or missed, with our number; or the stop."""
     if cell["status"] == "failed":
         return "FAILED"
-    marks = [f"{'holds' if t['pass'] else 'MISSED'} {t['ours'].split(' (')[0].split(', ')[0]}"
-             for t in cell["targets"]]
+    marks = [f"{_mark(t)} {t['ours'].split(' (')[0].split(', ')[0]}" for t in cell["targets"]]
     text = "; ".join(marks) if marks else "-"
     stop = cell.get("stop")
     if cell["status"] == "stopped" and stop:
@@ -204,7 +211,8 @@ def fault_markdown(summary: dict) -> str:
         "Table 4.3, 2.5 cm; resolution: < 3 mm, Sec. 4.3.3; repeatability: mean final error < 3 mm, Sec. 4.3.4; "
         "ship-motion: the light task on the moving deck, compensated, Table 4.3, 2.5 cm, Sec. 4.3.5), "
         "whether it holds under the fault, and our peak (repeatability: max / mean final error); a run stopped "
-        "by a runaway check says when, where and why. Fault magnitudes: `shipcrane_drake/data/faults.yaml`, "
+        "by a runaway check says when, where and why; TRUNCATED: the run (a quick one) ended before the target's "
+        "segments did, so it is neither held nor missed. Fault magnitudes: `shipcrane_drake/data/faults.yaml`, "
         "docs/model.md (\"Sensor and model faults\").",
         "",
         "| fault | " + " | ".join(studies) + " |",

@@ -10,6 +10,11 @@ switches in its metrics. :func:`summary_rows` are the rows of the report's
 summary table: each target of the study (Tables 4.1, 4.3; Sec. 4.3.3-4.3.6)
 against the thesis's result and ours. Every number comes from the runs'
 metrics and :mod:`shipcrane_drake.studies.metrics`, never from the figures.
+
+A run that ended before its commands did (quick mode's shortened runs, a
+``duration_s`` override) has truncated segments (``truncated`` in their
+metrics): a target over them is shown truncated (``"pass": None``,
+``"truncated": True``), neither passed nor failed (:func:`truncation_note`).
 """
 
 import re
@@ -61,6 +66,34 @@ def variant_roles(scenario, results_by_variant: dict) -> dict:
     return roles
 
 
+def is_truncated(metrics: dict) -> bool:
+    """The run ended before every commanded segment finished, and was not stopped (a shorter run)."""
+    return not metrics.get("complete", True) and metrics.get("stop") is None
+
+
+def truncation_note(metrics: dict) -> str:
+    """'' for a complete or stopped run; else where the run ended, which segments it cut and which did not run."""
+    if not is_truncated(metrics):
+        return ""
+    cut = [f"{s['name']} cut at {s['end_s']:.1f} s of {s['start_s']:.1f}-{s.get('scheduled_end_s', s['end_s']):.1f} s"
+           for s in metrics.get("segments", []) if s.get("truncated")]
+    not_run = metrics.get("segments_not_run", [])
+    details = cut[:3] + ([f"{len(cut) - 3} more cut"] if len(cut) > 3 else [])
+    details += [f"{len(not_run)} segment(s) not run"] if not_run else []
+    text = f"truncated at {metrics['sim_time_s']:.1f} s"
+    return text + (" (" + "; ".join(details) + ")" if details else "")
+
+
+def misses_a_target(metrics: dict) -> bool:
+    """The run missed a target: a segment judged over what ran missed its own, the
+    run was stopped, or (a complete run) ``meets_targets`` is false."""
+    if any(s.get("meets_target") is False for s in metrics.get("segments", [])):
+        return True
+    if metrics.get("stop") is not None:
+        return True
+    return not is_truncated(metrics) and not metrics["meets_targets"]
+
+
 def _finding(study, name, thesis, ours, criterion, reproduced, numbers=None) -> dict:
     verdict = {True: "reproduced", False: "NOT reproduced", None: "not judged"}[reproduced]
     return {"study": study, "finding": name, "thesis": thesis, "ours": ours, "criterion": criterion,
@@ -106,7 +139,7 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
         peak_ratio = _ratio(other["peak_translational_error_m"], base["peak_translational_error_m"])
         mean_ratio = _ratio(other["mean_translational_error_m"], base["mean_translational_error_m"])
         seg_ratio, seg_name = _segment_ratio(base, other)
-        exceeds = not other["meets_targets"]
+        exceeds = misses_a_target(other)  # a shortened (quick) run: over what ran
         numbers = {"peak_ratio": peak_ratio, "mean_ratio": mean_ratio, "max_segment_ratio": seg_ratio,
                    "max_segment": seg_name, "no_compensation_exceeds_target": exceeds}
         ours = (
@@ -265,10 +298,11 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
     rows = []
     source = thesis.source if thesis else "-"
 
-    def row(measure, target, thesis_text, ours, passed):
+    def row(measure, target, thesis_text, ours, passed, truncated=False):
         rtf = None if base is None else base["metrics"]["realtime_factor"]
         rows.append({"study": f"{scenario.study} {scenario.name}", "measure": measure, "target": target,
-                     "thesis": thesis_text, "ours": ours, "pass": passed, "realtime_factor": rtf})
+                     "thesis": thesis_text, "ours": ours, "pass": None if truncated else passed,
+                     "truncated": truncated, "realtime_factor": rtf})
 
     if base is None:
         row("(all)", "-", "-", f"FAILED: {errors.get(base_name, 'not run')}", None)
@@ -276,6 +310,9 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
     m = base["metrics"]
     segments = {s["name"]: s for s in m["segments"]}
     single = len(scenario.segment_targets) == 1
+    stopped = m.get("stop") is not None
+    shortened = is_truncated(m)  # the run ended before its commands (not stopped)
+    not_run = set(m.get("segments_not_run", []))
     for group in scenario.segment_targets:
         target = data.targets[group.target]
         present = [segments[n] for n in group.segments if n in segments]
@@ -298,10 +335,14 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
             continue
         peak_t = max(s["peak_translational_error_m"] for s in present)
         peak_o = max(s["peak_orientation_error_deg"] for s in present)
-        passed = all(s["meets_target"] for s in present) and m["complete"]
+        passed = all(s["meets_target"] for s in present) and not stopped
         partial = "" if len(present) == len(group.segments) else f" ({len(present)}/{len(group.segments)} segments run)"
+        cut = [s["name"] for s in present if s.get("truncated")]
+        truncated = not stopped and bool(cut or not_run.intersection(group.segments))
+        if cut:
+            partial += f" ({', '.join(cut[:3])}{' ...' if len(cut) > 3 else ''} cut at {m['sim_time_s']:.1f} s)"
         row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target.source})", thesis_text,
-            f"{fmt_cm(peak_t)}, {fmt_deg(peak_o)}{partial}", passed)
+            f"{fmt_cm(peak_t)}, {fmt_deg(peak_o)}{partial}", passed, truncated)
     if thesis is not None and thesis.mean_translational_m is not None:
         row("all motions: peak / mean", "-",
             f"{fmt_cm(thesis.peak_translational_m)} / {fmt_cm(thesis.mean_translational_m)} ({source})",
@@ -311,14 +352,15 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
         row("final error after each move: max / mean", f"mean < {fmt_mm(target.translational_m)} ({target.source})",
             f"{fmt_mm(thesis.max_final_error_m)} / {fmt_mm(thesis.mean_final_error_m)} ({source})" if thesis else "-",
             f"{fmt_mm(m.get('max_final_error_m'))} / {fmt_mm(m.get('mean_final_error_m'))} "
-            f"({len(m.get('final_errors_m', []))} moves)", bool(m.get("meets_repeatability_target")))
+            f"({len(m.get('final_errors_m', []))} moves)", bool(m.get("meets_repeatability_target")), shortened)
     if scenario.analysis == "resolution" and "peak_axis_error_m" in m:
         row("peak error along the axis", "-", "-", fmt_mm(m["peak_axis_error_m"]), None)
     if scenario.analysis == "friction_extraction":
         value, target = m.get("mean_percent_error"), m.get("target_percent_error")
         row("Eq. 4.4 mean error of the extracted model", f"< {target:g} % (Sec. 4.3.6)" if target else "-",
             f"{thesis.mean_percent_error:g} % ({source})" if thesis and thesis.mean_percent_error is not None else "-",
-            "-" if value is None else f"{value:.3g} %", None if value is None or not target else value < target)
+            "-" if value is None else f"{value:.3g} %", None if value is None or not target else value < target,
+            shortened)
     if scenario.analysis == "tracking" and m.get("ship_motion") and thesis is not None and thesis.note:
         row("vs no ship motion", "-", f"{thesis.note} ({source})", "see the findings below", None)
     return rows

@@ -137,6 +137,7 @@ def finished_line(job, result: dict) -> str:
     return (
         f"{job.scenario} [{job.variant}]: {result['wall_time_s']:.1f} s wall, {m['sim_time_s']:.1f} s simulated "
         f"({m['realtime_factor']:.2f}x real time), peak {100 * m['peak_translational_error_m']:.2f} cm{extra}, "
-        f"targets {'met' if m['meets_targets'] else 'MISSED'}"
+        + (f"targets {'met' if m['meets_targets'] else 'MISSED'}" if m.get("complete", True) or m.get("stop")
+           else f"TRUNCATED at {m['sim_time_s']:.1f} s (targets judged over what ran)")
         + ("" if not result.get("figure_error") else f" (figures failed: {result['figure_error']})")
     )

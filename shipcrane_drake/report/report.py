@@ -53,7 +53,7 @@ import pydrake
 
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.document import Document, fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_pass
-from shipcrane_drake.report.findings import measure_findings, summary_rows
+from shipcrane_drake.report.findings import is_truncated, measure_findings, summary_rows, truncation_note
 from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
 from shipcrane_drake.report.outputs import RUN_LOG, remove_report_outputs
 from shipcrane_drake.report.progress import ReportProgress
@@ -271,7 +271,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
     doc.heading(2, "Summary")
     doc.table(
         ["study", "measure", "target", "thesis result", "ours", "pass", "real-time factor"],
-        [[r["study"], r["measure"], r["target"], r["thesis"], r["ours"], fmt_pass(r["pass"]),
+        [[r["study"], r["measure"], r["target"], r["thesis"], r["ours"], fmt_pass(r["pass"], r.get("truncated")),
           "-" if r["realtime_factor"] is None else f"{r['realtime_factor']:.2f}x"] for r in summary["summary_table"]],
     )
     findings = summary["findings"]
@@ -299,7 +299,8 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
                 text = (f"**{job.variant}**: {variant.description or '-'}; payload {m['payload']} "
                         f"({m['payload_kg']:.0f} kg, {m['payload_lb']:.0f} lb); {m['sim_time_s']:.1f} s simulated in "
                         f"{m['wall_time_s']:.1f} s ({m['realtime_factor']:.2f}x real time)"
-                        + ("" if m["complete"] else f"; stopped early: {m['stop_reason']}"))
+                        + (f"; stopped early: {m['stop_reason']}" if m.get("stop") else "")
+                        + (f"; **{truncation_note(m)}**" if is_truncated(m) else ""))
             else:
                 text = f"**{job.variant}**: {variant.description or '-'}; **FAILED**: {result.get('error', 'no result')}"
             if result.get("quick_changes"):
@@ -315,9 +316,12 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
             doc.para(f"Per segment ({scenario.variants[0].name}):")
             doc.table(
                 ["segment", "time (s)", "peak translational", "target", "peak orientation", "target", "pass"],
-                [[s["name"], f"{s['start_s']:.1f}-{s['end_s']:.1f}", fmt_cm(s["peak_translational_error_m"]),
+                [[s["name"], f"{s['start_s']:.1f}-{s['end_s']:.1f}"
+                  + (f" (cut; of {s['scheduled_end_s']:.1f})" if s.get("truncated") else ""),
+                  fmt_cm(s["peak_translational_error_m"]),
                   fmt_cm(s["target_translational_m"]) + (f" ({s.get('target_source')})" if s.get("target_source") else ""),
-                  fmt_deg(s["peak_orientation_error_deg"]), fmt_deg(s["target_orientation_deg"]), fmt_pass(s["meets_target"])]
+                  fmt_deg(s["peak_orientation_error_deg"]), fmt_deg(s["target_orientation_deg"]),
+                  fmt_pass(s["meets_target"], s.get("truncated") and s["meets_target"] is not None)]
                  for s in m["segments"]],
             )
         if ok:
@@ -347,7 +351,8 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
                     value = m.get("mean_percent_error")
                     row += ["-" if value is None else f"{value:.3g} %", fmt_list(m.get("fitted_sigma")),
                             fmt_list(m.get("true_sigma"))]
-                row += ["yes" if m["meets_targets"] else "**no**", f"{m['realtime_factor']:.2f}x"]
+                row += ["truncated" if is_truncated(m) else ("yes" if m["meets_targets"] else "**no**"),
+                        f"{m['realtime_factor']:.2f}x"]
                 rows.append(row)
             doc.para("Variants compared:")
             doc.table(header, rows)

@@ -8,6 +8,10 @@ figures read the same functions (one rule for each number):
   over its motion and settling time, against the thesis target that covers
   it (Tables 4.1, 4.3; Sec. 4.3.3-4.3.4): :func:`segment_windows`,
   :func:`segment_metrics`;
+* a run that ended before a segment finished (a shorter ``duration_s``, a
+  runaway stop): :func:`mark_truncated` marks that segment ``truncated``
+  (judged over what ran, ``end_s`` the run's end) and lists the segments
+  that never started (:func:`segments_not_run`);
 * repeatability (Sec. 4.3.4, Table 4.5): after each return and its settling
   time, the distance of the end-effector from the start point. ONE rule picks
   the sample of each move (:func:`settled_sample`, :func:`final_samples`);
@@ -65,6 +69,43 @@ def segment_metrics(scenario: Scenario, config: DiagramConfig, t, translational,
             }
         )
     return rows
+
+
+# --------------------------------------------------------------------------
+# Truncated runs: segments the run did not finish
+# --------------------------------------------------------------------------
+FINISH_TOLERANCE_S = 1e-9  # a segment whose end is at the run's end (to this) has finished
+
+
+def mark_truncated(rows: list[dict], run_end_s: float) -> list[dict]:
+    """The rows of :func:`segment_metrics` of a run that ended at ``run_end_s``.
+
+    A segment that ended (motion and settling) by ``run_end_s`` gets
+    ``"truncated": False`` and is otherwise unchanged. One the run ended inside
+    gets ``"truncated": True``, ``end_s`` = ``run_end_s`` (the window its
+    peaks and its ``meets_target`` were taken over: only what ran) and
+    ``scheduled_end_s`` (its end had the run gone on). A row that starts at the
+    run's end (only its first sample ran) is dropped: that segment did not
+    run (:func:`segments_not_run`).
+    """
+    out = []
+    for row in rows:
+        if row["start_s"] >= run_end_s - FINISH_TOLERANCE_S:
+            continue
+        row = dict(row)
+        if row["end_s"] > run_end_s + FINISH_TOLERANCE_S:
+            row["scheduled_end_s"] = row["end_s"]
+            row["end_s"] = float(run_end_s)
+            row["truncated"] = True
+        else:
+            row["truncated"] = False
+        out.append(row)
+    return out
+
+
+def segments_not_run(config: DiagramConfig, run_end_s: float) -> list[str]:
+    """The command segments that had not started when the run ended at ``run_end_s``."""
+    return [name for name, start, _ in segment_windows(config) if start >= run_end_s - FINISH_TOLERANCE_S]
 
 
 # --------------------------------------------------------------------------
@@ -146,10 +187,11 @@ def step_response_fractions(t, commanded, actual, segments) -> list[tuple[str, f
     """Per square-wave edge of ``segments`` (the metrics' rows), the fraction of
     the commanded step the end-effector travelled along the axis by the end of
     the edge's window (motion and settling): 1 = the full step, 0 = did not move
-    (Fig. 4.9: "virtually unresponsive" without friction compensation)."""
+    (Fig. 4.9: "virtually unresponsive" without friction compensation). An edge
+    the run did not finish (``truncated``, :func:`mark_truncated`) is left out."""
     out = []
     for seg in segments:
-        if not seg["name"].startswith("edge-") or seg["end_s"] > t[-1] + 1e-6:
+        if not seg["name"].startswith("edge-") or seg.get("truncated") or seg["end_s"] > t[-1] + 1e-6:
             continue
         i0, i1 = settled_sample(t, seg["start_s"]), settled_sample(t, seg["end_s"])
         step = commanded[i1] - commanded[i0]

@@ -11,6 +11,10 @@ returns a ``StudyRun``: the simulation result and its metrics (the
   and the actual end-effector orientation (angle of R_ref^T R), degrees;
 * per command segment, the peaks over its motion and settling time, against
   the thesis target that covers it (Tables 4.1, 4.3; Sec. 4.3.3-4.3.4);
+  a segment the run ended inside (a ``duration_s`` shorter than the commands,
+  a runaway stop) is ``truncated`` and judged over what ran; ``complete`` is
+  True only when every commanded segment ran to its end and the run was not
+  stopped, and ``meets_targets`` needs a complete run;
 * repeatability (Sec. 4.3.4): after each return and its settling time, the
   distance of the end-effector from the start point;
 * resolution (Sec. 4.3.3): also the error along the square wave's axis;
@@ -36,10 +40,12 @@ from shipcrane_drake.scenarios.scenario import Scenario, Variant
 from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.studies.metrics import (
     axis_error,
+    mark_truncated,
     peak,
     peak_joint_error_deg,
     repeatability_metrics,
     segment_metrics,
+    segments_not_run,
 )
 
 LB_PER_KG = 1.0 / 0.45359237
@@ -54,6 +60,7 @@ class StudyRun:
     metrics: dict
     errors: dict  # t, translational_m, orientation_deg, (axis_error_m)
     extraction: object = None  # FrictionExtraction for that analysis
+    run_warnings: list = dataclasses.field(default_factory=list)  # from the run itself (also in input_warnings)
 
 
 def run_study(
@@ -68,7 +75,10 @@ def run_study(
 
     ``config`` overrides the variant's DiagramConfig (e.g. CLI switches).
     Every input is checked first (ScenarioError lists the problems); the
-    warnings go into ``metrics["input_warnings"]``.
+    warnings go into ``metrics["input_warnings"]``. A run whose
+    ``duration_s`` ended before every segment finished also gets a warning
+    there (and in ``StudyRun.run_warnings``): which segments were truncated or
+    not run (:func:`truncation_warning`).
     ``visualization`` and ``realtime_rate`` go to ``diagram.simulate.simulate``.
     """
     problems = instance_problems(scenario) or scenario_problems(scenario)
@@ -85,7 +95,14 @@ def run_study(
                       realtime_rate=realtime_rate)
     t, translational, orientation = tracking_errors(result)
     errors = {"t": t, "translational_m": translational, "orientation_deg": orientation}
-    segments = segment_metrics(scenario, config, t, translational, orientation)
+    segments = mark_truncated(segment_metrics(scenario, config, t, translational, orientation), result.sim_time_s)
+    truncated = [s["name"] for s in segments if s["truncated"]]
+    not_run = segments_not_run(config, result.sim_time_s)
+    complete = bool(result.completed and not truncated and not not_run)
+    run_warnings = []
+    if result.completed and not complete:  # a stopped run says why in its "stop" record
+        run_warnings.append(truncation_warning(result.sim_time_s, segments, not_run))
+    warnings += run_warnings
     payload = config.payload_choice()
     spec = resolve_payload(payload)
     metrics = {
@@ -103,7 +120,9 @@ def run_study(
         "sim_time_s": result.sim_time_s,
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,
-        "complete": result.completed,
+        "complete": complete,
+        "truncated_segments": truncated,
+        "segments_not_run": not_run,
         "stop_reason": result.stop_reason,
         "input_warnings": warnings,
         "stop": None if result.stop is None else result.stop.as_dict(),
@@ -133,8 +152,25 @@ def run_study(
         target = thesis_results().results["friction-extraction"].target_percent_error
         metrics["target_percent_error"] = target
         meets = meets and metrics["mean_percent_error"] < target
-    metrics["meets_targets"] = bool(meets and result.completed)
-    return StudyRun(scenario, variant, config, result, metrics, errors, extraction)
+    metrics["meets_targets"] = bool(meets and complete)
+    return StudyRun(scenario, variant, config, result, metrics, errors, extraction, run_warnings)
+
+
+def _names(names: list[str], most: int = 6) -> str:
+    shown = ", ".join(names[:most])
+    return shown + (f" and {len(names) - most} more" if len(names) > most else "")
+
+
+def truncation_warning(end_s: float, segments: list[dict], not_run: list[str]) -> str:
+    """What a run whose ``duration_s`` ended before its commands did not finish."""
+    parts = [f"{s['name']} ({s['start_s']:g}-{s['scheduled_end_s']:g} s, cut at {end_s:g} s)"
+             for s in segments if s["truncated"]]
+    text = f"duration_s: the run ended at {end_s:g} s, before every command segment finished (motion and settling)"
+    if parts:
+        text += f"; truncated: {_names(parts)}, judged only over what ran"
+    if not_run:
+        text += f"; not run: {_names(not_run)}"
+    return text + "; the run is not complete and its targets are not judged in full (meets_targets false)"
 
 
 def extraction_true_sigma(scenario, config) -> list:

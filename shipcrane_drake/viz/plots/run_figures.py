@@ -104,7 +104,8 @@ def path_point_labels(t, commanded, segments) -> list:
     """The labelled points of the 3D path: [(point, [labels], small)], the start first.
 
     Each segment's end point on the commanded path (at the sample of its end,
-    motion and settling) that the run reached, named by :func:`_end_label`;
+    motion and settling) that the run reached (not one it cut: ``truncated``),
+    named by :func:`_end_label`;
     end points that coincide (within 2 % of the path's extent) share one label.
     """
     points = [[commanded[0], [_start_label(segments)], False]]
@@ -112,7 +113,7 @@ def path_point_labels(t, commanded, segments) -> list:
     for i, seg in enumerate(segments):
         following = segments[i + 1]["name"] if i + 1 < len(segments) else None
         label = _end_label(seg["name"], following, len(segments))
-        if label is None or seg["end_s"] > t[-1] + 1e-6:
+        if label is None or seg.get("truncated") or seg["end_s"] > t[-1] + 1e-6:  # a cut segment has no end point
             continue
         p = commanded[settled_sample(t, seg["end_s"])]
         small = seg["name"].startswith("out-") or len(segments) > MAX_SEGMENT_LABELS
