@@ -110,6 +110,29 @@ def test_quick_report_shows_the_segments_its_runs_cut_as_truncated(quick_report)
     assert "truncated at 8.0 s" in markdown
 
 
+def test_fault_study_shows_a_truncated_target_as_such(quick_report):
+    """Issue 18, item 1: the fault table says TRUNCATED (not 'holds') for a target a quick run cut."""
+    from shipcrane_drake.report.fault_study import FaultRun, fault_markdown, fault_table
+    from shipcrane_drake.report.jobs import Job
+    from shipcrane_drake.scenarios.scenario import resolve_scenario_path
+
+    out, _ = quick_report
+    job = json.loads((out / "summary.json").read_text())["jobs"][0]
+    path = resolve_scenario_path("resolution")
+    runs = [FaultRun("none", "resolution", path, "compensated", out / job["directory"])]
+    plan = [Job(0, str(path), "compensated", out / job["directory"])]
+    table = fault_table(runs, plan, {0: {"status": "ok", "metrics": job["metrics"]}}, {"none": "no fault"},
+                        ["resolution"])
+    cell = table[0]["cells"]["resolution"]
+    assert cell["status"] == "truncated" and cell["stop"] is None
+    edges = next(t for t in cell["targets"] if t["measure"] == "square-wave edges")
+    assert edges["truncated"] is True and edges["pass"] is None
+    markdown = fault_markdown({"generated": "now", "quick": True, "interrupted": False, "studies": ["resolution"],
+                               "table": table})
+    row = next(line for line in markdown.splitlines() if line.startswith("| none |"))
+    assert "TRUNCATED" in row and "holds" not in row and "STOPPED" not in row
+
+
 def test_quick_report_outputs_are_all_known_to_overwrite(quick_report, tmp_path):
     """Issue 18, item 5: every file a report writes is one ``--overwrite`` removes."""
     from shipcrane_drake.report.outputs import remove_report_outputs
