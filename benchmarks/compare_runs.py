@@ -34,7 +34,7 @@ by this script itself):
     stdout+stderr goes to OUT/_logs/NAME.V.log; OUT/_runs.json records the
     tree, its git commit, the exit codes and wall times.
 
-``compare A B``
+``compare A B [--ignore-new-key KEY ...]``
     For every run folder (one holding timeseries.npz or metrics.json) in
     either A or B: the same npz keys, and for each array the same shape, the
     same dtype and bit-identical values (``np.array_equal(a, b,
@@ -45,6 +45,12 @@ by this script itself):
     differ from run to run. Prints, per run, the number of arrays, values
     compared and differing values, then the totals. Exit 1 if anything
     differs or a run/file/key is missing on one side, else 0.
+    ``--ignore-new-key KEY`` (repeatable): a metrics.json field named KEY (at
+    any depth, e.g. ``truncated`` matches ``segments[3].truncated``) that is
+    in B and not in A is not a difference: it is counted and listed once per
+    run as "new in B (ignored)". Only NEW fields: a KEY whose value changed, or
+    that is missing in B, is still a difference. For a change that adds
+    fields to metrics.json and must change no existing value.
 """
 
 import argparse
@@ -247,17 +253,30 @@ def _leaves(value, path=""):
     return {path: json.dumps(value)}
 
 
-def compare_metrics(a_path: Path, b_path: Path):
-    """(fields compared, differing fields, problems)."""
+def _field_names(path: str) -> set:
+    """The field names along a leaf path: 'segments[3].truncated' -> {'segments', 'truncated'}."""
+    return {re.sub(r"\[\d+\]", "", part) for part in path.split(".")}
+
+
+def compare_metrics(a_path: Path, b_path: Path, new_keys=()):
+    """(fields compared, differing fields, problems, {new field of B ignored: its values}).
+
+    A leaf only in B whose path names one of ``new_keys`` is not compared and
+    not a difference (``--ignore-new-key``).
+    """
     a = _leaves(json.loads(a_path.read_text()))
     b = _leaves(json.loads(b_path.read_text()))
+    new_keys = set(new_keys)
+    ignored = {}
+    for key in [k for k in b if k not in a and _field_names(k) & new_keys]:
+        ignored.setdefault(re.sub(r"\[\d+\]", "[]", key), set()).add(b.pop(key))
     problems = []
     differing = 0
     for key in sorted(set(a) | set(b), key=str):
         if a.get(key) != b.get(key):
             differing += 1
             problems.append(f"metrics {key}: {a.get(key, '(missing)')} vs {b.get(key, '(missing)')}")
-    return len(set(a) | set(b)), differing, problems
+    return len(set(a) | set(b)), differing, problems, ignored
 
 
 def command_compare(args) -> int:
@@ -268,6 +287,7 @@ def command_compare(args) -> int:
     folders_a, folders_b = run_folders(roots[0]), run_folders(roots[1])
     totals = {"runs": 0, "arrays": 0, "values": 0, "differences": 0, "metrics": 0, "metric_differences": 0}
     bad_runs = []
+    new_fields = {}  # --ignore-new-key: field path -> the values it took in B
     for run in sorted(folders_a | folders_b):
         if run not in folders_a or run not in folders_b:
             print(f"{run}: MISSING in {'B' if run in folders_a else 'A'}")
@@ -285,7 +305,9 @@ def command_compare(args) -> int:
             if name == TIMESERIES_FILE:
                 arrays, values, differing, found = compare_npz(pa, pb)
             else:
-                fields, field_diffs, found = compare_metrics(pa, pb)
+                fields, field_diffs, found, ignored = compare_metrics(pa, pb, args.ignore_new_key or ())
+                for key, seen in sorted(ignored.items()):
+                    new_fields.setdefault(key, set()).update(seen)
             problems += found
         totals["runs"] += 1
         totals["arrays"] += arrays
@@ -306,6 +328,8 @@ def command_compare(args) -> int:
           f"({totals['arrays']} arrays), {totals['differences']} differences; "
           f"{totals['metrics']} metrics fields, {totals['metric_differences']} differences "
           f"(excluded keys: {', '.join(EXCLUDED_METRICS_KEYS)})")
+    for key, seen in sorted(new_fields.items()):
+        print(f"new in B (ignored, --ignore-new-key): {key} = {', '.join(sorted(seen))}")
     if bad_runs:
         print(f"NOT IDENTICAL: {len(bad_runs)} run(s) differ or are missing: {', '.join(bad_runs)}")
         return 1
@@ -325,6 +349,8 @@ def main(argv=None) -> int:
     compare = sub.add_parser("compare", help="compare two output folders bit for bit")
     compare.add_argument("a")
     compare.add_argument("b")
+    compare.add_argument("--ignore-new-key", action="append", metavar="KEY",
+                         help="a metrics.json field named KEY only in B is not a difference (repeatable)")
     args = parser.parse_args(argv)
     if args.command == "run":
         if args.jobs < 1:
