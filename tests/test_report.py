@@ -108,6 +108,7 @@ def test_quick_report_shows_the_segments_its_runs_cut_as_truncated(quick_report)
     segment_row = next(line for line in markdown.splitlines() if line.startswith(f"| {cut[0]['name']} |"))
     assert "(cut; of " in segment_row and segment_row.split("|")[-2].strip() == "truncated"
     assert "truncated at 8.0 s" in markdown
+    assert '<td class="truncated">truncated</td>' in (out / "report.html").read_text()  # neither pass nor fail colour
 
 
 def test_fault_study_shows_a_truncated_target_as_such(quick_report):

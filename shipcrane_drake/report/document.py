@@ -7,7 +7,8 @@ table of contents of the level-2 headings (linked to their sections in both
 renderings). Verdicts are words ("pass", "FAIL", "reproduced", "NOT
 reproduced"), so they read in print and in Markdown; the HTML colours them
 too (classes ``pass`` and ``fail``: a table cell holding one verdict, or a
-bold verdict in the text).
+bold verdict in the text; ``truncated``, in amber, for a target a shortened
+run did not finish: neither pass nor FAIL).
 """
 
 import html
@@ -150,6 +151,7 @@ class Document:
             "code,pre{background:#f4f4f4;font-size:0.9em}pre{padding:0.6em;overflow-x:auto}"
             "td.pass,strong.pass{color:#17692f;font-weight:600}td.pass{background:#e6f4ea!important}"
             "td.fail,strong.fail{color:#b3261e;font-weight:700}td.fail{background:#fce8e6!important}"
+            "td.truncated,strong.truncated{color:#8a5300;font-weight:600}td.truncated{background:#fff3dc!important}"
             "nav.toc{background:#f7f7f9;border:1px solid #ddd;padding:0.2em 1.2em 0.6em;margin:1em 0}"
             "nav.toc ul{margin:0;padding-left:1.2em}nav.toc h2{font-size:1.1em}"
             "@media print{nav.toc{border:none;background:none}a{color:inherit;text-decoration:none}}"
@@ -164,7 +166,7 @@ class Document:
 
 # The verdict words and their HTML class (colour); the words stay, for print.
 VERDICT_CLASSES = {"pass": "pass", "FAIL": "fail", "yes": "pass", "no": "fail",
-                   "reproduced": "pass", "NOT reproduced": "fail"}
+                   "reproduced": "pass", "NOT reproduced": "fail", "truncated": "truncated"}
 
 
 def html_anchor(text: str) -> str:

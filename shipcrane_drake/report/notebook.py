@@ -79,7 +79,7 @@ def thesis_comparison(name: str, runs: dict, records: dict) -> str:
     results = {variant: {"status": "ok", "metrics": run.metrics} for variant, run in runs.items()}
     lines = ["| measure | target | thesis | ours | pass |", "|---|---|---|---|---|"]
     for row in summary_rows(scenario, results, {}):
-        passed = {True: "pass", False: "**FAIL**", None: "-"}[row["pass"]]
+        passed = "truncated" if row.get("truncated") else {True: "pass", False: "**FAIL**", None: "-"}[row["pass"]]
         lines.append(f"| {row['measure']} | {row['target']} | {row['thesis']} | {row['ours']} | {passed} |")
     findings = measure_findings(scenario, results, records)
     if findings:
