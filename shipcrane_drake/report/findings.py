@@ -17,6 +17,7 @@ from typing import Optional
 
 from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
 from shipcrane_drake.report.document import fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_ratio, is_finite
+from shipcrane_drake.scenarios.scenario import SCENARIO_TARGET_SOURCE
 from shipcrane_drake.studies.metrics import axis_track, step_response_fractions, unit
 
 
@@ -34,6 +35,11 @@ def _span_of(segment_names: list[str]) -> Optional[str]:
     """'A-E' for segments A-B ... D-E raise."""
     first, last = _SPAN.match(segment_names[0] or ""), _SPAN.match(segment_names[-1] or "")
     return f"{first.group(1)}-{last.group(2)}" if first and last else None
+
+
+def target_label(name, source) -> str:
+    """How the report names a target: a thesis preset by its table, a scenario's own by its name."""
+    return source if source != SCENARIO_TARGET_SOURCE else f"{name}: scenario"
 
 
 def variant_roles(scenario, results_by_variant: dict) -> dict:
@@ -276,8 +282,9 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
     m = base["metrics"]
     segments = {s["name"]: s for s in m["segments"]}
     single = len(scenario.segment_targets) == 1
+    targets = scenario.target_table()
     for group in scenario.segment_targets:
-        target = data.targets[group.target]
+        target = targets[group.target]
         present = [segments[n] for n in group.segments if n in segments]
         span = _span_of(group.segments) if group.segments else None
         label = f"motions {span}" if span and len(group.segments) > 1 else ", ".join(group.segments[:3]) + (
@@ -293,14 +300,14 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
                 if scenario.analysis == "resolution":
                     thesis_text = f"< {fmt_mm(thesis.peak_translational_m)} ({thesis.source})"
         if not present:
-            row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target.source})",
+            row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target_label(target.name, target.source)})",
                 thesis_text, "not reached in this run", None)
             continue
         peak_t = max(s["peak_translational_error_m"] for s in present)
         peak_o = max(s["peak_orientation_error_deg"] for s in present)
         passed = all(s["meets_target"] for s in present) and m["complete"]
         partial = "" if len(present) == len(group.segments) else f" ({len(present)}/{len(group.segments)} segments run)"
-        row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target.source})", thesis_text,
+        row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg ({target_label(target.name, target.source)})", thesis_text,
             f"{fmt_cm(peak_t)}, {fmt_deg(peak_o)}{partial}", passed)
     if thesis is not None and thesis.mean_translational_m is not None:
         row("all motions: peak / mean", "-",

@@ -53,7 +53,7 @@ import pydrake
 
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.document import Document, fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_pass
-from shipcrane_drake.report.findings import measure_findings, summary_rows
+from shipcrane_drake.report.findings import measure_findings, summary_rows, target_label
 from shipcrane_drake.report.jobs import RUN_LOG, plan, run_jobs, worker_count
 from shipcrane_drake.report.progress import ReportProgress
 from shipcrane_drake.report.run_files import check_out_dir, load_run, write_json, write_text
@@ -311,7 +311,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
             doc.table(
                 ["segment", "time (s)", "peak translational", "target", "peak orientation", "target", "pass"],
                 [[s["name"], f"{s['start_s']:.1f}-{s['end_s']:.1f}", fmt_cm(s["peak_translational_error_m"]),
-                  fmt_cm(s["target_translational_m"]) + (f" ({s.get('target_source')})" if s.get("target_source") else ""),
+                  fmt_cm(s["target_translational_m"]) + (f" ({target_label(s.get('target'), s['target_source'])})" if s.get("target_source") else ""),
                   fmt_deg(s["peak_orientation_error_deg"]), fmt_deg(s["target_orientation_deg"]), fmt_pass(s["meets_target"])]
                  for s in m["segments"]],
             )

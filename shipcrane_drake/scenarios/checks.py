@@ -18,6 +18,7 @@ docs/model.md ("Input checks").
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import re
 from pathlib import Path
@@ -33,6 +34,7 @@ from shipcrane_drake.scenarios.scenario import (
     load_scenario,
     parse_scenario,
     resolve_scenario_path,
+    thesis_target_presets,
 )
 from shipcrane_drake.schema import DocumentCheck, instance_problems
 
@@ -55,14 +57,7 @@ def scenario_problems(scenario) -> list[str]:
         out.append("ship_motion_spec: required when ship_motion is 'custom'")
     if scenario.duration_s is not None and (not math.isfinite(scenario.duration_s) or scenario.duration_s <= 0):
         out.append(f"duration_s: {scenario.duration_s} must be a finite number > 0 (s)")
-    targets = thesis_results().targets
-    names = {c.name for c in scenario.expanded_commands_or_empty()}
-    for i, group in enumerate(scenario.segment_targets):
-        if group.target not in targets:
-            out.append(f"segment_targets[{i}].target: {group.target!r} is not one of {sorted(targets)}")
-        for seg in group.segments:
-            if seg not in names:
-                out.append(f"segment_targets[{i}].segments: {seg!r} is not a command segment name")
+    out += target_problems(scenario)
     if scenario.thesis_result and scenario.thesis_result not in thesis_results().results:
         out.append(f"thesis_result: {scenario.thesis_result!r} is not one of {sorted(thesis_results().results)}")
     if not scenario.variants:
@@ -121,6 +116,66 @@ def scenario_problems(scenario) -> list[str]:
         out += [p if top_faults and p.startswith("faults.") else f"diagram.{p}" for p in error.problems]
     return out
 
+
+def target_problems(scenario) -> list[str]:
+    """The scenario's own ``targets`` and what ``segment_targets`` names (item 7 of issue 18).
+
+    A target's name is not empty, not a thesis preset's (a preset keeps the
+    meaning its table gives it, in every scenario's metrics) and given once;
+    its limits are finite and > 0 (orientation at most 180 deg). Each
+    ``segment_targets`` entry names a preset or one of ``targets`` ("did you
+    mean"), and covers command segments, each judged by one target only.
+    """
+    out = []
+    presets = thesis_target_presets()
+    seen = {}
+    for i, spec in enumerate(scenario.targets):
+        where = f"targets[{i}]"
+        if not spec.name.strip():
+            out.append(f"{where}.name: must be a non-empty name (what segment_targets[].target gives)")
+        elif spec.name in presets:
+            preset = presets[spec.name]
+            out.append(
+                f"{where}.name: {spec.name!r} is a thesis preset ({preset.source}: {preset.translational_m:g} m, "
+                f"{preset.orientation_deg:g} deg); give your own target another name, or use the preset as it is "
+                "in segment_targets")
+        elif spec.name in seen:
+            out.append(f"{where}.name: {spec.name!r} is also targets[{seen[spec.name]}]; give each target once")
+        else:
+            seen[spec.name] = i
+        if not (math.isfinite(spec.translational_m) and spec.translational_m > 0):
+            out.append(f"{where}.translational_m: {spec.translational_m} must be a finite number > 0 (m)")
+        if not (math.isfinite(spec.orientation_deg) and 0 < spec.orientation_deg <= 180):
+            out.append(f"{where}.orientation_deg: {spec.orientation_deg} must be in (0, 180] (deg)")
+    known = list(presets) + [name for name in seen]
+    names = {c.name for c in scenario.expanded_commands_or_empty()}
+    judged = {}
+    for i, group in enumerate(scenario.segment_targets):
+        if group.target not in known:
+            close = difflib.get_close_matches(group.target, known, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            own = f"; this scenario's targets: {sorted(seen)}" if seen else "; declare your own under targets:"
+            out.append(f"segment_targets[{i}].target: {group.target!r} is not a target{hint}; "
+                       f"the thesis presets are {sorted(presets)}{own}")
+        for seg in group.segments:
+            if seg not in names:
+                out.append(f"segment_targets[{i}].segments: {seg!r} is not a command segment name")
+            elif seg in judged:
+                j = judged[seg]
+                out.append(f"segment_targets[{i}].segments: {seg!r} is already judged by segment_targets[{j}] "
+                           f"({scenario.segment_targets[j].target!r}); give each segment one target")
+            else:
+                judged[seg] = i
+    return out
+
+
+def target_warnings(scenario) -> list[str]:
+    """A declared target that no ``segment_targets`` entry names judges nothing."""
+    used = {group.target for group in scenario.segment_targets}
+    return [f"targets[{i}]: {spec.name!r} is declared but no segment_targets entry names it; it judges nothing"
+            for i, spec in enumerate(scenario.targets) if spec.name and spec.name not in used]
+
+
 def validate_scenario(scenario):
     """The scenario itself; raises ScenarioError listing every problem."""
     problems = scenario_problems(scenario)
@@ -162,7 +217,7 @@ def scenario_extra_problems(scenario) -> list:
 
 def scenario_warnings(scenario) -> list:
     """Warnings of a valid scenario: its ship motion and every variant's commands."""
-    out = []
+    out = target_warnings(scenario)
     if scenario.ship_motion_spec is not None:
         out += ship_motion_checks(scenario.ship_motion_spec, "ship_motion_spec")[1]
     seen = set()
@@ -244,6 +299,7 @@ def check_scenario_text(text, source: str = "scenario", overrides=(), base_dir=N
     return InputReport(scenario, errors, warnings)
 
 
+_TARGET_ENTRY = re.compile(r"^targets\[\d+\]")
 COMMAND_SOURCES = {"diagram", "square_wave", "repeatability", "commands_from", "start_from", ""}
 
 
@@ -261,9 +317,18 @@ def _semantic(scenario, check: DocumentCheck) -> list:
     # (a problem in the same top-level group, or a segment name no longer there).
     bad_groups = {_top(bad) for bad in check.bad_paths}
     commands_bad = bool(bad_groups & COMMAND_SOURCES)
+    # targets: entries stand alone: a rejected one hides only its own problems
+    bad_targets = {m.group(0) for m in (_TARGET_ENTRY.match(bad) for bad in check.bad_paths) if m}
+    if bad_targets and all(_TARGET_ENTRY.match(bad) for bad in check.bad_paths if _top(bad) == "targets"):
+        bad_groups.discard("targets")
 
     def rejected(text):
-        top = _top(text.partition(":")[0].strip())
-        return top in bad_groups or (commands_bad and top == "segment_targets")
+        head = text.partition(":")[0].strip()
+        top = _top(head)
+        if top == "targets" and any(head == e or head.startswith(e + ".") for e in bad_targets):
+            return True
+        # a rejected targets: entry is not there to be named (segment_targets[i].target)
+        unnamed = bool(bad_targets) and top == "segment_targets" and head.endswith(".target")
+        return top in bad_groups or (commands_bad and top == "segment_targets") or unnamed
 
     return [p for p in problems if not rejected(p)]

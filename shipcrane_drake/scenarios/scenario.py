@@ -2,8 +2,9 @@
 
 In the style of Drake's ``examples/hardware_sim``: a ``Scenario`` holds the
 ``DiagramConfig`` to build (payload, gains, start pose, the operator's command
-segments, switches), the ship motion, which thesis targets apply to which
-segments, the thesis's result to compare with, and the variants (comparison
+segments, switches), the ship motion, the scenario's own targets
+(``targets``) and which target (a thesis preset or its own) judges which
+segments (``segment_targets``), the thesis's result to compare with, and the variants (comparison
 runs) of the study. ``load_scenario(name_or_path, overrides)`` reads one
 (``parse_scenario`` is the one load path, ``--set`` overrides included);
 ``scenarios.checks.validate_scenario`` lists every problem at once.
@@ -38,7 +39,7 @@ from shipcrane_drake.config.commands import CommandSegment
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.errors import ScenarioError
-from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters
+from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters, thesis_results
 from shipcrane_drake.model.ship_frames import ShipMotionSpec, thesis_ship_motion
 from shipcrane_drake.scenarios.generators import generator_problems, repeatability_commands, square_wave_commands
 from shipcrane_drake.schema import build, check_document, translate_loader_error
@@ -53,10 +54,61 @@ SHIP_MOTIONS = ("none", "thesis", "custom")
 # --------------------------------------------------------------------------
 @dataclasses.dataclass
 class SegmentTarget:
-    """A thesis target (key of thesis_results.yaml) and the segments it covers."""
+    """A target and the command segments it judges.
+
+    ``target``: a thesis preset (a key of data/thesis_results.yaml: Tables
+    4.1, 4.3, Sec. 4.3.3-4.3.4) or the name of one of the scenario's own
+    ``targets``. Each segment is judged by one target at most.
+    """
 
     target: str = ""
     segments: List[str] = field(default_factory=list)
+
+
+@dataclasses.dataclass
+class TargetSpec:
+    """A scenario's own target: limits on the peak errors of the segments it judges.
+
+    YAML ``targets: [{name: my_1cm, translational_m: 0.01, orientation_deg: 1.0}]``
+    beside ``segment_targets``, which names it like a thesis preset.
+
+    Attributes:
+        name: what ``segment_targets[].target`` names; not a thesis preset's
+            name (those keep their meaning: Tables 4.1, 4.3).
+        translational_m: limit on the peak translational error over each
+            segment's motion and settling, m (finite, > 0).
+        orientation_deg: limit on the peak orientation error, deg (in (0, 180]:
+            the angle of a rotation is at most 180 deg).
+    """
+
+    name: str = ""
+    translational_m: float = 0.0
+    orientation_deg: float = 0.0
+
+
+# metrics.json's ``target_source`` of a scenario's own target (a preset's is
+# its table, e.g. "Table 4.1").
+SCENARIO_TARGET_SOURCE = "scenario"
+
+
+@dataclasses.dataclass(frozen=True)
+class TargetLimits:
+    """A target as the metrics judge with it: a thesis preset or a scenario's own."""
+
+    name: str
+    translational_m: float
+    orientation_deg: float
+    source: str  # "Table 4.1", "Table 4.3", "Sec. 4.3.3", ... or SCENARIO_TARGET_SOURCE
+
+    @property
+    def preset(self) -> bool:
+        return self.source != SCENARIO_TARGET_SOURCE
+
+
+def thesis_target_presets() -> dict:
+    """name -> TargetLimits of the thesis's targets (data/thesis_results.yaml)."""
+    return {name: TargetLimits(name, t.translational_m, t.orientation_deg, t.source)
+            for name, t in thesis_results().targets.items()}
 
 
 @dataclasses.dataclass
@@ -135,7 +187,10 @@ class Scenario:
         ship_motion: "none", "thesis" (Tables 4.6-4.7) or "custom"
             (``ship_motion_spec``).
         duration_s: simulated time; default the end of the commands.
-        segment_targets: thesis targets per segment group.
+        targets: the scenario's own targets (``TargetSpec``), named in
+            ``segment_targets`` beside the thesis presets.
+        segment_targets: the target (a thesis preset or one of ``targets``)
+            of each group of segments.
         thesis_result: key of thesis_results.yaml to compare with.
         variants: the comparison runs (the first is the main one).
         resolution_axis: for "resolution", the axis whose error is reported.
@@ -153,6 +208,7 @@ class Scenario:
     ship_motion: str = "none"
     ship_motion_spec: Optional[ShipMotionSpec] = None
     duration_s: Optional[float] = None
+    targets: List[TargetSpec] = field(default_factory=list)
     segment_targets: List[SegmentTarget] = field(default_factory=list)
     thesis_result: str = ""
     variants: List[Variant] = field(default_factory=lambda: [Variant()])
@@ -163,6 +219,29 @@ class Scenario:
     resolution_axis: List[float] = field(default_factory=lambda: [0.0, 1.0, 0.0])
     commands_from: str = ""
     faults: Optional[FaultConfig] = None
+
+    # ---- targets -------------------------------------------------------
+    def target_table(self) -> dict:
+        """name -> TargetLimits: the thesis presets, then this scenario's own targets.
+
+        A scenario target never replaces a preset of the same name (the checks
+        refuse such a name).
+        """
+        table = thesis_target_presets()
+        for spec in self.targets:
+            table.setdefault(spec.name, TargetLimits(spec.name, spec.translational_m, spec.orientation_deg,
+                                                     SCENARIO_TARGET_SOURCE))
+        return table
+
+    def segment_target_of(self) -> dict:
+        """segment name -> the TargetLimits that judges it (``segment_targets``; unknown names skipped)."""
+        table = self.target_table()
+        out = {}
+        for group in self.segment_targets:
+            if group.target in table:
+                for name in group.segments:
+                    out.setdefault(name, table[group.target])
+        return out
 
     # ---- commands ------------------------------------------------------
     def expanded_commands(self) -> list[CommandSegment]:

@@ -5,8 +5,9 @@ puts their results into ``metrics.json``, and the report's findings and the
 figures read the same functions (one rule for each number):
 
 * per command segment, the peaks of the translational and orientation errors
-  over its motion and settling time, against the thesis target that covers
-  it (Tables 4.1, 4.3; Sec. 4.3.3-4.3.4): :func:`segment_windows`,
+  over its motion and settling time, against the target that covers it (a
+  thesis preset: Tables 4.1, 4.3, Sec. 4.3.3-4.3.4; or the scenario's own
+  ``targets``): :func:`segment_windows`,
   :func:`segment_metrics`;
 * repeatability (Sec. 4.3.4, Table 4.5): after each return and its settling
   time, the distance of the end-effector from the start point. ONE rule picks
@@ -35,12 +36,13 @@ def segment_windows(config: DiagramConfig):
 
 
 def segment_metrics(scenario: Scenario, config: DiagramConfig, t, translational, orientation) -> list[dict]:
-    """Per segment: its window, peak errors and the target of Tables 4.1/4.3 that covers it."""
-    targets = thesis_results().targets
-    target_of = {}
-    for group in scenario.segment_targets:
-        for name in group.segments:
-            target_of[name] = targets[group.target]
+    """Per segment: its window, peak errors and the target that judges it.
+
+    The target is a thesis preset (Tables 4.1/4.3, Sec. 4.3.3; ``target_source``
+    its table) or one of the scenario's own (``target_source`` "scenario"):
+    ``Scenario.segment_target_of``.
+    """
+    target_of = scenario.segment_target_of()
     rows = []
     for name, start, end in segment_windows(config):
         inside = (t >= start) & (t <= end + 1e-9)
@@ -56,6 +58,7 @@ def segment_metrics(scenario: Scenario, config: DiagramConfig, t, translational,
                 "end_s": end,
                 "peak_translational_error_m": peak_t,
                 "peak_orientation_error_deg": peak_o,
+                "target": None if target is None else target.name,
                 "target_translational_m": None if target is None else target.translational_m,
                 "target_orientation_deg": None if target is None else target.orientation_deg,
                 "target_source": None if target is None else target.source,
