@@ -38,7 +38,7 @@ from shipcrane_drake.gains.joint_gains import JointGains, table_gains, table_int
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 
-__all__ = ["scheduled_gains", "tuned_designs"]
+__all__ = ["ScheduledDesign", "schedule_design", "scheduled_gains", "tuned_designs"]
 
 
 @functools.lru_cache(maxsize=None)
@@ -55,29 +55,78 @@ def tuned_designs() -> tuple:
     return tuple(points)
 
 
-def scheduled_gains(payload) -> JointGains:
-    """The gain schedule (module docstring): tables at the tuned payloads, designs elsewhere.
+# eq=False: ``inertia`` is an array (no single truth value of ==)
+@dataclasses.dataclass(frozen=True, eq=False)
+class ScheduledDesign:
+    """What the gain schedule designed for one payload (``gains: auto``).
 
-    ``payload``: what ``design.design_payload`` takes. Integral limits:
-    Table B.3 ("all payloads").
+    Attributes:
+        payload: the payload's name ("none" without one).
+        payload_mass_kg: its mass, kg.
+        pose: the design pose (Sec. 2.4.3: A).
+        inertia: J_i = diag M(q) at the pose, kg m^2 (kg for joint 3).
+        table: "heavy"/"light" when the payload is the one Table B.1/B.2 was
+            tuned for (the table is used as printed), else "".
+        weight: where the payload's mass sits between the tuned payloads,
+            0 (Table B.2's design parameters) to 1 (Table B.1's), clipped.
+        joints: per joint, the DesignParameters the gains place (zeta, wn,
+            pole_ratio, kd1_time_s): the table's own at a tuned payload, the
+            interpolation elsewhere.
     """
-    spec = design_payload(payload)
+
+    payload: str
+    payload_mass_kg: float
+    pose: str
+    inertia: np.ndarray
+    table: str
+    weight: float
+    joints: tuple
+
+
+def _tuned_table(spec) -> str:
+    """The gain set ("heavy"/"light") tuned for exactly this payload spec, else ""."""
     params = manipulator_parameters()
     for gain_set in controller_parameters().gain_sets:
         if spec == params.payload(gain_set.payload):
-            return table_gains(gain_set.name)
+            return gain_set.name
+    return ""
+
+
+def schedule_design(payload) -> ScheduledDesign:
+    """The gain schedule's design for ``payload`` (what ``design.design_payload`` takes)."""
+    spec = design_payload(payload)
+    params = manipulator_parameters()
     points = tuned_designs()
     mass = payload_mass_kg(spec)
     masses = [p[0] for p in points]
     w = float(np.clip((mass - masses[0]) / (masses[-1] - masses[0]), 0.0, 1.0))
+    label = "none" if spec is None else spec.name
+    table = _tuned_table(spec)
+    if table:
+        _, _, inertia, implied = next(p for p in points if p[1] == table)
+        return ScheduledDesign(label, mass, DESIGN_POSE, inertia, table, w, tuple(implied))
     inertia = ControllerModel(spec if spec is not None else "none").effective_inertia(params.pose(DESIGN_POSE))
-    rows = []
+    joints = []
     for i in range(NUM_JOINTS):
         low, high = points[0][3][i], points[-1][3][i]
-        blend = {f.name: (1 - w) * getattr(low, f.name) + w * getattr(high, f.name)
-                 for f in dataclasses.fields(DesignParameters)}
-        rows.append(gains_from_poles(inertia[i], blend["zeta"], blend["natural_frequency_rad_s"],
-                                     blend["pole_ratio"], blend["kd1_time_s"]))
+        joints.append(DesignParameters(**{f.name: (1 - w) * getattr(low, f.name) + w * getattr(high, f.name)
+                                          for f in dataclasses.fields(DesignParameters)}))
+    return ScheduledDesign(label, mass, DESIGN_POSE, inertia, "", w, tuple(joints))
+
+
+def scheduled_gains(payload) -> JointGains:
+    """The gain schedule (module docstring): tables at the tuned payloads, designs elsewhere.
+
+    ``payload``: what ``design.design_payload`` takes. Integral limits:
+    Table B.3 ("all payloads"). The design behind it: :func:`schedule_design`.
+    """
+    table = _tuned_table(design_payload(payload))
+    if table:
+        return table_gains(table)
+    design = schedule_design(payload)
+    rows = [gains_from_poles(design.inertia[i], p.zeta, p.natural_frequency_rad_s, p.pole_ratio, p.kd1_time_s)
+            for i, p in enumerate(design.joints)]
     kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
     return JointGains(kp, ki, kd1, kd2, table_integral_limits(),
-                      source=f"gain schedule for {mass:g} kg (designs interpolated between Tables B.2 and B.1)")
+                      source=f"gain schedule for {design.payload_mass_kg:g} kg "
+                             "(designs interpolated between Tables B.2 and B.1)")

@@ -15,7 +15,11 @@ returns a ``StudyRun``: the simulation result and its metrics (the
   distance of the end-effector from the start point;
 * resolution (Sec. 4.3.3): also the error along the square wave's axis;
 * friction extraction (Sec. 4.3.6): Eq. 4.3 fitted to the joint's
-  Friedland-Park record, Eq. 4.4's mean error.
+  Friedland-Park record, Eq. 4.4's mean error;
+* the gains that ran (``"gains"``): the Eq. 2.11 table and Eq. 2.12 limits
+  per joint with units, their source (Table B.1/B.2, designed by the gain
+  schedule, a gain file, custom) and for ``auto`` and gain files the design
+  parameters (:func:`gains_record`, ``gains/selection.py``).
 """
 
 import dataclasses
@@ -28,6 +32,7 @@ from shipcrane_drake.checks.config_checks import config_warnings, validate_confi
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.diagram.simulate import SimulationResult, simulate, tracking_errors
 from shipcrane_drake.errors import ScenarioError
+from shipcrane_drake.gains.selection import same_gains, select_gains
 from shipcrane_drake.model.friction import torque_dependent_magnitude
 from shipcrane_drake.model.manipulator import resolve_payload
 from shipcrane_drake.model.parameters import controller_parameters, thesis_results
@@ -100,6 +105,7 @@ def run_study(
         "plant_friction": config.plant_friction,
         "ship_motion": config.ship_motion is not None,
         "ship_compensation": config.ship_compensation,
+        "gains": gains_record(config, spec, result.handles.gains),
         "sim_time_s": result.sim_time_s,
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,
@@ -135,6 +141,20 @@ def run_study(
         meets = meets and metrics["mean_percent_error"] < target
     metrics["meets_targets"] = bool(meets and result.completed)
     return StudyRun(scenario, variant, config, result, metrics, errors, extraction)
+
+
+def gains_record(config: DiagramConfig, payload_spec, gains) -> dict:
+    """metrics.json's "gains": the table that ran (``gains``, the diagram's), its source and design.
+
+    The source comes from the configuration (``gains.selection.select_gains``,
+    the choice ``build_diagram`` made); a selection that differs from the
+    gains that ran is an internal error, never a wrong record.
+    """
+    selection = select_gains(config.gains, payload_spec, config.custom_gains, config.gain_file)
+    if not same_gains(selection.gains, gains):
+        raise RuntimeError(f"internal: the gains recorded as {selection.source!r} are not the gains that ran "
+                           f"({gains.source!r})")
+    return selection.record(gains)
 
 
 def extraction_true_sigma(scenario, config) -> list:
