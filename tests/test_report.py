@@ -72,6 +72,21 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     assert sources and all((out / s).is_file() for s in sources)
 
 
+def test_quick_report_names_each_studys_gains_and_their_loop_analysis(quick_report):
+    """Issue 18 item 8: per study, the gains' source and their loop analysis at the start pose."""
+    out, _ = quick_report
+    summary = json.loads((out / "summary.json").read_text())
+    gains = summary["gains"]["resolution"]
+    assert gains["source"] == "Table B.2" and gains["choice"] == "auto" and gains["pose"] == "A"
+    assert gains["table"]["kp"][0] == 215000.0 and len(gains["joints"]) == 6
+    assert all(0.69 <= j["models"]["design"]["zeta"] <= 0.71 for j in gains["joints"])
+    for job in summary["jobs"]:
+        assert job["metrics"]["gains"]["source"] == "Table B.2"
+    markdown = (out / "report.md").read_text()
+    assert "Gains (compensated): **Table B.2** (`diagram.gains: auto`; Table B.2 (light))" in markdown
+    assert "| joint | J (kg m^2; joint 3: kg) | loop model | damping zeta | -3 dB bandwidth (rad/s) | GM+ | GM- | phase margin |" in markdown
+
+
 def test_non_empty_out_dir_is_refused_without_overwrite(tmp_path):
     (tmp_path / "old.txt").write_text("keep me")
     with pytest.raises(UserInputError, match="not empty.*--overwrite"):

@@ -84,6 +84,7 @@ def metrics_table(metrics: dict) -> str:
         f"{metrics['scenario']} [{metrics['variant']}]: payload {metrics['payload_kg']:.1f} kg, "
         f"{metrics['sim_time_s']:.1f} s simulated in {metrics['wall_time_s']:.1f} s "
         f"({metrics['realtime_factor']:.1f}x real time)",
+        f"gains: {metrics['gains']['source']} (diagram.gains: {metrics['gains']['choice']}; metrics.json 'gains')",
         f"{'segment':<16}{'peak trans.':>13}{'target':>9}{'peak orient.':>14}{'target':>9}  ok",
     ]
     for seg in metrics["segments"]:

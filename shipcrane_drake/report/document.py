@@ -1,5 +1,6 @@
 """The report's document: blocks rendered to Markdown and to self-contained HTML,
-and the number formats of its tables (cm, mm, deg, ratios, verdicts).
+and the number formats of its tables (cm, mm, deg, ratios, verdicts, gains,
+gain margins).
 
 ``report.md`` and ``report.html`` hold the same content; the HTML references
 the PNGs relatively and needs nothing else. :meth:`Document.toc` places a
@@ -214,3 +215,19 @@ def fmt_list(values) -> str:
     if not values:
         return "-"
     return "[" + ", ".join(f"{v:.4g}" for v in values) + "]"
+
+
+def fmt_number(value) -> str:
+    """A gain or an inertia: six significant digits."""
+    return "-" if value is None or not is_finite(value) else f"{value:.6g}"
+
+
+def fmt_gain_margin(value) -> str:
+    """A gain margin (a factor) in dB: "inf" for a loop that never goes unstable that way, "none" for 0."""
+    if value is None:
+        return "-"
+    if math.isinf(value):
+        return "inf"
+    if value <= 0:
+        return "none"
+    return f"{20 * math.log10(value):.1f} dB"

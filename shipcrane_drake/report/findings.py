@@ -8,13 +8,19 @@ square-wave response, Fig. 4.9; the extracted friction model, Table 4.8);
 :func:`variant_roles` tells which variant plays which part from the
 switches in its metrics. :func:`summary_rows` are the rows of the report's
 summary table: each target of the study (Tables 4.1, 4.3; Sec. 4.3.3-4.3.6)
-against the thesis's result and ours. Every number comes from the runs'
-metrics and :mod:`shipcrane_drake.studies.metrics`, never from the figures.
+against the thesis's result and ours. :func:`gains_summary` is a study's
+gains (metrics.json's "gains": the table that ran and its source) and their
+loop analysis at the start pose (``gains/loop_analysis.py``, the figures of
+``shipcrane gains analyse``). Every number comes from the runs' metrics,
+:mod:`shipcrane_drake.studies.metrics` and the loop analysis, never from the
+figures.
 """
 
 import re
 from typing import Optional
 
+from shipcrane_drake.gains.loop_analysis import analyse_gains
+from shipcrane_drake.gains.selection import joint_gains_of_record
 from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
 from shipcrane_drake.report.document import fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_ratio, is_finite
 from shipcrane_drake.scenarios.scenario import SCENARIO_TARGET_SOURCE
@@ -329,3 +335,52 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
     if scenario.analysis == "tracking" and m.get("ship_motion") and thesis is not None and thesis.note:
         row("vs no ship motion", "-", f"{thesis.note} ({source})", "see the findings below", None)
     return rows
+
+
+# --------------------------------------------------------------------------
+# The gains that ran and their loop analysis (issue 18, item 8)
+# --------------------------------------------------------------------------
+LOOP_MODELS = {"no filter": "design: F(s) = s", "filter": "as simulated: Eq. 2.10 filter",
+               "filter + torque loop": "as simulated: Eq. 2.10 filter, Eq. 3.14 torque loop"}
+
+
+def _loop_numbers(variant) -> dict:
+    return {"zeta": variant.zeta, "natural_frequency_rad_s": variant.natural_frequency_rad_s,
+            "bandwidth_rad_s": variant.bandwidth_rad_s, "gain_margin_upper": variant.gain_margin_upper,
+            "gain_margin_lower": variant.gain_margin_lower, "phase_margin_deg": variant.phase_margin_deg,
+            "crossover_rad_s": variant.crossover_rad_s}
+
+
+def gains_summary(scenario, results_by_variant: dict) -> Optional[dict]:
+    """A study's gains (its main variant's metrics.json "gains") and their loop analysis at the start pose.
+
+    Per joint, for the design model (F(s) = s, as the thesis tuned) and the
+    loop as simulated (the Eq. 2.10 filter, and the Eq. 3.14 torque loop on
+    joints 1-3): damping, -3 dB bandwidth, gain and phase margins
+    (``loop_analysis.analyse_gains``; loads python-control). ``others``: the
+    variants that ran other gains (none in the bundled studies). None
+    without a main-variant result that records its gains.
+    """
+    base_name = scenario.variants[0].name
+    base = results_by_variant.get(base_name)
+    record = None if base is None else base["metrics"].get("gains")
+    if record is None:
+        return None
+    config = scenario.diagram_config(scenario.variants[0])
+    q0 = config.start_configuration()
+    pose = "start_q" if config.start_q else config.start_pose
+    analysis = analyse_gains(config.payload_choice(), q0, joint_gains_of_record(record), pose_label=pose)
+    joints = []
+    for joint in analysis.joints:
+        models = {"design": _loop_numbers(joint.design), "implemented": _loop_numbers(joint.implemented)}
+        joints.append({"joint": joint.joint, "inertia": joint.inertia, "models": models,
+                       "implemented_model": LOOP_MODELS[joint.implemented.name]})
+    table = {k: record[k] for k in ("kp", "ki", "kd1", "kd2", "integral_limits")}
+    others = [name for name, result in results_by_variant.items() if name != base_name
+              and {k: result["metrics"].get("gains", {}).get(k) for k in ("source", *table)}
+              != {"source": record["source"], **table}]
+    return {"variant": base_name, "choice": record["choice"], "source": record["source"],
+            "description": record["description"], "integral_limits_source": record["integral_limits_source"],
+            "table": table, "units": record["units"], "design": record["design"],
+            "payload": analysis.payload, "payload_mass_kg": analysis.payload_mass_kg, "pose": pose,
+            "q": [float(v) for v in q0], "joints": joints, "others": others}

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import math
 import os
 import re
 import sys
@@ -52,8 +53,18 @@ from typing import Optional
 import pydrake
 
 from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.report.document import Document, fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_pass
-from shipcrane_drake.report.findings import measure_findings, summary_rows, target_label
+from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.report.document import (
+    Document,
+    fmt_cm,
+    fmt_deg,
+    fmt_gain_margin,
+    fmt_list,
+    fmt_mm,
+    fmt_number,
+    fmt_pass,
+)
+from shipcrane_drake.report.findings import gains_summary, measure_findings, summary_rows, target_label
 from shipcrane_drake.report.jobs import RUN_LOG, plan, run_jobs, worker_count
 from shipcrane_drake.report.progress import ReportProgress
 from shipcrane_drake.report.run_files import check_out_dir, load_run, write_json, write_text
@@ -176,6 +187,8 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         "findings": [],
         "comparison_figures": {},
         "comparison_errors": {},
+        "gains": {},
+        "gains_errors": {},
     }
     for job in jobs_plan:
         result = results.get(job.id, {"status": "failed", "error": "no result"})
@@ -212,13 +225,22 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
             comparison_error = (comparison_error + "; " if comparison_error else "") + f"findings: {type(error).__name__}: {error}"
             traceback.print_exc()
         records.clear()
+        gains, gains_error = None, None
+        try:
+            gains = gains_summary(scenario, ok)
+        except Exception as error:
+            gains_error = f"{type(error).__name__}: {error}"
+            summary["gains_errors"][name] = gains_error
+            traceback.print_exc()
+        summary["gains"][name] = gains
         rows = summary_rows(scenario, ok, errors)
         summary["summary_table"] += rows
         summary["findings"] += findings
         summary["comparison_figures"][name] = [_rel(p, out_dir) for p in comparison]
         if comparison_error:
             summary["comparison_errors"][name] = comparison_error
-        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings))
+        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings,
+                         gains, gains_error))
 
     failed = [j for j in summary["jobs"] if j["status"] != "ok"]
     _write_document(doc, summary, sections, out_dir, quick)
@@ -232,6 +254,59 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     if interrupted:
         return 130
     return 1 if failed else 0
+
+
+def _write_gains(doc: Document, gains: Optional[dict], error: Optional[str]) -> None:
+    """A study's gains (source, table, design) and their loop analysis at the start pose."""
+    if error:
+        doc.para(f"**Gains and loop analysis failed:** {error}")
+    if gains is None:
+        return
+    text = (f"Gains ({gains['variant']}): **{gains['source']}** (`diagram.gains: {gains['choice']}`; "
+            f"{gains['description']}); integral limits of Eq. 2.12: "
+            + ("the file's" if gains["integral_limits_source"] == gains["source"] else gains["integral_limits_source"])
+            + ".")
+    design = gains["design"] or {}
+    if gains["choice"] == "auto" and design.get("tuned_table"):
+        text += (f" The gain schedule's table for this payload ({design['payload']}, "
+                 f"{design['payload_mass_kg']:g} kg), used as printed.")
+    elif gains["choice"] == "auto":
+        text += (f" Designed by the gain schedule (Sec. 2.4.2) for {design['payload']} "
+                 f"({design['payload_mass_kg']:g} kg) at pose {design['pose']}: the tables' design parameters "
+                 f"interpolated at weight {design['weight']:.3f} ({design['weight_meaning']}); per joint "
+                 f"zeta {fmt_list(design['zeta'])}, wn {fmt_list(design['natural_frequency_rad_s'])} rad/s, "
+                 f"pole ratio {fmt_list(design['pole_ratio'])}, KD1/Kp {fmt_list(design['kd1_time_s'])} s.")
+    elif gains["choice"] == "file" and design:
+        text += (f" The file's design: payload {design.get('payload') or '-'} "
+                 f"({design.get('payload_mass_kg', 0):g} kg) at pose {design.get('pose') or '-'}"
+                 + (f", zeta {design['zeta']:g}, resonance {fmt_list(design.get('resonance_hz'))} Hz, "
+                    f"bandwidth {fmt_list(design.get('bandwidth_rad_s'))} rad/s" if "zeta" in design else "")
+                 + ".")
+    if gains["others"]:
+        text += f" **Other gains ran in:** {', '.join(gains['others'])} (see their metrics.json)."
+    doc.para(text)
+    table, units = gains["table"], gains["units"]
+    doc.table(
+        ["joint", "Kp", "KI", "KD1", "KD2", "S (Eq. 2.12)"],
+        [[str(j + 1)] + [fmt_number(table[k][j]) for k in ("kp", "ki", "kd1", "kd2", "integral_limits")]
+         for j in range(len(table["kp"]))],
+    )
+    doc.para("Units: Kp " + units["kp"] + "; KI " + units["ki"] + "; KD1, KD2 " + units["kd1"] + "; S "
+             + units["integral_limits"].split(";")[0] + ".")
+    prismatic = manipulator_parameters().is_prismatic()
+    q_text = ", ".join(f"{v:.3f} m" if prismatic[j] else f"{math.degrees(v):.1f} deg" for j, v in enumerate(gains["q"]))
+    doc.para(f"Loop analysis of these gains at the start pose ({gains['pose']}: {q_text}) with the payload "
+             f"{gains['payload']} ({gains['payload_mass_kg']:g} kg), as `shipcrane gains analyse` computes it:")
+    rows = []
+    for joint in gains["joints"]:
+        for key, label in (("design", "design: F(s) = s"), ("implemented", joint["implemented_model"])):
+            m = joint["models"][key]
+            rows.append([str(joint["joint"]) if key == "design" else "", fmt_number(joint["inertia"]) if key == "design"
+                         else "", label, f"{m['zeta']:.3f}", f"{m['bandwidth_rad_s']:.2f}",
+                         fmt_gain_margin(m["gain_margin_upper"]), fmt_gain_margin(m["gain_margin_lower"]),
+                         f"{m['phase_margin_deg']:.1f} deg"])
+    doc.table(["joint", "J (kg m^2; joint 3: kg)", "loop model", "damping zeta", "-3 dB bandwidth (rad/s)",
+               "GM+", "GM-", "phase margin"], rows)
 
 
 def _pngs(directory: Path) -> list[str]:
@@ -257,6 +332,15 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         "Errors as in the thesis: translational error = distance between the end-effector and the commanded "
         "Cartesian path; orientation error = angle of the rotation between the commanded and the actual "
         "end-effector orientation. Each segment's peak is taken over its motion and settling time."
+    )
+    doc.para(
+        "Each study names the gains that ran (metrics.json, `gains`: the Eq. 2.11 table and Eq. 2.12 limits, their "
+        "source and design) and their loop analysis at the start pose, the figures of `shipcrane gains analyse` "
+        "(Sec. 2.4.3, Eq. 2.13; `gains/loop_analysis.py`): J = diag M(q); L = T_torque (Kp + KI/s + KD2 F) / (J s^2), "
+        "broken at the plant input; the design model has F(s) = s (the model of the thesis's margins), the loop as "
+        "simulated has the Eq. 2.10 filter and, on joints 1-3, the Eq. 3.14 torque loop. Bandwidth: -3 dB of "
+        "q_measured / q_desired. GM+: the factor the loop gain may grow by; GM-: the factor it may shrink to (the loop "
+        "is conditionally stable)."
     )
     doc.toc()
     if failed:
@@ -284,7 +368,8 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         else:
             doc.para("Every judged finding reproduced (criteria in the table).")
 
-    for scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings in sections:
+    for (scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings,
+         gains, gains_error) in sections:
         doc.heading(2, f"{scenario.study} {scenario.name}: {scenario.description}")
         what = []
         for job, result in scenario_jobs:
@@ -303,6 +388,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
             what.append(text)
         doc.para("What was run:")
         doc.bullets(what)
+        _write_gains(doc, gains, gains_error)
 
         base = ok.get(scenario.variants[0].name)
         if base is not None:
