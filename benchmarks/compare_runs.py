@@ -45,6 +45,14 @@ by this script itself):
     differ from run to run. Prints, per run, the number of arrays, values
     compared and differing values, then the totals. Exit 1 if anything
     differs or a run/file/key is missing on one side, else 0.
+
+``compare A B --ignore-new-keys KEY[,KEY ...]``
+    The same, except that a metrics.json field present in B only (a key the
+    newer code adds) is not a difference when its path names one of the KEYs
+    (any component, list indices aside: ``gains`` matches ``gains.kp[0]``,
+    ``target`` matches ``segments[3].target``). Such fields are counted and
+    listed ("new, ignored"); a field in A only, or in both with other
+    values, still differs.
 """
 
 import argparse
@@ -247,17 +255,31 @@ def _leaves(value, path=""):
     return {path: json.dumps(value)}
 
 
-def compare_metrics(a_path: Path, b_path: Path):
-    """(fields compared, differing fields, problems)."""
+def _names(path: str) -> set:
+    """The field names of a leaf path ('segments[3].target' -> {'segments', 'target'})."""
+    return {part for part in re.sub(r"\[\d+\]", "", path).split(".") if part}
+
+
+def _pattern(path: str) -> str:
+    """A leaf path with its list indices collapsed ('segments[3].target' -> 'segments[].target')."""
+    return re.sub(r"\[\d+\]", "[]", path)
+
+
+def compare_metrics(a_path: Path, b_path: Path, ignore_new=frozenset()):
+    """(fields compared, differing fields, problems, new fields ignored as {pattern: count})."""
     a = _leaves(json.loads(a_path.read_text()))
     b = _leaves(json.loads(b_path.read_text()))
     problems = []
     differing = 0
+    added = {}
     for key in sorted(set(a) | set(b), key=str):
+        if key not in a and _names(key) & ignore_new:
+            added[_pattern(key)] = added.get(_pattern(key), 0) + 1
+            continue
         if a.get(key) != b.get(key):
             differing += 1
             problems.append(f"metrics {key}: {a.get(key, '(missing)')} vs {b.get(key, '(missing)')}")
-    return len(set(a) | set(b)), differing, problems
+    return len(set(a) | set(b)) - sum(added.values()), differing, problems, added
 
 
 def command_compare(args) -> int:
@@ -267,6 +289,8 @@ def command_compare(args) -> int:
             sys.exit(f"compare_runs: {root} is not a folder")
     folders_a, folders_b = run_folders(roots[0]), run_folders(roots[1])
     totals = {"runs": 0, "arrays": 0, "values": 0, "differences": 0, "metrics": 0, "metric_differences": 0}
+    ignore_new = frozenset(k.strip() for item in (args.ignore_new_keys or []) for k in item.split(",") if k.strip())
+    new_fields = {}  # pattern -> count, over every run
     bad_runs = []
     for run in sorted(folders_a | folders_b):
         if run not in folders_a or run not in folders_b:
@@ -275,6 +299,7 @@ def command_compare(args) -> int:
             continue
         problems = []
         arrays = values = differing = fields = field_diffs = 0
+        added = {}
         for name in (TIMESERIES_FILE, METRICS_FILE):
             pa, pb = roots[0] / run / name, roots[1] / run / name
             if pa.is_file() != pb.is_file():
@@ -285,7 +310,9 @@ def command_compare(args) -> int:
             if name == TIMESERIES_FILE:
                 arrays, values, differing, found = compare_npz(pa, pb)
             else:
-                fields, field_diffs, found = compare_metrics(pa, pb)
+                fields, field_diffs, found, added = compare_metrics(pa, pb, ignore_new)
+                for pattern, count in added.items():
+                    new_fields[pattern] = new_fields.get(pattern, 0) + count
             problems += found
         totals["runs"] += 1
         totals["arrays"] += arrays
@@ -295,7 +322,8 @@ def command_compare(args) -> int:
         totals["metric_differences"] += field_diffs
         status = "identical" if not problems else "DIFFERENT"
         print(f"{run}: {arrays} arrays, {values} values compared, {differing} differing; "
-              f"metrics: {fields} fields, {field_diffs} differing -> {status}")
+              f"metrics: {fields} fields, {field_diffs} differing"
+              + (f", {sum(added.values())} new (ignored)" if added else "") + f" -> {status}")
         for problem in problems[:20]:
             print(f"    {problem}")
         if len(problems) > 20:
@@ -306,6 +334,10 @@ def command_compare(args) -> int:
           f"({totals['arrays']} arrays), {totals['differences']} differences; "
           f"{totals['metrics']} metrics fields, {totals['metric_differences']} differences "
           f"(excluded keys: {', '.join(EXCLUDED_METRICS_KEYS)})")
+    if ignore_new:
+        print(f"new metrics fields in B only, ignored (--ignore-new-keys {','.join(sorted(ignore_new))}): "
+              f"{sum(new_fields.values())} fields in {len(new_fields)} patterns"
+              + "".join(f"\n    {pattern}: {count}" for pattern, count in sorted(new_fields.items())))
     if bad_runs:
         print(f"NOT IDENTICAL: {len(bad_runs)} run(s) differ or are missing: {', '.join(bad_runs)}")
         return 1
@@ -325,6 +357,8 @@ def main(argv=None) -> int:
     compare = sub.add_parser("compare", help="compare two output folders bit for bit")
     compare.add_argument("a")
     compare.add_argument("b")
+    compare.add_argument("--ignore-new-keys", action="append", metavar="KEY[,KEY]",
+                         help="metrics.json fields only in B whose path names KEY are listed, not differences")
     args = parser.parse_args(argv)
     if args.command == "run":
         if args.jobs < 1:
