@@ -368,7 +368,10 @@ def gains_summary(scenario, results_by_variant: dict) -> Optional[dict]:
         return None
     config = scenario.diagram_config(scenario.variants[0])
     q0 = config.start_configuration()
-    pose = "start_q" if config.start_q else config.start_pose
+    if scenario.start_from is not None:
+        pose = f"where {scenario.start_from.scenario} leaves the arm after {scenario.start_from.through_segment}"
+    else:
+        pose = "start_q" if config.start_q else config.start_pose
     analysis = analyse_gains(config.payload_choice(), q0, joint_gains_of_record(record), pose_label=pose)
     joints = []
     for joint in analysis.joints:
