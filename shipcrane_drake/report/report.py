@@ -225,22 +225,19 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
             comparison_error = (comparison_error + "; " if comparison_error else "") + f"findings: {type(error).__name__}: {error}"
             traceback.print_exc()
         records.clear()
-        gains, gains_error = None, None
+        summary["gains"][scenario.name] = None
         try:
-            gains = gains_summary(scenario, ok)
+            summary["gains"][scenario.name] = gains_summary(scenario, ok)
         except Exception as error:
-            gains_error = f"{type(error).__name__}: {error}"
-            summary["gains_errors"][name] = gains_error
+            summary["gains_errors"][scenario.name] = f"{type(error).__name__}: {error}"
             traceback.print_exc()
-        summary["gains"][name] = gains
         rows = summary_rows(scenario, ok, errors)
         summary["summary_table"] += rows
         summary["findings"] += findings
         summary["comparison_figures"][name] = [_rel(p, out_dir) for p in comparison]
         if comparison_error:
             summary["comparison_errors"][name] = comparison_error
-        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings,
-                         gains, gains_error))
+        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings))
 
     failed = [j for j in summary["jobs"] if j["status"] != "ok"]
     _write_document(doc, summary, sections, out_dir, quick)
@@ -368,8 +365,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         else:
             doc.para("Every judged finding reproduced (criteria in the table).")
 
-    for (scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings,
-         gains, gains_error) in sections:
+    for scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings in sections:
         doc.heading(2, f"{scenario.study} {scenario.name}: {scenario.description}")
         what = []
         for job, result in scenario_jobs:
@@ -388,7 +384,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
             what.append(text)
         doc.para("What was run:")
         doc.bullets(what)
-        _write_gains(doc, gains, gains_error)
+        _write_gains(doc, summary.get("gains", {}).get(scenario.name), summary.get("gains_errors", {}).get(scenario.name))
 
         base = ok.get(scenario.variants[0].name)
         if base is not None:
