@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import math
 import os
 import re
 import sys
@@ -52,8 +53,25 @@ from typing import Optional
 import pydrake
 
 from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.report.document import Document, fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_pass
-from shipcrane_drake.report.findings import is_truncated, measure_findings, summary_rows, truncation_note
+from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.report.document import (
+    Document,
+    fmt_cm,
+    fmt_deg,
+    fmt_gain_margin,
+    fmt_list,
+    fmt_mm,
+    fmt_number,
+    fmt_pass,
+)
+from shipcrane_drake.report.findings import (
+    gains_summary,
+    is_truncated,
+    measure_findings,
+    summary_rows,
+    target_label,
+    truncation_note,
+)
 from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
 from shipcrane_drake.report.outputs import RUN_LOG, remove_report_outputs
 from shipcrane_drake.report.progress import ReportProgress
@@ -181,6 +199,8 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         "findings": [],
         "comparison_figures": {},
         "comparison_errors": {},
+        "gains": {},
+        "gains_errors": {},
     }
     for job in jobs_plan:
         result = results.get(job.id, {"status": "failed", "error": "no result"})
@@ -217,6 +237,12 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
             comparison_error = (comparison_error + "; " if comparison_error else "") + f"findings: {type(error).__name__}: {error}"
             traceback.print_exc()
         records.clear()
+        summary["gains"][scenario.name] = None
+        try:
+            summary["gains"][scenario.name] = gains_summary(scenario, ok)
+        except Exception as error:
+            summary["gains_errors"][scenario.name] = f"{type(error).__name__}: {error}"
+            traceback.print_exc()
         rows = summary_rows(scenario, ok, errors)
         summary["summary_table"] += rows
         summary["findings"] += findings
@@ -237,6 +263,59 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     if interrupted:
         return 130
     return 1 if failed else 0
+
+
+def _write_gains(doc: Document, gains: Optional[dict], error: Optional[str]) -> None:
+    """A study's gains (source, table, design) and their loop analysis at the start pose."""
+    if error:
+        doc.para(f"**Gains and loop analysis failed:** {error}")
+    if gains is None:
+        return
+    text = (f"Gains ({gains['variant']}): **{gains['source']}** (`diagram.gains: {gains['choice']}`; "
+            f"{gains['description']}); integral limits of Eq. 2.12: "
+            + ("the file's" if gains["integral_limits_source"] == gains["source"] else gains["integral_limits_source"])
+            + ".")
+    design = gains["design"] or {}
+    if gains["choice"] == "auto" and design.get("tuned_table"):
+        text += (f" The gain schedule's table for this payload ({design['payload']}, "
+                 f"{design['payload_mass_kg']:g} kg), used as printed.")
+    elif gains["choice"] == "auto":
+        text += (f" Designed by the gain schedule (Sec. 2.4.2) for {design['payload']} "
+                 f"({design['payload_mass_kg']:g} kg) at pose {design['pose']}: the tables' design parameters "
+                 f"interpolated at weight {design['weight']:.3f} ({design['weight_meaning']}); per joint "
+                 f"zeta {fmt_list(design['zeta'])}, wn {fmt_list(design['natural_frequency_rad_s'])} rad/s, "
+                 f"pole ratio {fmt_list(design['pole_ratio'])}, KD1/Kp {fmt_list(design['kd1_time_s'])} s.")
+    elif gains["choice"] == "file" and design:
+        text += (f" The file's design: payload {design.get('payload') or '-'} "
+                 f"({design.get('payload_mass_kg', 0):g} kg) at pose {design.get('pose') or '-'}"
+                 + (f", zeta {design['zeta']:g}, resonance {fmt_list(design.get('resonance_hz'))} Hz, "
+                    f"bandwidth {fmt_list(design.get('bandwidth_rad_s'))} rad/s" if "zeta" in design else "")
+                 + ".")
+    if gains["others"]:
+        text += f" **Other gains ran in:** {', '.join(gains['others'])} (see their metrics.json)."
+    doc.para(text)
+    table, units = gains["table"], gains["units"]
+    doc.table(
+        ["joint", "Kp", "KI", "KD1", "KD2", "S (Eq. 2.12)"],
+        [[str(j + 1)] + [fmt_number(table[k][j]) for k in ("kp", "ki", "kd1", "kd2", "integral_limits")]
+         for j in range(len(table["kp"]))],
+    )
+    doc.para("Units: Kp " + units["kp"] + "; KI " + units["ki"] + "; KD1, KD2 " + units["kd1"] + "; S "
+             + units["integral_limits"].split(";")[0] + ".")
+    prismatic = manipulator_parameters().is_prismatic()
+    q_text = ", ".join(f"{v:.3f} m" if prismatic[j] else f"{math.degrees(v):.1f} deg" for j, v in enumerate(gains["q"]))
+    doc.para(f"Loop analysis of these gains at the start pose ({gains['pose']}: {q_text}) with the payload "
+             f"{gains['payload']} ({gains['payload_mass_kg']:g} kg), as `shipcrane gains analyse` computes it:")
+    rows = []
+    for joint in gains["joints"]:
+        for key, label in (("design", "design: F(s) = s"), ("implemented", joint["implemented_model"])):
+            m = joint["models"][key]
+            rows.append([str(joint["joint"]) if key == "design" else "", fmt_number(joint["inertia"]) if key == "design"
+                         else "", label, f"{m['zeta']:.3f}", f"{m['bandwidth_rad_s']:.2f}",
+                         fmt_gain_margin(m["gain_margin_upper"]), fmt_gain_margin(m["gain_margin_lower"]),
+                         f"{m['phase_margin_deg']:.1f} deg"])
+    doc.table(["joint", "J (kg m^2; joint 3: kg)", "loop model", "damping zeta", "-3 dB bandwidth (rad/s)",
+               "GM+", "GM-", "phase margin"], rows)
 
 
 def _pngs(directory: Path) -> list[str]:
@@ -262,6 +341,15 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         "Errors as in the thesis: translational error = distance between the end-effector and the commanded "
         "Cartesian path; orientation error = angle of the rotation between the commanded and the actual "
         "end-effector orientation. Each segment's peak is taken over its motion and settling time."
+    )
+    doc.para(
+        "Each study names the gains that ran (metrics.json, `gains`: the Eq. 2.11 table and Eq. 2.12 limits, their "
+        "source and design) and their loop analysis at the start pose, the figures of `shipcrane gains analyse` "
+        "(Sec. 2.4.3, Eq. 2.13; `gains/loop_analysis.py`): J = diag M(q); L = T_torque (Kp + KI/s + KD2 F) / (J s^2), "
+        "broken at the plant input; the design model has F(s) = s (the model of the thesis's margins), the loop as "
+        "simulated has the Eq. 2.10 filter and, on joints 1-3, the Eq. 3.14 torque loop. Bandwidth: -3 dB of "
+        "q_measured / q_desired. GM+: the factor the loop gain may grow by; GM-: the factor it may shrink to (the loop "
+        "is conditionally stable)."
     )
     doc.toc()
     if failed:
@@ -309,6 +397,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
             what.append(text)
         doc.para("What was run:")
         doc.bullets(what)
+        _write_gains(doc, summary.get("gains", {}).get(scenario.name), summary.get("gains_errors", {}).get(scenario.name))
 
         base = ok.get(scenario.variants[0].name)
         if base is not None:
@@ -319,7 +408,8 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
                 [[s["name"], f"{s['start_s']:.1f}-{s['end_s']:.1f}"
                   + (f" (cut; of {s['scheduled_end_s']:.1f})" if s.get("truncated") else ""),
                   fmt_cm(s["peak_translational_error_m"]),
-                  fmt_cm(s["target_translational_m"]) + (f" ({s.get('target_source')})" if s.get("target_source") else ""),
+                  fmt_cm(s["target_translational_m"])
+                  + (f" ({target_label(s.get('target'), s['target_source'])})" if s.get("target_source") else ""),
                   fmt_deg(s["peak_orientation_error_deg"]), fmt_deg(s["target_orientation_deg"]),
                   fmt_pass(s["meets_target"], s.get("truncated") and s["meets_target"] is not None)]
                  for s in m["segments"]],
