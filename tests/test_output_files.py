@@ -192,25 +192,31 @@ def test_remove_fault_outputs_keeps_the_users_files(tmp_path):
         [*USER_FILES, "scenarios/my-own.yaml"])
 
 
+def write_stale(out: Path, names: list) -> list:
+    """An earlier run's files (``names``, each holding "STALE") and the user's own, in ``out``."""
+    for name in names:
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        (out / name).write_text("STALE")
+    add_user_files(out)
+    return names
+
+
+def no_runs(jobs, workers, quick, display, replays=True):
+    """``run_jobs`` that runs nothing: every job failed (the outputs' handling is what is tested)."""
+    return {job.id: {"status": "failed", "error": "not run in this test", "wall_time_s": 0.0} for job in jobs}
+
+
 def test_report_overwrite_removes_an_earlier_reports_files(tmp_path, monkeypatch):
     """``report --overwrite`` clears a stale report (its per-run folders too) before its runs;
     a refused one (a bad --study) removes nothing."""
     import shipcrane_drake.report.report as report_module
 
     out = tmp_path / "report"
-    stale = ["report.md", "summary.json", "light-payload/comparison_translational_error.png",
-             "light-payload/compensated/path_3d.png", "light-payload/compensated/metrics.json"]
-    for name in stale:
-        (out / name).parent.mkdir(parents=True, exist_ok=True)
-        (out / name).write_text("STALE")
-    add_user_files(out)
+    stale = write_stale(out, ["report.md", "summary.json", "light-payload/comparison_translational_error.png",
+                              "light-payload/compensated/path_3d.png", "light-payload/compensated/metrics.json"])
     with pytest.raises(UserInputError, match="not a bundled scenario"):
         report_module.run_report(out, overwrite=True, studies=["no-such-study"])
     assert all((out / name).exists() for name in stale)
-
-    def no_runs(jobs, workers, quick, display, replays=True):
-        return {job.id: {"status": "failed", "error": "not run in this test", "wall_time_s": 0.0} for job in jobs}
-
     monkeypatch.setattr(report_module, "run_jobs", no_runs)
     assert report_module.run_report(out, overwrite=True, studies=["resolution"], replays=False) == 1
     assert not (out / "light-payload").exists()
@@ -225,19 +231,12 @@ def test_faults_overwrite_removes_an_earlier_studys_files(tmp_path, monkeypatch)
     import shipcrane_drake.report.fault_study as fault_study
 
     out = tmp_path / "faults"
-    stale = ["faults.md", "faults.json", "scenarios/wind--heavy-payload.yaml", "wind/heavy-payload/metrics.json",
-             "wind/heavy-payload/path_3d.png", "none/resolution/square_wave.png"]
-    for name in stale:
-        (out / name).parent.mkdir(parents=True, exist_ok=True)
-        (out / name).write_text("STALE")
-    add_user_files(out)
+    stale = write_stale(out, ["faults.md", "faults.json", "scenarios/wind--heavy-payload.yaml",
+                              "wind/heavy-payload/metrics.json", "wind/heavy-payload/path_3d.png",
+                              "none/resolution/square_wave.png"])
     with pytest.raises(UserInputError, match="--fault no-such-fault"):
         fault_study.run_fault_study(out, overwrite=True, faults=["no-such-fault"])
     assert all((out / name).exists() for name in stale)
-
-    def no_runs(jobs, workers, quick, display, replays=True):
-        return {job.id: {"status": "failed", "error": "not run in this test", "wall_time_s": 0.0} for job in jobs}
-
     monkeypatch.setattr(fault_study, "run_jobs", no_runs)
     assert fault_study.run_fault_study(out, overwrite=True, faults=["none"], studies=["resolution"]) == 1
     names = {p.relative_to(out).as_posix() for p in files_under(out)}

@@ -40,12 +40,7 @@ def check_folder_path(path, flag: str = "--out") -> Path:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise UserInputError(f"{flag} {path}: is a file, not a folder; give a folder (created if missing)")
-    for parent in path.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise UserInputError(f"{flag} {path}: cannot be created: {parent} is a file, not a folder")
-            break
-    return path
+    return _under_a_folder(path, flag, "created")
 
 
 def check_file_path(path, flag: str) -> Path:
@@ -54,10 +49,15 @@ def check_file_path(path, flag: str) -> Path:
     path = Path(path)
     if path.is_dir():
         raise UserInputError(f"{flag} {path}: is a folder; give a file name")
+    return _under_a_folder(path, flag, "written")
+
+
+def _under_a_folder(path: Path, flag: str, verb: str) -> Path:
+    """``path`` itself if its nearest existing parent is a folder, else UserInputError."""
     for parent in path.parents:
         if parent.exists():
             if not parent.is_dir():
-                raise UserInputError(f"{flag} {path}: cannot be written: {parent} is a file, not a folder")
+                raise UserInputError(f"{flag} {path}: cannot be {verb}: {parent} is a file, not a folder")
             break
     return path
 
