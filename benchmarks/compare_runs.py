@@ -4,12 +4,12 @@ from a given source tree, then compare two sets of outputs bit for bit.
 Usage (from anywhere; stdlib + numpy only, shipcrane_drake is never imported
 by this script itself):
 
-    # a frozen copy of the code before the refactor
-    git worktree add --detach /tmp/baseline_tree HEAD
-    .venv/bin/python benchmarks/compare_runs.py run --tree /tmp/baseline_tree --out /tmp/baseline_runs --jobs 2
-    # after the refactor
-    .venv/bin/python benchmarks/compare_runs.py run --tree /work/main --out /tmp/refactor_runs --jobs 2
-    .venv/bin/python benchmarks/compare_runs.py compare /tmp/baseline_runs /tmp/refactor_runs
+    # a frozen copy of the code before the refactor, in a temp folder
+    base=$(mktemp -d); git worktree add --detach "$base/tree" HEAD
+    .venv/bin/python benchmarks/compare_runs.py run --tree "$base/tree" --out "$base/runs" --jobs 2
+    # after the refactor: this checkout
+    .venv/bin/python benchmarks/compare_runs.py run --tree . --out "$base/new_runs" --jobs 2
+    .venv/bin/python benchmarks/compare_runs.py compare "$base/runs" "$base/new_runs"
 
 ``run --tree DIR --out OUT [--jobs 2] [--only SCENARIO ...]``
     Reads the scenarios and their variants from ``python -m shipcrane_drake
@@ -17,14 +17,13 @@ by this script itself):
     OUT/NAME/V --no-plots --overwrite`` for each, at most ``--jobs`` at a time,
     with the interpreter running this script (sys.executable). Every child runs
     with ``PYTHONPATH=DIR`` and its working directory set to DIR, so that the
-    code of DIR is imported and not the editable install of /work/main (the
+    code of DIR is imported and not the venv's editable install (the
     venv's setuptools editable finder sits after the PYTHONPATH entries on
     sys.path/meta_path, but ``python -m``/``-c`` also put the working
-    directory first on sys.path, which would win if it were /work/main).
+    directory first on sys.path, which would win if it were the checkout).
     Before running, the script checks that ``python -c 'import
     shipcrane_drake; print(shipcrane_drake.__file__)'`` in that environment
-    prints a path inside DIR (verified: with PYTHONPATH=/tmp/baseline_tree it
-    prints /tmp/baseline_tree/shipcrane_drake/__init__.py) and stops if not.
+    prints a path inside DIR (DIR/shipcrane_drake/__init__.py) and stops if not.
     The children also get OMP_NUM_THREADS / OPENBLAS_NUM_THREADS /
     MKL_NUM_THREADS = 1 and PYTHONHASHSEED = 0 unless already set (the same
     settings on both sides of a comparison; 2-core machine).

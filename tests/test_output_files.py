@@ -4,7 +4,6 @@ outputs)."""
 
 import json
 import os
-import shutil
 import stat
 from contextlib import contextmanager
 from pathlib import Path

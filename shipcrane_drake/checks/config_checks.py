@@ -22,10 +22,10 @@ import math
 import numpy as np
 
 from shipcrane_drake.checks.motion import check_commands, start_singularity
-from shipcrane_drake.config.commands import PRISMATIC_JOINT_INDEX, looks_like_radians
+from shipcrane_drake.config.commands import looks_like_radians
 from shipcrane_drake.errors import ConfigError, PayloadError, ShipMotionError
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
-from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model.parameters import PRISMATIC_JOINT_INDEX, manipulator_parameters, ship_motion_parameters
 from shipcrane_drake.model.ship_frames import MAX_TILT_AMPLITUDE_DEG, ROTATION_NAMES
 from shipcrane_drake.schema import instance_problems
 

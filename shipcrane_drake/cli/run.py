@@ -3,13 +3,11 @@
 Kept apart from ``cli/main.py`` (argument parsing) so each stays readable.
 """
 
-import dataclasses
 import math
 import sys
 import time
 from pathlib import Path
 
-import yaml
 
 from shipcrane_drake.checks.config_checks import MAX_SIMULATED_S
 from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
@@ -18,7 +16,7 @@ from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.outputs import remove_run_outputs
 from shipcrane_drake.report.run_files import check_out_dir, write_run
 from shipcrane_drake.scenarios.checks import check_scenario_source
-from shipcrane_drake.scenarios.scenario import Scenario, bundled_scenarios, load_scenario
+from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import planned_duration_s
 from shipcrane_drake.studies.run import run_study
 

@@ -13,6 +13,8 @@ from typing import List
 
 import numpy as np
 
+from shipcrane_drake.model.parameters import PRISMATIC_JOINT_INDEX
+
 MODE_CARTESIAN = 0.0
 MODE_JOINT = 1.0
 MODES = {"cartesian": MODE_CARTESIAN, "joint": MODE_JOINT}
@@ -132,7 +134,6 @@ class CommandSegment:
 
 
 PROFILES = ("trapezoid", "cosine")
-PRISMATIC_JOINT_INDEX = 2  # joint 3, the extension: m in every joint field (Table A.1)
 RADIAN_LOOK_STEP = math.pi / 36  # 5 deg: the angles people command are multiples of it
 
 
