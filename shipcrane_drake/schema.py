@@ -534,3 +534,34 @@ def _check_instance(value, tp, path, problems) -> None:
         return
     if inner is str and not isinstance(value, str):
         problems.append(f"{label}: {shown(value)} is not a string")
+
+
+def field_type_at(schema, key: str):
+    """(type, problem) of the field at the ``--set``-style path ``key`` of the dataclass ``schema``.
+
+    ``type`` is the field's type with Optional removed (``float``, ``str``,
+    a dataclass, ``List[...]``) or None with ``problem`` saying which part of
+    the path is not a field (and which fields are there).
+    """
+    parts = _override_parts(key or "")
+    if not parts:
+        return None, f"{key!r} is not a field path (e.g. diagram.commands[0].duration_s)"
+    tp = schema
+    walked = ""
+    for part in parts:
+        inner, _ = _unwrap_optional(tp)
+        if isinstance(part, int):
+            if typing.get_origin(inner) not in (list, typing.List):
+                return None, f"{walked or 'the document'} is not a list; [{part}] does not apply"
+            (tp,) = typing.get_args(inner)
+            walked = _join(walked, part)
+            continue
+        if not dataclasses.is_dataclass(inner):
+            return None, f"{walked or 'the document'} has no fields; .{part} does not apply"
+        hints = _hints(inner)
+        if part not in hints:
+            names = ", ".join(f.name for f in dataclasses.fields(inner))
+            return None, f"{_join(walked, part)!r} is not a field; {walked or 'the document'} has: {names}"
+        tp = hints[part]
+        walked = _join(walked, part)
+    return _unwrap_optional(tp)[0], ""

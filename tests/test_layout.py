@@ -13,11 +13,11 @@ import pytest
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / "shipcrane_drake"
 
-# Lowest first. ``errors``, ``schema`` and ``version`` (the user-input error
-# family, the dataclass/YAML field checker, the version) are the foundation
+# Lowest first. ``errors``, ``files``, ``schema`` and ``version`` (the user-input error
+# family, atomic file writing, the dataclass/YAML field checker, the version) are the foundation
 # every layer may use.
 LAYERS = (
-    ("errors", "schema", "version"),
+    ("errors", "files", "schema", "version"),
     ("model",),  # thesis parameters, kinematics, URDF, plant, friction curves, ship frames
     ("gains",),  # the joint-gains type, Tables B.1-B.3, gain files, design, loop analysis
     ("config",),  # DiagramConfig and its parts: plain data with checks of their own fields
@@ -27,8 +27,10 @@ LAYERS = (
     ("scenarios",),  # scenario schema, generators, checks, the one load path
     ("analysis",),  # friction extraction, feasibility, model summary, holding torques
     ("studies",),  # running a study, its metrics, quick mode
+    ("engine",),  # many runs on Dask.distributed: the cluster, the task runner, the progress display
+    ("sweeps",),  # sweep specs, designs, one point's run, the results table, the statistics
     ("viz",),  # Meshcat view and replays, teleop, plots
-    ("report",),  # run files, job pool, progress, documents, findings, the fault study
+    ("report",),  # run files, the report's jobs, documents, findings, the fault study
     ("cli",),  # the shipcrane command
 )
 # The package facade (``shipcrane_drake/__init__.py``) and ``__main__`` sit

@@ -17,7 +17,7 @@ from shipcrane_drake.report.outputs import (
     remove_report_outputs,
     remove_run_outputs,
 )
-from shipcrane_drake.report.run_files import atomic_write, check_folder_path
+from shipcrane_drake.files import atomic_write, check_folder_path
 from shipcrane_drake.errors import UserInputError
 
 

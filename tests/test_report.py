@@ -273,7 +273,8 @@ def test_the_eta_is_the_simulated_time_left_at_the_rate_so_far():
     import io
 
     from shipcrane_drake.report.jobs import Job
-    from shipcrane_drake.report.progress import ETA_AFTER_S, ReportProgress
+    from shipcrane_drake.engine.progress import ETA_AFTER_S
+    from shipcrane_drake.report.progress import ReportProgress
 
     jobs = [Job(i, "s", f"v{i}", Path("."), estimate_s=s) for i, s in enumerate((100.0, 100.0, 50.0))]
     display = ReportProgress(len(jobs), io.StringIO(), planned_s={j.id: j.estimate_s for j in jobs})

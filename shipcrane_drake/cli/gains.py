@@ -30,7 +30,7 @@ from shipcrane_drake.gains.joint_gains import JointGains, table_gains
 from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
 from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
-from shipcrane_drake.report.run_files import check_file_path, check_folder_path
+from shipcrane_drake.files import check_file_path, check_folder_path
 
 
 def parse_payload(text: str):

@@ -17,6 +17,9 @@ Commands:
                                                         parameter files
     shipcrane gains analyse|design ...                  loop analysis and gain
                                                         design (cli/gains.py)
+    shipcrane sweep SPEC [--out DIR] [--workers N]      many runs on Dask
+                [--scheduler ADDRESS] [--resume]        (cli/sweep.py)
+                [--dry-run]
 
 Input errors end with a message listing every problem and exit code 2
 (``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed (or the
@@ -37,6 +40,7 @@ from shipcrane_drake.analysis.model_summary import format_summary, payloads_for_
 from shipcrane_drake.cli.arguments import add_many_runs_arguments
 from shipcrane_drake.cli.faults import add_faults_command
 from shipcrane_drake.cli.gains import add_gains_commands
+from shipcrane_drake.cli.sweep import add_sweep_arguments, run_sweep_command
 from shipcrane_drake.cli.run import check_file, list_scenarios, print_warnings, run_scenario_command
 from shipcrane_drake.cli.view import teleop_command
 from shipcrane_drake.diagram.export import REPO_DIAGRAM_DIR, write_diagrams
@@ -212,6 +216,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
     add_faults_command(commands)
+
+    sweep = commands.add_parser("sweep", help="many runs of a sweep spec on Dask (local or --scheduler); "
+                                              "DIR/results.csv")
+    add_sweep_arguments(sweep)
+    sweep.set_defaults(func=run_sweep_command)
     return parser
 
 

@@ -14,7 +14,8 @@ from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_vie
 from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.outputs import remove_run_outputs
-from shipcrane_drake.report.run_files import check_out_dir, write_run
+from shipcrane_drake.files import check_out_dir
+from shipcrane_drake.report.run_files import write_run
 from shipcrane_drake.scenarios.checks import check_scenario_source
 from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import planned_duration_s

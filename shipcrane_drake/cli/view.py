@@ -12,7 +12,7 @@ from typing import Optional
 from shipcrane_drake.checks.config_checks import validate_config
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.report.run_files import check_file_path
+from shipcrane_drake.files import check_file_path
 from shipcrane_drake.viz.arm_view import (
     ArmView,
     LIVE_PUBLISH_PERIOD_S,

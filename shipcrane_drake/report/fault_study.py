@@ -35,7 +35,7 @@ from shipcrane_drake.report.findings import is_truncated, summary_rows
 from shipcrane_drake.report.jobs import Job, run_jobs, worker_count
 from shipcrane_drake.report.outputs import FAULT_SCENARIOS_DIR, FAULTS_JSON, FAULTS_MD, remove_fault_outputs
 from shipcrane_drake.report.progress import ReportProgress
-from shipcrane_drake.report.run_files import check_out_dir, write_json, write_text
+from shipcrane_drake.files import check_out_dir, write_json, write_text
 from shipcrane_drake.scenarios.scenario import load_scenario, resolve_scenario_path
 from shipcrane_drake.studies.quick import planned_duration_s
 

@@ -59,7 +59,7 @@ FAULT_SCENARIOS_DIR = "scenarios"
 
 
 def _temporary(pattern: str) -> str:
-    """The temporary file of an atomic write of ``pattern`` left by a crash (run_files.atomic_write)."""
+    """The temporary file of an atomic write of ``pattern`` left by a crash (files.atomic_write)."""
     return f".{pattern}.*.tmp"
 
 

@@ -75,7 +75,8 @@ from shipcrane_drake.report.findings import (
 from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
 from shipcrane_drake.report.outputs import RUN_LOG, remove_report_outputs
 from shipcrane_drake.report.progress import ReportProgress
-from shipcrane_drake.report.run_files import check_out_dir, load_run, write_json, write_text
+from shipcrane_drake.files import check_out_dir, write_json, write_text
+from shipcrane_drake.report.run_files import load_run
 from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import QUICK_RULES
 from shipcrane_drake.version import __version__
