@@ -68,6 +68,8 @@ def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None) 
     import dask
     from distributed import Client, LocalCluster
 
+    from shipcrane_drake.engine.worker_plugins import IgnoreInterrupts
+
     _quiet_dask_logs()
     if scheduler:
         check_scheduler_address(scheduler)
@@ -97,6 +99,7 @@ def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None) 
                                silence_logs=logging.ERROR, memory_limit=0)
         client = Client(cluster)
         try:
+            client.register_plugin(IgnoreInterrupts(), name="shipcrane-ignore-interrupts")
             yield client
         finally:
             with contextlib.suppress(Exception):
