@@ -200,7 +200,7 @@ def write_stale(out: Path, names: list) -> list:
     return names
 
 
-def no_runs(jobs, workers, quick, display, replays=True):
+def no_runs(jobs, workers, quick, display, replays=True, scheduler=None):
     """``run_jobs`` that runs nothing: every job failed (the outputs' handling is what is tested)."""
     return {job.id: {"status": "failed", "error": "not run in this test", "wall_time_s": 0.0} for job in jobs}
 

@@ -18,4 +18,4 @@ def add_faults_command(commands) -> None:
 
 def _cmd_faults(args) -> int:
     return run_fault_study(Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite,
-                           faults=args.fault, studies=args.study)
+                           faults=args.fault, studies=args.study, scheduler=args.scheduler)

@@ -122,7 +122,7 @@ def _cmd_run(args) -> int:
 def _cmd_report(args) -> int:
     return run_report(
         Path(args.out), jobs=args.jobs, quick=args.quick, overwrite=args.overwrite, studies=args.study,
-        replays=not args.no_replays,
+        replays=not args.no_replays, scheduler=args.scheduler,
     )
 
 

@@ -171,6 +171,9 @@ def run_tasks(client, tasks: list[Task], on_outcome: Callable[[Outcome], Optiona
             for future in done:
                 task = in_flight.pop(future)
                 outcome = _outcome(task, future, starts[task.id], workers_of.get(task.id, ""), KilledWorker)
+                # The result lives on its worker while a future holds it: were it still held when
+                # that worker is recycled, the scheduler would run the task again to restore it.
+                future.release()
                 outcomes.append(outcome)
                 shown = on_outcome(outcome)
                 if progress is not None and shown is not None:

@@ -6,7 +6,7 @@ repeatability, ship-motion: the thesis's targets), writes a scenario file
 ``OUT/scenarios/<fault>--<study>.yaml`` (the bundled scenario, its main
 variant only, with the fault's ``faults:`` section: each can be rerun with
 ``shipcrane run``), runs them all in parallel through the report's job pool
-(:func:`shipcrane_drake.report.jobs.run_jobs`: one fresh process per run,
+(:func:`shipcrane_drake.report.jobs.run_jobs`, through the engine: one fresh process per run,
 progress, failures recorded), each into ``OUT/<fault>/<study>/``, then writes
 
 * ``OUT/faults.md``: the table faults x studies, which Chapter 4 targets still
@@ -35,6 +35,7 @@ from shipcrane_drake.report.findings import is_truncated, summary_rows
 from shipcrane_drake.report.jobs import Job, run_jobs, worker_count
 from shipcrane_drake.report.outputs import FAULT_SCENARIOS_DIR, FAULTS_JSON, FAULTS_MD, remove_fault_outputs
 from shipcrane_drake.report.progress import ReportProgress
+from shipcrane_drake.engine.cluster import check_scheduler_address
 from shipcrane_drake.files import check_out_dir, write_json, write_text
 from shipcrane_drake.scenarios.scenario import load_scenario, resolve_scenario_path
 from shipcrane_drake.studies.quick import planned_duration_s
@@ -89,10 +90,17 @@ def write_scenarios(out_dir: Path, faults: Optional[list] = None, studies: Optio
 
 
 def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, overwrite: bool = False,
-                    faults: Optional[list] = None, studies: Optional[list] = None, stream=None) -> int:
-    """Runs every (fault, study); writes faults.md and faults.json. Returns 0, 1 if a run failed, 130."""
+                    faults: Optional[list] = None, studies: Optional[list] = None, stream=None,
+                    scheduler: Optional[str] = None) -> int:
+    """Runs every (fault, study); writes faults.md and faults.json. Returns 0, 1 if a run failed, 130.
+
+    ``scheduler``: run on that Dask cluster instead of ``jobs`` local workers
+    (its workers read the scenario files and write the runs: ``out_dir`` must be shared).
+    """
     out_dir = Path(out_dir)
     check_out_dir(out_dir, overwrite)
+    if scheduler:
+        check_scheduler_address(scheduler)
     workers = worker_count(jobs)
     data = _faults_file()
     _chosen(data, faults, studies)  # the inputs are checked before anything is removed
@@ -106,12 +114,13 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
         plan.append(Job(len(plan), str(run.scenario_file), run.variant, run.directory, estimate))
     display = ReportProgress(len(plan), stream, planned_s={j.id: j.estimate_s for j in plan})
     display.message(f"faults: {len(plan)} runs ({len(descriptions)} faults x {len(study_names)} studies) on "
-                    f"{min(workers, len(plan))} worker processes into {out_dir}/" + (" (QUICK)" if quick else ""))
+                    + (f"the cluster at {scheduler}" if scheduler else f"{min(workers, len(plan))} worker processes")
+                    + f" into {out_dir}/" + (" (QUICK)" if quick else ""))
     started = datetime.datetime.now().astimezone()
     t0 = time.monotonic()
     interrupted = False
     try:
-        results = run_jobs(plan, workers, quick, display)
+        results = run_jobs(plan, workers, quick, display, scheduler=scheduler)
     except KeyboardInterrupt:
         interrupted, results = True, {}
     display.close()

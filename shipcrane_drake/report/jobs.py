@@ -1,17 +1,20 @@
-"""The report's job pool: each (scenario, variant) run in its own fresh process.
+"""The report's jobs: each (scenario, variant) a task of the engine, in a fresh worker process.
 
 A :class:`Job` names a scenario (bundled, or a scenario file) and a variant.
-:func:`run_jobs` runs jobs in a ``ProcessPoolExecutor`` with the "spawn"
-start method and one task per worker process, longest first; a job gets
-only the NAMES, and :func:`run_job` (in the worker) loads the scenario,
+:func:`run_jobs` runs jobs through the one engine for many runs
+(:mod:`shipcrane_drake.engine`: a local Dask cluster of ``--jobs`` workers,
+or the cluster at ``--scheduler``), longest first, each worker replaced
+after every job (a fresh process per run, as the report always had); a job
+gets only the NAMES, and :func:`run_job` (in the worker) loads the scenario,
 shortens it in quick mode (:func:`shipcrane_drake.studies.quick.apply_quick`),
 simulates it (``run_study``), writes ``<directory>/`` (``metrics.json``,
 ``timeseries.npz``, the figures of ``save_run_figures``, ``run.log``: the
 process's own output, and for a scenario's main variant its 3D replay) and
-returns its metrics. Workers report simulated-time progress through a
-``multiprocessing`` queue to the parent's :class:`~shipcrane_drake.report.progress.ReportProgress`.
-A job that fails (an exception, or its process dying) is recorded and the
-others go on; a job whose pool broke before it started is run again once.
+returns its metrics. Workers report simulated-time progress through the
+engine's events to the parent's :class:`~shipcrane_drake.report.progress.ReportProgress`.
+A job that fails (an exception, or its process dying twice) is recorded and
+the others go on. On a cluster of other hosts the workers write the run
+folders themselves: ``--out`` must be a folder every worker sees.
 
 :func:`plan` lists the jobs of the bundled studies in the report's order
 (:func:`section_key`: Chapter 4's in the thesis's order, then the others). Used by
@@ -21,12 +24,8 @@ faults`` (:mod:`shipcrane_drake.report.fault_study`).
 
 from __future__ import annotations
 
-import concurrent.futures as cf
-from concurrent.futures.process import BrokenProcessPool
 import dataclasses
-import multiprocessing
 import os
-import queue as queue_module
 import re
 import sys
 import time
@@ -34,14 +33,14 @@ import traceback
 from pathlib import Path
 from typing import Optional
 
+from shipcrane_drake.engine.cluster import open_client, worker_count as engine_worker_count
+from shipcrane_drake.engine.runner import Task, run_tasks
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.outputs import REPLAY_FILE, RUN_LOG, remove_run_outputs
 from shipcrane_drake.report.progress import ReportProgress, finished_line
 from shipcrane_drake.scenarios.checks import scenario_problems
 from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import apply_quick, planned_duration_s
-
-PROGRESS_INTERVAL_S = 0.5  # wall time between a worker's progress messages
 
 
 @dataclasses.dataclass
@@ -56,23 +55,6 @@ class Job:
     attempts: int = 0
 
 
-_QUEUE = None
-
-
-def init_worker(progress_queue) -> None:
-    """The worker's end of the progress queue (the pool's initializer)."""
-    global _QUEUE
-    _QUEUE = progress_queue
-
-
-def _send(message) -> None:
-    if _QUEUE is not None:
-        try:
-            _QUEUE.put_nowait(message)
-        except Exception:  # progress is best effort
-            pass
-
-
 def _redirect_output(path: Path) -> None:
     """The worker's stdout and stderr (Python and C++) into ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -85,9 +67,12 @@ def _redirect_output(path: Path) -> None:
 
 
 def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, quick: bool,
-            redirect: bool = True, replays: bool = True) -> dict:
+            redirect: bool = True, replays: bool = True, progress=None) -> dict:
     """One (scenario, variant): simulate, write, plot (and, for a scenario's
-    main variant when ``replays``, its 3D replay). Never raises."""
+    main variant when ``replays``, its 3D replay). Never raises.
+
+    ``progress(t, t_end)``: simulated seconds, as the run goes (the engine's).
+    """
     start = time.monotonic()
     directory = Path(directory)
     out = {"id": job_id, "scenario": scenario_name, "variant": variant_name, "status": "failed",
@@ -97,7 +82,6 @@ def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, 
         remove_run_outputs(directory)  # never report an earlier run's files (its PNGs included)
         if redirect:
             _redirect_output(directory / RUN_LOG)
-        _send(("start", job_id, os.getpid(), time.time()))
         # deferred: matplotlib (its Agg backend chosen first) and the pydrake stack load in the
         # worker only, after its output goes to run.log; a failure is then the job's error
         import matplotlib
@@ -114,14 +98,6 @@ def run_job(job_id: int, scenario_name: str, variant_name: str, directory: str, 
         problems = scenario_problems(scenario)
         if problems:
             raise ValueError(f"scenario {scenario_name!r} is not valid: " + "; ".join(problems))
-        last = [0.0]
-
-        def progress(t, t_end, wall):
-            now = time.monotonic()
-            if now - last[0] >= PROGRESS_INTERVAL_S or t >= t_end:
-                last[0] = now
-                _send(("progress", job_id, t, t_end, wall))
-
         view = _replay_view() if replays and variant_name == scenario.variants[0].name else None
         run = run_study(scenario, variant, progress=progress, visualization=view)
         write_run(run, directory)
@@ -171,10 +147,8 @@ def _write_replay(view, directory: Path, out: dict, metrics: dict) -> None:
 # Running the jobs (parent)
 # --------------------------------------------------------------------------
 def worker_count(jobs: Optional[int]) -> int:
-    """``--jobs``: the worker processes (default ``os.cpu_count()``); UserInputError below 1."""
-    if jobs is not None and jobs < 1:
-        raise UserInputError(f"--jobs {jobs}: must be >= 1")
-    return jobs or os.cpu_count() or 1
+    """``--jobs``: the local worker processes (default ``os.cpu_count()``); UserInputError below 1."""
+    return engine_worker_count(jobs, "--jobs")
 
 
 def plan(out_dir: Path, studies: Optional[list[str]], quick: bool = False) -> list[Job]:
@@ -212,65 +186,31 @@ def section_key(study: str) -> tuple:
     return (0 if numbers[0] == REPORT_CHAPTER else 1,) + numbers
 
 
-def _drain(progress_queue, display: ReportProgress, jobs_by_id: dict, started: set) -> None:
-    """Hands the workers' queued start and progress messages to the display."""
-    while True:
-        try:
-            message = progress_queue.get_nowait()
-        except (queue_module.Empty, OSError, EOFError, ValueError):
-            return
-        kind, job_id = message[0], message[1]
-        if kind == "start":
-            started.add(job_id)
-            display.started(jobs_by_id[job_id])
-        elif kind == "progress":
-            display.progress(job_id, message[2], message[3])
+def run_jobs(jobs: list[Job], workers: int, quick: bool, display: ReportProgress, replays: bool = True,
+             scheduler: Optional[str] = None) -> dict:
+    """Runs the jobs through the engine (longest first); returns job id -> result dict.
 
-
-def run_jobs(jobs: list[Job], workers: int, quick: bool, display: ReportProgress, replays: bool = True) -> dict:
-    """Runs the jobs in a process pool; returns job id -> result dict."""
+    ``workers`` local processes, or the cluster at ``scheduler``. Ctrl-C
+    re-raises ``KeyboardInterrupt`` after the jobs in flight are cancelled;
+    the finished jobs' folders are on disk.
+    """
     results = {}
-    jobs_by_id = {job.id: job for job in jobs}
-    pending = sorted(jobs, key=lambda j: -j.estimate_s)  # longest first: less idle time at the end
-    context = multiprocessing.get_context("spawn")
-    while pending:
-        progress_queue = context.Queue()
-        started: set = set()
-        with cf.ProcessPoolExecutor(
-            max_workers=max(1, min(workers, len(pending))), mp_context=context, max_tasks_per_child=1,
-            initializer=init_worker, initargs=(progress_queue,),
-        ) as pool:
-            futures = {}
-            for job in pending:
-                job.attempts += 1
-                futures[pool.submit(run_job, job.id, job.scenario, job.variant, str(job.directory), quick,
-                                    replays=replays)] = job
-            pending = []
-            try:
-                while futures:
-                    done, _ = cf.wait(futures, timeout=0.25, return_when=cf.FIRST_COMPLETED)
-                    _drain(progress_queue, display, jobs_by_id, started)
-                    for future in done:
-                        job = futures.pop(future)
-                        try:
-                            result = future.result()
-                        except BrokenProcessPool as error:
-                            if job.id in started or job.attempts >= 2:
-                                result = {"status": "failed", "wall_time_s": 0.0,
-                                          "error": f"the worker process died ({error}); see {job.directory / RUN_LOG}"}
-                            else:  # never started: the pool broke under it, run it again
-                                pending.append(job)
-                                continue
-                        except Exception as error:
-                            result = {"status": "failed", "wall_time_s": 0.0, "error": f"{type(error).__name__}: {error}"}
-                        results[job.id] = result
-                        display.finished(job, finished_line(job, result), result.get("status") == "ok")
-                    display.refresh()
-            except KeyboardInterrupt:
-                for future, job in futures.items():
-                    future.cancel()
-                    results.setdefault(job.id, {"status": "failed", "wall_time_s": 0.0, "error": "interrupted (Ctrl-C)"})
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-        progress_queue.close()
+    order = sorted(jobs, key=lambda j: -j.estimate_s)  # longest first: less idle time at the end
+    tasks = [Task(job.id, run_job, (job.id, job.scenario, job.variant, str(job.directory), quick, True, replays),
+                  scenario=job.scenario, variant=job.variant, planned_s=job.estimate_s) for job in order]
+    by_id = {job.id: job for job in jobs}
+
+    def on_outcome(outcome):
+        job = by_id[outcome.task.id]
+        job.attempts = outcome.attempts
+        if outcome.ok:
+            result = outcome.value
+        else:  # the worker died (twice): run_job itself never raises
+            result = {"status": "failed", "wall_time_s": outcome.wall_time_s,
+                      "error": f"{outcome.error}; see {job.directory / RUN_LOG}"}
+        results[job.id] = result
+        return finished_line(job, result), result.get("status") == "ok"
+
+    with open_client(None if scheduler else min(workers, len(jobs)) or 1, scheduler) as client:
+        run_tasks(client, tasks, on_outcome, progress=display, recycle_after=1)
     return results

@@ -52,6 +52,7 @@ from typing import Optional
 
 import pydrake
 
+from shipcrane_drake.engine.cluster import check_scheduler_address
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.report.document import (
@@ -140,14 +141,17 @@ _INLINE_FIGURES = ("path_3d", "translational_error", "orientation_error", "joint
 
 
 def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwrite: bool = False,
-               studies: Optional[list[str]] = None, stream=None, replays: bool = True) -> int:
+               studies: Optional[list[str]] = None, stream=None, replays: bool = True,
+               scheduler: Optional[str] = None) -> int:
     """Runs every (bundled scenario, variant) and writes ``out_dir/report.md``.
 
     Args:
         out_dir: the report folder (refused if not empty, unless ``overwrite``;
             with it, an earlier report's outputs are removed first, and only
             those: :func:`~shipcrane_drake.report.outputs.remove_report_outputs`).
-        jobs: parallel worker processes (default ``os.cpu_count()``).
+        jobs: worker processes of the local cluster (default ``os.cpu_count()``).
+        scheduler: run on the Dask cluster at this address instead (its
+            workers write the run folders: ``out_dir`` must be shared).
         quick: shortened runs (:data:`~shipcrane_drake.studies.quick.QUICK_RULES`), for a smoke test.
         studies: only these bundled scenarios (default: all).
         stream: where the progress goes (default stderr).
@@ -156,6 +160,8 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     """
     out_dir = Path(out_dir)
     check_out_dir(out_dir, overwrite)
+    if scheduler:
+        check_scheduler_address(scheduler)
     workers = worker_count(jobs)
     jobs_plan = plan(out_dir, studies, quick)
     if not jobs_plan:
@@ -165,14 +171,15 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     out_dir.mkdir(parents=True, exist_ok=True)
     display = ReportProgress(len(jobs_plan), stream, planned_s={j.id: j.estimate_s for j in jobs_plan})
     display.message(
-        f"report: {len(jobs_plan)} runs of {len({j.scenario for j in jobs_plan})} studies on {min(workers, len(jobs_plan))} "
-        f"worker processes into {out_dir}/" + (" (QUICK: shortened runs)" if quick else "")
+        f"report: {len(jobs_plan)} runs of {len({j.scenario for j in jobs_plan})} studies on "
+        + (f"the cluster at {scheduler}" if scheduler else f"{min(workers, len(jobs_plan))} worker processes")
+        + f" into {out_dir}/" + (" (QUICK: shortened runs)" if quick else "")
     )
     started_at = datetime.datetime.now().astimezone()
     t0 = time.monotonic()
     interrupted = False
     try:
-        results = run_jobs(jobs_plan, workers, quick, display, replays=replays)
+        results = run_jobs(jobs_plan, workers, quick, display, replays=replays, scheduler=scheduler)
     except KeyboardInterrupt:
         interrupted = True
         results = {}
