@@ -27,6 +27,8 @@ LAYERS = (
     ("scenarios",),  # scenario schema, generators, checks, the one load path
     ("analysis",),  # friction extraction, feasibility, model summary, holding torques
     ("studies",),  # running a study, its metrics, quick mode
+    ("engine",),  # running many points (Dask): tasks, workers, the result files of a sweep
+    ("sweeps",),  # sweep specs and designs, the statistics of a finished sweep folder
     ("viz",),  # Meshcat view and replays, teleop, plots
     ("report",),  # run files, job pool, progress, documents, findings, the fault study
     ("cli",),  # the shipcrane command

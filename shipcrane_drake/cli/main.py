@@ -17,6 +17,8 @@ Commands:
                                                         parameter files
     shipcrane gains analyse|design ...                  loop analysis and gain
                                                         design (cli/gains.py)
+    shipcrane sweep-analyse DIR                         a finished sweep ->
+                                                        DIR/sweep.md, figures
 
 Input errors end with a message listing every problem and exit code 2
 (``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed (or the
@@ -38,6 +40,7 @@ from shipcrane_drake.cli.arguments import add_many_runs_arguments
 from shipcrane_drake.cli.faults import add_faults_command
 from shipcrane_drake.cli.gains import add_gains_commands
 from shipcrane_drake.cli.run import check_file, list_scenarios, print_warnings, run_scenario_command
+from shipcrane_drake.cli.sweep_analyse import add_analyse_arguments, run_analyse
 from shipcrane_drake.cli.view import teleop_command
 from shipcrane_drake.diagram.export import REPO_DIAGRAM_DIR, write_diagrams
 from shipcrane_drake.errors import UserInputError
@@ -212,6 +215,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
     add_faults_command(commands)
+
+    sweep_analyse = commands.add_parser("sweep-analyse", help="statistics, plots and DIR/sweep.md of a finished sweep")
+    add_analyse_arguments(sweep_analyse)
+    sweep_analyse.set_defaults(func=run_analyse)
     return parser
 
 

@@ -1,0 +1,1 @@
+"""The engine that runs many points of a sweep (Dask): its tasks, workers and result files."""

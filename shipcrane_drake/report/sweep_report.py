@@ -1,0 +1,225 @@
+"""``shipcrane sweep analyse DIR``: the document of a finished sweep, ``DIR/sweep.md``, and its figures.
+
+:func:`write_sweep_report` reads the sweep folder
+(:func:`shipcrane_drake.sweeps.statistics.analyse_sweep`), writes the figures
+into ``DIR/figures/`` (:mod:`shipcrane_drake.viz.plots.sweep`) and
+``DIR/sweep.md`` (a :class:`~shipcrane_drake.report.document.Document`):
+
+* what was swept: the spec, the design (kind, seed, rows), each parameter
+  (scenario paths, distribution, bounds or values, unit, departs from the
+  thesis), the run labels, the points by status and the runs per hour from
+  the points' wall times;
+* per run label: P(target holds) of each target with its Wilson 95 %
+  interval (stopped points count as misses; failed ones are excluded and
+  counted), and the distribution of every metric (n, mean, std, min, p5, p50,
+  p95, max);
+* per metric: the ranking of the factors in words (Sobol' ST / Morris mu*
+  for SALib designs, else the standardized regression coefficients with the
+  fit's R^2) and its three figures;
+* the failed and stopped points with their errors.
+
+Written atomically (:func:`~shipcrane_drake.report.run_files.write_text`);
+running it again replaces the document and the figures.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from shipcrane_drake.report.document import Document, is_finite
+from shipcrane_drake.report.run_files import write_text
+from shipcrane_drake.sweeps.statistics import LOW_R2, STATUSES, SweepAnalysis, analyse_sweep, metric_unit
+from shipcrane_drake.viz.plots.sweep import save_sweep_figures
+
+SWEEP_MD = "sweep.md"
+FIGURES_DIR = "figures"
+TOP_FACTORS = 3  # the factors named in words per metric and run label
+ERROR_CHARS = 300  # an error longer than this is cut in the table (the points' files have it whole)
+
+
+def write_sweep_report(directory) -> Path:
+    """Writes ``DIR/sweep.md`` and ``DIR/figures/*.png``; returns the document's path."""
+    directory = Path(directory)
+    analysis = analyse_sweep(directory)
+    figures = save_sweep_figures(analysis, directory / FIGURES_DIR)
+    path = directory / SWEEP_MD
+    write_text(path, sweep_document(analysis, figures).markdown())
+    return path
+
+
+def _g(value, digits: int = 4) -> str:
+    return f"{value:.{digits}g}" if is_finite(value) else "-"
+
+
+def _percent(value) -> str:
+    return f"{100 * value:.1f} %" if is_finite(value) else "-"
+
+
+def _bounds(parameter: dict) -> str:
+    kind = parameter.get("distribution")
+    if kind in ("choice", "values"):
+        return ", ".join(str(v) for v in parameter.get("values") or [])
+    if kind == "normal":
+        text = f"mean {_g(parameter.get('mean'))}, std {_g(parameter.get('std'))}"
+        if parameter.get("low") is not None or parameter.get("high") is not None:
+            text += f", truncated to [{_g(parameter.get('low'))}, {_g(parameter.get('high'))}]"
+        return text
+    return f"[{_g(parameter.get('low'))}, {_g(parameter.get('high'))}]"
+
+
+def _design_text(analysis: SweepAnalysis) -> str:
+    design = analysis.design
+    kind = design.get("kind", "?")
+    text = f"design **{kind}**, seed {design.get('seed', '-')}, {design.get('samples', '-')} design rows"
+    if kind == "morris":
+        text += f" ({design.get('trajectories', '-')} trajectories, {design.get('levels', '-')} levels)"
+    return (text + f" x {len(analysis.run_labels)} run label(s) = {len(analysis.manifest.get('points') or [])} "
+            "points planned")
+
+
+def _what_was_swept(doc: Document, analysis: SweepAnalysis) -> None:
+    doc.heading(2, "What was swept")
+    manifest = analysis.manifest
+    doc.para(f"Spec `{manifest.get('spec_name', '?')}` (sha256 `{str(manifest.get('spec_sha256', '-'))[:12]}`), "
+             f"{_design_text(analysis)}. Results read from `{analysis.results_file}`.")
+    doc.table(["parameter", "scenario paths", "distribution", "bounds / values", "unit", "departs from the thesis"],
+              [[f"`{p['name']}`", ", ".join(f"`{x}`" for x in p.get("paths") or []), p.get("distribution", "-"),
+                _bounds(p), p.get("unit") or "-", "yes" if p.get("departs_from_thesis") else "no"]
+               for p in analysis.parameters])
+    doc.table(["run label", "scenario", "variant"],
+              [[r.get("label", "-"), r.get("scenario", "-"), r.get("variant", "-")]
+               for r in manifest.get("runs") or []])
+    statuses = list(STATUSES) + ["missing"]
+    rows = [[run] + [str(analysis.status_counts[run][s]) for s in statuses] for run in analysis.run_labels]
+    total = [sum(analysis.status_counts[run][s] for run in analysis.run_labels) for s in statuses]
+    doc.table(["run label"] + statuses, rows + [["all"] + [str(t) for t in total]])
+    rate = analysis.throughput
+    if rate.points:
+        doc.para(f"Wall time of the {rate.points} points that ran: {rate.total_wall_s / 3600:.2f} worker-hours, "
+                 f"{rate.mean_wall_s:.1f} s per point on average: **{rate.runs_per_worker_hour:.0f} runs per hour "
+                 f"per worker**, {rate.runs_per_hour_all_workers:.0f} runs per hour on the {rate.workers} "
+                 "worker(s) named in the results when all are busy (an upper bound: scheduling and idle time "
+                 "are not in the points' wall times). `missing`: planned points with no row (an interrupted "
+                 "sweep; `--resume` runs them).")
+
+
+def _targets(doc: Document, analysis: SweepAnalysis, run: str) -> None:
+    probabilities = analysis.target_probabilities[run]
+    if not probabilities:
+        return
+    doc.heading(3, f"{run}: P(target holds)")
+    doc.table(["target", "holds / judged", "P(holds)", "95 % interval (Wilson)", "stopped (misses)",
+               "failed (excluded)", "not judged"],
+              [[f"`{t.target}`", f"{t.holds} / {t.n}", _percent(t.probability),
+                f"[{_percent(t.low)}, {_percent(t.high)}]", str(t.stopped), str(t.failed), str(t.not_judged)]
+               for t in probabilities.values()])
+
+
+def _distributions(doc: Document, analysis: SweepAnalysis, run: str) -> None:
+    doc.heading(3, f"{run}: distributions")
+    doc.table(["metric", "unit", "n", "mean", "std", "min", "p5", "p50", "p95", "max"],
+              [[f"`{s.metric}`", "1 = holds" if s.metric in analysis.targets else (metric_unit(s.metric) or "-"),
+                str(s.n)] + [_g(getattr(s, k)) for k in ("mean", "std", "min", "p5", "p50", "p95", "max")]
+               for s in analysis.distributions[run].values()])
+
+
+def ranking_sentence(analysis: SweepAnalysis, run: str, metric: str) -> str:
+    """The top factors of ``metric`` on ``run`` in words, with the measure and its caveats."""
+    indices = analysis.indices.get(run, {}).get(metric)
+    regression = analysis.regressions[run][metric]
+    parts = []
+    if indices is not None and indices.error:
+        parts.append(f"{indices.error}.")
+    if indices is not None and not indices.error:
+        v = indices.values
+        order = sorted(range(len(indices.names)), key=lambda j: -v[indices.measure][j])[:TOP_FACTORS]
+        if indices.method == "sobol":
+            factors = [f"`{indices.names[j]}` (ST {v['ST'][j]:.2f} +/- {v['ST_conf'][j]:.2f}, "
+                       f"S1 {v['S1'][j]:.2f} +/- {v['S1_conf'][j]:.2f})" for j in order]
+            parts.append("Sobol' total indices rank " + ", then ".join(factors) + ".")
+            interaction = sum(v["ST"]) - sum(v["S1"])
+            if interaction > 0.1:
+                parts.append(f"ST sums {interaction:.2f} above S1: interactions matter.")
+        else:
+            factors = [f"`{indices.names[j]}` (mu* {v['mu_star'][j]:.3g} +/- {v['mu_star_conf'][j]:.2g}, "
+                       f"sigma {v['sigma'][j]:.3g})" for j in order]
+            parts.append("Morris mu* ranks " + ", then ".join(factors) + " (mu*: the mean |change| of the metric, "
+                         "in its unit, for a step scaled to the parameter's whole range; log10 range for "
+                         "log-uniform ones).")
+    if regression.error:
+        parts.append(f"No regression: {regression.error}.")
+        return " ".join(parts)
+    ranked = sorted(regression.coefficients.items(), key=lambda item: -abs(item[1]))[:TOP_FACTORS]
+    factors = [f"`{column}` (SRC {value:+.2f})" for column, value in ranked]
+    name = "SRCs" if parts else "Standardized regression coefficients"
+    parts.append(f"{name} (R^2 {regression.r2:.2f}, {regression.n} points) rank " + ", then ".join(factors) + ".")
+    if not regression.explains:
+        parts.append(f"R^2 is below {LOW_R2}: a linear model explains only {_percent(max(regression.r2, 0))} of "
+                     "the metric's variance, so the SRCs do not explain it (a non-linear or interacting effect).")
+    if regression.skipped:
+        parts.append("Not in the fit: " + "; ".join(f"`{name}` ({why})" for name, why in regression.skipped) + ".")
+    return " ".join(parts)
+
+
+def _sensitivities(doc: Document, analysis: SweepAnalysis, figures: dict) -> None:
+    doc.heading(2, "Sensitivity of each metric")
+    categorical = [p["name"] for p in analysis.parameters if p.get("distribution") == "choice"]
+    doc.para("For every design: standardized regression coefficients, SRC_j = b_j std(x_j) / std(y) of a linear "
+             "least-squares fit over the points that ran (stopped ones included with their partial metrics), "
+             "log-uniform parameters on log10(x)"
+             + (", choice parameters one-hot (one coefficient per level against the first listed)" if categorical
+                else "")
+             + ". SRCs rank factors only when the fit's R^2 is near 1. "
+             + ("Sobol' S1/ST (95 % intervals) from SALib, on the design's own sample order. "
+                if analysis.design.get("kind") == "sobol" else "")
+             + ("Morris mu*/sigma from SALib, on the design's trajectories. "
+                if analysis.design.get("kind") == "morris" else ""))
+    for metric in analysis.metrics:
+        doc.heading(3, f"`{metric}`")
+        doc.bullets([f"{run}: {ranking_sentence(analysis, run, metric)}" for run in analysis.run_labels])
+        for kind, caption in (("hist", "distribution"), ("sensitivity", "sensitivities"),
+                              ("scatter", "against the two strongest parameters")):
+            if kind in figures.get(metric, {}):
+                doc.image(f"{FIGURES_DIR}/{figures[metric][kind].name}", f"{metric}: {caption}")
+
+
+def _failed(doc: Document, analysis: SweepAnalysis) -> None:
+    doc.heading(2, "Failed and stopped points")
+    rows = analysis.failed
+    if rows.empty:
+        doc.para("None: every point that has a row ran to its end.")
+        return
+    doc.para("Failed points (a software error, or a worker that died twice) have no metrics and are in no "
+             "statistic; stopped ones (a runaway check) count as missing every target.")
+    doc.table(["point", "sample", "run", "status", "error"],
+              [[str(r.point), str(r.sample), r.run, r.status, _cut(r.error)] for r in rows.itertuples()])
+
+
+def _cut(text: str) -> str:
+    text = " ".join(str(text).split()) or "-"
+    return text if len(text) <= ERROR_CHARS else text[:ERROR_CHARS] + " ..."
+
+
+def sweep_document(analysis: SweepAnalysis, figures: dict) -> Document:
+    """The document of ``analysis``; ``figures``: metric -> {kind: PNG path} (:func:`save_sweep_figures`)."""
+    doc = Document()
+    doc.heading(1, f"Sweep `{analysis.manifest.get('spec_name', analysis.directory.name)}`")
+    ran = sum(analysis.status_counts[r][s] for r in analysis.run_labels for s in ("ok", "targets_missed", "stopped"))
+    failed = sum(analysis.status_counts[r]["failed"] for r in analysis.run_labels)
+    doc.para(f"{ran} points ran, {failed} failed. Statistics per run label over the points that ran "
+             "(`ok`, `targets_missed`, `stopped`); `failed` points are excluded and counted.")
+    doc.toc()
+    _what_was_swept(doc, analysis)
+    doc.heading(2, "Targets and distributions")
+    if analysis.targets:
+        doc.para("P(target holds) = holds / judged over the points that ran; a stopped point counts as not holding "
+                 "whatever its partial metrics say; the interval is Wilson's score interval at 95 %.")
+    for run in analysis.run_labels:
+        _targets(doc, analysis, run)
+        _distributions(doc, analysis, run)
+    _sensitivities(doc, analysis, figures)
+    _failed(doc, analysis)
+    return doc
+
+
+__all__ = ["write_sweep_report", "sweep_document", "ranking_sentence", "SWEEP_MD", "FIGURES_DIR"]

@@ -1,0 +1,1 @@
+"""Sweeps: specs, designs and the statistics of a finished sweep folder."""

@@ -1,0 +1,564 @@
+"""The statistics of a finished sweep folder (issue 13, item 5): numbers only, no plotting.
+
+A sweep folder (``shipcrane sweep SPEC --out DIR``) holds ``sweep.json`` (the
+manifest: parameters, design, runs, metrics, targets, points) and one row per
+finished point in ``results.parquet`` (read first) or ``results.csv``. Every
+statistic is computed per run label (one design row runs once per label):
+
+* :func:`wilson_interval`: the Wilson score interval of a proportion;
+* :func:`target_probability`: P(target holds) of each boolean target metric
+  over the points that ran (``ok``, ``targets_missed``, ``stopped``; a stopped
+  point does not hold whatever its partial metrics say; ``failed`` points are
+  excluded and counted), with its Wilson 95 % interval;
+* :func:`summarize_metric`: n, mean, std, min, p5, p50, p95, max;
+* :func:`standardized_regression`: standardized regression coefficients
+  SRC_j = b_j std(x_j) / std(y) of a linear least-squares fit with intercept,
+  for any design, with its R^2 (SRCs explain a metric only when R^2 is near 1:
+  below :data:`LOW_R2` the analysis says so). Log-uniform parameters are
+  regressed on log10(x); choice parameters (and grid ``values`` that are not
+  all numbers) are one-hot encoded, the first listed value the reference
+  level, one column ``name=value`` per other level;
+* :func:`sobol_indices` and :func:`morris_indices`: S1 and ST with their
+  confidence intervals (``SALib.analyze.sobol``) and mu*, sigma
+  (``SALib.analyze.morris``) when the design is SALib's, from the manifest's
+  ``salib_problem`` and the points in sample order; when a point of the
+  design failed, is missing or has no value, the indices are not computed
+  and ``error`` says why;
+* :func:`analyse_sweep`: all of the above for every run label and metric, in
+  one :class:`SweepAnalysis`.
+
+A folder that is not a sweep folder, or has no results, is a
+:class:`~shipcrane_drake.errors.UserInputError` (the CLI's exit 2).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import re
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import pandas as pd
+from scipy.stats import norm
+
+from shipcrane_drake.errors import UserInputError
+
+MANIFEST_FILE = "sweep.json"
+RESULTS_PARQUET = "results.parquet"
+RESULTS_CSV = "results.csv"
+STATUSES = ("ok", "targets_missed", "stopped", "failed")
+RAN = ("ok", "targets_missed", "stopped")  # the points whose metrics count; "failed" ones have none
+LOW_R2 = 0.7  # below this, a linear fit leaves too much of the metric unexplained for SRCs to rank factors
+SALIB_DESIGNS = ("sobol", "morris")
+CONFIDENCE = 0.95
+
+# The unit of a metric from the end of its name (metrics.json's naming: ``peak_translational_error_m``).
+_UNIT_SUFFIXES = (("_deg", "deg"), ("_rad", "rad"), ("_mm", "mm"), ("_cm", "cm"), ("_m", "m"), ("_s", "s"),
+                  ("_kg", "kg"), ("_nm", "N m"), ("_n", "N"), ("_hz", "Hz"), ("_percent", "%"))
+
+
+# --------------------------------------------------------------------------
+# Small pure functions
+# --------------------------------------------------------------------------
+def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """The Wilson score interval (low, high) of a proportion ``successes / n``.
+
+    ``(p + z^2/2n -/+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)`` with z the
+    two-sided normal quantile of ``confidence`` (1.96 at 95 %). With ``n = 0``
+    nothing is known: the interval is the whole range, (0.0, 1.0).
+    """
+    if not 0 <= successes <= n:
+        raise ValueError(f"successes {successes}: must be between 0 and n = {n}")
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence {confidence}: must be between 0 and 1")
+    if n == 0:
+        return 0.0, 1.0
+    z = float(norm.ppf(0.5 + confidence / 2))
+    p = successes / n
+    denominator = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def metric_unit(metric: str) -> str:
+    """The unit of a metric from its name: "m" for ``peak_translational_error_m``,
+    "deg" for ``segments[A-B].peak_orientation_error_deg``, "" when its name gives none."""
+    last = metric.split(".")[-1].lower()
+    return next((unit for suffix, unit in _UNIT_SUFFIXES if last.endswith(suffix)), "")
+
+
+def metric_label(metric: str, boolean: bool = False) -> str:
+    """``metric`` with its unit in parentheses for a title or an axis (``(1 = holds)`` for a target)."""
+    unit = "1 = holds" if boolean else metric_unit(metric)
+    return f"{metric} ({unit})" if unit else metric
+
+
+def slug(text: str) -> str:
+    """``text`` as a file-name part: runs of characters other than letters, digits, '-', '.' as one '_'."""
+    return re.sub(r"[^A-Za-z0-9.-]+", "_", text).strip("_") or "metric"
+
+
+# --------------------------------------------------------------------------
+# Results per statistic
+# --------------------------------------------------------------------------
+@dataclasses.dataclass
+class MetricSummary:
+    """The distribution of one metric over the points that ran (finite values only)."""
+
+    metric: str
+    n: int
+    mean: float
+    std: float  # sample standard deviation (ddof = 1; NaN for n < 2)
+    min: float
+    p5: float
+    p50: float
+    p95: float
+    max: float
+
+
+@dataclasses.dataclass
+class TargetProbability:
+    """P(target holds) over the points that ran, with its Wilson interval."""
+
+    target: str
+    holds: int
+    n: int  # points judged: ok, targets_missed and stopped with a value (stopped: always "does not hold")
+    probability: float  # NaN when n = 0
+    low: float
+    high: float
+    stopped: int  # counted in n as "does not hold"
+    failed: int  # excluded
+    not_judged: int  # ran to the end but the metric is absent (NaN): excluded
+
+
+@dataclasses.dataclass
+class Regression:
+    """Standardized regression coefficients of one metric on the parameters."""
+
+    metric: str
+    n: int
+    r2: float
+    coefficients: dict  # column ("name" or "name=value" of a one-hot level) -> SRC
+    column_parameter: dict  # column -> its parameter name
+    skipped: list  # (parameter, why) not in the fit: constant over the points, or no numbers
+    error: Optional[str] = None  # why there is no fit (too few points, constant metric)
+
+    @property
+    def explains(self) -> bool:
+        """The linear fit explains the metric well enough (R^2 >= LOW_R2) for the SRCs to rank factors."""
+        return self.error is None and self.r2 >= LOW_R2
+
+    def importance(self) -> dict:
+        """parameter -> |SRC| (a one-hot parameter: the largest |SRC| of its levels)."""
+        out = {}
+        for column, value in self.coefficients.items():
+            name = self.column_parameter[column]
+            out[name] = max(out.get(name, 0.0), abs(value))
+        return out
+
+
+@dataclasses.dataclass
+class Indices:
+    """Sobol' (S1, S1_conf, ST, ST_conf) or Morris (mu_star, mu_star_conf, sigma, mu) indices of one metric."""
+
+    metric: str
+    method: str  # "sobol" or "morris"
+    names: list
+    values: dict  # index name -> list of floats, one per parameter (empty when error)
+    error: Optional[str] = None  # why the indices cannot be computed
+
+    @property
+    def measure(self) -> str:
+        """The index that ranks the factors: ST (Sobol') or mu* (Morris)."""
+        return "ST" if self.method == "sobol" else "mu_star"
+
+    def importance(self) -> dict:
+        if self.error:
+            return {}
+        return dict(zip(self.names, (float(v) for v in self.values[self.measure])))
+
+
+@dataclasses.dataclass
+class Throughput:
+    """Wall times of the points that ran (the workers' time, not the sweep's elapsed time)."""
+
+    points: int
+    total_wall_s: float
+    mean_wall_s: float
+    workers: int  # distinct worker names
+    runs_per_worker_hour: float  # 3600 / mean wall time
+
+    @property
+    def runs_per_hour_all_workers(self) -> float:
+        """The rate with every worker busy all the time (an upper bound of the sweep's own rate)."""
+        return self.runs_per_worker_hour * max(self.workers, 1)
+
+
+@dataclasses.dataclass
+class SweepAnalysis:
+    """Everything :func:`analyse_sweep` computes for one sweep folder; dicts keyed by run label, then metric."""
+
+    directory: Path
+    manifest: dict
+    results: pd.DataFrame
+    results_file: str
+    run_labels: list
+    metrics: list
+    targets: list
+    status_counts: dict  # run label -> {status: count, "missing": planned points without a row}
+    throughput: Throughput
+    distributions: dict  # run -> metric -> MetricSummary
+    target_probabilities: dict  # run -> target -> TargetProbability
+    regressions: dict  # run -> metric -> Regression
+    indices: dict  # run -> metric -> Indices (Sobol'/Morris designs only; else empty)
+    failed: pd.DataFrame  # the failed and stopped rows: point, sample, run, status, error
+
+    @property
+    def design(self) -> dict:
+        return self.manifest.get("design") or {}
+
+    @property
+    def parameters(self) -> list:
+        return self.manifest.get("parameters") or []
+
+    def sensitivity(self, run: str, metric: str) -> tuple[str, dict]:
+        """(measure, parameter -> importance) of ``metric`` on ``run``: ST or mu* when
+        SALib's indices were computed, else |SRC|. Sorted, largest first."""
+        indices = self.indices.get(run, {}).get(metric)
+        if indices is not None and not indices.error:
+            measure, scores = indices.measure, indices.importance()
+        else:
+            regression = self.regressions[run][metric]
+            measure, scores = "|SRC|", regression.importance()
+        ordered = sorted(scores.items(), key=lambda item: -item[1] if np.isfinite(item[1]) else math.inf)
+        return measure, dict(ordered)
+
+    def strongest_parameters(self, metric: str, count: int = 2) -> list:
+        """The ``count`` parameters that matter most for ``metric``: the largest importance on any run label."""
+        best = {}
+        for run in self.run_labels:
+            for name, score in self.sensitivity(run, metric)[1].items():
+                if np.isfinite(score):
+                    best[name] = max(best.get(name, 0.0), score)
+        return [name for name, _ in sorted(best.items(), key=lambda item: -item[1])][:count]
+
+
+# --------------------------------------------------------------------------
+# The statistics
+# --------------------------------------------------------------------------
+def summarize_metric(metric: str, values) -> MetricSummary:
+    """n, mean, std, min, p5, p50, p95, max of the finite ``values`` (all NaN for none)."""
+    data = np.asarray(values, dtype=float)
+    data = data[np.isfinite(data)]
+    if data.size == 0:
+        return MetricSummary(metric, 0, *([math.nan] * 7))
+    p5, p50, p95 = np.percentile(data, [5, 50, 95])
+    return MetricSummary(metric, int(data.size), float(data.mean()),
+                         float(data.std(ddof=1)) if data.size > 1 else math.nan,
+                         float(data.min()), float(p5), float(p50), float(p95), float(data.max()))
+
+
+def target_probability(target: str, values, statuses, confidence: float = CONFIDENCE) -> TargetProbability:
+    """P(``target`` holds) from one value (1.0 holds, 0.0 does not, NaN absent) and one status per point.
+
+    ``stopped`` points count as "does not hold" (a runaway stop met no target);
+    ``failed`` points are excluded and counted; a point that ran to the end
+    without the metric is excluded as not judged.
+    """
+    values = np.asarray(values, dtype=float)
+    statuses = np.asarray(statuses, dtype=object)
+    stopped = statuses == "stopped"
+    finished = np.isin(statuses, ("ok", "targets_missed"))
+    judged = finished & np.isfinite(values)
+    holds = int(np.sum(judged & (values > 0.5)))
+    n = int(np.sum(judged) + np.sum(stopped))
+    low, high = wilson_interval(holds, n, confidence)
+    return TargetProbability(target, holds, n, holds / n if n else math.nan, low, high, int(np.sum(stopped)),
+                             int(np.sum(statuses == "failed")), int(np.sum(finished & ~np.isfinite(values))))
+
+
+def _is_categorical(parameter: dict) -> bool:
+    if parameter.get("distribution") == "choice":
+        return True
+    if parameter.get("distribution") == "values":
+        return not all(_is_number(v) for v in parameter.get("values") or [])
+    return False
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
+def design_columns(parameters: list, values: pd.DataFrame) -> tuple[pd.DataFrame, dict, list]:
+    """The regressors of :func:`standardized_regression` from the parameter values (one column per parameter).
+
+    Returns (regressor columns, column -> parameter name, [(parameter, why skipped)]):
+    log-uniform parameters as log10(x); categorical ones one-hot, the first
+    listed value the reference level; constant columns skipped.
+    """
+    columns, owner, skipped = {}, {}, []
+    for parameter in parameters:
+        name = parameter["name"]
+        column = values[name]
+        if _is_categorical(parameter):
+            levels = [str(v) for v in parameter.get("values") or []] or sorted(column.astype(str).unique())
+            text = column.astype(str)
+            for level in levels[1:]:
+                dummy = (text == level).astype(float)
+                if dummy.nunique() > 1:
+                    columns[f"{name}={level}"] = dummy
+                    owner[f"{name}={level}"] = name
+            if not any(o == name for o in owner.values()):
+                skipped.append((name, "one value only over these points"))
+            continue
+        numbers = pd.to_numeric(column, errors="coerce").astype(float)
+        if parameter.get("distribution") == "log_uniform":
+            numbers = np.log10(numbers.where(numbers > 0))
+        if not np.all(np.isfinite(numbers)):
+            skipped.append((name, "values that are not positive finite numbers"
+                            if parameter.get("distribution") == "log_uniform" else "values that are not numbers"))
+        elif numbers.nunique() < 2:
+            skipped.append((name, "constant over these points"))
+        else:
+            columns[name] = numbers
+            owner[name] = name
+    return pd.DataFrame(columns, index=values.index), owner, skipped
+
+
+def standardized_regression(metric: str, parameters: list, values: pd.DataFrame, y) -> Regression:
+    """SRCs of ``y`` on the parameters (``values``: one column per parameter name, one row per point).
+
+    Least squares with an intercept on the points with a finite ``y``;
+    SRC_j = b_j std(x_j) / std(y), R^2 = 1 - SS_res / SS_tot.
+    """
+    y = pd.Series(np.asarray(y, dtype=float), index=values.index)
+    keep = np.isfinite(y.to_numpy())
+    X, owner, skipped = design_columns(parameters, values[keep])
+    y = y[keep].to_numpy()
+    n = int(y.size)
+    if n < X.shape[1] + 2:
+        return Regression(metric, n, math.nan, {}, owner, skipped,
+                          f"{n} points with a value for {X.shape[1]} regressors: too few to fit")
+    if np.std(y) == 0:
+        return Regression(metric, n, math.nan, {}, owner, skipped, "the metric is constant over the points")
+    if X.shape[1] == 0:
+        return Regression(metric, n, math.nan, {}, owner, skipped, "no parameter varies over the points")
+    x = X.to_numpy(dtype=float)
+    A = np.column_stack([np.ones(n), x])
+    b, *_ = np.linalg.lstsq(A, y, rcond=None)
+    residual = y - A @ b
+    r2 = 1.0 - float(residual @ residual) / float(((y - y.mean()) ** 2).sum())
+    src = b[1:] * x.std(axis=0, ddof=1) / y.std(ddof=1)
+    return Regression(metric, n, r2, dict(zip(X.columns, (float(s) for s in src))), owner, skipped)
+
+
+def salib_problem(manifest: dict) -> dict:
+    """The manifest's SALib problem (num_vars, names, bounds) as SALib wants it."""
+    problem = manifest.get("salib_problem")
+    if not problem:
+        raise UserInputError(f"{MANIFEST_FILE}: design {manifest.get('design', {}).get('kind')!r} "
+                             "has no salib_problem")
+    return {"num_vars": int(problem["num_vars"]), "names": list(problem["names"]),
+            "bounds": [list(map(float, b)) for b in problem["bounds"]]}
+
+
+def sobol_second_order(design: dict, rows: int, num_vars: int) -> bool:
+    """Whether a Sobol' design of ``rows`` rows was drawn with second-order indices.
+
+    The design's own ``calc_second_order`` when the manifest gives it; else
+    from the row count: N (2D + 2) rows with second order, N (D + 2) without
+    (SALib's sampler wants N a power of two: that decides a count both fit;
+    second order, SALib's default, when neither does).
+    """
+    if "calc_second_order" in design:
+        return bool(design["calc_second_order"])
+    fits = {order: rows % (2 * num_vars + 2 if order else num_vars + 2) == 0 for order in (True, False)}
+    if fits[True] != fits[False]:
+        return fits[True]
+    if fits[True]:
+        power = {order: _power_of_two(rows // (2 * num_vars + 2 if order else num_vars + 2)) for order in fits}
+        if power[True] != power[False]:
+            return power[True]
+    return True
+
+
+def _power_of_two(n: int) -> bool:
+    return n > 0 and n & (n - 1) == 0
+
+
+def _design_output(metric: str, ordered: pd.DataFrame, samples: int, method: str) -> tuple[Optional[np.ndarray], str]:
+    """Y in sample order for SALib, or (None, why it cannot be used)."""
+    present = ordered[ordered["sample"].between(0, samples - 1)]
+    missing = samples - present["sample"].nunique()
+    failed = int((present["status"] == "failed").sum())
+    y = np.full(samples, np.nan)
+    y[present["sample"].to_numpy(dtype=int)] = present[f"m:{metric}"].to_numpy(dtype=float)
+    absent = int(np.sum(~np.isfinite(y))) - missing - failed
+    if missing or failed or absent:
+        reasons = [f"{count} {what}" for count, what in ((failed, "failed"), (missing, "missing (never finished)"),
+                                                          (absent, "without a value (NaN)")) if count]
+        return None, (f"{method} indices cannot be computed: {', '.join(reasons)} of the {samples} design points; "
+                      "SALib's estimators need every point of the design")
+    if np.std(y) == 0:
+        return None, f"{method} indices cannot be computed: the metric is constant over the design"
+    return y, ""
+
+
+def sobol_indices(metric: str, manifest: dict, rows: pd.DataFrame, seed=None) -> Indices:
+    """S1, S1_conf, ST, ST_conf of ``metric`` from one run label's ``rows`` (``SALib.analyze.sobol``)."""
+    from SALib.analyze import sobol  # deferred: SALib is imported only for SALib designs
+
+    problem = salib_problem(manifest)
+    samples = int(manifest["design"].get("samples") or len(manifest_points(manifest, rows["run"].iloc[0])))
+    y, why = _design_output(metric, rows, samples, "Sobol'")
+    if y is None:
+        return Indices(metric, "sobol", problem["names"], {}, why)
+    second = sobol_second_order(manifest["design"], samples, problem["num_vars"])
+    try:
+        result = sobol.analyze(problem, y, calc_second_order=second, conf_level=CONFIDENCE, seed=seed)
+    except (RuntimeError, ValueError) as error:  # SALib's message for a wrong sample count
+        return Indices(metric, "sobol", problem["names"], {}, f"Sobol' indices cannot be computed: {error}")
+    keys = ("S1", "S1_conf", "ST", "ST_conf")
+    return Indices(metric, "sobol", problem["names"], {k: [float(v) for v in result[k]] for k in keys})
+
+
+def morris_matrix(manifest: dict, run: str) -> np.ndarray:
+    """The Morris design X in SALib's sample space, rows in sample order, from the manifest's points.
+
+    Log-uniform parameters back in log10 (SALib drew them there); a
+    categorical parameter as the index of its value in its ``values``.
+    """
+    problem = salib_problem(manifest)
+    by_name = {p["name"]: p for p in manifest.get("parameters") or []}
+    points = sorted(manifest_points(manifest, run), key=lambda p: p["sample"])
+    X = np.empty((len(points), problem["num_vars"]))
+    for j, name in enumerate(problem["names"]):
+        parameter = by_name.get(name, {})
+        for i, point in enumerate(points):
+            value = point["values"][name]
+            if _is_categorical(parameter):
+                value = [str(v) for v in parameter["values"]].index(str(value))
+            elif parameter.get("distribution") == "log_uniform":
+                value = math.log10(value)
+            X[i, j] = value
+    return X
+
+
+def morris_indices(metric: str, manifest: dict, rows: pd.DataFrame, seed=None) -> Indices:
+    """mu*, mu*_conf, sigma, mu of ``metric`` from one run label's ``rows`` (``SALib.analyze.morris``)."""
+    from SALib.analyze import morris  # deferred: SALib is imported only for SALib designs
+
+    problem = salib_problem(manifest)
+    run = rows["run"].iloc[0]
+    X = morris_matrix(manifest, run)
+    y, why = _design_output(metric, rows, X.shape[0], "Morris")
+    if y is None:
+        return Indices(metric, "morris", problem["names"], {}, why)
+    levels = int(manifest["design"].get("levels") or 4)
+    try:
+        result = morris.analyze(problem, X, y, conf_level=CONFIDENCE, num_levels=levels, seed=seed)
+    except (RuntimeError, ValueError) as error:  # SALib's message for a design that is not trajectories
+        return Indices(metric, "morris", problem["names"], {}, f"Morris indices cannot be computed: {error}")
+    keys = ("mu_star", "mu_star_conf", "sigma", "mu")
+    return Indices(metric, "morris", problem["names"], {k: [float(v) for v in result[k]] for k in keys})
+
+
+# --------------------------------------------------------------------------
+# The folder
+# --------------------------------------------------------------------------
+def manifest_points(manifest: dict, run: str) -> list:
+    return [p for p in manifest.get("points") or [] if p.get("run") == run]
+
+
+def read_manifest(directory: Path) -> dict:
+    """``DIR/sweep.json``; UserInputError when the folder is not a sweep folder."""
+    directory = Path(directory)
+    path = directory / MANIFEST_FILE
+    if not directory.is_dir():
+        raise UserInputError(f"{directory}: not a folder; give the --out folder of a `shipcrane sweep`")
+    if not path.is_file():
+        raise UserInputError(f"{directory}: not a sweep folder (no {MANIFEST_FILE}); "
+                             "give the --out folder of a `shipcrane sweep`")
+    try:
+        manifest = json.loads(path.read_text())
+    except (OSError, ValueError) as error:
+        raise UserInputError(f"{path}: not a readable sweep manifest: {error}") from error
+    missing = [key for key in ("design", "parameters", "runs", "metrics", "points") if key not in manifest]
+    if not isinstance(manifest, dict) or missing:
+        raise UserInputError(f"{path}: not a sweep manifest (missing {', '.join(missing) or 'everything'})")
+    return manifest
+
+
+def read_results(directory: Path) -> tuple[pd.DataFrame, str]:
+    """(results table, its file name): results.parquet, else results.csv; UserInputError when neither has rows."""
+    directory = Path(directory)
+    table, name = None, None
+    if (directory / RESULTS_PARQUET).is_file():
+        try:
+            table, name = pd.read_parquet(directory / RESULTS_PARQUET), RESULTS_PARQUET
+        except (OSError, ValueError, ImportError):  # a half-written or unreadable parquet: the CSV has the same rows
+            table = None
+    if table is None and (directory / RESULTS_CSV).is_file():
+        table, name = pd.read_csv(directory / RESULTS_CSV, keep_default_na=True), RESULTS_CSV
+    if table is None or table.empty:
+        raise UserInputError(f"{directory}: no results yet (no rows in {RESULTS_PARQUET} or {RESULTS_CSV}); "
+                             "run or --resume the sweep first")
+    missing = [c for c in ("point", "sample", "run", "status") if c not in table.columns]
+    if missing:
+        raise UserInputError(f"{directory / name}: not a sweep results table (no column {', '.join(missing)})")
+    table = table.copy()
+    table["error"] = table["error"].fillna("").astype(str) if "error" in table.columns else ""
+    table["status"] = table["status"].astype(str)
+    return table.sort_values(["run", "sample"], kind="stable").reset_index(drop=True), name
+
+
+def _throughput(table: pd.DataFrame) -> Throughput:
+    ran = table[table["status"].isin(RAN)]
+    wall = pd.to_numeric(ran.get("wall_time_s", pd.Series(dtype=float)), errors="coerce").dropna()
+    workers = int(table["worker"].nunique()) if "worker" in table.columns else 0
+    mean = float(wall.mean()) if len(wall) else math.nan
+    return Throughput(int(len(wall)), float(wall.sum()), mean, workers, 3600.0 / mean if mean > 0 else math.nan)
+
+
+def _parameter_values(parameters: list, rows: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame({p["name"]: rows[f"p:{p['name']}"] for p in parameters if f"p:{p['name']}" in rows},
+                        index=rows.index)
+
+
+def analyse_sweep(directory) -> SweepAnalysis:
+    """Reads ``DIR/sweep.json`` and its results and computes every statistic, per run label."""
+    directory = Path(directory)
+    manifest = read_manifest(directory)
+    table, results_file = read_results(directory)
+    metrics = list(manifest["metrics"])
+    targets = [t for t in manifest.get("targets") or [] if t in metrics]
+    for metric in metrics:
+        if f"m:{metric}" not in table.columns:
+            table[f"m:{metric}"] = math.nan
+    parameters = [p for p in manifest["parameters"] if f"p:{p['name']}" in table.columns]
+    labels = [r["label"] for r in manifest["runs"]]
+    labels += [r for r in table["run"].unique() if r not in labels]
+    kind = (manifest.get("design") or {}).get("kind")
+    seed = (manifest.get("design") or {}).get("seed")
+    counts, distributions, probabilities, regressions, indices = {}, {}, {}, {}, {}
+    for run in labels:
+        rows = table[table["run"] == run]
+        ran = rows[rows["status"].isin(RAN)]
+        planned = len(manifest_points(manifest, run))
+        counts[run] = {status: int((rows["status"] == status).sum()) for status in STATUSES}
+        counts[run]["missing"] = max(planned - rows["sample"].nunique(), 0)
+        distributions[run] = {m: summarize_metric(m, ran[f"m:{m}"]) for m in metrics}
+        probabilities[run] = {t: target_probability(t, rows[f"m:{t}"], rows["status"]) for t in targets}
+        values = _parameter_values(parameters, ran)
+        regressions[run] = {m: standardized_regression(m, parameters, values, ran[f"m:{m}"]) for m in metrics}
+        if kind in SALIB_DESIGNS and len(rows):
+            compute = sobol_indices if kind == "sobol" else morris_indices
+            indices[run] = {m: compute(m, manifest, rows, seed=seed) for m in metrics}
+    failed = table[table["status"].isin(("failed", "stopped"))][["point", "sample", "run", "status", "error"]]
+    return SweepAnalysis(directory, manifest, table, results_file, labels, metrics, targets, counts,
+                         _throughput(table), distributions, probabilities, regressions, indices,
+                         failed.reset_index(drop=True))

@@ -1,0 +1,193 @@
+"""Figures of a finished sweep (issue 13, item 5), from a :class:`~shipcrane_drake.sweeps.statistics.SweepAnalysis`.
+
+``save_sweep_figures(analysis, out_dir)`` writes, for every metric of the sweep:
+
+* ``hist_<metric>.png``: its distribution over the points that ran, one
+  histogram per run label on shared bins, the p5/p50/p95 marked;
+* ``sensitivity_<metric>.png``: its sensitivity to each parameter, one panel
+  per run label: Sobol' S1 and ST with their confidence-interval bars, or
+  Morris mu* (with its interval) and sigma, when the design is SALib's and
+  the indices could be computed; else the standardized regression
+  coefficients, titled with the fit's R^2;
+* ``scatter_<metric>.png``: the metric against the two strongest parameters
+  (:meth:`SweepAnalysis.strongest_parameters`), coloured by run label; a
+  log-uniform parameter on a log axis, a choice parameter at its level's index.
+
+Titles and axes carry the metric's unit from its name (``_m`` metres,
+``_deg`` degrees, a target "1 = holds"). Built on ``matplotlib.figure.Figure``
+(no pyplot state; PNG through Agg), like the other figure modules.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from shipcrane_drake.sweeps.statistics import RAN, SweepAnalysis, metric_label, slug
+from shipcrane_drake.viz.plots.figure_parts import VARIANT_COLORS, legend_outside, new_figure, save
+
+__all__ = ["save_sweep_figures", "figure_names"]
+
+_BINS = 30
+
+
+def figure_names(metric: str) -> dict:
+    """kind ("hist", "sensitivity", "scatter") -> the PNG file name of ``metric``'s figure."""
+    return {kind: f"{kind}_{slug(metric)}.png" for kind in ("hist", "sensitivity", "scatter")}
+
+
+def _color(k: int) -> str:
+    return VARIANT_COLORS[k % len(VARIANT_COLORS)]
+
+
+def _ran(analysis: SweepAnalysis, run: str):
+    table = analysis.results
+    return table[(table["run"] == run) & table["status"].isin(RAN)]
+
+
+def _label(analysis: SweepAnalysis, metric: str) -> str:
+    return metric_label(metric, boolean=metric in analysis.targets)
+
+
+def figure_histogram(analysis: SweepAnalysis, metric: str) -> Figure:
+    fig = new_figure(9, 4.8)
+    axes = fig.add_subplot()
+    column = f"m:{metric}"
+    values = {run: _ran(analysis, run)[column].to_numpy(dtype=float) for run in analysis.run_labels}
+    values = {run: v[np.isfinite(v)] for run, v in values.items()}
+    every = np.concatenate([v for v in values.values()] or [np.zeros(0)])
+    if every.size:
+        low, high = float(every.min()), float(every.max())
+        bins = np.linspace(low, high if high > low else low + 1.0, _BINS + 1)
+        for k, (run, data) in enumerate(values.items()):
+            if not data.size:
+                continue
+            summary = analysis.distributions[run][metric]
+            axes.hist(data, bins=bins, histtype="stepfilled", alpha=0.35, color=_color(k),
+                      label=f"{run}: n {summary.n}, median {summary.p50:.4g}, p95 {summary.p95:.4g}")
+            axes.hist(data, bins=bins, histtype="step", color=_color(k), lw=1.2)
+            for value, style in ((summary.p5, ":"), (summary.p50, "--"), (summary.p95, ":")):
+                axes.axvline(value, color=_color(k), ls=style, lw=1.0)
+        legend_outside(axes)
+    else:
+        axes.text(0.5, 0.5, "no point has a value", ha="center", va="center", transform=axes.transAxes)
+    axes.set_xlabel(_label(analysis, metric))
+    axes.set_ylabel("points")
+    fig.suptitle(f"Distribution of {_label(analysis, metric)} (dashed: median; dotted: p5, p95)", fontsize=10)
+    return fig
+
+
+def _bars(axes, names, series, colors):
+    """Grouped horizontal bars: series = [(label, values, errors or None)]."""
+    y = np.arange(len(names))
+    height = 0.8 / max(len(series), 1)
+    for k, (label, values, errors) in enumerate(series):
+        offsets = y - 0.4 + height * (k + 0.5)
+        axes.barh(offsets, values, height=height, color=colors[k], label=label,
+                  xerr=errors, error_kw={"ecolor": "0.2", "capsize": 2, "lw": 0.8})
+    axes.set_yticks(y, names, fontsize=8)
+    axes.invert_yaxis()
+    axes.axvline(0, color="0.3", lw=0.8)
+
+
+def _sensitivity_panel(axes, analysis: SweepAnalysis, run: str, metric: str) -> None:
+    indices = analysis.indices.get(run, {}).get(metric)
+    if indices is not None and not indices.error:
+        v = indices.values
+        if indices.method == "sobol":
+            series = [("S1 (first order)", v["S1"], v["S1_conf"]), ("ST (total)", v["ST"], v["ST_conf"])]
+            title = f"{run}: Sobol' indices, {int(100 * 0.95)} % intervals"
+        else:
+            series = [("mu* (mean |effect|)", v["mu_star"], v["mu_star_conf"]), ("sigma (interaction, non-linearity)",
+                                                                              v["sigma"], None)]
+            title = f"{run}: Morris elementary effects"
+        _bars(axes, indices.names, series, ("tab:blue", "tab:orange"))
+        axes.set_xlabel("index (share of the variance)" if indices.method == "sobol" else
+                        f"{metric_label(metric)} per step across a parameter's range")
+    else:
+        regression = analysis.regressions[run][metric]
+        if regression.error:
+            axes.text(0.5, 0.5, regression.error, ha="center", va="center", wrap=True, fontsize=8,
+                      transform=axes.transAxes)
+            axes.set_yticks([])
+            title = f"{run}: no regression"
+        else:
+            names = sorted(regression.coefficients, key=lambda c: -abs(regression.coefficients[c]))
+            _bars(axes, names, [("SRC", [regression.coefficients[c] for c in names], None)], ("tab:blue",))
+            axes.set_xlabel("SRC = b std(x) / std(y)")
+            quality = "" if regression.explains else ": a linear fit does not explain it"
+            title = f"{run}: standardized regression coefficients, R^2 {regression.r2:.2f}{quality}"
+        if indices is not None:
+            title += " (SALib indices: see sweep.md)"
+    axes.set_title(title, fontsize=9)
+    if axes.get_legend_handles_labels()[0]:
+        legend_outside(axes)
+
+
+def figure_sensitivity(analysis: SweepAnalysis, metric: str) -> Figure:
+    runs = analysis.run_labels
+    fig = new_figure(10, 1.2 + 0.35 * max(len(analysis.parameters), 2) * len(runs) + 0.6 * len(runs))
+    for k, run in enumerate(runs):
+        _sensitivity_panel(fig.add_subplot(len(runs), 1, k + 1), analysis, run, metric)
+    fig.suptitle(f"Sensitivity of {_label(analysis, metric)} to the parameters", fontsize=10)
+    return fig
+
+
+def _parameter_axis(analysis: SweepAnalysis, name: str, values):
+    """(x values to plot, tick labels or None, log axis) of parameter ``name``."""
+    parameter = next((p for p in analysis.parameters if p["name"] == name), {})
+    numbers = np.asarray([_number(v) for v in values], dtype=float)
+    if parameter.get("distribution") == "choice" or not np.all(np.isfinite(numbers)):
+        levels = [str(v) for v in parameter.get("values") or sorted({str(v) for v in values})]
+        return np.asarray([levels.index(str(v)) if str(v) in levels else np.nan for v in values]), levels, False
+    return numbers, None, parameter.get("distribution") == "log_uniform"
+
+
+def _number(value) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure:
+    names = analysis.strongest_parameters(metric, 2) or [p["name"] for p in analysis.parameters[:2]]
+    fig = new_figure(10, 4.6)
+    panels = fig.subplots(1, max(len(names), 1), squeeze=False)[0]
+    for axes, name in zip(panels, names):
+        parameter = next((p for p in analysis.parameters if p["name"] == name), {})
+        for k, run in enumerate(analysis.run_labels):
+            rows = _ran(analysis, run)
+            x, levels, log = _parameter_axis(analysis, name, rows[f"p:{name}"].tolist())
+            y = rows[f"m:{metric}"].to_numpy(dtype=float)
+            stopped = (rows["status"] == "stopped").to_numpy()
+            axes.scatter(x[~stopped], y[~stopped], s=10, alpha=0.6, color=_color(k), label=run)
+            if stopped.any():
+                axes.scatter(x[stopped], y[stopped], s=22, marker="x", color=_color(k), label=f"{run}: stopped")
+        if levels is not None:
+            axes.set_xticks(range(len(levels)), levels, fontsize=8)
+        if log:
+            axes.set_xscale("log")
+        unit = parameter.get("unit")
+        axes.set_xlabel(f"{name} ({unit})" if unit and unit != "-" else name)
+        axes.set_ylabel(_label(analysis, metric))
+    if len(panels) and panels[-1].get_legend_handles_labels()[0]:
+        legend_outside(panels[-1])
+    fig.suptitle(f"{_label(analysis, metric)} against its strongest parameters", fontsize=10)
+    return fig
+
+
+def save_sweep_figures(analysis: SweepAnalysis, out_dir: Path) -> dict:
+    """Writes the three figures of every metric into ``out_dir``; returns metric -> {kind: path}."""
+    written = {}
+    for metric in analysis.metrics:
+        names = figure_names(metric)
+        written[metric] = {
+            "hist": save(figure_histogram(analysis, metric), out_dir, names["hist"]),
+            "sensitivity": save(figure_sensitivity(analysis, metric), out_dir, names["sensitivity"]),
+        }
+        if analysis.parameters:
+            written[metric]["scatter"] = save(figure_scatter(analysis, metric), out_dir, names["scatter"])
+    return written

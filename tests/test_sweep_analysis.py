@@ -1,0 +1,275 @@
+"""``shipcrane sweep analyse``: the statistics of a sweep folder, on synthetic folders (no simulation).
+
+Each folder is written as the sweep engine writes one (sweep.json, results.parquet
+and results.csv with the contract's columns), from a known function of the
+parameters, so every statistic has a known answer.
+"""
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from shipcrane_drake.cli.main import main
+from shipcrane_drake.sweeps.statistics import (
+    analyse_sweep,
+    metric_unit,
+    sobol_second_order,
+    standardized_regression,
+    target_probability,
+    wilson_interval,
+)
+
+
+def _parameter(name, distribution="uniform", low=0.0, high=1.0, values=None, unit="-"):
+    return {"name": name, "paths": [f"plant_assumptions.{name}"], "distribution": distribution,
+            "low": low, "high": high, "mean": None, "std": None, "values": values,
+            "departs_from_thesis": False, "unit": unit}
+
+
+def write_sweep(directory, parameters, rows, metrics, kind="monte_carlo", runs=("light-deck",), targets=(),
+                salib_problem=None, design=None, statuses=None, csv_only=False):
+    """A sweep folder: ``rows`` one dict of parameter values per design row (sample order);
+    ``metrics(values, run) -> {metric: value}``; ``statuses(point) -> status`` (default "ok")."""
+    directory.mkdir(parents=True, exist_ok=True)
+    points, table = [], []
+    for r, run in enumerate(runs):
+        for sample, values in enumerate(rows):
+            point = r * len(rows) + sample
+            points.append({"point": point, "sample": sample, "run": run, "values": values})
+            status = statuses(point) if statuses else "ok"
+            row = {"point": point, "sample": sample, "run": run, "scenario": "light-payload", "variant": "compensated"}
+            row.update({f"p:{k}": v for k, v in values.items()})
+            measured = metrics(values, run) if status != "failed" else {}
+            row.update({f"m:{m}": float(measured.get(m, math.nan)) for m in measured_names(metrics, rows, runs)})
+            row.update({"status": status, "error": "RuntimeError: boom" if status == "failed" else "",
+                        "wall_time_s": 30.0, "worker": f"w{point % 2}", "attempts": 1, "departs_from_thesis": False})
+            table.append(row)
+    manifest = {
+        "format": 1, "spec_name": "synthetic", "spec_sha256": "0" * 64, "spec": {},
+        "design": {"kind": kind, "seed": 7, "samples": len(rows), **(design or {})},
+        "parameters": parameters, "salib_problem": salib_problem,
+        "runs": [{"label": run, "scenario": "light-payload", "variant": "compensated"} for run in runs],
+        "metrics": measured_names(metrics, rows, runs), "targets": list(targets), "points": points,
+    }
+    (directory / "sweep.json").write_text(json.dumps(manifest))
+    frame = pd.DataFrame(table)
+    frame.to_csv(directory / "results.csv", index=False)
+    if not csv_only:
+        frame.to_parquet(directory / "results.parquet", index=False)
+    return directory
+
+
+def measured_names(metrics, rows, runs):
+    return list(metrics(rows[0], runs[0]))
+
+
+# --------------------------------------------------------------------------
+def test_wilson_interval_known_values():
+    assert wilson_interval(8, 10) == pytest.approx((0.4902, 0.9433), abs=5e-4)
+    assert wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=5e-4)
+    low, high = wilson_interval(0, 20)
+    assert low == 0.0 and high == pytest.approx(0.1611, abs=5e-4)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    with pytest.raises(ValueError):
+        wilson_interval(3, 2)
+
+
+def test_metric_units_from_names():
+    assert metric_unit("peak_translational_error_m") == "m"
+    assert metric_unit("segments[A-B].peak_orientation_error_deg") == "deg"
+    assert metric_unit("meets_targets") == ""
+
+
+def test_src_recovers_a_linear_model_and_ranks_it():
+    rng = np.random.default_rng(3)
+    n = 3000
+    x = {"a": rng.uniform(-1, 1, n), "b": rng.uniform(0, 10, n), "c": rng.uniform(-2, 2, n),
+         "k": 10 ** rng.uniform(0, 2, n), "mode": rng.choice(["low", "mid", "high"], n)}
+    effect = {"low": 0.0, "mid": 1.5, "high": -1.0}
+    y = (3 * x["a"] - 0.2 * x["b"] + 0.1 * x["c"] + 0.8 * np.log10(x["k"])
+         + np.array([effect[m] for m in x["mode"]]) + rng.normal(0, 0.3, n))
+    parameters = [_parameter("a", low=-1), _parameter("b", high=10), _parameter("c", low=-2, high=2),
+                  _parameter("k", "log_uniform", 1, 100), _parameter("mode", "choice", values=["low", "mid", "high"])]
+    regression = standardized_regression("y", parameters, pd.DataFrame(x), y)
+    std_y = np.std(y, ddof=1)
+    expected = {"a": 3 * np.std(x["a"], ddof=1) / std_y, "b": -0.2 * np.std(x["b"], ddof=1) / std_y,
+                "c": 0.1 * np.std(x["c"], ddof=1) / std_y, "k": 0.8 * np.std(np.log10(x["k"]), ddof=1) / std_y}
+    for name, value in expected.items():
+        assert regression.coefficients[name] == pytest.approx(value, abs=0.02)
+    assert regression.coefficients["mode=mid"] > 0.3 and regression.coefficients["mode=high"] < -0.2
+    assert "mode=low" not in regression.coefficients  # the reference level
+    noise_share = 0.3 ** 2 / std_y ** 2
+    assert regression.r2 == pytest.approx(1 - noise_share, abs=0.01) and regression.explains
+    ranking = sorted(regression.importance().items(), key=lambda item: -item[1])
+    # |SRC|: a 1.73 sd(a)/sd(y), mode=mid 1.5 x 0.47, b 0.2 x 2.89, k 0.8 x 0.58, c 0.1 x 1.15 (all / sd(y))
+    assert [name for name, _ in ranking] == ["a", "mode", "b", "k", "c"]
+
+
+def test_src_says_a_nonlinear_metric_is_not_explained():
+    rng = np.random.default_rng(4)
+    x = rng.uniform(-1, 1, 500)
+    regression = standardized_regression("y", [_parameter("x", low=-1)], pd.DataFrame({"x": x}), x ** 2)
+    assert regression.r2 < 0.1 and not regression.explains
+
+
+def _ishigami(values, _run):
+    x1, x2, x3 = values["x1"], values["x2"], values["x3"]
+    return {"y_m": math.sin(x1) + 7 * math.sin(x2) ** 2 + 0.1 * x3 ** 4 * math.sin(x1)}
+
+
+def _ishigami_folder(tmp_path, statuses=None):
+    from SALib.sample import sobol as sobol_sample
+
+    names = ["x1", "x2", "x3"]
+    problem = {"num_vars": 3, "names": names, "bounds": [[-math.pi, math.pi]] * 3}
+    X = sobol_sample.sample(problem, 1024, calc_second_order=True, seed=7)
+    rows = [dict(zip(names, map(float, x))) for x in X]
+    parameters = [_parameter(n, low=-math.pi, high=math.pi) for n in names]
+    return write_sweep(tmp_path / "ishigami", parameters, rows, _ishigami, kind="sobol", salib_problem=problem,
+                       statuses=statuses)
+
+
+def test_sobol_on_ishigami_gives_the_known_indices(tmp_path):
+    analysis = analyse_sweep(_ishigami_folder(tmp_path))
+    indices = analysis.indices["light-deck"]["y_m"]
+    assert indices.error is None
+    # SALib's own test of the Ishigami function: S1 = (0.31, 0.44, 0.00) within atol 5e-2, rtol 1e-1
+    np.testing.assert_allclose(indices.values["S1"], [0.31, 0.44, 0.00], atol=5e-2, rtol=1e-1)
+    np.testing.assert_allclose(indices.values["ST"], [0.56, 0.44, 0.24], atol=5e-2, rtol=1e-1)
+    assert all(c > 0 for c in indices.values["S1_conf"])
+    assert list(analysis.sensitivity("light-deck", "y_m")[1])[0] == "x1"  # largest ST
+
+
+def test_sobol_with_failed_points_says_it_cannot_compute(tmp_path):
+    folder = _ishigami_folder(tmp_path, statuses=lambda point: "failed" if point in (5, 900) else "ok")
+    analysis = analyse_sweep(folder)
+    indices = analysis.indices["light-deck"]["y_m"]
+    assert indices.values == {}
+    assert "cannot be computed" in indices.error and "2 failed" in indices.error
+    assert analysis.status_counts["light-deck"]["failed"] == 2
+    assert not analysis.regressions["light-deck"]["y_m"].error  # the SRCs still use the points that ran
+    assert analysis.sensitivity("light-deck", "y_m")[0] == "|SRC|"
+
+
+def test_sobol_second_order_from_the_row_count():
+    assert sobol_second_order({}, 1024 * 8, 3) is True
+    assert sobol_second_order({}, 1024 * 5, 3) is False
+    assert sobol_second_order({"calc_second_order": False}, 1024 * 8, 3) is False
+
+
+def test_morris_ranks_the_dominant_parameter_first(tmp_path):
+    from SALib.sample import morris as morris_sample
+
+    names = ["gain", "lead", "drift"]
+    problem = {"num_vars": 3, "names": names, "bounds": [[0.0, 1.0], [0.0, 1.0], [-1.0, 1.0]]}  # drift: log10
+    X = morris_sample.sample(problem, 12, num_levels=4, seed=7)
+    rows = [{"gain": float(x[0]), "lead": float(x[1]), "drift": float(10 ** x[2])} for x in X]
+    parameters = [_parameter("gain"), _parameter("lead"), _parameter("drift", "log_uniform", 0.1, 10.0)]
+
+    def metric(values, _run):
+        return {"peak_error_m": 10 * values["gain"] + 0.5 * values["lead"] + 2 * math.log10(values["drift"])}
+
+    folder = write_sweep(tmp_path / "morris", parameters, rows, metric, kind="morris", salib_problem=problem,
+                         design={"levels": 4, "trajectories": 12})
+    analysis = analyse_sweep(folder)
+    indices = analysis.indices["light-deck"]["peak_error_m"]
+    assert indices.error is None
+    assert list(analysis.sensitivity("light-deck", "peak_error_m")[1]) == ["gain", "drift", "lead"]
+    # a linear model: each elementary effect is its slope times the parameter's range in SALib's
+    # sample space (SALib normalizes the steps to the unit cube): drift 2 per decade x 2 decades
+    np.testing.assert_allclose(indices.values["mu_star"], [10.0, 0.5, 4.0], rtol=1e-9)
+    np.testing.assert_allclose(indices.values["sigma"], [0.0, 0.0, 0.0], atol=1e-9)
+    for name in ("results.parquet", "results.csv"):  # an interrupted sweep: a design point never finished
+        path = folder / name
+        table = pd.read_parquet(path) if name.endswith("parquet") else pd.read_csv(path)
+        table = table[table["point"] != 7]
+        table.to_parquet(path, index=False) if name.endswith("parquet") else table.to_csv(path, index=False)
+    analysis = analyse_sweep(folder)
+    assert "1 missing" in analysis.indices["light-deck"]["peak_error_m"].error
+    assert analysis.status_counts["light-deck"]["missing"] == 1
+
+
+def test_p_holds_counts_stopped_as_misses_and_excludes_failed():
+    values = [1, 1, 1, 1, 1, 1, 0, 1, 1, np.nan, np.nan]
+    statuses = ["ok"] * 6 + ["targets_missed", "stopped", "stopped", "failed", "ok"]
+    result = target_probability("meets_targets", values, statuses)
+    assert (result.holds, result.n, result.stopped, result.failed, result.not_judged) == (6, 9, 2, 1, 1)
+    assert result.probability == pytest.approx(6 / 9)
+    assert (result.low, result.high) == pytest.approx(wilson_interval(6, 9))
+
+
+def _monte_carlo_folder(directory, csv_only=False):
+    rng = np.random.default_rng(11)
+    rows = [{"mass_error": float(rng.uniform(-0.1, 0.1)), "wind": float(rng.uniform(0, 20)),
+             "reading": str(rng.choice(["ours", "printed"]))} for _ in range(40)]
+    parameters = [_parameter("mass_error", low=-0.1, high=0.1), _parameter("wind", high=20, unit="m/s"),
+                  _parameter("reading", "choice", values=["ours", "printed"])]
+
+    def metric(values, run):
+        peak = 0.02 + 0.1 * abs(values["mass_error"]) + 0.0005 * values["wind"] + (0.003 if run == "heavy" else 0)
+        return {"peak_translational_error_m": peak, "meets_targets": float(peak < 0.025),
+                "segments[A-B].peak_orientation_error_deg": 2 * peak}
+
+    statuses = {3: "stopped", 17: "failed", 50: "targets_missed"}
+    return write_sweep(directory, parameters, rows, metric, runs=("light-deck", "heavy"),
+                       targets=("meets_targets",), statuses=lambda p: statuses.get(p, "ok"), csv_only=csv_only)
+
+
+def test_analyse_monte_carlo_folder_per_run_label(tmp_path):
+    analysis = analyse_sweep(_monte_carlo_folder(tmp_path / "mc"))
+    assert analysis.run_labels == ["light-deck", "heavy"]
+    assert analysis.indices == {}
+    assert analysis.status_counts["light-deck"] == {"ok": 38, "targets_missed": 0, "stopped": 1, "failed": 1,
+                                                    "missing": 0}
+    table = analysis.results
+    for run in analysis.run_labels:
+        rows = table[(table["run"] == run) & (table["status"] != "failed")]
+        holds = int(((rows["m:meets_targets"] > 0.5) & (rows["status"] != "stopped")).sum())
+        probability = analysis.target_probabilities[run]["meets_targets"]
+        assert (probability.holds, probability.n) == (holds, len(rows))
+        summary = analysis.distributions[run]["peak_translational_error_m"]
+        values = rows["m:peak_translational_error_m"]
+        assert summary.n == len(rows) and summary.p95 == pytest.approx(np.percentile(values, 95))
+        assert summary.max == pytest.approx(values.max())
+    heavy = analysis.distributions["heavy"]["peak_translational_error_m"].mean
+    light = analysis.distributions["light-deck"]["peak_translational_error_m"].mean
+    assert heavy - light == pytest.approx(0.003, abs=0.002)
+    assert analysis.throughput.runs_per_worker_hour == pytest.approx(120.0)
+    assert set(analysis.failed["status"]) == {"failed", "stopped"}
+    csv = analyse_sweep(_monte_carlo_folder(tmp_path / "csv", csv_only=True))
+    assert csv.results_file == "results.csv"
+    assert csv.target_probabilities["heavy"]["meets_targets"] == analysis.target_probabilities["heavy"]["meets_targets"]
+
+
+def test_cli_writes_the_document_and_figures(tmp_path, capsys):
+    folder = _monte_carlo_folder(tmp_path / "mc")
+    assert main(["sweep-analyse", str(folder)]) == 0
+    text = (folder / "sweep.md").read_text()
+    for needle in ("## What was swept", "P(target holds)", "95 % interval", "`wind`", "Failed and stopped points",
+                   "RuntimeError: boom", "runs per hour", "figures/hist_peak_translational_error_m.png"):
+        assert needle in text
+    pngs = sorted(p.name for p in (folder / "figures").glob("*.png"))
+    assert len(pngs) == 3 * 3  # three metrics, three figures each
+    for name in pngs:
+        assert f"figures/{name}" in text
+        assert (folder / "figures" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_report_of_a_sobol_folder_with_failures(tmp_path):
+    folder = _ishigami_folder(tmp_path, statuses=lambda point: "failed" if point == 5 else "ok")
+    assert main(["sweep-analyse", str(folder)]) == 0
+    assert "Sobol' indices cannot be computed: 1 failed" in (folder / "sweep.md").read_text()
+
+
+def test_cli_refuses_a_folder_that_is_not_a_sweep(tmp_path, capsys):
+    assert main(["sweep-analyse", str(tmp_path)]) == 2
+    assert "not a sweep folder" in capsys.readouterr().err
+    folder = _monte_carlo_folder(tmp_path / "empty")
+    (folder / "results.parquet").unlink()
+    (folder / "results.csv").unlink()
+    assert main(["sweep-analyse", str(folder)]) == 2
+    assert "no results yet" in capsys.readouterr().err
+    assert main(["sweep-analyse", str(tmp_path / "nowhere")]) == 2
