@@ -28,7 +28,14 @@ from pathlib import Path
 
 from shipcrane_drake.report.document import Document, is_finite
 from shipcrane_drake.report.run_files import write_text
-from shipcrane_drake.sweeps.statistics import LOW_R2, STATUSES, SweepAnalysis, analyse_sweep, metric_unit
+from shipcrane_drake.sweeps.statistics import (
+    LOW_R2,
+    STATUSES,
+    SweepAnalysis,
+    analyse_sweep,
+    is_categorical,
+    metric_unit,
+)
 from shipcrane_drake.viz.plots.sweep import save_sweep_figures
 
 SWEEP_MD = "sweep.md"
@@ -163,12 +170,12 @@ def ranking_sentence(analysis: SweepAnalysis, run: str, metric: str) -> str:
 
 def _sensitivities(doc: Document, analysis: SweepAnalysis, figures: dict) -> None:
     doc.heading(2, "Sensitivity of each metric")
-    categorical = [p["name"] for p in analysis.parameters if p.get("distribution") == "choice"]
+    categorical = [p["name"] for p in analysis.parameters if is_categorical(p)]
     doc.para("For every design: standardized regression coefficients, SRC_j = b_j std(x_j) / std(y) of a linear "
              "least-squares fit over the points that ran (stopped ones included with their partial metrics), "
              "log-uniform parameters on log10(x)"
-             + (", choice parameters one-hot (one coefficient per level against the first listed)" if categorical
-                else "")
+             + (f", the categorical ones ({', '.join(f'`{n}`' for n in categorical)}) one-hot: one coefficient "
+                "per level against the first listed value" if categorical else "")
              + ". SRCs rank factors only when the fit's R^2 is near 1. "
              + ("Sobol' S1/ST (95 % intervals) from SALib, on the design's own sample order. "
                 if analysis.design.get("kind") == "sobol" else "")

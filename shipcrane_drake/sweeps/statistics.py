@@ -281,7 +281,8 @@ def target_probability(target: str, values, statuses, confidence: float = CONFID
                              int(np.sum(statuses == "failed")), int(np.sum(finished & ~np.isfinite(values))))
 
 
-def _is_categorical(parameter: dict) -> bool:
+def is_categorical(parameter: dict) -> bool:
+    """A choice parameter, or grid ``values`` that are not all numbers: one-hot in the regression."""
     if parameter.get("distribution") == "choice":
         return True
     if parameter.get("distribution") == "values":
@@ -304,7 +305,7 @@ def design_columns(parameters: list, values: pd.DataFrame) -> tuple[pd.DataFrame
     for parameter in parameters:
         name = parameter["name"]
         column = values[name]
-        if _is_categorical(parameter):
+        if is_categorical(parameter):
             levels = [str(v) for v in parameter.get("values") or []] or sorted(column.astype(str).unique())
             text = column.astype(str)
             for level in levels[1:]:
@@ -440,7 +441,7 @@ def morris_matrix(manifest: dict, run: str) -> np.ndarray:
         parameter = by_name.get(name, {})
         for i, point in enumerate(points):
             value = point["values"][name]
-            if _is_categorical(parameter):
+            if is_categorical(parameter):
                 value = [str(v) for v in parameter["values"]].index(str(value))
             elif parameter.get("distribution") == "log_uniform":
                 value = math.log10(value)
