@@ -397,8 +397,10 @@ def _design_output(metric: str, ordered: pd.DataFrame, samples: int, method: str
     missing = samples - present["sample"].nunique()
     failed = int((present["status"] == "failed").sum())
     y = np.full(samples, np.nan)
-    y[present["sample"].to_numpy(dtype=int)] = present[f"m:{metric}"].to_numpy(dtype=float)
-    absent = int(np.sum(~np.isfinite(y))) - missing - failed
+    values = present[f"m:{metric}"].to_numpy(dtype=float, copy=True)
+    values[(present["status"] == "failed").to_numpy()] = np.nan  # a failed point has no metrics
+    y[present["sample"].to_numpy(dtype=int)] = values
+    absent = max(int(np.sum(~np.isfinite(y))) - missing - failed, 0)
     if missing or failed or absent:
         reasons = [f"{count} {what}" for count, what in ((failed, "failed"), (missing, "missing (never finished)"),
                                                           (absent, "without a value (NaN)")) if count]
@@ -413,6 +415,9 @@ def sobol_indices(metric: str, manifest: dict, rows: pd.DataFrame, seed=None) ->
     """S1, S1_conf, ST, ST_conf of ``metric`` from one run label's ``rows`` (``SALib.analyze.sobol``)."""
     from SALib.analyze import sobol  # deferred: SALib is imported only for SALib designs
 
+    problem = manifest.get("salib_problem")
+    if not problem:
+        return Indices(metric, "sobol", [], {}, "Sobol' indices cannot be computed: sweep.json has no salib_problem")
     problem = salib_problem(manifest)
     samples = int(manifest["design"].get("samples") or len(manifest_points(manifest, rows["run"].iloc[0])))
     y, why = _design_output(metric, rows, samples, "Sobol'")
@@ -453,9 +458,15 @@ def morris_indices(metric: str, manifest: dict, rows: pd.DataFrame, seed=None) -
     """mu*, mu*_conf, sigma, mu of ``metric`` from one run label's ``rows`` (``SALib.analyze.morris``)."""
     from SALib.analyze import morris  # deferred: SALib is imported only for SALib designs
 
+    if not manifest.get("salib_problem"):
+        return Indices(metric, "morris", [], {}, "Morris indices cannot be computed: sweep.json has no salib_problem")
     problem = salib_problem(manifest)
-    run = rows["run"].iloc[0]
-    X = morris_matrix(manifest, run)
+    try:
+        X = morris_matrix(manifest, rows["run"].iloc[0])
+    except (KeyError, ValueError) as error:  # a point without a parameter's value, or a value not in its list
+        return Indices(metric, "morris", problem["names"], {},
+                       f"Morris indices cannot be computed: the design cannot be rebuilt from sweep.json's points "
+                       f"({type(error).__name__}: {error})")
     y, why = _design_output(metric, rows, X.shape[0], "Morris")
     if y is None:
         return Indices(metric, "morris", problem["names"], {}, why)
