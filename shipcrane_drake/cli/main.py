@@ -20,6 +20,8 @@ Commands:
     shipcrane sweep SPEC [--out DIR] [--workers N]      many runs on Dask
                 [--scheduler ADDRESS] [--resume]        (cli/sweep.py)
                 [--dry-run]
+    shipcrane sweep analyse DIR                         a finished sweep ->
+                                                        DIR/sweep.md, figures
 
 Input errors end with a message listing every problem and exit code 2
 (``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed (or the

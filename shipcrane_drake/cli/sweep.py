@@ -2,6 +2,7 @@
 
     shipcrane sweep SPEC [--out DIR] [--workers N] [--scheduler ADDRESS]
                          [--resume] [--overwrite] [--dry-run]
+    shipcrane sweep analyse DIR      statistics, figures and DIR/sweep.md of a finished sweep
 
 Exit codes: 0 every point ran (a missed target is a result, not an error),
 1 some points failed (their errors are in the table), 2 a problem of the
@@ -14,19 +15,23 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from shipcrane_drake.cli.sweep_analyse import run_analyse
 from shipcrane_drake.engine.cluster import check_scheduler_address, open_client, worker_count
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.sweeps.plan import check_points, plan_sweep
 from shipcrane_drake.sweeps.spec import load_sweep_spec
 from shipcrane_drake.sweeps.sweep import open_sweep_folder, run_sweep
 
+ANALYSE = "analyse"  # `shipcrane sweep analyse DIR`
 EXIT_FAILED_POINTS = 1
 EXIT_INTERRUPTED = 130
 DRY_RUN_SHOWN = 20  # points listed by --dry-run (all are checked)
 
 
 def add_sweep_arguments(sweep) -> None:
-    sweep.add_argument("spec", metavar="SPEC", help="a sweep spec (.yaml) or a bundled spec's name")
+    sweep.add_argument("spec", metavar="SPEC|analyse",
+                       help="a sweep spec (.yaml) or a bundled spec's name; or `analyse DIR`")
+    sweep.add_argument("directory", metavar="DIR", nargs="?", help="with `analyse`: the sweep's --out folder")
     sweep.add_argument("--out", help="output folder (default: out/sweeps/NAME)")
     sweep.add_argument("--workers", type=int, default=None,
                        help="worker processes of the local cluster (default: one per core)")
@@ -53,6 +58,12 @@ def _check_progress(done: int, total: int) -> None:
 
 
 def run_sweep_command(args) -> int:
+    if args.spec == ANALYSE:
+        if not args.directory:
+            raise UserInputError("sweep analyse: give the sweep's folder: shipcrane sweep analyse DIR")
+        return run_analyse(args)
+    if args.directory:
+        raise UserInputError(f"sweep {args.spec} {args.directory}: one spec at a time (the folder is --out DIR)")
     if args.scheduler:
         check_scheduler_address(args.scheduler)
         if args.workers is not None:
