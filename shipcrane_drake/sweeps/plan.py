@@ -41,6 +41,7 @@ class ResolvedRun:
     base_dir: Optional[str]  # its folder (relative gain files); None for a bundled one
     overrides: list  # the spec's then the run's ``set``
     segment_names: list
+    target_names: list  # the targets that judge its segments (``targets_judged[NAME]``)
 
 
 @dataclasses.dataclass
@@ -141,23 +142,26 @@ def resolve_runs(spec: SweepSpec, spec_dir: Path) -> list[ResolvedRun]:
             variant=variant, text=path.read_text(), source=path.name,
             base_dir=None if bundled else str(path.resolve().parent),
             overrides=list(spec.set) + list(run.set),
-            segment_names=[c.name for c in scenario.expanded_commands_or_empty()]))
+            segment_names=[c.name for c in scenario.expanded_commands_or_empty()],
+            target_names=[g.target for g in scenario.segment_targets]))
     if problems:
         raise SweepSpecError(spec.name or "sweep spec", problems)
     return runs
 
 
 def _segment_problems(spec: SweepSpec, runs: list[ResolvedRun]) -> list[str]:
-    """A metric naming a segment that no run has (a typo would give an empty column)."""
+    """A metric naming a segment or target that no run has (a typo would give an empty column)."""
     problems = []
-    known = {name for run in runs for name in run.segment_names}
+    known = {"segments": {name for run in runs for name in run.segment_names},
+             "targets_judged": {name for run in runs for name in run.target_names}}
     for i, key in enumerate(spec.metrics):
         for name, indices in metric_parts(key) or []:
-            if name == "segments":
+            if name in known:
                 for index in indices:
-                    if not index.lstrip("-").isdigit() and index not in known:
-                        problems.append(f"metrics[{i}]: {key!r}: no run has a segment {index!r}; "
-                                        f"their segments are {sorted(known)}")
+                    if not index.lstrip("-").isdigit() and index not in known[name]:
+                        what = "segment" if name == "segments" else "target"
+                        problems.append(f"metrics[{i}]: {key!r}: no run has a {what} {index!r}; "
+                                        f"theirs are {sorted(known[name])}")
     return problems
 
 

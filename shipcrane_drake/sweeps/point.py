@@ -35,6 +35,35 @@ def point_status(metrics: dict) -> tuple[str, str]:
     return ("targets_missed" if missed else "ok"), ""
 
 
+def targets_judged(metrics: dict) -> list[dict]:
+    """Per target that judges segments (a Table 4.1/4.3 preset or the scenario's own): its peaks and whether it holds.
+
+    ``meets_target``: every segment it judges, that the run finished, met it
+    (None when the run finished none of them). A sweep collects it as
+    ``targets_judged[heavy_a_to_e].meets_target``.
+    """
+    groups: dict = {}
+    for segment in metrics.get("segments", []):
+        if segment.get("target") is None:
+            continue
+        group = groups.setdefault(segment["target"], {
+            "name": segment["target"], "source": segment.get("target_source"), "segments": [],
+            "peak_translational_error_m": 0.0, "peak_orientation_error_deg": 0.0, "judged": []})
+        group["segments"].append(segment["name"])
+        group["peak_translational_error_m"] = max(group["peak_translational_error_m"],
+                                                  segment["peak_translational_error_m"])
+        group["peak_orientation_error_deg"] = max(group["peak_orientation_error_deg"],
+                                                  segment["peak_orientation_error_deg"])
+        if not segment.get("truncated"):
+            group["judged"].append(bool(segment.get("meets_target")))
+    out = []
+    for group in groups.values():
+        judged = group.pop("judged")
+        group["meets_target"] = all(judged) if judged else None
+        out.append(group)
+    return out
+
+
 def collect(metrics: dict, keys: list[str]) -> dict:
     """key -> value of each collected metric (None when the run has no such key)."""
     return {key: metric_value(metrics, key) for key in keys}
@@ -49,6 +78,7 @@ def run_point(document: dict, progress=None) -> dict:
     variant = scenario.variant(document["variant"])
     run = run_study(scenario, variant, progress=progress)
     metrics = json.loads(json.dumps(run.metrics, default=json_default, allow_nan=True))
+    metrics["targets_judged"] = targets_judged(metrics)
     status, error = point_status(metrics)
     return {"metrics_json": metrics, "collected": collect(metrics, document["metrics"]),
             "status": status, "error": error}

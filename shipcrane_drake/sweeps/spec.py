@@ -154,8 +154,10 @@ class SweepSpec:
         design: how the points are drawn.
         metrics: ``metrics.json`` keys to collect: a top-level key
             (``peak_translational_error_m``), an entry of a list
-            (``peak_joint_error_deg[4]``) or of a segment by name
-            (``segments[A-B].meets_target``).
+            (``peak_joint_error_deg[4]``), a segment by name
+            (``segments[A-B].meets_target``), or a target by name
+            (``targets_judged[heavy_a_to_e].meets_target``: every segment it
+            judges met it; ``sweeps.point.targets_judged``).
         set: ``--set`` overrides of every run (e.g. ``duration_s=10`` to shorten them).
         allow_thesis_values: let a parameter vary a value the thesis fixes
             (``scenarios.thesis_fixed``); the results are then marked as

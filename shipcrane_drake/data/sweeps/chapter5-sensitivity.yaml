@@ -13,9 +13,8 @@
 # These are faults and disturbances, not thesis values changed: every thesis table
 # and trajectory stays as printed (docs/model.md, "Sensor and model faults").
 #
-# Runs (shortened, docs/sweeps.md): the light-payload task on the moving deck,
-# segment A-B (the raise, where its peak error is), and the heavy task on the
-# fixed base, segments A-B and B-C (where its A-E peak is).
+# Runs: the whole light-payload task on the moving deck (Table 4.3's target) and the
+# whole heavy task on the fixed base (Table 4.1's A-E and insertion targets).
 name: chapter5-sensitivity
 description: "Sec. 5.2: sensor errors, payload model, friction drift, wind and ship motion, drawn together (Monte Carlo)"
 runs:
@@ -23,13 +22,11 @@ runs:
     scenario: ship-motion
     variant: compensated
     set:
-      - "variants[0].max_segments=1"
       - "ship_motion=custom"
       - "ship_motion_spec={pitch_amplitude_deg: 2.0, pitch_period_s: 10.5, roll_amplitude_deg: 13.0, roll_period_s: 20.8, surge_amplitude_g: 0.078, surge_period_s: 20.8, sway_amplitude_g: 0.144, sway_period_s: 20.8, heave_amplitude_g: 0.354, heave_period_s: 20.8}"
   - label: heavy-fixed
     scenario: heavy-payload
     variant: compensated
-    set: ["variants[0].max_segments=2"]
 set:
   - "faults={seed: 21, load_cells: {bias_n: [0.0, 0.0, 0.0]}, base_sensors: {tilt_bias_deg: [0.0, 0.0], acceleration_bias_m_s2: [0.0, 0.0, 0.0]}, payload_model: {com_offset_m: [0.0, 0.0, 0.0]}, friction_drift: {final_scale: 1.0, start_s: 0.0, end_s: 0.001}}"
 parameters:
@@ -68,11 +65,15 @@ parameters:
   - {name: heave_phase_deg, path: ship_motion_spec.heave_phase_deg, low: 0.0, high: 360.0, unit: deg}
 design: {kind: monte_carlo, samples: 100, seed: 2005}
 metrics:
+  - "targets_judged[light_all].meets_target"          # Table 4.3, light task on the deck
+  - "targets_judged[heavy_a_to_e].meets_target"       # Table 4.1, heavy A-E motions
+  - "targets_judged[heavy_insertion].meets_target"    # Table 4.1, heavy insertion E-F
+  - "targets_judged[light_all].peak_translational_error_m"
+  - "targets_judged[heavy_a_to_e].peak_translational_error_m"
+  - "targets_judged[heavy_insertion].peak_translational_error_m"
+  - "targets_judged[light_all].peak_orientation_error_deg"
+  - "targets_judged[heavy_a_to_e].peak_orientation_error_deg"
   - peak_translational_error_m
   - mean_translational_error_m
-  - peak_orientation_error_deg
-  - "segments[A-B].peak_translational_error_m"
-  - "segments[A-B].meets_target"
-  - "segments[B-C].peak_translational_error_m"
-  - "segments[B-C].meets_target"
+  - meets_targets
 recycle_after: 10
