@@ -26,6 +26,7 @@ from shipcrane_drake.config.commands import looks_like_radians
 from shipcrane_drake.errors import ConfigError, PayloadError, ShipMotionError
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
 from shipcrane_drake.model.parameters import PRISMATIC_JOINT_INDEX, manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model.sea_state import wave_energy_outside_rao
 from shipcrane_drake.model.ship_frames import MAX_TILT_AMPLITUDE_DEG, ROTATION_NAMES
 from shipcrane_drake.schema import instance_problems
 
@@ -99,11 +100,30 @@ def ship_motion_checks(spec, where: str = "ship_motion"):
                     f"acceleration, beyond the design data of Table 4.6 ({design_amp:g} deg at "
                     f"{design_period:g} s: {design_peak:.2f} deg/s^2)"
                 )
+    if spec.sea_state is not None:
+        sea_errors, sea_warnings = sea_state_checks(spec.sea_state, f"{where}.sea_state")
+        errors += sea_errors
+        warnings += sea_warnings
     if not errors:
         try:
             spec.validate(where)
         except ShipMotionError as error:
             errors.append(str(error))
+    return errors, warnings
+
+
+MAX_WAVE_ENERGY_OUTSIDE_RAO = 0.01  # warn beyond: the motion misses that part of the sea
+
+
+def sea_state_checks(sea, where: str = "sea_state"):
+    """(errors, warnings) of a SeaStateSpec (issue 16): its fields' ranges, the RAO file's lines."""
+    errors = sea.problems(where)
+    warnings = []
+    if not errors and sea.source == "wave_spectrum":
+        outside = wave_energy_outside_rao(sea)
+        if outside > MAX_WAVE_ENERGY_OUTSIDE_RAO:
+            warnings.append(f"{where}.wave.rao_file: {outside:.1%} of the wave spectrum's energy lies outside "
+                            "the table's frequencies (taken as no motion there)")
     return errors, warnings
 
 

@@ -85,12 +85,13 @@ and period of every disturbance are the thesis's.
 
 import dataclasses
 import math
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
 from shipcrane_drake.errors import ShipMotionError
 from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model.sea_state import DeckComponents, SeaStateSpec, sea_state_components
 
 # --------------------------------------------------------------------------
 # Specification
@@ -115,6 +116,11 @@ class ShipMotionSpec:
 
     A component with zero amplitude is off and its period may be zero.
     Phases are in degrees.
+
+    ``sea_state`` (issue 16, ``model/sea_state.py``): an irregular sea whose
+    components ADD to the sinusoids (``ship_motion: sea_state`` in a scenario
+    sets the sinusoids to zero); None: the sinusoids alone, computed exactly
+    as before.
     """
 
     pitch_amplitude_deg: float = 0.0
@@ -132,10 +138,13 @@ class ShipMotionSpec:
     heave_amplitude_g: float = 0.0
     heave_period_s: float = 0.0
     heave_phase_deg: float = 0.0
+    sea_state: Optional[SeaStateSpec] = None
 
     def validate(self, prefix: str = "ship_motion") -> "ShipMotionSpec":
         """Raises ShipMotionError naming the first bad field; returns self."""
         for f in dataclasses.fields(self):
+            if f.name == "sea_state":
+                continue
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ShipMotionError(
@@ -164,10 +173,14 @@ class ShipMotionSpec:
                     f"{prefix}.{name}_amplitude_deg: {amp} must be below "
                     f"{MAX_TILT_AMPLITUDE_DEG:g} deg"
                 )
+        if self.sea_state is not None:
+            self.sea_state.validate(f"{prefix}.sea_state")
         return self
 
     def is_zero(self) -> bool:
         """True when every amplitude is zero (the base does not move)."""
+        if self.sea_state is not None and not self.sea_state.is_zero():
+            return False
         return all(
             getattr(self, f"{n}_amplitude_{'deg' if n in ROTATION_NAMES else 'g'}") == 0
             for n in ROTATION_NAMES + TRANSLATION_NAMES
@@ -210,24 +223,32 @@ def _sinusoid(amplitude: float, period: float, phase_rad: float, t):
     return amplitude * s, amplitude * w * c, -amplitude * w * w * s
 
 
+def _with_sea(spec: ShipMotionSpec, rows, joints, t):
+    """``rows`` (x, x', x'') of the sinusoids plus the sea state's, at deck joints ``joints``."""
+    if spec.sea_state is None:
+        return rows
+    sea = sea_state_components(spec.sea_state)
+    return tuple(r + sea.evaluate(t, d)[joints] for d, r in enumerate(rows))
+
+
 def pitch_motion(spec: ShipMotionSpec, t):
     """(pitch rad, rate rad/s, acceleration rad/s^2) of the deck at time t."""
-    return _sinusoid(
+    return _with_sea(spec, _sinusoid(
         math.radians(spec.pitch_amplitude_deg),
         spec.pitch_period_s,
         math.radians(spec.pitch_phase_deg),
         t,
-    )
+    ), 3, t)
 
 
 def roll_motion(spec: ShipMotionSpec, t):
     """(roll rad, rate rad/s, acceleration rad/s^2) of the deck at time t."""
-    return _sinusoid(
+    return _with_sea(spec, _sinusoid(
         math.radians(spec.roll_amplitude_deg),
         spec.roll_period_s,
         math.radians(spec.roll_phase_deg),
         t,
-    )
+    ), 4, t)
 
 
 def base_translation(spec: ShipMotionSpec, t):
@@ -251,7 +272,7 @@ def base_translation(spec: ShipMotionSpec, t):
     p = np.array([r[0] for r in rows])
     v = np.array([r[1] for r in rows])
     a = np.array([r[2] for r in rows])
-    return p, v, a
+    return _with_sea(spec, (p, v, a), slice(0, 3), t)
 
 
 def translational_field_term(spec: ShipMotionSpec, t) -> np.ndarray:
@@ -293,6 +314,19 @@ def deck_sinusoids(spec: ShipMotionSpec):
         amp[i] = math.radians(a) if rot else a * g / (w[i] * w[i])
         phase[i] = math.radians(getattr(spec, f"{name}_phase_deg"))
     return amp, w, phase
+
+
+def deck_components(spec: ShipMotionSpec) -> DeckComponents:
+    """Every sinusoid of the deck joints: one per joint (:func:`deck_sinusoids`), then the sea state's.
+
+    The one model of the motion: q_j(t) = sum_k A_jk sin(w_jk t + phi_jk)
+    (``model/sea_state.py``); the driver commands the deck from it.
+    """
+    amp, w, phase = deck_sinusoids(spec)
+    components = DeckComponents(amp[:, None], w[:, None], phase[:, None])
+    if spec.sea_state is not None:
+        components = components.concatenated(sea_state_components(spec.sea_state))
+    return components
 
 
 def deck_desired_state(spec: ShipMotionSpec, t: float) -> np.ndarray:

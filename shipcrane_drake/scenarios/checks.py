@@ -212,6 +212,9 @@ def scenario_extra_problems(scenario) -> list:
     used = variant is not None and scenario.ship_motion_for(variant) is spec
     if spec is not None and not used:  # a used spec is checked with the diagram
         out += ship_motion_checks(spec, "ship_motion_spec")[0]
+    sea_used = variant is not None and (variant.ship_motion or scenario.ship_motion) == "sea_state"
+    if scenario.sea_state is not None and not sea_used:
+        out += scenario.sea_state.problems("sea_state")
     return out
 
 
@@ -265,6 +268,8 @@ def rename_generated(scenario, problems: list) -> list:
         if text.startswith("diagram.commands["):
             renamed = _segment_source(scenario, text[len("diagram."):])
             text = renamed if not renamed.startswith("commands[") else "diagram." + renamed
+        elif text.startswith("diagram.ship_motion.sea_state.") and scenario.ship_motion == "sea_state":
+            text = text[len("diagram.ship_motion."):]  # the scenario's own sea_state: section
         elif text.startswith("diagram.ship_motion."):
             text = "ship_motion_spec." + text[len("diagram.ship_motion."):]
         out.append(text)

@@ -40,13 +40,14 @@ from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters, thesis_results
+from shipcrane_drake.model.sea_state import SeaStateSpec
 from shipcrane_drake.model.ship_frames import ShipMotionSpec, thesis_ship_motion
 from shipcrane_drake.scenarios.generators import generator_problems, repeatability_commands, square_wave_commands
 from shipcrane_drake.schema import build, check_document, translate_loader_error
 
 SCENARIO_DIR = DATA_DIR / "scenarios"
 ANALYSES = ("tracking", "resolution", "repeatability", "friction_extraction")
-SHIP_MOTIONS = ("none", "thesis", "custom")
+SHIP_MOTIONS = ("none", "thesis", "custom", "sea_state")
 
 
 # --------------------------------------------------------------------------
@@ -184,8 +185,12 @@ class Scenario:
         analysis: "tracking", "resolution", "repeatability" or
             "friction_extraction": what the metrics look at.
         diagram: the DiagramConfig (payload, gains, start, commands, switches).
-        ship_motion: "none", "thesis" (Tables 4.6-4.7) or "custom"
-            (``ship_motion_spec``).
+        ship_motion: "none", "thesis" (Tables 4.6-4.7), "custom"
+            (``ship_motion_spec``) or "sea_state" (an irregular sea,
+            ``sea_state``; issue 16).
+        sea_state: the irregular sea of ``ship_motion: sea_state``
+            (``model/sea_state.py``); None: its defaults (Tables 4.6-4.7 as
+            significant amplitudes and peak periods).
         duration_s: simulated time; default the end of the commands.
         targets: the scenario's own targets (``TargetSpec``), named in
             ``segment_targets`` beside the thesis presets.
@@ -207,6 +212,7 @@ class Scenario:
     diagram: DiagramConfig = field(default_factory=DiagramConfig)
     ship_motion: str = "none"
     ship_motion_spec: Optional[ShipMotionSpec] = None
+    sea_state: Optional[SeaStateSpec] = None
     duration_s: Optional[float] = None
     targets: List[TargetSpec] = field(default_factory=list)
     segment_targets: List[SegmentTarget] = field(default_factory=list)
@@ -270,6 +276,8 @@ class Scenario:
             return thesis_ship_motion()
         if choice == "custom":
             return self.ship_motion_spec
+        if choice == "sea_state":  # no sinusoids: the sea alone
+            return ShipMotionSpec(sea_state=copy.deepcopy(self.sea_state) if self.sea_state else SeaStateSpec())
         return None
 
     def diagram_config(self, variant: Variant) -> DiagramConfig:
@@ -422,7 +430,7 @@ def _parsed(path: Path, data: bytes, overrides: tuple) -> Scenario:
 
 
 def resolve_relative_files(scenario: Scenario, base_dir) -> Scenario:
-    """Makes a relative ``diagram.gain_file`` that lies beside the scenario file absolute.
+    """Makes a relative ``diagram.gain_file`` (or sea-state ``rao_file``) that lies beside the scenario file absolute.
 
     A scenario's own file names are relative to its folder, so it runs from
     any working directory; a name found relative to the working directory,
@@ -433,4 +441,10 @@ def resolve_relative_files(scenario: Scenario, base_dir) -> Scenario:
         beside = Path(base_dir) / gain_file
         if beside.is_file():
             scenario.diagram.gain_file = str(beside.resolve())
+    seas = [scenario.sea_state, getattr(scenario.ship_motion_spec, "sea_state", None),
+            getattr(scenario.diagram.ship_motion, "sea_state", None)]
+    for sea in seas:
+        rao = sea.wave.rao_file if sea is not None else ""
+        if rao and not Path(rao).is_absolute() and (Path(base_dir) / rao).is_file():
+            sea.wave.rao_file = str((Path(base_dir) / rao).resolve())
     return scenario

@@ -41,7 +41,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Multiplexer, PassThrough, Sine
 
 from shipcrane_drake.model.parameters import manipulator_parameters
-from shipcrane_drake.model.ship_frames import DECK_JOINT_NAMES, ShipMotionSpec, deck_sinusoids
+from shipcrane_drake.model.ship_frames import DECK_JOINT_NAMES, ShipMotionSpec, deck_components, deck_sinusoids
 
 
 class ShipMotionDriver(Diagram):
@@ -52,7 +52,10 @@ class ShipMotionDriver(Diagram):
     * ``deck_command`` (Drake ``Sine``, C++) and a ``Multiplexer``: the
       deck's desired [q; v] at t + h, q_i = A_i sin(w_i (t + h) + phi_i). The
       discrete plant's step from t_n reaches q(t_{n+1}), which removes the
-      one-step lag.
+      one-step lag. With a sea state (issue 16) ``deck_command`` holds every
+      component (5 N sines, one C++ ``Sine`` of that size) and two
+      ``MatrixGain`` blocks (``deck_position_sum``, ``deck_velocity_sum``)
+      add each joint's components: q_j = sum_k A_jk sin(w_jk (t + h) + phi_jk).
     * ``inclinometers`` (``MatrixGain``, C++): the tilt is the deck's pitch
       and roll joint angles (R_WB = Ry(pitch) Rx(roll), the chain of
       :func:`add_ship_deck`), the reading of an ideal inclinometer.
@@ -85,14 +88,27 @@ class ShipMotionDriver(Diagram):
             raise ValueError(f"ShipMotionDriver.period_s: {period_s!r} must be > 0")
         self._spec = dataclasses.replace(spec).validate()
         n = len(DECK_JOINT_NAMES)
-        amp, w, phase = deck_sinusoids(self._spec)
         builder = DiagramBuilder()
-        command = builder.AddNamedSystem(
-            "deck_command", Sine(amp, w, phase + w * float(period_s), is_time_based=True)
-        )
         desired = builder.AddNamedSystem("deck_desired_state", Multiplexer([n, n]))
-        builder.Connect(command.get_output_port(0), desired.get_input_port(0))
-        builder.Connect(command.get_output_port(1), desired.get_input_port(1))
+        if self._spec.sea_state is None:  # the sinusoids of Tables 4.6-4.7: one Sine per joint
+            amp, w, phase = deck_sinusoids(self._spec)
+            command = builder.AddNamedSystem(
+                "deck_command", Sine(amp, w, phase + w * float(period_s), is_time_based=True)
+            )
+            builder.Connect(command.get_output_port(0), desired.get_input_port(0))
+            builder.Connect(command.get_output_port(1), desired.get_input_port(1))
+        else:
+            components = deck_components(self._spec)
+            amp, w, phase = (x.reshape(-1) for x in (components.amplitude, components.frequency, components.phase))
+            command = builder.AddNamedSystem(
+                "deck_command", Sine(amp, w, phase + w * float(period_s), is_time_based=True)
+            )
+            per_joint = components.amplitude.shape[1]
+            total = np.kron(np.eye(n), np.ones((1, per_joint)))  # row j sums joint j's components
+            for port, name in ((0, "deck_position_sum"), (1, "deck_velocity_sum")):
+                adder = builder.AddNamedSystem(name, MatrixGain(total))
+                builder.Connect(command.get_output_port(port), adder.get_input_port())
+                builder.Connect(adder.get_output_port(), desired.get_input_port(port))
         select_tilt = np.zeros((2, 2 * n))
         select_tilt[0, 3] = 1.0  # pitch
         select_tilt[1, 4] = 1.0  # roll
