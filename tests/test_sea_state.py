@@ -15,7 +15,7 @@ from scipy.signal import welch
 
 from shipcrane_drake.model import sea_spectra
 from shipcrane_drake.model.parameters import DATA_DIR
-from shipcrane_drake.model.sea_state import MotionSpectra, SeaStateSpec, WaveSpectrum, sea_state_components
+from shipcrane_drake.model.sea_state import MotionSpectra, SeaStateSpec, WaveSpectrum, sea_state_components, target_spectrum
 from shipcrane_drake.model.ship_frames import (
     ShipMotionSpec,
     deck_accelerations,
@@ -55,16 +55,7 @@ CASES = {
 
 
 def _target_spectrum(spec, joint, w):
-    """The continuous target spectrum of joint ``joint`` (positions: m^2 s/rad or rad^2 s/rad)."""
-    if spec.source == "motion_spectra":
-        dof = sea_spectra.DOF_NAMES[joint]
-        ms = spec.motion_spectra
-        amp = getattr(ms, ms.amplitude_field(dof))
-        s = sea_spectra.motion_spectrum(w, amp, getattr(ms, f"{dof}_peak_period_s"), spec.gamma)
-        return s * (math.pi / 180) ** 2 if dof in ("pitch", "roll") else s * (9.81 / w**2) ** 2
-    hs, tp = spec.wave.hs_tp()
-    rao = sea_spectra.read_rao_table(spec.wave.rao_file).at(w, spec.wave.heading_deg)[joint]
-    return np.abs(rao) ** 2 * sea_spectra.jonswap(w, hs, tp, spec.wave.peak_factor())
+    return target_spectrum(spec, joint, w)
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -239,3 +230,15 @@ def test_the_example_scenario_runs_two_seconds():
     assert np.abs(commanded).max() > 1e-3  # the deck moves
     np.testing.assert_allclose(tilt[t > 0.05], commanded[t > 0.05], atol=1e-5)
     assert np.all(np.isfinite(run.errors["translational_m"]))
+
+
+def test_the_sea_state_figure_draws_from_a_timeseries(tmp_path):
+    from shipcrane_drake.viz.plots.sea_state_plots import save_sea_state_figure
+
+    sea = SeaStateSpec(source="wave_spectrum", seed=4, wave=WaveSpectrum(sea_state_code=4))
+    t = np.arange(0.0, 60.0, 0.05)
+    q = sea_state_components(sea).evaluate(t)
+    series = {"base_tilt__t": t, "base_tilt": q[[3, 4]].T, "error__t": t,
+              "error__translational_m": 1e-3 * np.abs(np.sin(t))}
+    path = save_sea_state_figure(series, ShipMotionSpec(sea_state=sea), tmp_path, label="test")
+    assert path.is_file() and path.stat().st_size > 10000

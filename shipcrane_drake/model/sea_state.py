@@ -337,3 +337,27 @@ def wave_energy_outside_rao(spec: SeaStateSpec) -> float:
     inside = (fine >= table.frequencies_rad_s[0]) & (fine <= table.frequencies_rad_s[-1])
     total = sea_spectra.spectral_moment(fine, s)
     return 1.0 - sea_spectra.spectral_moment(fine, np.where(inside, s, 0.0)) / total
+
+
+def target_spectrum(spec: SeaStateSpec, joint: int, w) -> np.ndarray:
+    """The continuous spectrum the components of deck joint ``joint`` discretise.
+
+    Of the joint's position: m^2 s/rad (translations), rad^2 s/rad (rotations).
+    (a): the DOF's motion spectrum (translations: the field term's, in g,
+    times (g / w^2)^2); (b): |RAO|^2 times the wave spectrum.
+    """
+    w = np.asarray(w, dtype=float)
+    if spec.source == "motion_spectra":
+        dof = sea_spectra.DOF_NAMES[joint]
+        ms = spec.motion_spectra
+        amp = getattr(ms, ms.amplitude_field(dof))
+        if amp == 0.0:
+            return np.zeros_like(w)
+        s = sea_spectra.motion_spectrum(w, amp, getattr(ms, f"{dof}_peak_period_s"), spec.gamma)
+        if dof in ("pitch", "roll"):
+            return s * (math.pi / 180.0) ** 2
+        g = manipulator_parameters().gravity_m_s2
+        return s * (g / np.maximum(w, 1e-9) ** 2) ** 2
+    hs, tp = spec.wave.hs_tp()
+    rao = _rao_table(spec.wave.rao_file).at(w, spec.wave.heading_deg)[joint]
+    return np.abs(rao) ** 2 * sea_spectra.jonswap(w, hs, tp, spec.wave.peak_factor())
