@@ -242,3 +242,18 @@ def test_the_sea_state_figure_draws_from_a_timeseries(tmp_path):
               "error__translational_m": 1e-3 * np.abs(np.sin(t))}
     path = save_sea_state_figure(series, ShipMotionSpec(sea_state=sea), tmp_path, label="test")
     assert path.is_file() and path.stat().st_size > 10000
+
+
+def test_an_unused_sea_state_section_leaves_the_thesis_run_bit_identical():
+    from shipcrane_drake.scenarios.scenario import load_scenario
+    from shipcrane_drake.studies.run import run_study
+
+    runs = []
+    for overrides in ((), ("sea_state.seed=3", "sea_state.components=20")):
+        scenario = load_scenario("ship-motion", overrides)
+        scenario.duration_s = 0.3
+        runs.append(run_study(scenario, scenario.variants[0]).result.signals)
+    assert runs[0].keys() == runs[1].keys()
+    for name in runs[0]:
+        for a, b in zip(runs[0][name], runs[1][name]):
+            np.testing.assert_array_equal(a, b, err_msg=name)

@@ -19,6 +19,9 @@ Contents
   :func:`base_acceleration_in_base`, :func:`gravity_in_base` (scalar t);
   :func:`R_WB` / :func:`R_BW`, :func:`tilt_from_rotation`,
   :func:`field_from_sensors`.
+- :func:`deck_components`: the motion as sinusoid components per deck joint,
+  the sinusoids' then an irregular sea's (``ShipMotionSpec.sea_state``,
+  ``model/sea_state.py``, issue 16), which the pure functions above include.
 
 Frames and conventions
 ----------------------
