@@ -36,9 +36,14 @@ from shipcrane_drake.model.parameters import NUM_JOINTS, friction_parameters, ma
 TABLE_C2_SETS = ("reading", "sigma4_as_printed", "as_printed")
 
 
-def table_c2_variant(name: str):
-    """(sigma1, sigma2, sigma3, sigma4) arrays of a Table C.2 variant."""
-    table = friction_parameters().torque_dependent
+def table_c2_variant(name: str, parameters=None):
+    """(sigma1, sigma2, sigma3, sigma4) arrays of a Table C.2 variant.
+
+    ``parameters``: the ``FrictionParameters`` whose table to read (default
+    ``friction_parameters()``; a run's is ``DiagramConfig.friction_parameters()``,
+    whose reading may be moved toward the print by ``plant_assumptions``).
+    """
+    table = (parameters or friction_parameters()).torque_dependent
     if name == "sigma4_as_printed":
         s1, s2, s3, _ = table.sigma_set("reading").as_arrays()
         return s1, s2, s3, table.sigma_set("as_printed").as_arrays()[3]
@@ -86,8 +91,13 @@ class FeasibilityReport:
         return "\n".join(lines)
 
 
-def friction_feasibility(payload: PayloadLike, configurations, speed_rad_s: float = 0.0) -> FeasibilityReport:
-    """Checks each joint against Table C.1/C.2 along ``configurations`` (n x 6, SI)."""
+def friction_feasibility(payload: PayloadLike, configurations, speed_rad_s: float = 0.0,
+                         parameters=None) -> FeasibilityReport:
+    """Checks each joint against Table C.1/C.2 along ``configurations`` (n x 6, SI).
+
+    ``parameters``: the friction tables and transmission (default
+    ``friction_parameters()``; e.g. ``DiagramConfig.friction_parameters()``).
+    """
     q_all = np.atleast_2d(np.asarray(configurations, dtype=float))
     plant = MultibodyPlant(0.0)
     arm = add_manipulator(plant, payload)
@@ -97,10 +107,10 @@ def friction_feasibility(payload: PayloadLike, configurations, speed_rad_s: floa
     for q in q_all:
         plant.SetPositions(context, arm, q)
         required = np.maximum(required, np.abs(plant.CalcGravityGeneralizedForces(context)))
-    fric = friction_parameters()
+    fric = parameters or friction_parameters()
     net_max, feasible = {}, {}
     for name in TABLE_C2_SETS:
-        s1, s2, s3, s4 = table_c2_variant(name)
+        s1, s2, s3, s4 = table_c2_variant(name, fric)
         net = largest_net_torque(s2, s3, s4, sigma1=s1, speed=speed_rad_s)
         net_max[name] = net
         feasible[name] = net >= required[3:6]

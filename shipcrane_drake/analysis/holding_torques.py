@@ -17,19 +17,20 @@ from shipcrane_drake.model.ship_frames import R_BW, thesis_ship_motion
 
 
 def workspace_holding_torques(payload="heavy", tilt_deg: Optional[float] = None, samples: int = 20000,
-                              seed: int = 0):
+                              seed: int = 0, parameters=None):
     """Largest |torque| (tau_motor units) holding ``payload`` still in the joint ranges.
 
     Seeded random poses within Table A.1's ranges, on a level base and on a
     base tilted by up to ``tilt_deg`` in pitch and roll (default: the larger
     of Table 4.6's roll and pitch amplitudes, 13 deg); gravity only (Eq. 3.2,
-    3.4 without accelerations). Motor side for joints 1-3 (joint effort / N).
+    3.4 without accelerations). Motor side for joints 1-3 (joint effort / N,
+    N of ``parameters``' transmission, default ``friction_parameters()``).
     """
     if tilt_deg is None:
         sea = thesis_ship_motion()
         tilt_deg = max(sea.roll_amplitude_deg, sea.pitch_amplitude_deg)
     params = manipulator_parameters()
-    ratio = np.concatenate([friction_parameters().transmission.joint_ratio(), np.ones(3)])
+    ratio = np.concatenate([(parameters or friction_parameters()).transmission.joint_ratio(), np.ones(3)])
     lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
     model = ControllerModel(payload)
     g = np.array([0.0, 0.0, -params.gravity_m_s2])

@@ -7,6 +7,7 @@ naming the field; ``checks.config_checks.validate_config`` adds the checks
 across fields and raises ``ConfigError``.
 """
 
+import copy
 import dataclasses
 import math
 from dataclasses import field
@@ -18,6 +19,7 @@ from shipcrane_drake.errors import PayloadError
 from shipcrane_drake.model.manipulator import resolve_payload
 from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.config.faults import FaultConfig
+from shipcrane_drake.config.plant_assumptions import PlantAssumptions, pose_a_with_q3
 from shipcrane_drake.gains.files import read_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, PidGainValues, manipulator_parameters
@@ -121,6 +123,10 @@ class DiagramConfig:
             that segment is lost); False (default): such a path is an error.
         runaway: the checks that stop a diverging run (runaway.py).
         faults: sensor and model faults (faults.py); None = none.
+        plant_assumptions: the assumptions the thesis leaves open
+            (plant_assumptions.py); each None keeps today's value.
+            ``effective_config`` resolves them into the fields above,
+            ``friction_parameters()`` into the friction tables.
     """
 
     payload: str = "heavy"
@@ -147,6 +153,7 @@ class DiagramConfig:
     allow_joint_limit_stops: bool = False
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
     faults: Optional[FaultConfig] = None
+    plant_assumptions: PlantAssumptions = field(default_factory=PlantAssumptions)
 
     # ---- derived -----------------------------------------------------------
     def payload_choice(self):
@@ -154,12 +161,26 @@ class DiagramConfig:
         return self.custom_payload if self.custom_payload is not None else self.payload
 
     def start_configuration(self) -> np.ndarray:
-        """q0 in SI units (rad, m for joint 3)."""
+        """q0 in SI units (rad, m for joint 3); pose A with ``plant_assumptions.pose_a_q3_m``."""
         params = manipulator_parameters()
         if self.start_q:
             values = np.asarray(self.start_q, dtype=float)
             return np.where(params.is_prismatic(), values, np.deg2rad(values))
+        if self.start_pose == "A" and self._assumptions().pose_a_q3_m is not None:
+            return pose_a_with_q3(self._assumptions().pose_a_q3_m)
         return params.pose(self.start_pose)
+
+    def _assumptions(self) -> PlantAssumptions:
+        return self.plant_assumptions if self.plant_assumptions is not None else PlantAssumptions()
+
+    def friction_parameters(self):
+        """Tables C.1-C.2 and the transmission this run simulates (``plant_assumptions``'s)."""
+        return self._assumptions().friction_parameters()
+
+    def plant_assumption_problems(self) -> list[str]:
+        """``plant_assumptions``' problems, with the fields they depend on."""
+        return self._assumptions().problems("plant_assumptions", self.friction_table, self.plant_time_step_s,
+                                            self.log_period_s)
 
     def _gain_file_problems(self) -> list[str]:
         if self.gains != "file":
@@ -240,4 +261,32 @@ class DiagramConfig:
         if self.contact is not None:
             problems += self.contact.validate()
         problems += (self.runaway or RunawayLimits()).validate() + (self.faults.validate() if self.faults else [])
+        problems += self.plant_assumption_problems()
         return problems
+
+
+def effective_config(config: DiagramConfig) -> DiagramConfig:
+    """``config`` with its ``plant_assumptions`` resolved into its own fields (idempotent).
+
+    The servo period, the bristle numbers and every command segment's
+    profile and ramp fraction take the assumptions' values; pose A's q3 is
+    read by ``start_configuration`` and the transmission and Table C.2 by
+    ``friction_parameters``. With no assumption set, or with problems
+    (reported by ``problems()``), ``config`` itself is returned; otherwise a
+    copy. ``Scenario.diagram_config`` and ``build_diagram`` both apply it.
+    """
+    assumptions = config.plant_assumptions
+    if assumptions is None or not assumptions.given() or instance_problems(config) \
+            or config.plant_assumption_problems():
+        return config
+    config = copy.deepcopy(config)
+    for name in ("controller_period_s", "bristle_stiffness_number", "bristle_damping_ratio"):
+        value = getattr(assumptions, name)
+        if value is not None:
+            setattr(config, name, float(value))
+    for segment in config.commands:
+        if assumptions.profile is not None:
+            segment.profile = assumptions.profile
+        if assumptions.ramp_fraction is not None:
+            segment.ramp_fraction = float(assumptions.ramp_fraction)
+    return config

@@ -13,10 +13,12 @@ and the controllers, so the default diagram is unchanged. Random faults draw fro
   of Table C.1 (the Sec. 3.7 fall-back, see ``LoadCellFallback``).
 * ``base_sensors``: inclinometers and accelerometer (Sec. 3.3): noise, bias.
 * ``payload_model``: the controller's gravity model (Eq. 3.2-3.4) has the
-  payload mass wrong by a fraction; the plant keeps the true payload.
+  payload mass wrong by a fraction and/or its COM offset; the plant keeps
+  the true payload.
 * ``wind``: a drag force of a gusty wind on the payload (Sec. 1.2.3).
 * ``friction_drift``: the plant's friction magnitudes drift during the run
-  (Sec. 1.2.1: temperature, wear, rain), a ramp of a scale factor.
+  (Sec. 1.2.1: temperature, wear, rain), a ramp of a scale factor (or a
+  step: ``start_s == end_s``, e.g. 0 and 0 for a constant scale).
 
 The magnitudes used in ``shipcrane faults`` are in ``data/faults.yaml``;
 docs/model.md ("Sensor and model faults") explains them.
@@ -145,16 +147,36 @@ class BaseSensorFault:
         return problems
 
 
+MAX_COM_OFFSET_M = 2.0  # ours: a COM belief further off than this per axis is not an error of a held payload
+
+
 @dataclasses.dataclass
 class PayloadModelError:
-    """The gravity model's payload: mass (and inertia) x (1 + mass_error), same COM."""
+    """The gravity model's payload: mass x (1 + mass_error), COM at the true one + com_offset_m.
+
+    Attributes:
+        mass_error: fraction, in [-1, 1] (0.1: the model's payload is 10 % heavier).
+        com_offset_m: [x, y, z] of the model's payload COM from the true one,
+            link-6 frame (Table A.3's frame), m; empty: the true COM.
+    """
 
     mass_error: float = 0.0
+    com_offset_m: List[float] = field(default_factory=list)
 
     def validate(self, where) -> list[str]:
+        problems = []
         if not _number(self.mass_error) or not -1.0 <= self.mass_error <= 1.0:
-            return [f"{where}.mass_error: {self.mass_error} must be a fraction in [-1, 1] (e.g. 0.1: 10 % heavier)"]
-        return []
+            problems.append(f"{where}.mass_error: {self.mass_error} must be a fraction in [-1, 1] "
+                            "(e.g. 0.1: 10 % heavier)")
+        _vector(problems, where, "com_offset_m", self.com_offset_m, 3, "m, link-6 frame")
+        if not problems and self.com_offset_m and max(abs(v) for v in self.com_offset_m) > MAX_COM_OFFSET_M:
+            problems.append(f"{where}.com_offset_m: {self.com_offset_m} must be within +-{MAX_COM_OFFSET_M:g} m "
+                            "per axis (m, link-6 frame)")
+        return problems
+
+    def changes_model(self) -> bool:
+        """True if the gravity model differs from the true payload."""
+        return self.mass_error != 0.0 or any(v != 0.0 for v in self.com_offset_m)
 
 
 @dataclasses.dataclass
@@ -197,6 +219,8 @@ class FrictionDrift:
 
     Scales Eq. 3.9 (joints 1-3) and Eq. 3.10 (joints 4-6) as a whole, i.e.
     alpha1-3 and sigma2-4 together; the controllers' models are not told.
+    ``start_s == end_s`` is a step to final_scale at that time; 0 and 0 a
+    constant scale from the first step (a friction-parameter error).
     """
 
     final_scale: float = 1.0
@@ -207,12 +231,13 @@ class FrictionDrift:
         problems = []
         if not _number(self.final_scale) or not 0 < self.final_scale <= 10:
             problems.append(f"{where}.final_scale: {self.final_scale} must be in (0, 10]")
-        if not (_number(self.start_s) and _number(self.end_s)) or self.start_s < 0 or self.end_s <= self.start_s:
-            problems.append(f"{where}.start_s, end_s: ({self.start_s}, {self.end_s}) must satisfy 0 <= start_s < end_s (s)")
+        if not (_number(self.start_s) and _number(self.end_s)) or self.start_s < 0 or self.end_s < self.start_s:
+            problems.append(f"{where}.start_s, end_s: ({self.start_s}, {self.end_s}) must satisfy "
+                            "0 <= start_s <= end_s (s; equal: a step)")
         return problems
 
     def scale(self, t: float) -> float:
-        if t <= self.start_s:
+        if t < self.start_s:
             return 1.0
         if t >= self.end_s:
             return self.final_scale

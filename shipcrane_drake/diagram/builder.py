@@ -27,7 +27,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, Demultiplexer, MatrixGain, Multiplexer
 
 from shipcrane_drake.checks.config_checks import validate_config
-from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.config.diagram_config import DiagramConfig, effective_config
 from shipcrane_drake.diagram.fault_wiring import FaultWiring
 from shipcrane_drake.diagram.handles import DiagramHandles
 from shipcrane_drake.diagram.logged_signals import BASE_MOTION, JOYSTICK, LOGGED_SIGNALS, add_loggers
@@ -39,12 +39,7 @@ from shipcrane_drake.gains.joint_gains import JointGains, table_gains
 from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.friction import apparent_inertia
 from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload
-from shipcrane_drake.model.parameters import (
-    NUM_JOINTS,
-    controller_parameters,
-    friction_parameters,
-    manipulator_parameters,
-)
+from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 from shipcrane_drake.model.ship_deck import add_ship_deck
 from shipcrane_drake.systems.contact_mode import ContactModeSchedule, FittedFrictionFeedforward
 from shipcrane_drake.systems.friedland_park import FriedlandParkEstimator
@@ -95,13 +90,17 @@ def build_diagram(
         (diagram, handles). Call ``handles.initialize(diagram, context)`` on a
         new context before simulating.
 
+    ``config.plant_assumptions`` are resolved first (``effective_config``);
+    the handles keep the resolved configuration.
+
     Raises:
         ConfigError: listing every problem of the configuration.
     """
+    config = effective_config(config)
     validate_config(config)
     params = manipulator_parameters()
     ctrl = controller_parameters()
-    fric = friction_parameters()
+    fric = config.friction_parameters()
     h_ctrl = config.controller_period_s
     payload = config.payload_choice()
     payload_spec = resolve_payload(payload)
@@ -194,6 +193,7 @@ def build_diagram(
             sigma_set=config.friction_table,
             stiffness_number=config.bristle_stiffness_number,
             damping_ratio=config.bristle_damping_ratio,
+            parameters=fric,
             drift=faults.friction_drift(),
         ),
         "JointFrictionPlant",
@@ -268,7 +268,7 @@ def build_diagram(
             builder.Connect(v_split.get_output_port(1), fitted.GetInputPort("v_measured"))
             builder.Connect(desired_split.get_output_port(1), fitted.GetInputPort("tau_motor"))
             builder.Connect(fitted.get_output_port(), estimator.GetInputPort("friction_feedforward"))
-    attach_runaway_monitor(builder, config, arm, controller_model)
+    attach_runaway_monitor(builder, config, arm, controller_model, fric)
 
     if visualization is not None:
         visualization.add_to_builder(builder, plant, scene_graph, arm, controller_model,

@@ -91,11 +91,11 @@ class FaultWiring:
         return fallback.get_output_port(0)
 
     def gravity_model(self, controller_model):
-        """The gravity compensator's model: ``controller_model``, or it with the payload mass wrong."""
+        """The gravity compensator's model: ``controller_model``, or it with the payload's mass or COM wrong."""
         fault = self._group("payload_model")
-        if fault is None or fault.mass_error == 0.0:
+        if fault is None or not fault.changes_model():
             return controller_model
-        return GravityModelWithMassError(controller_model, fault.mass_error)
+        return GravityModelWithMassError(controller_model, fault.mass_error, fault.com_offset_m)
 
     def friction_drift(self):
         """The JointFrictionPlant's drift (a FrictionDrift or None)."""
@@ -116,17 +116,20 @@ class FaultWiring:
 
 
 class GravityModelWithMassError:
-    """A ControllerModel's G'(q) (Eq. 3.2) with the payload's mass times (1 + mass_error).
+    """A ControllerModel's G'(q) (Eq. 3.2) with the payload's mass x (1 + mass_error) at COM + com_offset_m.
 
     G'(q) = sum_b m_b J_b^T; the payload's term m_p J_p^T (J_p: Jacobian of
-    its COM) is added ``mass_error`` times more. Without a payload: unchanged.
-    The payload's inertia does not enter G'. (A separate plant with the
-    scaled payload would be refused above 3000 lb, yet a belief may exceed it.)
+    its COM) is added ``mass_error`` times more. With a COM offset d (link-6
+    frame) the payload's term is replaced: G' - m_p J_p(c)^T + (1 + e) m_p
+    J_p(c + d)^T. Without a payload: unchanged. The payload's inertia does
+    not enter G'. (A separate plant with the changed payload would be refused
+    above 3000 lb, yet a belief may exceed it.)
     """
 
-    def __init__(self, model, mass_error: float):
+    def __init__(self, model, mass_error: float, com_offset_m=()):
         self.model = model
         self.mass_error = float(mass_error)
+        self.com_offset_m = np.zeros(3) if len(com_offset_m) == 0 else np.asarray(com_offset_m, dtype=float)
         plant = model.plant
         self._plant = plant
         self._context = plant.CreateDefaultContext()
@@ -140,14 +143,21 @@ class GravityModelWithMassError:
                 self._payload = (body.body_frame(), body.default_com(), body.default_mass())
         self.total_mass_kg = model.total_mass_kg + (0.0 if self._payload is None else mass_error * self._payload[2])
 
+    def _com_jacobian(self, q, frame, point):
+        return self._plant.CalcJacobianTranslationalVelocity(self._context, self._kv, frame, point, self._world,
+                                                             self._world)
+
     def gravity_matrix(self, q):
         G = self.model.gravity_matrix(q)
         if self._payload is None:
             return G
         frame, com, mass = self._payload
         self._plant.SetPositions(self._context, q)
-        J = self._plant.CalcJacobianTranslationalVelocity(self._context, self._kv, frame, com, self._world, self._world)
-        return G + (self.mass_error * mass) * J.T
+        J = self._com_jacobian(q, frame, com)
+        if not np.any(self.com_offset_m):
+            return G + (self.mass_error * mass) * J.T
+        J_believed = self._com_jacobian(q, frame, np.asarray(com, dtype=float) + self.com_offset_m)
+        return G - mass * J.T + ((1.0 + self.mass_error) * mass) * J_believed.T
 
 
 def wind_application(plant, arm):

@@ -1,13 +1,21 @@
 """attach_runaway_monitor: the RunawayMonitor wired into build_diagram's diagram."""
 
-from shipcrane_drake.model.parameters import manipulator_parameters
+import numpy as np
+
+from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
 from shipcrane_drake.systems.runaway_monitor import RunawayMonitor
 
 MONITOR_NAME = "RunawayMonitor"
 
 
-def attach_runaway_monitor(builder, config, arm, controller_model):
+def attach_runaway_monitor(builder, config, arm, controller_model, friction=None):
     """Adds a RunawayMonitor to ``builder`` when ``config.runaway.enabled``; returns it or None.
+
+    ``friction``: the run's ``FrictionParameters`` (default
+    ``friction_parameters()``). With another transmission than friction.yaml's
+    (``plant_assumptions``), the default motor torque limits of joints 1-3
+    keep their joint-side meaning (twice the holding torque): they are scaled
+    by N_yaml / N (Eq. 3.11). Limits given in ``runaway`` are used as given.
 
     Reads the systems it watches from ``builder`` by name: ``plant`` (the
     arm's state), ``ResolvedRateIK`` (q_desired, x_reference),
@@ -21,8 +29,13 @@ def attach_runaway_monitor(builder, config, arm, controller_model):
     params = manipulator_parameters()
     schedule = (builder.GetSubsystemByName("ContactModeSchedule")
                 if builder.HasSubsystemNamed("ContactModeSchedule") else None)
+    resolved = limits.resolved()
+    if friction is not None and not limits.motor_torque_limits:
+        scale = friction_parameters().transmission.joint_ratio() / friction.transmission.joint_ratio()
+        if np.any(scale != 1.0):
+            resolved.motor_torque[:3] = resolved.motor_torque[:3] * scale
     monitor = builder.AddNamedSystem(MONITOR_NAME, RunawayMonitor(
-        limits.resolved(),
+        resolved,
         lower=params.joint_lower_limits(),
         upper=params.joint_upper_limits(),
         prismatic=params.is_prismatic(),

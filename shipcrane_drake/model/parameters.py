@@ -13,6 +13,7 @@ Use :func:`manipulator_parameters`, :func:`controller_parameters`,
 """
 
 
+import copy
 import dataclasses
 import functools
 import math
@@ -427,6 +428,50 @@ def controller_parameters() -> ControllerParameters:
 def friction_parameters() -> FrictionParameters:
     """Appendix C (Tables C.1-C.2) and the assumed transmissions."""
     return _load(FrictionParameters, "friction.yaml")
+
+
+def table_c2_toward_printed(reading, printed, s: float) -> list:
+    """Table C.2 values between our reading (s = 0) and the printed ones (s = 1), in log space.
+
+    reading^(1 - s) printed^s = reading (printed / reading)^s: the two differ
+    by decades, so s = 0.5 is their geometric mean; both ends are exact.
+    """
+    return [float(r) ** (1.0 - s) * float(p) ** s for r, p in zip(reading, printed)]
+
+
+def friction_parameters_with(
+    gear_ratio_r: Optional[float] = None,
+    screw_lead_m: Optional[float] = None,
+    lever_arm_m: Optional[float] = None,
+    sigma3_toward_printed: Optional[float] = None,
+    sigma4_toward_printed: Optional[float] = None,
+) -> FrictionParameters:
+    """``friction_parameters()`` with the assumptions the thesis leaves open replaced.
+
+    ``gear_ratio_r``, ``screw_lead_m`` (joints 1-3) and ``lever_arm_m``
+    (joints 1-2): the transmission of Eq. 3.11, one value for every joint.
+    ``sigma3_toward_printed``, ``sigma4_toward_printed`` in [0, 1]: Table
+    C.2's ``reading`` set moved toward the printed values
+    (:func:`table_c2_toward_printed`). None keeps friction.yaml's value; with
+    every argument None this is ``friction_parameters()`` itself.
+    """
+    if all(v is None for v in (gear_ratio_r, screw_lead_m, lever_arm_m, sigma3_toward_printed,
+                               sigma4_toward_printed)):
+        return friction_parameters()
+    out = copy.deepcopy(friction_parameters())
+    transmission = out.transmission
+    for name, value in (("gear_ratio_r", gear_ratio_r), ("screw_lead_m", screw_lead_m),
+                        ("lever_arm_m", lever_arm_m)):
+        if value is not None:
+            setattr(transmission, name, [float(value)] * len(getattr(transmission, name)))
+            transmission.source += f"; {name} = {value:g} (plant_assumptions)"
+    table = out.torque_dependent
+    for name, s in (("sigma3", sigma3_toward_printed), ("sigma4", sigma4_toward_printed)):
+        if s is not None:
+            setattr(table.reading, name,
+                    table_c2_toward_printed(getattr(table.reading, name), getattr(table.as_printed, name), float(s)))
+            table.source += f"; reading's {name} {s:g} of the way to the print (log scale, plant_assumptions)"
+    return out
 
 
 @functools.lru_cache(maxsize=None)

@@ -111,9 +111,9 @@ def scenario_problems(scenario) -> list[str]:
         if config is not None:
             validate_config(config)
     except ConfigError as error:
-        # a top-level faults: section is named as the user wrote it
-        top_faults = scenario.faults is not None
-        out += [p if top_faults and p.startswith("faults.") else f"diagram.{p}" for p in error.problems]
+        # a top-level faults: or plant_assumptions: section is named as the user wrote it
+        top = tuple(f"{name}." for name in ("faults", "plant_assumptions") if getattr(scenario, name) is not None)
+        out += [p if top and p.startswith(top) else f"diagram.{p}" for p in error.problems]
     return out
 
 

@@ -72,20 +72,33 @@ def square_wave_commands(sw) -> list[CommandSegment]:
     return commands
 
 
-def repeatability_commands(rp) -> list[CommandSegment]:
-    """Seeded random out-and-back moves (Sec. 4.3.4)."""
+def repeatability_commands(rp, profile=None, ramp_fraction=None) -> list[CommandSegment]:
+    """Seeded random out-and-back moves (Sec. 4.3.4).
+
+    ``profile``, ``ramp_fraction``: the moves' velocity profile (None: the
+    CommandSegment defaults, a trapezoid with ramps of 0.25); each move's
+    duration gives ``rp.peak_speed_m_s`` with it.
+    """
+    shape = {}
+    if profile is not None:
+        shape["profile"] = profile
+    if ramp_fraction is not None:
+        shape["ramp_fraction"] = float(ramp_fraction)
+    form = CommandSegment(**shape)  # the profile's fields, defaults filled in
     rng = np.random.default_rng(rp.seed)
     commands = []
     for k in range(rp.count):
         direction = rng.standard_normal(3)
         direction /= np.linalg.norm(direction)
         distance = rp.mean_departure_m * rng.uniform(0.5, 1.5)
-        duration = duration_for_peak_speed(distance, rp.peak_speed_m_s)
-        assert math.isclose(peak_speed(distance, duration), rp.peak_speed_m_s)
+        duration = duration_for_peak_speed(distance, rp.peak_speed_m_s, form.profile, form.ramp_fraction)
+        assert math.isclose(peak_speed(distance, duration, form.profile, form.ramp_fraction), rp.peak_speed_m_s)
         out = (distance * direction).tolist()
         back = (-distance * direction).tolist()
-        commands.append(CommandSegment(name=f"out-{k + 1}", mode="cartesian", duration_s=duration, translation_m=out))
+        commands.append(CommandSegment(name=f"out-{k + 1}", mode="cartesian", duration_s=duration, translation_m=out,
+                                       **shape))
         commands.append(
-            CommandSegment(name=f"back-{k + 1}", mode="cartesian", duration_s=duration, settle_s=rp.settle_s, translation_m=back)
+            CommandSegment(name=f"back-{k + 1}", mode="cartesian", duration_s=duration, settle_s=rp.settle_s,
+                           translation_m=back, **shape)
         )
     return commands

@@ -36,8 +36,9 @@ from pydrake.common.yaml import yaml_load_typed
 
 from shipcrane_drake.checks.replay import replay_commands
 from shipcrane_drake.config.commands import CommandSegment
-from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.config.diagram_config import DiagramConfig, effective_config
 from shipcrane_drake.config.faults import FaultConfig
+from shipcrane_drake.config.plant_assumptions import PlantAssumptions
 from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters, thesis_results
 from shipcrane_drake.model.ship_frames import ShipMotionSpec, thesis_ship_motion
@@ -198,6 +199,9 @@ class Scenario:
             scenario, e.g. the light-payload task for the ship-motion study.
         faults: sensor and model faults of every variant (faults.py); it
             replaces ``diagram.faults``.
+        plant_assumptions: the assumptions the thesis leaves open, for every
+            variant (config/plant_assumptions.py); it replaces
+            ``diagram.plant_assumptions``.
     """
 
     name: str = ""
@@ -219,6 +223,7 @@ class Scenario:
     resolution_axis: List[float] = field(default_factory=lambda: [0.0, 1.0, 0.0])
     commands_from: str = ""
     faults: Optional[FaultConfig] = None
+    plant_assumptions: Optional[PlantAssumptions] = None
 
     # ---- targets -------------------------------------------------------
     def target_table(self) -> dict:
@@ -244,16 +249,27 @@ class Scenario:
         return out
 
     # ---- commands ------------------------------------------------------
-    def expanded_commands(self) -> list[CommandSegment]:
-        """The diagram's commands followed by the generated ones."""
+    def assumptions(self) -> PlantAssumptions:
+        """The plant assumptions of every variant: the top-level section, else ``diagram.plant_assumptions``."""
+        if self.plant_assumptions is not None:
+            return self.plant_assumptions
+        return self.diagram.plant_assumptions or PlantAssumptions()
+
+    def expanded_commands(self, assumptions: Optional[PlantAssumptions] = None) -> list[CommandSegment]:
+        """The diagram's commands followed by the generated ones.
+
+        The random moves get the velocity profile of ``assumptions`` (default
+        this scenario's), so their peak speed stays ``peak_speed_m_s``.
+        """
+        assumptions = assumptions or self.assumptions()
         if self.commands_from:
-            commands = load_scenario(self.commands_from).expanded_commands()
+            commands = load_scenario(self.commands_from).expanded_commands(assumptions)
         else:
             commands = list(self.diagram.commands)
         if self.square_wave is not None:
             commands += square_wave_commands(self.square_wave)
         if self.repeatability is not None:
-            commands += repeatability_commands(self.repeatability)
+            commands += repeatability_commands(self.repeatability, assumptions.profile, assumptions.ramp_fraction)
         return commands
 
     def expanded_commands_or_empty(self) -> list[CommandSegment]:
@@ -288,9 +304,11 @@ class Scenario:
         config.ship_motion = self.ship_motion_for(variant)
         if self.faults is not None:
             config.faults = copy.deepcopy(self.faults)
+        if self.plant_assumptions is not None:
+            config.plant_assumptions = copy.deepcopy(self.plant_assumptions)
         if self.start_from is not None:
-            config.start_q = start_configuration_after(self.start_from)
-        return config
+            config.start_q = start_configuration_after(self.start_from, self.assumptions().pose_a_q3_m)
+        return effective_config(config)
 
     def variant(self, name: str) -> Variant:
         for variant in self.variants:
@@ -318,19 +336,22 @@ def _first_moves(count, generated, base) -> int:
 # start_from: where another scenario's commands leave the arm
 # --------------------------------------------------------------------------
 @functools.lru_cache(maxsize=None)
-def _start_configuration_cached(scenario: str, through_segment: str) -> tuple:
+def _start_configuration_cached(scenario: str, through_segment: str, pose_a_q3_m: Optional[float] = None) -> tuple:
     other = load_scenario(scenario)
     commands = other.expanded_commands()
     names = [c.name for c in commands]
     keep = names.index(through_segment) + 1
     config = other.diagram_config(other.variants[0])
+    if pose_a_q3_m is not None:  # the replayed scenario starts from the same pose A
+        config.plant_assumptions = dataclasses.replace(config.plant_assumptions or PlantAssumptions(),
+                                                       pose_a_q3_m=pose_a_q3_m)
     q = replay_commands(config, commands[:keep])
     return tuple(q.tolist())
 
 
-def start_configuration_after(start: StartFrom) -> list[float]:
-    """start_q (deg, m for joint 3) where ``start`` says the arm is."""
-    q = np.asarray(_start_configuration_cached(start.scenario, start.through_segment))
+def start_configuration_after(start: StartFrom, pose_a_q3_m: Optional[float] = None) -> list[float]:
+    """start_q (deg, m for joint 3) where ``start`` says the arm is (pose A's q3: ``pose_a_q3_m``)."""
+    q = np.asarray(_start_configuration_cached(start.scenario, start.through_segment, pose_a_q3_m))
     prismatic = manipulator_parameters().is_prismatic()
     return np.where(prismatic, q, np.rad2deg(q)).tolist()
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from shipcrane_drake.analysis.feasibility import table_c2_variant
 from shipcrane_drake.checks.config_checks import config_warnings, validate_config
-from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.config.diagram_config import DiagramConfig, effective_config
 from shipcrane_drake.diagram.simulate import SimulationResult, simulate, tracking_errors
 from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.gains.selection import same_gains, select_gains
@@ -92,7 +92,7 @@ def run_study(
     if problems:
         raise ScenarioError(getattr(scenario, "name", "") or "scenario", problems)
     variant = variant or scenario.variants[0]
-    config = config or scenario.diagram_config(variant)
+    config = effective_config(config or scenario.diagram_config(variant))
     validate_config(config)
     warnings = list(dict.fromkeys(scenario_warnings(scenario) + [f"diagram.{w}" for w in config_warnings(config)]))
     duration = scenario.duration_s if scenario.duration_s is not None else None
@@ -140,6 +140,9 @@ def run_study(
         "orientation_error_definition": "angle of R_ref^T R (the rotation between commanded and actual end-effector orientation), degrees",
         "translational_error_definition": "distance between the end-effector and the commanded Cartesian path (integral of the operator's command), metres",
     }
+    assumed = config.plant_assumptions.given() if config.plant_assumptions is not None else {}
+    if assumed:  # only then: a run without plant_assumptions writes the metrics it always did
+        metrics["plant_assumptions"] = assumed
     targeted = [s["meets_target"] for s in segments if s["meets_target"] is not None]
     meets = all(targeted) if targeted else True
     extraction = None
@@ -196,7 +199,7 @@ def gains_record(config: DiagramConfig, payload_spec, gains) -> dict:
 def extraction_true_sigma(scenario, config) -> list:
     """sigma1..sigma4 of Eq. 3.10 (Table C.2, the config's friction table) of the studied joint."""
     j = scenario.friction_extraction.joint - 4
-    return [float(s[j]) for s in table_c2_variant(config.friction_table)]
+    return [float(s[j]) for s in table_c2_variant(config.friction_table, config.friction_parameters())]
 
 
 def extraction_arrays(scenario, result):
