@@ -103,6 +103,11 @@ def test_transmission_reaches_the_plant_the_torque_loops_and_eq_3_9():
         assert abs(friction[-1, j]) == pytest.approx(screw_friction(parameters, j), rel=1e-3)
         assert abs(nominal[-1, j]) == pytest.approx(screw_friction(friction_parameters(), j), rel=1e-3)
     assert not np.allclose(friction[-1, :3], nominal[-1, :3], rtol=0.05)
+    # The runaway checks' default motor torque limits keep their joint-side meaning.
+    _, default = build_diagram(load_scenario("light-payload").diagram_config(scenario.variants[0]), logging=False)
+    new, old = (h.systems["RunawayMonitor"].limits.motor_torque for h in (handles, default))
+    assert np.allclose(new[:3] * N, old[:3] * friction_parameters().transmission.joint_ratio())
+    assert np.array_equal(new[3:], old[3:])
 
 
 def test_table_c2_scale_is_logarithmic_between_the_reading_and_the_print():
