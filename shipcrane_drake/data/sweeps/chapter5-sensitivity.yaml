@@ -23,12 +23,14 @@ runs:
     variant: compensated
     set:
       - "ship_motion=custom"
-      - "ship_motion_spec={pitch_amplitude_deg: 2.0, pitch_period_s: 10.5, roll_amplitude_deg: 13.0, roll_period_s: 20.8, surge_amplitude_g: 0.078, surge_period_s: 20.8, sway_amplitude_g: 0.144, sway_period_s: 20.8, heave_amplitude_g: 0.354, heave_period_s: 20.8}"
   - label: heavy-fixed
     scenario: heavy-payload
     variant: compensated
 set:
-  - "faults={seed: 21, load_cells: {bias_n: [0.0, 0.0, 0.0]}, base_sensors: {tilt_bias_deg: [0.0, 0.0], acceleration_bias_m_s2: [0.0, 0.0, 0.0]}, payload_model: {com_offset_m: [0.0, 0.0, 0.0]}, friction_drift: {final_scale: 1.0, start_s: 0.0, end_s: 0.001}}"
+  # Tables 4.6-4.7 as a custom deck motion, so that its amplitudes and phases can be drawn
+  # (used by the light-deck run, whose ship_motion is custom; the heavy run's base is fixed)
+  - "ship_motion_spec={pitch_amplitude_deg: 2.0, pitch_period_s: 10.5, roll_amplitude_deg: 13.0, roll_period_s: 20.8, surge_amplitude_g: 0.078, surge_period_s: 20.8, sway_amplitude_g: 0.144, sway_period_s: 20.8, heave_amplitude_g: 0.354, heave_period_s: 20.8}"
+  - "faults={seed: 21, load_cells: {bias_n: [0.0, 0.0, 0.0]}, base_sensors: {tilt_bias_deg: [0.0, 0.0], acceleration_bias_m_s2: [0.0, 0.0, 0.0]}, payload_model: {com_offset_m: [0.0, 0.0, 0.0]}, friction_drift: {final_scale: 1.0, start_s: 0.0, end_s: 0.0}}"
 parameters:
   # sensor errors (data/faults.yaml magnitudes)
   - {name: encoder_noise_deg, path: faults.encoder.noise_deg, low: 0.0, high: 0.010986328125, unit: deg}
