@@ -295,3 +295,28 @@ def test_resume_refuses_a_folder_of_another_spec_and_a_new_sweep_refuses_a_used_
     assert "holds a sweep of another spec" in capsys.readouterr().err
     assert main(["sweep", str(other), "--out", str(out)]) == 2
     assert "pass --resume to finish that sweep, --overwrite to start again" in capsys.readouterr().err
+
+
+def test_the_report_reads_a_committed_sweep_and_overwrite_removes_its_analysis(local_sweep, tmp_path, monkeypatch):
+    import shutil
+
+    from shipcrane_drake.report import committed_sweeps
+    from shipcrane_drake.report.document import Document
+    from shipcrane_drake.report.outputs import remove_report_outputs
+
+    _, out, _ = local_sweep
+    committed = tmp_path / "committed" / "chapter5-sensitivity"
+    committed.mkdir(parents=True)
+    for name in ("sweep.json", "results.csv"):
+        shutil.copyfile(out / name, committed / name)
+    monkeypatch.setattr(committed_sweeps, "COMMITTED_DIR", tmp_path / "committed")
+    report = tmp_path / "report"
+    doc = Document()
+    summary = committed_sweeps.write_committed_sweep_section(doc, report)
+    text = doc.markdown()
+    assert "[chapter5-sensitivity/sweep.md](chapter5-sensitivity/sweep.md)" in text
+    assert "P(target holds)" in text and "`meets_targets`" in text
+    assert summary["runs"] == 4 and (report / "chapter5-sensitivity" / "sweep.md").is_file()
+    (report / "chapter5-sensitivity" / "mine.txt").write_text("keep")
+    remove_report_outputs(report, [])
+    assert [p.relative_to(report).as_posix() for p in report.rglob("*") if p.is_file()] == ["chapter5-sensitivity/mine.txt"]

@@ -49,6 +49,11 @@ RUN_OUTPUTS = (METRICS_FILE, TIMESERIES_FILE, RUN_LOG, REPLAY_FILE) + RUN_FIGURE
 # (viz/plots/comparison_figures.py), in OUT/<scenario>/.
 REPORT_FILES = ("report.md", "report.html", "summary.json")
 COMPARISON_FIGURES = ("comparison_*.png",)
+# The committed sweep results a report analyses (report/committed_sweeps.py):
+# OUT/<sweep>/ with the copied manifest and table, sweep.md and figures/*.png.
+REPORT_SWEEPS = ("chapter5-sensitivity",)
+SWEEP_FILES = ("sweep.json", "results.csv", "sweep.md")
+SWEEP_FIGURES = ("*.png",)
 
 # The fault study's own files (report/fault_study.py) and its scenario files,
 # OUT/scenarios/<fault>--<study>.yaml.
@@ -114,9 +119,17 @@ def remove_report_outputs(out_dir: Path, scenarios: Iterable[str]) -> list[Path]
     """A report's outputs in ``out_dir``: :data:`REPORT_FILES`, and for each
     ``scenarios`` name (the bundled ones) the comparison figures of
     ``OUT/<scenario>/`` and the run outputs of its per-run folders
-    ``OUT/<scenario>/<variant>/``: ``shipcrane report --overwrite``."""
+    ``OUT/<scenario>/<variant>/``, and the committed sweeps' analyses
+    ``OUT/<sweep>/`` (:data:`REPORT_SWEEPS`): ``shipcrane report --overwrite``."""
     out_dir = Path(out_dir)
-    return remove_files(out_dir, REPORT_FILES) + _remove_run_folders(out_dir, scenarios, COMPARISON_FIGURES)
+    removed = remove_files(out_dir, REPORT_FILES) + _remove_run_folders(out_dir, scenarios, COMPARISON_FIGURES)
+    for sweep in REPORT_SWEEPS:
+        folder = out_dir / sweep
+        if folder.is_dir() and not folder.is_symlink():
+            removed += remove_files(folder / "figures", SWEEP_FIGURES) + remove_files(folder, SWEEP_FILES)
+            _remove_if_empty(folder / "figures")
+            _remove_if_empty(folder)
+    return removed
 
 
 def remove_fault_outputs(out_dir: Path, faults: Iterable[str], studies: Iterable[str]) -> list[Path]:
