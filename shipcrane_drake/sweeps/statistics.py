@@ -523,7 +523,7 @@ def read_results(directory: Path) -> tuple[pd.DataFrame, str]:
     if missing:
         raise UserInputError(f"{directory / name}: not a sweep results table (no column {', '.join(missing)})")
     table = table.copy()
-    table["error"] = table["error"].fillna("").astype(str) if "error" in table.columns else ""
+    table["error"] = table["error"].astype(object).fillna("").astype(str) if "error" in table.columns else ""
     table["status"] = table["status"].astype(str)
     return table.sort_values(["run", "sample"], kind="stable").reset_index(drop=True), name
 
