@@ -254,9 +254,10 @@ def test_a_worker_killed_in_the_middle_of_a_point_loses_nothing(tmp_path):
     process = subprocess.Popen(SHIPCRANE + ["sweep", str(spec), "--out", str(out), "--workers", "2"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _wait_for_records(out, 1, process)
+    time.sleep(1.0)  # the worker that finished the first point has its next one by now (a point takes seconds)
     workers = _children(process.pid)
     assert workers, "no worker process found"
-    os.kill(workers[0], signal.SIGKILL)  # it is in the middle of a point: both workers are always busy
+    os.kill(workers[0], signal.SIGKILL)  # it is in the middle of a point: both workers are busy
     stdout, stderr = process.communicate(timeout=600)
     assert process.returncode == 0, stderr
     records = finished_points(out)

@@ -49,7 +49,7 @@ def check_scheduler_address(address: str, option: str = "--scheduler") -> str:
     return address
 
 
-def _quiet_dask_logs(level: int = logging.ERROR) -> None:
+def _quiet_dask_logs(level: int = logging.CRITICAL) -> None:
     """Dask's INFO/WARNING chatter (worker restarts, closed comms at shutdown) is not the user's business."""
     for name in ("distributed", "distributed.nanny", "distributed.scheduler", "distributed.worker",
                  "distributed.core", "distributed.comm", "distributed.client", "tornado"):
@@ -95,8 +95,12 @@ def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None) 
                           "distributed.scheduler.worker-saturation": 1.0,
                           # a worker's memory is pydrake's to manage; recycling (runner.py) bounds it
                           "distributed.worker.memory.terminate": False}):
+        # No dashboard (it needs bokeh); the scheduler's small HTTP server on a free port, not 8787,
+        # which another cluster (another shipcrane) may hold. Dask's own log lines stay quiet: every
+        # task's outcome, a dead worker's included, is reported by the engine.
         cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.ERROR, memory_limit=0)
+                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                               silence_logs=logging.CRITICAL, memory_limit=0)
         client = Client(cluster)
         try:
             client.register_plugin(IgnoreInterrupts(), name="shipcrane-ignore-interrupts")
@@ -128,6 +132,8 @@ def check_worker_versions(client, scheduler: str) -> None:
                              f"this is {__version__}")
 
 
-def worker_threads(client) -> int:
-    """Task slots of the cluster now (workers x threads)."""
-    return max(1, sum(client.nthreads().values()))
+def running_workers(client) -> dict:
+    """address -> threads of the cluster's running workers now (not one starting, closing or recycled)."""
+    workers = client.scheduler_info(n_workers=-1).get("workers", {})
+    return {address: int(w.get("nthreads", 1)) for address, w in workers.items()
+            if w.get("status", "running") == "running"}

@@ -32,11 +32,13 @@ import traceback
 import uuid
 from typing import Any, Callable, Optional
 
-from shipcrane_drake.engine.cluster import ALLOWED_FAILURES, worker_threads
+from shipcrane_drake.engine.cluster import ALLOWED_FAILURES, running_workers
 
 EVENT_TOPIC = "shipcrane-engine"
 PROGRESS_INTERVAL_S = 0.5  # wall time between a task's progress events
 POLL_S = 0.25  # wall time between looks at the tasks in flight
+NO_WORKER_S = 300.0  # tasks left but no running worker for this long: the cluster is gone
+RESTART_TIMEOUT_S = 60.0  # a recycled worker's new process must join within this
 
 
 @dataclasses.dataclass
@@ -151,25 +153,44 @@ def run_tasks(client, tasks: list[Task], on_outcome: Callable[[Outcome], Optiona
     ran_on: collections.Counter = collections.Counter()
     outcomes: list[Outcome] = []
 
-    def top_up() -> None:
-        slots = worker_threads(client)
-        while pending and len(in_flight) < slots:
-            task = pending.popleft()
-            future = client.submit(_execute, token, task.id, task.function, task.arguments,
-                                   key=f"shipcrane-{token}-{task.id}", pure=False)
-            in_flight[future] = task
+    placed: dict = {}  # future -> the worker it was given to
 
+    def top_up() -> None:
+        # Each task goes to a worker that has a free thread now (a loose restriction: should that
+        # worker die, the task may run on another). Left to itself, the scheduler would queue it and
+        # hand it to whichever worker frees first, possibly one about to be recycled.
+        given = collections.Counter(placed.values())
+        for worker, threads in running_workers(client).items():
+            for _ in range(threads - given[worker]):
+                if not pending:
+                    return
+                task = pending.popleft()
+                future = client.submit(_execute, token, task.id, task.function, task.arguments,
+                                       key=f"shipcrane-{token}-{task.id}", pure=False,
+                                       workers=[worker], allow_other_workers=True)
+                in_flight[future] = task
+                placed[future] = worker
+
+    idle_since = time.monotonic()
     try:
         top_up()
-        while in_flight:
+        while in_flight or pending:
             done = [future for future in in_flight if future.done()]
             if not done:
                 time.sleep(POLL_S)
+                if pending:  # a worker may have joined (or come back from recycling)
+                    top_up()
+                if in_flight:
+                    idle_since = time.monotonic()
+                elif time.monotonic() - idle_since > NO_WORKER_S:
+                    raise RuntimeError(f"no worker took a task for {NO_WORKER_S:.0f} s: the cluster has no "
+                                       f"running worker ({len(pending)} tasks not run)")
                 if progress is not None:
                     progress.refresh()
                 continue
             for future in done:
                 task = in_flight.pop(future)
+                placed.pop(future, None)
                 outcome = _outcome(task, future, starts[task.id], workers_of.get(task.id, ""), KilledWorker)
                 # The result lives on its worker while a future holds it: were it still held when
                 # that worker is recycled, the scheduler would run the task again to restore it.
@@ -212,10 +233,15 @@ def _outcome(task: Task, future, starts: int, worker: str, killed_worker) -> Out
 
 
 def _restart(client, worker: str) -> None:
-    """A fresh process for ``worker`` (its nanny restarts it); a worker already gone is left alone."""
+    """A fresh process for ``worker`` (its nanny restarts it); a worker already gone is left alone.
+
+    Called only when the worker is idle (the runner gives each task to a
+    worker with a free thread, and gives none before this returns, once the
+    new process has joined), so no task is lost to it.
+    """
     if worker not in client.nthreads():
         return
     try:
-        client.restart_workers([worker], raise_for_error=False)
+        client.restart_workers([worker], timeout=RESTART_TIMEOUT_S, raise_for_error=False)
     except Exception:  # noqa: BLE001 - recycling is a memory bound, not a result
         pass
