@@ -27,6 +27,10 @@ from shipcrane_drake.config.commands import CommandSegment
 
 
 GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
+# "thesis": Eq. 2.11 PID + Eq. 3.4 quasi-static feed-forward (+ Sec. 3.5-3.6
+# friction compensation); "model_based": the same plus the commanded motion's
+# dynamics fed forward (systems/model_based_feedforward.py; docs/model.md).
+CONTROLLER_CHOICES = ("thesis", "model_based")
 
 
 @dataclasses.dataclass
@@ -119,6 +123,14 @@ class DiagramConfig:
         allow_joint_limit_stops: run commands whose path leaves Table A.1's
             joint ranges (the IK stops the joint at its limit and the rest of
             that segment is lost); False (default): such a path is an error.
+        controller: "thesis" (default: the thesis's design) or "model_based"
+            (adds M(q_d) q-ddot_d + C(q_d, q-dot_d) q-dot_d, the deck's rotation
+            terms from base rate gyros and, with ``velocity_feedforward``,
+            (KD2 - KD1) F(s) q_d to Eq. 3.4's term; beyond the thesis, Sec. 1.3).
+        velocity_feedforward: with ``controller: model_based``, also feed
+            (KD2 - KD1) times the Eq. 2.10-filtered desired velocity forward
+            (cancels Eq. 2.11's derivative terms at perfect tracking); off:
+            the rigid-body feed-forward alone. Ignored by "thesis".
         runaway: the checks that stop a diverging run (runaway.py).
         faults: sensor and model faults (faults.py); None = none.
     """
@@ -145,6 +157,8 @@ class DiagramConfig:
     singularity_condition_limit: float = 100.0
     ik_path_correction_gain: float = 10.0
     allow_joint_limit_stops: bool = False
+    controller: str = "thesis"
+    velocity_feedforward: bool = True
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
     faults: Optional[FaultConfig] = None
 
@@ -192,6 +206,8 @@ class DiagramConfig:
                 if self.custom_payload is not None and text.startswith("payload"):
                     text = "custom_payload" + text[len("payload"):]
                 problems.append(text)
+        if self.controller not in CONTROLLER_CHOICES:
+            problems.append(f"controller: {self.controller!r} is not one of {list(CONTROLLER_CHOICES)}")
         if self.gains not in GAIN_CHOICES:
             problems.append(f"gains: {self.gains!r} is not one of {list(GAIN_CHOICES)}")
         if self.gains == "custom":

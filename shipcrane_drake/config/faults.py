@@ -11,7 +11,9 @@ and the controllers, so the default diagram is unchanged. Random faults draw fro
 * ``load_cells``: the screw load cells of joints 1-3 (Sec. 3.5.1): noise,
   bias, dropout; a lost cell is replaced (``fallback``) by the friction model
   of Table C.1 (the Sec. 3.7 fall-back, see ``LoadCellFallback``).
-* ``base_sensors``: inclinometers and accelerometer (Sec. 3.3): noise, bias.
+* ``base_sensors``: inclinometers and accelerometer (Sec. 3.3): noise, bias;
+  and the rate gyros the model-based feed-forward reads (``gyro_*``; they
+  act only with ``controller: model_based``).
 * ``payload_model``: the controller's gravity model (Eq. 3.2-3.4) has the
   payload mass wrong by a fraction; the plant keeps the true payload.
 * ``wind``: a drag force of a gusty wind on the payload (Sec. 1.2.3).
@@ -40,6 +42,7 @@ FAULT_SIGNALS = {
     "load_cell_used": ("N", "load-cell signal the torque loops use (after the fall-back)"),
     "base_tilt_measured": ("rad", "inclinometer reading with its faults [pitch, roll]"),
     "base_acceleration_measured": ("m/s^2", "accelerometer reading with its faults"),
+    "base_angular_velocity_measured": ("rad/s", "rate-gyro reading with its faults (model-based feed-forward)"),
     "wind_force": ("N", "wind force on the payload, world coordinates"),
 }
 
@@ -129,12 +132,20 @@ class BaseSensorFault:
         tilt_bias_deg: [pitch, roll] offsets; empty: none.
         acceleration_noise_m_s2: rms per sample, each axis.
         acceleration_bias_m_s2: 3 offsets (base coordinates); empty: none.
+        gyro_noise_deg_s: rms per sample of each rate gyro (base angular
+            velocity, read by the model-based feed-forward only), deg/s.
+        gyro_bias_deg_s: 3 gyro offsets (base coordinates), deg/s; empty: none.
     """
 
     tilt_noise_deg: float = 0.0
     tilt_bias_deg: List[float] = field(default_factory=list)
     acceleration_noise_m_s2: float = 0.0
     acceleration_bias_m_s2: List[float] = field(default_factory=list)
+    gyro_noise_deg_s: float = 0.0
+    gyro_bias_deg_s: List[float] = field(default_factory=list)
+
+    def has_gyro_fault(self) -> bool:
+        return self.gyro_noise_deg_s > 0 or any(v != 0 for v in self.gyro_bias_deg_s)
 
     def validate(self, where) -> list[str]:
         problems = []
@@ -142,6 +153,8 @@ class BaseSensorFault:
         _nonnegative(problems, where, "acceleration_noise_m_s2", self.acceleration_noise_m_s2, "m/s^2")
         _vector(problems, where, "tilt_bias_deg", self.tilt_bias_deg, 2, "deg")
         _vector(problems, where, "acceleration_bias_m_s2", self.acceleration_bias_m_s2, 3, "m/s^2")
+        _nonnegative(problems, where, "gyro_noise_deg_s", self.gyro_noise_deg_s, "deg/s")
+        _vector(problems, where, "gyro_bias_deg_s", self.gyro_bias_deg_s, 3, "deg/s")
         return problems
 
 

@@ -13,6 +13,10 @@ and its ``SceneGraph``, on a fixed base or on a PD-driven ship deck) and one
                             -> MultibodyPlant actuation
     base_motion: the ShipMotionDriver (deck motion, base sensors) or a FixedBase
 
+With ``controller: model_based`` a ModelBasedFeedforward (q_d, q-dot_d from
+the IK, the base's rate gyros) adds its tau_ff to the sum, where Eq. 3.4's
+term enters, and the Friedland-Park estimators read tau_pid + tau_ff.
+
 Each system is added under a name (its class's, or its role's where the class
 varies: ``joystick``, ``base_motion``); the logged signals
 (``logged_signals.py``), the runaway guard and ``DiagramHandles.systems`` find
@@ -52,6 +56,7 @@ from shipcrane_drake.systems.gravity_ship_compensator import GravityShipCompensa
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
 from shipcrane_drake.systems.joint_pid import JointPidController
 from shipcrane_drake.systems.joystick import JoystickRateSource
+from shipcrane_drake.systems.model_based_feedforward import ModelBasedFeedforward
 from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK
 from shipcrane_drake.systems.ship_motion_driver import FixedBase
 from shipcrane_drake.systems.torque_controller import TorqueController
@@ -221,19 +226,44 @@ def build_diagram(
     builder.Connect(tilt_read, gravity.GetInputPort("base_tilt"))
     builder.Connect(accel_read, gravity.GetInputPort("base_acceleration"))
 
-    # Friedland-Park on joints 4-6: v and tau_pid of those joints.
+    # Model-based feed-forward (not the thesis's): the desired motion's dynamics.
+    feedforward = None
+    if config.controller == "model_based":
+        feedforward = _named(
+            builder,
+            ModelBasedFeedforward(
+                controller_model.payload, h_ctrl,
+                velocity_gains=gains.kd2 - gains.kd1 if config.velocity_feedforward else None),
+            "ModelBasedFeedforward",
+        )
+        builder.Connect(ik.GetOutputPort("q_desired"), feedforward.GetInputPort("q_desired"))
+        builder.Connect(ik.GetOutputPort("v_desired"), feedforward.GetInputPort("v_desired"))
+        builder.Connect(pid.GetOutputPort("v_desired_filtered"), feedforward.GetInputPort("v_desired_filtered"))
+        builder.Connect(faults.gyros(base.GetOutputPort("base_angular_velocity")),
+                        feedforward.GetInputPort("base_angular_velocity"))
+
+    # Friedland-Park on joints 4-6: v and the torque that accelerates those
+    # joints besides friction (Eq. 3.16): tau_pid, plus tau_ff when fed forward.
     v_split = _named(builder, Demultiplexer([3, 3]), "split_v")
     builder.Connect(v_measured, v_split.get_input_port(0))
     builder.Connect(v_split.get_output_port(1), estimator.GetInputPort("v_measured"))
     pid_split = _named(builder, Demultiplexer([3, 3]), "split_tau_pid")
-    builder.Connect(pid.GetOutputPort("tau_pid"), pid_split.get_input_port(0))
+    if feedforward is None:
+        builder.Connect(pid.GetOutputPort("tau_pid"), pid_split.get_input_port(0))
+    else:
+        applied = _named(builder, Adder(2, NUM_JOINTS), "tau_pid_plus_feedforward")
+        builder.Connect(pid.GetOutputPort("tau_pid"), applied.get_input_port(0))
+        builder.Connect(feedforward.GetOutputPort("tau_feedforward"), applied.get_input_port(1))
+        builder.Connect(applied.get_output_port(), pid_split.get_input_port(0))
     builder.Connect(pid_split.get_output_port(1), estimator.GetInputPort("tau_pid"))
 
-    # tau_desired = tau_pid + tau_gravity (+ a-hat sgn(q-dot) on joints 4-6).
+    # tau_desired = tau_pid + tau_gravity (+ a-hat sgn(q-dot) on joints 4-6) (+ tau_ff).
     num_terms = 3 if config.friction_compensation else 2
-    tau_sum = _named(builder, Adder(num_terms, NUM_JOINTS), "tau_desired_sum")
+    tau_sum = _named(builder, Adder(num_terms + (feedforward is not None), NUM_JOINTS), "tau_desired_sum")
     builder.Connect(pid.GetOutputPort("tau_pid"), tau_sum.get_input_port(0))
     builder.Connect(gravity.GetOutputPort("tau_gravity"), tau_sum.get_input_port(1))
+    if feedforward is not None:
+        builder.Connect(feedforward.GetOutputPort("tau_feedforward"), tau_sum.get_input_port(num_terms))
     if config.friction_compensation:
         pad = np.zeros((NUM_JOINTS, 3))
         pad[3:6, :] = np.eye(3)

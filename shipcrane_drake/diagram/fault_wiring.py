@@ -15,6 +15,7 @@ from shipcrane_drake.diagram.logged_signals import log_port
 from shipcrane_drake.systems.sensor_faults import (
     BaseSensorFaultBlock,
     EncoderFaultBlock,
+    GyroFaultBlock,
     LoadCellFallback,
     LoadCellFaultBlock,
 )
@@ -71,6 +72,17 @@ class FaultWiring:
         self._log("base_tilt_measured", tilt)
         self._log("base_acceleration_measured", acceleration)
         return tilt, acceleration
+
+    def gyros(self, rate_port):
+        """The rate gyros' reading (model-based feed-forward): faulted if ``base_sensors`` has gyro faults."""
+        fault = self._group("base_sensors")
+        if fault is None or not fault.has_gyro_fault():
+            return rate_port
+        block = self._insert("GyroFault", GyroFaultBlock(fault, self.period_s, seed=(self.faults.seed, 5)),
+                             base_angular_velocity=rate_port)
+        reading = block.get_output_port(0)
+        self._log("base_angular_velocity_measured", reading)
+        return reading
 
     def load_cells(self, force_port, tau_motor_port, joint_state_port, friction_parameters):
         """The torque loops' load-cell input: faulted and, if set, the fall-back."""

@@ -17,7 +17,7 @@ not evict them.
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.multibody.tree import BallRpyJoint, JacobianWrtVariable, SpatialInertia, UnitInertia
 
 from shipcrane_drake.model.manipulator import PayloadLike, add_manipulator
 
@@ -32,6 +32,7 @@ class ControllerModel:
     """
 
     def __init__(self, payload: PayloadLike):
+        self.payload = payload
         self.plant = MultibodyPlant(0.0)
         self.arm = add_manipulator(self.plant, payload)
         self.plant.Finalize()
@@ -89,3 +90,36 @@ class ControllerModel:
     def effective_inertia(self, q) -> np.ndarray:
         """diag M(q) (Sec. 2.4.3): kg m^2, kg for joint 3."""
         return np.diag(self.plant.CalcMassMatrix(self._set(q))).copy()
+
+
+# The rotating base of :func:`rotating_base_plant`: its mass does not enter
+# the arm's joint torques (only its own three, which are not used).
+_BASE_MASS_KG = 1.0
+BASE_ROTATION_JOINT = "base_rotation"
+
+
+def rotating_base_plant(payload: PayloadLike) -> MultibodyPlant:
+    """The controller's arm + ``payload`` on a base that turns, without gravity (model-based feed-forward).
+
+    A finalized, continuous ``MultibodyPlant``: a body ``base_body`` on a
+    ``BallRpyJoint`` ``base_rotation`` to the world (positions 0-2,
+    velocities 0-2), the arm's ``base`` welded to it, the arm's six joints
+    next (positions and velocities 3-8), gravity zero. At zero base angles
+    the base joint's velocities are the base's angular velocity in base
+    coordinates and their time derivatives its angular acceleration (a
+    ``BallRpyJoint``'s generalized velocities are w_FM expressed in F, and
+    the bias acceleration is zero at zero angles), so the inverse dynamics
+    of this plant at base angles 0, base rates w and base accelerations
+    alpha gives the arm joints' M(q) q-ddot + C(q, q-dot) q-dot plus the
+    torques a turning base adds (Coriolis, centrifugal and Euler terms),
+    with no gravity: Eq. 3.4's compensator gives gravity and the base's
+    translational acceleration, which act as one uniform field.
+    """
+    plant = MultibodyPlant(0.0)
+    base = plant.AddRigidBody(
+        "base_body", SpatialInertia(_BASE_MASS_KG, np.zeros(3), UnitInertia.SolidSphere(1.0)))
+    plant.AddJoint(BallRpyJoint(BASE_ROTATION_JOINT, plant.world_frame(), base.body_frame()))
+    add_manipulator(plant, payload, base_parent_frame=base.body_frame())
+    plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
+    plant.Finalize()
+    return plant

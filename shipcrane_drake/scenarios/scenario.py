@@ -121,6 +121,7 @@ class Variant:
     plant_friction: Optional[bool] = None
     ship_motion: Optional[str] = None
     ship_compensation: Optional[bool] = None
+    controller: Optional[str] = None  # "thesis" or "model_based" (DiagramConfig.controller)
     max_segments: Optional[int] = None  # run only the first N command segments
 
 
@@ -281,7 +282,7 @@ class Scenario:
                 variant.max_segments, generated=self.repeatability is not None, base=len(self.diagram.commands)
             )
             config.commands = config.commands[:keep]
-        for name in ("friction_compensation", "plant_friction", "ship_compensation"):
+        for name in ("friction_compensation", "plant_friction", "ship_compensation", "controller"):
             value = getattr(variant, name)
             if value is not None:
                 setattr(config, name, value)

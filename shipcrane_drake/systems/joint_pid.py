@@ -71,6 +71,7 @@ class JointPidController(DiscreteJointController):
     Output ports:
         tau_pid         (n): Eq. 2.11 effort, N m (N for joint 3)
         v_filtered      (n): Eq. 2.10 filtered velocity of q_measured, rad/s (m/s)
+        v_desired_filtered (n): Eq. 2.10 filtered velocity of q_desired, rad/s (m/s)
         integral_torque (n): KI * integral(e), the Eq. 2.12-limited term, N m (N)
 
     Args:
@@ -108,6 +109,7 @@ class JointPidController(DiscreteJointController):
         self._q_measured = self.DeclareVectorInputPort("q_measured", n)
         self.DeclareStateOutputPort("tau_pid", self._output_index)
         self._declare_internal_output("v_filtered", self._vm_slice)
+        self._declare_internal_output("v_desired_filtered", self._vd_slice)
         self._declare_internal_output("integral_torque", self._integral_slice)
         self._declare_update()
 

@@ -12,6 +12,7 @@ generator, reseeded at initialization (reproducible runs).
 * ``LoadCellFallback``: for a cell flagged lost, the reading the torque loop
   would see with the friction of the Table C.1 model (Sec. 3.7 fall-back).
 * ``BaseSensorFaultBlock``: inclinometers and accelerometer + bias + noise.
+* ``GyroFaultBlock``: the base's rate gyros (model-based feed-forward) + bias + noise.
 """
 
 import math
@@ -187,3 +188,25 @@ class BaseSensorFaultBlock(_NoisyBlock):
 
     def _calc_accel(self, context, output):
         output.set_value(self._accel.Eval(context) + self.bias[2:] + self._noise(context)[2:])
+
+
+class GyroFaultBlock(_NoisyBlock):
+    """Rate-gyro faults (the model-based feed-forward's base sensors): bias + noise.
+
+    Its own block and random stream (not ``BaseSensorFaultBlock``'s), so
+    that adding gyro faults leaves the other base sensors' draws unchanged.
+
+    Input port: base_angular_velocity (3): rad/s, base coordinates.
+    Output port: base_angular_velocity (3): rad/s, as read.
+    """
+
+    def __init__(self, fault, period_s, seed):
+        super().__init__()
+        deg = math.pi / 180.0
+        self.bias = np.asarray(fault.gyro_bias_deg_s or np.zeros(3), dtype=float) * deg
+        self._declare_noise(np.full(3, fault.gyro_noise_deg_s * deg), period_s, seed)
+        self._rate = self.DeclareVectorInputPort("base_angular_velocity", 3)
+        self.DeclareVectorOutputPort("base_angular_velocity", 3, self._calc)
+
+    def _calc(self, context, output):
+        output.set_value(self._rate.Eval(context) + self.bias + self._noise(context))

@@ -15,6 +15,9 @@ commanded values):
   Sec. 3.3 calls "the translational acceleration experienced due to the ship
   motions"). NOT the specific force a real accelerometer reads (that is
   ``base_acceleration - g_B``).
+- ``base_angular_velocity`` (3): the base's angular velocity in base
+  coordinates, rad/s, what ideal rate gyros on the base read
+  (:class:`RateGyros`; not a thesis sensor: the model-based feed-forward's).
 - ``gravity_in_base`` (3): Eq. 3.4's field for the compensator,
   ``R(pitch, roll) g + a_ship`` with R = Rx(roll)^T Ry(pitch)^T built from the
   measured tilt and ``a_ship = -base_acceleration`` (d'Alembert; Eq. 4.1's
@@ -77,6 +80,8 @@ class ShipMotionDriver(Diagram):
             coordinates, m/s^2, gravity excluded.
         ``gravity_in_base`` (3): Eq. 3.4's R(pitch, roll) g + a_ship, a_ship =
             -base_acceleration, from the measured tilt and acceleration.
+        ``base_angular_velocity`` (3): rate gyros, rad/s, base coordinates
+            (:class:`RateGyros`).
     """
 
     def __init__(self, spec: ShipMotionSpec, period_s: float):
@@ -98,8 +103,10 @@ class ShipMotionDriver(Diagram):
         select_tilt[1, 4] = 1.0  # roll
         inclinometers = builder.AddNamedSystem("inclinometers", MatrixGain(select_tilt))
         accelerometers = builder.AddNamedSystem("accelerometers", BaseAccelerometers())
+        gyros = builder.AddNamedSystem("rate_gyros", RateGyros())
         state_in = builder.AddNamedSystem("deck_state", PassThrough(2 * n))
         builder.Connect(state_in.get_output_port(), inclinometers.get_input_port())
+        builder.Connect(state_in.get_output_port(), gyros.get_input_port())
         builder.Connect(state_in.get_output_port(), accelerometers.GetInputPort("deck_state"))
         builder.ExportInput(state_in.get_input_port(), "deck_state")
         builder.ExportInput(accelerometers.GetInputPort("deck_acceleration"), "deck_acceleration")
@@ -107,6 +114,7 @@ class ShipMotionDriver(Diagram):
         builder.ExportOutput(inclinometers.get_output_port(), "base_tilt")
         builder.ExportOutput(accelerometers.GetOutputPort("base_acceleration"), "base_acceleration")
         builder.ExportOutput(accelerometers.GetOutputPort("gravity_in_base"), "gravity_in_base")
+        builder.ExportOutput(gyros.get_output_port(), "base_angular_velocity")
         builder.BuildInto(self)
 
     @property
@@ -169,6 +177,37 @@ class BaseAccelerometers(LeafSystem):
 
 
 
+class RateGyros(LeafSystem):
+    """Three rate gyros on the base: its angular velocity in base coordinates.
+
+    Not a thesis sensor (Sec. 3.3 has inclinometers and accelerometers only;
+    Sec. 3.2.2 leaves the deck's rotation rate out of Eq. 3.4): the
+    model-based feed-forward's (``systems/model_based_feedforward.py``).
+    With R_WB = Ry(pitch) Rx(roll) (the deck chain of ``add_ship_deck``),
+    w_W = pitch-dot y_W + Ry(pitch) roll-dot x, so in base coordinates::
+
+        w_B = R_BW w_W = [roll-dot, cos(roll) pitch-dot, -sin(roll) pitch-dot]
+
+    The reading of ideal gyros; their faults (noise, bias) are
+    ``faults.base_sensors.gyro_*`` (``GyroFaultBlock``).
+
+    Input port: ``deck_state`` (10): the ship instance's [q; v], m and rad.
+    Output port: ``base_angular_velocity`` (3): rad/s.
+    """
+
+    def __init__(self):
+        super().__init__()
+        n = len(DECK_JOINT_NAMES)
+        self._state = self.DeclareVectorInputPort("deck_state", 2 * n)
+        self.DeclareVectorOutputPort("base_angular_velocity", 3, self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    def _calc(self, context, output) -> None:
+        x = self._state.Eval(context)
+        roll, pitch_rate, roll_rate = float(x[4]), float(x[8]), float(x[9])
+        output.SetFromVector([roll_rate, math.cos(roll) * pitch_rate, -math.sin(roll) * pitch_rate])
+
+
 class FixedBase(Diagram):
     """:class:`ShipMotionDriver`'s counterpart for a base welded to the world.
 
@@ -179,6 +218,7 @@ class FixedBase(Diagram):
     Output ports:
         ``base_tilt`` (2): [pitch, roll] = 0, rad.
         ``base_acceleration`` (3): 0, m/s^2.
+        ``base_angular_velocity`` (3): 0, rad/s (the rate gyros).
     """
 
     def __init__(self):
@@ -188,4 +228,6 @@ class FixedBase(Diagram):
         accelerometers = builder.AddNamedSystem("accelerometers", ConstantVectorSource(np.zeros(3)))
         builder.ExportOutput(inclinometers.get_output_port(), "base_tilt")
         builder.ExportOutput(accelerometers.get_output_port(), "base_acceleration")
+        gyros = builder.AddNamedSystem("rate_gyros", ConstantVectorSource(np.zeros(3)))
+        builder.ExportOutput(gyros.get_output_port(), "base_angular_velocity")
         builder.BuildInto(self)
