@@ -202,3 +202,29 @@ def test_model_based_brings_a_joint_5_turn_under_one_degree():
         scenario, variant, config = _short_heavy([turn], controller=controller)
         peaks[controller] = run_study(scenario, variant, config).metrics["peak_orientation_error_deg"]
     assert peaks["thesis"] > 1.0 and peaks["model_based"] < 1.0, peaks
+
+
+def test_the_report_puts_the_model_based_variant_beside_the_thesis_design_per_segment():
+    from shipcrane_drake.report.findings import model_based_comparison  # deferred: the report layer, one test
+
+    scenario = load_scenario("heavy-payload")
+    assert [v.controller for v in scenario.variants].count("model_based") == 1
+    assert scenario.variants[0].controller is None  # the thesis's design stays the main variant
+
+    def result(controller, peaks):
+        segments = [{"name": n, "start_s": float(i), "end_s": i + 1.0, "peak_translational_error_m": p,
+                     "peak_orientation_error_deg": 10 * p} for i, (n, p) in enumerate(peaks)]
+        metrics = {"segments": segments, "peak_translational_error_m": max(p for _, p in peaks),
+                   "mean_translational_error_m": 0.001, "peak_orientation_error_deg": 10 * max(p for _, p in peaks)}
+        if controller:
+            metrics["controller"] = controller
+        return {"metrics": metrics}
+
+    results = {"compensated": result(None, [("A-B", 0.02), ("B-C", 0.03)]),
+               "model-based": result("model_based", [("A-B", 0.01), ("B-C", 0.005)]),
+               "frictionless": result(None, [("A-B", 0.02), ("B-C", 0.02)])}
+    table = model_based_comparison(scenario, results, {})
+    assert (table["base"], table["model_based"]) == ("compensated", "model-based")
+    assert [r["name"] for r in table["rows"]] == ["A-B", "B-C", "all"]
+    assert table["rows"][1]["peak_m"] == (0.03, 0.005) and table["rows"][2]["peak_m"] == (0.03, 0.01)
+    assert model_based_comparison(scenario, {"compensated": results["compensated"]}, {}) is None

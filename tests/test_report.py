@@ -318,7 +318,7 @@ def test_studies_follow_the_thesis_order_with_the_medium_payload_after_chapter_4
     doc = Document()
     summary = {"generated": "now", "software": "-", "jobs": [], "workers": 1, "wall_time_s": 0.0,
                "interrupted": False, "summary_table": [], "findings": []}
-    sections = [(load_scenario(n), [], {}, {}, [], None, []) for n in names]  # as run_report, in plan order
+    sections = [(load_scenario(n), [], {}, {}, [], None, [], None) for n in names]  # as run_report, in plan order
     _write_document(doc, summary, sections, tmp_path, quick=False)
     studies = [text for text, _ in doc.contents() if text.startswith("Sec. ")]
     assert [text.split()[2].rstrip(":") for text in studies] == THESIS_ORDER

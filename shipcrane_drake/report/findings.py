@@ -78,6 +78,61 @@ def variant_roles(scenario, results_by_variant: dict) -> dict:
     return roles
 
 
+def model_based_name(scenario, results_by_variant: dict) -> Optional[str]:
+    """The variant that ran ``controller: model_based`` beside a thesis-design main variant, or None."""
+    base = results_by_variant.get(scenario.variants[0].name)
+    if base is None or base["metrics"].get("controller", "thesis") != "thesis":
+        return None
+    for name, result in results_by_variant.items():
+        if result["metrics"].get("controller") == "model_based":
+            return name
+    return None
+
+
+def _segment_means(record, segments) -> dict:
+    """segment name -> mean translational error (m) over its window, from a run's stored errors."""
+    if record is None or "error__translational_m" not in record.series:
+        return {}
+    t, e = record.series["error__t"], record.series["error__translational_m"]
+    out = {}
+    for s in segments:
+        inside = (t >= s["start_s"]) & (t <= s["end_s"] + 1e-9)
+        if inside.any():
+            out[s["name"]] = float(e[inside].mean())
+    return out
+
+
+def model_based_comparison(scenario, results_by_variant: dict, records: dict) -> Optional[dict]:
+    """Per segment, the thesis design (the main variant) beside the model-based variant (issue 15).
+
+    Returns None without both results; else {"base", "model_based", "rows"},
+    each row {name, peak_m: (base, model-based), mean_m: (...), orientation_deg:
+    (...)} (means from the stored error series; None where missing), then
+    a row "all" of the whole runs.
+    """
+    other = model_based_name(scenario, results_by_variant)
+    if other is None:
+        return None
+    base_name = scenario.variants[0].name
+    base, mb = results_by_variant[base_name]["metrics"], results_by_variant[other]["metrics"]
+    means = [_segment_means(records.get(name), m["segments"]) for name, m in ((base_name, base), (other, mb))]
+    mb_segments = {s["name"]: s for s in mb["segments"]}
+    rows = []
+    for s in base["segments"]:
+        t = mb_segments.get(s["name"])
+        if t is None:
+            continue
+        rows.append({"name": s["name"],
+                     "peak_m": (s["peak_translational_error_m"], t["peak_translational_error_m"]),
+                     "mean_m": (means[0].get(s["name"]), means[1].get(s["name"])),
+                     "orientation_deg": (s["peak_orientation_error_deg"], t["peak_orientation_error_deg"])})
+    rows.append({"name": "all",
+                 "peak_m": (base["peak_translational_error_m"], mb["peak_translational_error_m"]),
+                 "mean_m": (base["mean_translational_error_m"], mb["mean_translational_error_m"]),
+                 "orientation_deg": (base["peak_orientation_error_deg"], mb["peak_orientation_error_deg"])})
+    return {"base": base_name, "model_based": other, "rows": rows}
+
+
 def is_truncated(metrics: dict) -> bool:
     """The run ended before every commanded segment finished, and was not stopped (a shorter run)."""
     return not metrics.get("complete", True) and metrics.get("stop") is None

@@ -68,6 +68,7 @@ from shipcrane_drake.report.findings import (
     gains_summary,
     is_truncated,
     measure_findings,
+    model_based_comparison,
     summary_rows,
     target_label,
     truncation_note,
@@ -114,6 +115,26 @@ FIGURE_CAPTIONS = {
     "comparison_repeatability_scatter": "Positions after each return, with and without friction compensation",
     "comparison_repeatability_final_errors": "Final errors per move, with and without friction compensation",
 }
+
+
+def _write_model_based(doc, comparison: dict) -> None:
+    """The thesis design beside the model-based variant, per segment (issue 15; not a thesis result)."""
+    def pair(values, fmt):
+        return [fmt(v) if v is not None else "-" for v in values]
+
+    def ratio(values):
+        return "-" if not values[0] or values[1] is None else f"{values[1] / values[0]:.2f}"
+
+    base, other = comparison["base"], comparison["model_based"]
+    doc.para(f"Per segment, the thesis design (**{base}**) beside the model-based feed-forward (**{other}**; "
+             "beyond the thesis, docs/model.md \"The model-based variant\"): peak and mean translational error, "
+             "peak orientation error, and the ratio model-based / thesis of the peaks:")
+    doc.table(
+        ["segment", f"peak ({base})", f"peak ({other})", "ratio", f"mean ({base})", f"mean ({other})",
+         f"orientation ({base})", f"orientation ({other})"],
+        [[r["name"]] + pair(r["peak_m"], fmt_cm) + [ratio(r["peak_m"])] + pair(r["mean_m"], fmt_cm)
+         + pair(r["orientation_deg"], fmt_deg) for r in comparison["rows"]],
+    )
 
 
 def _figure_caption(name: str, scenario: str, variant: Optional[str]) -> str:
@@ -231,6 +252,12 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
             comparison_error = f"{type(error).__name__}: {error}"
             traceback.print_exc()
         try:
+            model_based = model_based_comparison(scenario, ok, records)
+        except Exception as error:
+            model_based = None
+            comparison_error = (comparison_error or "") + f" model-based comparison: {type(error).__name__}: {error}"
+            traceback.print_exc()
+        try:
             findings = measure_findings(scenario, ok, records)
         except Exception as error:
             findings = []
@@ -249,7 +276,7 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         summary["comparison_figures"][name] = [_rel(p, out_dir) for p in comparison]
         if comparison_error:
             summary["comparison_errors"][name] = comparison_error
-        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings))
+        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings, model_based))
 
     failed = [j for j in summary["jobs"] if j["status"] != "ok"]
     _write_document(doc, summary, sections, out_dir, quick)
@@ -377,7 +404,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         else:
             doc.para("Every judged finding reproduced (criteria in the table).")
 
-    for scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings in sections:
+    for scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings, model_based in sections:
         doc.heading(2, f"{scenario.study} {scenario.name}: {scenario.description}")
         what = []
         for job, result in scenario_jobs:
@@ -446,6 +473,8 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
                 rows.append(row)
             doc.para("Variants compared:")
             doc.table(header, rows)
+        if model_based:
+            _write_model_based(doc, model_based)
         if study_findings:
             doc.para("Findings measured:")
             doc.bullets([f"{f['finding']}: thesis {f['thesis']}; ours {f['ours']} -> "

@@ -140,6 +140,9 @@ def run_study(
         "orientation_error_definition": "angle of R_ref^T R (the rotation between commanded and actual end-effector orientation), degrees",
         "translational_error_definition": "distance between the end-effector and the commanded Cartesian path (integral of the operator's command), metres",
     }
+    if config.controller != "thesis":  # recorded only when not the default (default outputs unchanged)
+        metrics["controller"] = config.controller
+        metrics["velocity_feedforward"] = config.velocity_feedforward
     targeted = [s["meets_target"] for s in segments if s["meets_target"] is not None]
     meets = all(targeted) if targeted else True
     extraction = None

@@ -37,5 +37,6 @@ segment_targets:
   - {target: heavy_insertion, segments: [E-F]}
 variants:
   - {name: compensated, description: "friction compensation on (the thesis's design)"}
+  - {name: model-based, description: "the thesis design plus the model-based feed-forward (M q-ddot_d + C q-dot_d, deck rotation, (KD2 - KD1) velocity; not the thesis)", controller: model_based}
   - {name: no-friction-compensation, description: "torque loops and estimators off", friction_compensation: false}
   - {name: frictionless, description: "plant without joint friction", plant_friction: false}

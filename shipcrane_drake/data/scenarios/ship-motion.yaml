@@ -14,5 +14,6 @@ segment_targets:
   - {target: light_all, segments: [A-B, B-C, C-D, D-E, E-F]}
 variants:
   - {name: compensated, description: "ship motion, compensated (Eq. 3.4)"}
+  - {name: model-based, description: "the thesis design plus the model-based feed-forward (M q-ddot_d + C q-dot_d, deck rotation, (KD2 - KD1) velocity; not the thesis)", controller: model_based}
   - {name: uncompensated, description: "ship motion, gravity feed-forward only (Eq. 3.2)", ship_compensation: false}
   - {name: no-ship-motion, description: "fixed base", ship_motion: none}
