@@ -337,6 +337,10 @@ def test_cli_analyse_prints_the_table_and_writes_pngs(tmp_path, capsys):
     assert main(["gains", "analyse", "--payload", "heavy", "--gains", "heavy", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "Table B.1" in out and "filter + torque loop" in out and "inf" in out
+    # The tracking table (issue 15): joint 5 at C-D's 10 deg/s, the thesis's Eq. 2.12-limited lag 2.33 deg.
+    assert "Tracking a smooth ramp" in out and "heavy-payload" in out
+    row = next(line for line in out.splitlines() if line.split()[:2] == ["5", "10.00"])
+    assert row.split()[7] == "2.3339"
     for name in ("open_loop_bode", "closed_loop_bode", "step", "root_locus"):
         with open(tmp_path / f"{name}.png", "rb") as stream:
             assert stream.read(8) == b"\x89PNG\r\n\x1a\n", name

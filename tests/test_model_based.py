@@ -228,3 +228,25 @@ def test_the_report_puts_the_model_based_variant_beside_the_thesis_design_per_se
     assert [r["name"] for r in table["rows"]] == ["A-B", "B-C", "all"]
     assert table["rows"][1]["peak_m"] == (0.03, 0.005) and table["rows"][2]["peak_m"] == (0.03, 0.01)
     assert model_based_comparison(scenario, {"compensated": results["compensated"]}, {}) is None
+
+
+def test_loop_analysis_the_exact_feedforward_removes_the_ramp_lag_and_an_error_scales_it():
+    from shipcrane_drake.gains.joint_gains import table_gains
+    from shipcrane_drake.gains.loop_analysis import analyse_gains, tracking_lags
+
+    gains = table_gains("heavy")
+    analysis = analyse_gains("heavy", manipulator_parameters().pose("A"), gains)
+    joint5 = analysis.joints[4]  # direct drive: no torque loop, so the exact numerator is zero
+    speed = np.deg2rad(10.0)  # C-D: 60 deg in 8 s, trapezoid
+    exact = {lag.case: lag for lag in tracking_lags(joint5, speed, 2.0, 0.0)}
+    off = {lag.case: lag for lag in tracking_lags(joint5, speed, 2.0, 0.1)}
+    off2 = {lag.case: lag for lag in tracking_lags(joint5, speed, 2.0, 0.2)}
+    kp, kd1, kd2, limit = gains.kp[4], gains.kd1[4], gains.kd2[4], gains.integral_limits[4]
+    # Eq. 2.12's limit binds: the steady lag of the thesis's design, the heavy orientation peak's origin.
+    assert exact["thesis"].limited_lag == pytest.approx(((kd2 - kd1) * speed - limit) / kp, rel=1e-12)
+    assert np.degrees(exact["thesis"].limited_lag) > 2.0
+    assert exact["model-based"].peak_lag < 1e-9 * exact["thesis"].peak_lag
+    assert exact["model-based"].limited_lag == 0.0 and off["model-based"].limited_lag == 0.0
+    assert off2["model-based"].peak_lag == pytest.approx(2 * off["model-based"].peak_lag, rel=1e-6)
+    assert off["model-based"].peak_lag == pytest.approx(0.1 * exact["thesis"].peak_lag, rel=0.05)
+    assert exact["rigid-body"].peak_lag > 0.9 * exact["thesis"].peak_lag  # the acceleration part is small

@@ -1,8 +1,13 @@
 """``shipcrane gains analyse`` and ``shipcrane gains design`` (Sec. 2.4.3-2.4.4, 3.5.2).
 
 analyse [--payload P] [--pose NAME|q...] [--gains auto|heavy|light|FILE] [--out DIR] [--no-plots]
-    the loop analysis table of every joint (gains/loop_analysis.py) and, with
-    --out, its Bode, step and root-locus PNGs (viz/plots/loop_plots.py).
+        [--speeds-from SCENARIO] [--model-error EPS]
+    the loop analysis table of every joint (gains/loop_analysis.py), then
+    the tracking table: each joint's ramp lag at the peak speeds of a
+    bundled task (heavy-payload for the heavy payload, light-payload
+    otherwise), without and with the model-based feed-forward (exact and
+    off by EPS); with --out, the Bode, step and root-locus PNGs
+    (viz/plots/loop_plots.py).
 design --payload P [--pose NAME|q...] [--resonance-hz F ...] [--zeta 0.7] [--out FILE] ...
     gains by the design rule of gains/design.py, written as a gain file that
     a scenario names with ``gains: file`` and ``gain_file: FILE``.
@@ -27,9 +32,12 @@ from shipcrane_drake.errors import PayloadError, UserInputError
 from shipcrane_drake.gains.design import design_gains, design_payload
 from shipcrane_drake.gains.files import gain_file_text, load_gain_file, write_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains, table_gains
-from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis
+from shipcrane_drake.checks.motion import replay
+from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis, format_tracking
 from shipcrane_drake.gains.schedule import scheduled_gains
+from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.report.run_files import check_file_path, check_folder_path
 
 
@@ -104,6 +112,10 @@ def cmd_analyse(args) -> int:
     except (PayloadError, ValueError) as error:
         raise UserInputError(_argument_name(str(error))) from error
     print(format_analysis(analysis))
+    task = args.speeds_from or ("heavy-payload" if analysis.payload == "heavy" else "light-payload")
+    speeds, ramps = task_peak_speeds(task)
+    print(format_tracking(analysis, speeds, ramps, (0.0, args.model_error),
+                          source=f"the peak joint speeds of {task}'s commands (kinematic replay)"))
     if args.out and not args.no_plots:
         # matplotlib and python-control take ~1 s to import: only for the figures.
         from shipcrane_drake.viz.plots.loop_plots import save_loop_figures
@@ -177,6 +189,24 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def task_peak_speeds(name: str):
+    """(peak speed per joint, SI; the raised-cosine rise time of the segment where it peaks, s) of a scenario's commands."""
+    try:
+        scenario = load_scenario(name)
+    except UserInputError as error:
+        raise UserInputError(f"--speeds-from: {error}") from None
+    config = scenario.diagram_config(scenario.variants[0])
+    result = replay(config.start_configuration(), config.commands,
+                    tool_for_payload(resolve_payload(config.payload_choice())).a6_m, config.singularity_condition_limit)
+    speeds, ramps = np.zeros(NUM_JOINTS), np.ones(NUM_JOINTS)
+    for row in result.segments:
+        segment = config.commands[row.index]
+        ramp = segment.duration_s * (0.5 if segment.profile == "cosine" else segment.ramp_fraction)
+        for j in np.flatnonzero(row.peak_rates > speeds):
+            speeds[j], ramps[j] = row.peak_rates[j], ramp
+    return speeds, ramps
+
+
 def add_gains_commands(commands) -> None:
     """Registers ``gains analyse`` and ``gains design`` on the CLI's subparsers."""
     gains = commands.add_parser("gains", help="loop analysis and gain design of the joint PIDs (Sec. 2.4.3)")
@@ -193,6 +223,11 @@ def add_gains_commands(commands) -> None:
                          help="auto (the gain schedule), heavy (Table B.1), light (Table B.2) or a gain file")
     analyse.add_argument("--out", help="folder for the PNG figures (default: none written)")
     analyse.add_argument("--no-plots", action="store_true", help="skip the figures even with --out")
+    analyse.add_argument("--speeds-from", metavar="SCENARIO",
+                         help="the task whose peak joint speeds the tracking table uses "
+                              "(default: heavy-payload for the heavy payload, else light-payload)")
+    analyse.add_argument("--model-error", type=float, default=0.1, metavar="EPS",
+                         help="the feed-forward model's error in the tracking table's second row per joint (0.1)")
     analyse.set_defaults(func=cmd_analyse)
 
     design = sub.add_parser("design", help="gains for a payload: damping target, bandwidth a decade below resonance")

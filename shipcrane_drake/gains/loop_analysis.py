@@ -349,3 +349,124 @@ def format_analysis(analysis: LoopAnalysis) -> str:
         )
     lines.append("J: kg m^2 (kg for joint 3); poles, wn, BW (-3 dB), wc (gain crossover): rad/s.")
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------
+# Tracking: what a feed-forward changes (issue 15, the model-based variant)
+# --------------------------------------------------------------------------
+# The feed-forward cases of ``tracking_error_transfer_function``: the thesis's
+# design (Eq. 2.11 + Eq. 3.4 only), the rigid-body feed-forward J s^2 q_d and
+# that plus the velocity feed-forward (KD2 - KD1) F(s) q_d (controller:
+# model_based, systems/model_based_feedforward.py).
+FEEDFORWARD_CASES = ("thesis", "rigid-body", "model-based")
+
+
+def tracking_error_transfer_function(inertia, gains, case: str, filter_pole_rad_s=None, torque_loop=None,
+                                     model_error: float = 0.0):
+    r"""E(s) / q_d(s), E = q_d - q_measured, of one joint's loop with the feed-forward ``case``.
+
+    The single-joint model of Eq. 2.13 (J s^2 q = T(s) tau) with Eq. 2.11
+    rearranged, tau = D E - (KD2 - KD1) F q_d + tau_ff, D = Kp + KI/s + KD2 F
+    (no Eq. 2.12 limit: a linear model)::
+
+        E / q_d = (J s^2 - T tau_ff/q_d + T (KD2 - KD1) F) / (J s^2 + T D)
+
+    with tau_ff / q_d = 0 ("thesis"), (1 + eps) J s^2 ("rigid-body"), or
+    (1 + eps) (J s^2 + (KD2 - KD1) F) ("model-based"); eps = ``model_error``
+    (the feed-forward's model off by a fraction). With eps = 0 and no torque
+    loop (T = 1) the model-based numerator is exactly zero: no tracking error
+    at all; with eps it is -eps (J s^2 + (KD2 - KD1) F) (times T), so the
+    error scales as eps.
+    """
+    if case not in FEEDFORWARD_CASES:
+        raise ValueError(f"case: {case!r} is not one of {list(FEEDFORWARD_CASES)}")
+    control = python_control()
+    s = control.tf("s")
+    kp, ki, kd1, kd2 = (float(g) for g in gains)
+    derivative = _derivative(filter_pole_rad_s)
+    torque = 1 if torque_loop is None else torque_loop_transfer_function(*torque_loop)
+    inertial = inertia * s**2
+    mismatch = (kd2 - kd1) * derivative
+    feedforward = {"thesis": 0 * s, "rigid-body": inertial, "model-based": inertial + mismatch}[case]
+    numerator = inertial + torque * (mismatch - (1.0 + model_error) * feedforward)
+    return control.minreal(numerator / (inertial + torque * (kp + ki / s + kd2 * derivative)), verbose=False)
+
+
+def smooth_ramp_velocity(t, speed: float, ramp_s: float) -> np.ndarray:
+    """The velocity of the commands' trapezoid profile (config/commands.py): a raised-cosine rise over
+    ``ramp_s`` to ``speed``, then held."""
+    t = np.asarray(t, dtype=float)
+    rise = 0.5 * (1.0 - np.cos(np.pi * np.clip(t / ramp_s, 0.0, 1.0)))
+    return speed * rise
+
+
+@dataclasses.dataclass
+class TrackingLag:
+    """One joint's ramp-following error for one feed-forward case (linear model, then Eq. 2.12)."""
+
+    joint: int  # 1..6
+    case: str  # a FEEDFORWARD_CASES name
+    model_error: float  # eps of the feed-forward's model
+    speed: float  # peak speed of the ramp, rad/s (m/s joint 3)
+    ramp_s: float  # its raised-cosine rise time
+    peak_lag: float  # largest |E| of the linear loop following the ramp, rad (m)
+    final_lag: float  # E at the end of the hold (the linear loop's steady lag: ~0, an integrator), rad (m)
+    limited_lag: float  # steady lag once KI*integral sits at Table B.3's S (Eq. 2.12), rad (m)
+
+
+def tracking_lags(joint: JointLoopAnalysis, speed: float, ramp_s: float, model_error: float = 0.0,
+                  hold_s: float = 6.0, step_s: float = 2e-3) -> list:
+    """TrackingLag of every FEEDFORWARD_CASES for ``joint`` following a smooth ramp to ``speed``.
+
+    The loop is the implemented one (Eq. 2.10 filter; Eq. 3.14 torque loop
+    on joints 1-3). ``limited_lag``: at constant speed v the derivative
+    terms leave (KD2 - KD1) v (1 - r) against the motion (r = 1 + eps with
+    the velocity feed-forward, 0 without); once the integral term is held
+    at S (Eq. 2.12) the proportional term carries the rest:
+    max(0, |(KD2 - KD1) v (1 - r)| - S) / Kp.
+    """
+    control = python_control()
+    kp, _, kd1, kd2 = joint.gains
+    t = np.arange(0.0, ramp_s + hold_s, step_s)
+    v = smooth_ramp_velocity(t, speed, ramp_s)
+    q_d = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * step_s)])  # trapezoidal integral
+    out = []
+    for case in FEEDFORWARD_CASES:
+        error_tf = tracking_error_transfer_function(joint.inertia, joint.gains, case, joint.filter_pole_rad_s,
+                                                    joint.torque_loop, model_error)
+        error = np.asarray(control.forced_response(error_tf, t, q_d).outputs, dtype=float)
+        share = (1.0 + model_error) if case == "model-based" else 0.0
+        residual = abs((kd2 - kd1) * speed * (1.0 - share))
+        out.append(TrackingLag(joint.joint, case, float(model_error), float(speed), float(ramp_s),
+                               float(np.max(np.abs(error))), float(error[-1]),
+                               max(0.0, residual - joint.integral_limit) / kp))
+    return out
+
+
+def format_tracking(analysis: LoopAnalysis, speeds, ramps_s, model_errors=(0.0, 0.1), source: str = "") -> str:
+    """The tracking table: per joint and feed-forward case, the ramp lags at ``speeds`` (SI, per joint)."""
+    params = manipulator_parameters()
+    lines = [
+        "",
+        "Tracking a smooth ramp (the commands' raised-cosine rise to the peak speed, then held), per feed-forward:",
+        "thesis: Eq. 2.11 + Eq. 3.4; rigid-body: + J s^2 q_d; model-based: + J s^2 q_d + (KD2 - KD1) F q_d",
+        "(controller: model_based). E/q_d = (J s^2 - T ff + T (KD2-KD1) F) / (J s^2 + T (Kp + KI/s + KD2 F)),",
+        "ff scaled by (1 + eps), eps the feed-forward model's error; implemented loop (filter, torque loop 1-3).",
+        "peak: largest linear lag; final: after the hold (integrator: ~0); with S: steady lag once Eq. 2.12's",
+        "limit binds, max(0, (KD2-KD1) v (1 - r) - S)/Kp, r = 1 + eps with the velocity feed-forward, else 0."
+        + (f" Speeds: {source}." if source else ""),
+        f"{'joint':>5} {'speed':>11} {'ramp':>6} {'eps':>5} " + " ".join(
+            f"{c + ' peak':>17} {c + ' with S':>19}" for c in FEEDFORWARD_CASES),
+    ]
+    for joint, speed, ramp in zip(analysis.joints, speeds, ramps_s):
+        if speed < 1e-4:  # the joint does not move in the task (rad/s, m/s)
+            continue
+        prismatic = params.dh.rows[joint.joint - 1].prismatic
+        scale, unit = (1000.0, "mm") if prismatic else (180.0 / math.pi, "deg")
+        speed_text = f"{speed:.3f} m/s" if prismatic else f"{math.degrees(speed):.2f} deg/s"
+        for eps in model_errors:
+            lags = tracking_lags(joint, speed, ramp, eps)
+            cells = " ".join(f"{lag.peak_lag * scale:>13.4f} {unit:<3} {lag.limited_lag * scale:>15.4f} {unit:<3}"
+                             for lag in lags)
+            lines.append(f"{joint.joint:>5} {speed_text:>11} {ramp:>5.1f}s {eps:>5.2f} {cells}")
+    return "\n".join(lines)
