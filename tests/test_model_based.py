@@ -250,3 +250,16 @@ def test_loop_analysis_the_exact_feedforward_removes_the_ramp_lag_and_an_error_s
     assert off2["model-based"].peak_lag == pytest.approx(2 * off["model-based"].peak_lag, rel=1e-6)
     assert off["model-based"].peak_lag == pytest.approx(0.1 * exact["thesis"].peak_lag, rel=0.05)
     assert exact["rigid-body"].peak_lag > 0.9 * exact["thesis"].peak_lag  # the acceleration part is small
+
+
+def test_on_the_deck_the_feedforward_reads_the_faulted_gyros():
+    scenario = load_scenario("ship-motion")
+    scenario.duration_s = 0.2
+    variant = Variant(name="probe", controller="model_based", max_segments=1)
+    config = scenario.diagram_config(variant)
+    config.faults = FaultConfig(base_sensors=BaseSensorFault(gyro_bias_deg_s=[0.5, 0.0, 0.0]))
+    run = run_study(scenario, variant, config)
+    assert run.metrics["controller"] == "model_based"
+    _, gyros = run.result.signals["base_angular_velocity_measured"]
+    # The reading is the deck's roll rate (13 deg, 20.8 s: 2 pi 13 / 20.8 deg/s at t = 0) plus the bias.
+    assert gyros[0, 0] == pytest.approx(np.deg2rad(0.5 + 2 * np.pi * 13.0 / 20.8), rel=1e-3)
