@@ -87,6 +87,21 @@ def test_heavy_payload_friction_findings(heavy):
     assert max(per_segment) > 3.0, per_segment
 
 
+def test_heavy_payload_model_based_variant_halves_the_a_to_e_peak(heavy):
+    """Issue 15's target on the full heavy task: A-E peak <= 1.32 cm (half of 2.64), orientation < 1 deg."""
+    thesis, model_based = heavy["compensated"].metrics, heavy["model-based"].metrics
+    a_to_e = ("A-B", "B-C", "C-D", "D-E lateral", "D-E raise")
+
+    def peaks(metrics):
+        rows = [s for s in metrics["segments"] if s["name"] in a_to_e]
+        return max(s["peak_translational_error_m"] for s in rows), max(s["peak_orientation_error_deg"] for s in rows)
+
+    assert model_based["controller"] == "model_based" and "controller" not in thesis
+    assert peaks(model_based)[0] <= 0.0132 < peaks(thesis)[0]
+    assert peaks(model_based)[1] < 1.0 < peaks(thesis)[1]
+    assert model_based["peak_orientation_error_deg"] < 1.0 and model_based["meets_targets"]
+
+
 def test_light_payload_meets_table_4_3(light):
     metrics = light.metrics
     target = thesis_results().targets["light_all"]
@@ -129,7 +144,7 @@ def test_ship_motion_findings_shortened():
     """Sec. 4.3.5: uncompensated ~doubles the peak; compensated ~ no ship motion."""
     scenario = load_scenario("ship-motion")
     scenario.duration_s = 16.0  # A-B, its settling and the first 9 s of B-C
-    runs = {v.name: run_study(scenario, v).metrics for v in scenario.variants}
+    runs = {v.name: run_study(scenario, v).metrics for v in scenario.variants if v.controller is None}
     none = runs["no-ship-motion"]["peak_translational_error_m"]
     assert runs["compensated"]["peak_translational_error_m"] == pytest.approx(none, rel=0.1)
     assert runs["uncompensated"]["peak_translational_error_m"] > 1.4 * none
