@@ -71,8 +71,8 @@ class JointPidController(DiscreteJointController):
     Output ports:
         tau_pid         (n): Eq. 2.11 effort, N m (N for joint 3)
         v_filtered      (n): Eq. 2.10 filtered velocity of q_measured, rad/s (m/s)
-        v_desired_filtered (n): Eq. 2.10 filtered velocity of q_desired, rad/s (m/s)
         integral_torque (n): KI * integral(e), the Eq. 2.12-limited term, N m (N)
+        v_desired_filtered (n): Eq. 2.10 filtered velocity of q_desired, rad/s (m/s)
 
     Args:
         kp, ki, kd1, kd2: gains, n values each, finite and >= 0 (Tables B.1/B.2;
@@ -109,8 +109,8 @@ class JointPidController(DiscreteJointController):
         self._q_measured = self.DeclareVectorInputPort("q_measured", n)
         self.DeclareStateOutputPort("tau_pid", self._output_index)
         self._declare_internal_output("v_filtered", self._vm_slice)
-        self._declare_internal_output("v_desired_filtered", self._vd_slice)
         self._declare_internal_output("integral_torque", self._integral_slice)
+        self._declare_internal_output("v_desired_filtered", self._vd_slice)
         self._declare_update()
 
         # Plain-float constants of the update (same values as the numpy forms:
