@@ -143,6 +143,9 @@ def run_study(
     assumed = config.plant_assumptions.given() if config.plant_assumptions is not None else {}
     if assumed:  # only then: a run without plant_assumptions writes the metrics it always did
         metrics["plant_assumptions"] = assumed
+    if config.controller != "thesis":  # recorded only when not the default (default outputs unchanged)
+        metrics["controller"] = config.controller
+        metrics["velocity_feedforward"] = config.velocity_feedforward
     targeted = [s["meets_target"] for s in segments if s["meets_target"] is not None]
     meets = all(targeted) if targeted else True
     extraction = None
