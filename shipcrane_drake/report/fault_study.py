@@ -112,7 +112,7 @@ def run_fault_study(out_dir, jobs: Optional[int] = None, quick: bool = False, ov
         scenario = load_scenario(str(run.scenario_file))
         estimate = planned_duration_s(scenario, scenario.variants[0], quick)
         plan.append(Job(len(plan), str(run.scenario_file), run.variant, run.directory, estimate))
-    display = ReportProgress(len(plan), stream, planned_s={j.id: j.estimate_s for j in plan})
+    display = ReportProgress(len(plan), stream, planned_s={j.id: j.estimate_s for j in plan}, title="faults")
     display.message(f"faults: {len(plan)} runs ({len(descriptions)} faults x {len(study_names)} studies) on "
                     + (f"the cluster at {scheduler}" if scheduler else f"{min(workers, len(plan))} worker processes")
                     + f" into {out_dir}/" + (" (QUICK)" if quick else ""))
