@@ -12,19 +12,21 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
-from pydrake.multibody.tree import QuaternionFloatingJoint, SpatialInertia, UnitInertia
+from pydrake.multibody.tree import JacobianWrtVariable, QuaternionFloatingJoint, SpatialInertia, UnitInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import LogVectorOutput
 
 from shipcrane_drake.config.commands import CommandSegment
-from shipcrane_drake.config.faults import BaseSensorFault, FaultConfig
+from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.config.faults import BaseSensorFault, FaultConfig, LinkModelError, PayloadModelError
 from shipcrane_drake.diagram.builder import build_diagram
 from shipcrane_drake.diagram.ship_wiring import build_held_arm
 from shipcrane_drake.errors import ConfigError
-from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.model.manipulator import add_manipulator
+from shipcrane_drake.model.controller_model import ControllerModel, ModelError
+from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.model.ship_frames import thesis_ship_motion
+from shipcrane_drake.scenarios.checks import scenario_problems
 from shipcrane_drake.scenarios.scenario import Variant, load_scenario
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.systems.model_based_feedforward import ModelBasedFeedforward
@@ -263,3 +265,196 @@ def test_on_the_deck_the_feedforward_reads_the_faulted_gyros():
     _, gyros = run.result.signals["base_angular_velocity_measured"]
     # The reading is the deck's roll rate (13 deg, 20.8 s: 2 pi 13 / 20.8 deg/s at t = 0) plus the bias.
     assert gyros[0, 0] == pytest.approx(np.deg2rad(0.5 + 2 * np.pi * 13.0 / 20.8), rel=1e-3)
+
+
+# ---- model errors of the controller's models (issue 15, item 3) ------------------------------------
+LINK_ERRORS = [0.1, -0.08, 0.06, -0.1, 0.09, -0.05]
+PAYLOAD_ERROR, COM_OFFSET = -0.1, [0.04, -0.03, 0.05]
+
+
+def _believed_inertias(payload):
+    """body name -> (mass, COM, rotational inertia about the body origin), body frame: the believed
+    links (Table A.2 x (1 + e)) and payload (mass and central inertia x (1 + e), COM + d), from the
+    plant's defaults and the payload's Table A.3 entries, in numpy."""
+    model = ControllerModel(payload)
+    believed = {}
+    for i, error in enumerate(LINK_ERRORS, start=1):
+        M = model.plant.GetBodyByName(f"link_{i}").default_spatial_inertia()
+        believed[f"link_{i}"] = ((1 + error) * M.get_mass(), M.get_com(),
+                                 (1 + error) * M.CalcRotationalInertia().CopyToFullMatrix3())
+    spec = resolve_payload(payload)
+    mass, com = (1 + PAYLOAD_ERROR) * spec.mass_kg, np.add(spec.com_m, COM_OFFSET)
+    central = (1 + PAYLOAD_ERROR) * spec.inertia_kgm2.matrix()
+    believed["payload"] = (mass, com, central + mass * (com @ com * np.eye(3) - np.outer(com, com)))
+    return model, believed
+
+
+def _newton_euler(payload, q, v, vdot):
+    """sum_b J_b^T F_b of the believed bodies on the true arm's kinematics, fixed base, no gravity:
+    F_b about the body origin o: [I_o alpha + m c x a_o + w x I_o w; m (a_o + alpha x c + w x (w x c))]."""
+    model, believed = _believed_inertias(payload)
+    plant, context, world = model.plant, model.plant.CreateDefaultContext(), model.plant.world_frame()
+    plant.SetPositions(context, q)
+    plant.SetVelocities(context, v)
+    tau = np.zeros(6)
+    for name, (mass, com_B, inertia_B) in believed.items():
+        frame = plant.GetBodyByName(name).body_frame()
+        J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
+        bias = plant.CalcBiasSpatialAcceleration(context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
+        A, V = J @ vdot + bias.get_coeffs(), J @ v
+        R = frame.CalcRotationMatrixInWorld(context).matrix()
+        c, inertia = R @ com_B, R @ inertia_B @ R.T
+        alpha, a_o, w = A[:3], A[3:], V[:3]
+        torque = inertia @ alpha + mass * np.cross(c, a_o) + np.cross(w, inertia @ w)
+        force = mass * (a_o + np.cross(alpha, c) + np.cross(w, np.cross(w, c)))
+        tau += J.T @ np.concatenate([torque, force])
+    return tau
+
+
+def _model_error():
+    return ModelError(link_scales=tuple(1 + e for e in LINK_ERRORS), payload_mass_error=PAYLOAD_ERROR,
+                      payload_com_offset_m=tuple(COM_OFFSET))
+
+
+def test_the_independent_newton_euler_sum_is_the_exact_models_inverse_dynamics():
+    """The test's own model checked: with no error it gives M q-ddot + C q-dot of the controller's plant."""
+    q = manipulator_parameters().pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
+    v, qdd = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06]), np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
+    global LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET
+    saved = LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET
+    LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET = [0.0] * 6, 0.0, [0.0] * 3
+    try:
+        tau = _newton_euler("light", q, v, qdd)
+    finally:
+        LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET = saved
+    model = ControllerModel("light")
+    context = model.plant.CreateDefaultContext()
+    model.plant.SetPositions(context, q)
+    model.plant.SetVelocities(context, v)
+    expected = model.mass_matrix(q) @ qdd + model.plant.CalcBiasTerm(context)
+    assert np.linalg.norm(tau - expected) <= 1e-9 * np.linalg.norm(expected)
+
+
+@pytest.mark.parametrize("payload", ["heavy", "light"])
+def test_tau_ff_of_an_erroneous_model_is_that_models_inverse_dynamics(payload):
+    """Links x (1 + e_i), payload mass x 0.9 and COM + d: tau_ff equals the believed bodies' Newton-Euler
+    sum to 1e-9, and differs from the exact model's (the heavy belief is below 3000 lb, a light one any)."""
+    q = manipulator_parameters().pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
+    qdd = np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
+    v0 = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06])
+    samples = [v0 + qdd * H * k for k in range(5)]
+    tau, _ = _feedforward_output(ModelBasedFeedforward(payload, H, model_error=_model_error()), q, samples,
+                                 [np.zeros(3)] * 5)
+    expected = _newton_euler(payload, q, samples[-1], qdd)
+    assert np.linalg.norm(tau - expected) <= 1e-9 * np.linalg.norm(expected)
+    exact, _ = _feedforward_output(ModelBasedFeedforward(payload, H), q, samples, [np.zeros(3)] * 5)
+    assert np.linalg.norm(tau - exact) > 0.02 * np.linalg.norm(exact)
+
+
+def test_a_heavier_belief_than_3000_lb_is_possible():
+    """+10 % of the 3000 lb payload: no plant of it could be built (validate_payload), the parameters can."""
+    error = ModelError(payload_mass_error=0.1)
+    model = ControllerModel("heavy", error)
+    assert model.total_mass_kg == pytest.approx(ControllerModel("heavy").total_mass_kg
+                                                + 0.1 * resolve_payload("heavy").mass_kg, rel=1e-12)
+    ModelBasedFeedforward("heavy", H, model_error=error)  # builds
+
+
+def test_faults_reach_the_gravity_model_and_the_feedforward_alike():
+    """faults.payload_model and faults.link_model: the gravity compensator's G'(q) is the believed bodies'
+    sum m_b J_b^T, the feed-forward's inverse dynamics the believed model's; the IK's model and the
+    plant keep the truth."""
+    faults = FaultConfig(payload_model=PayloadModelError(mass_error=PAYLOAD_ERROR, com_offset_m=COM_OFFSET),
+                         link_model=LinkModelError(inertia_error=LINK_ERRORS))
+    _, handles = build_diagram(DiagramConfig(payload="light", controller="model_based", faults=faults),
+                               logging=False)
+    q = handles.q0 + np.array([0.3, 0.2, 0.05, -0.4, 0.5, 0.7])
+    model, believed = _believed_inertias("light")
+    context = model.plant.CreateDefaultContext()
+    model.plant.SetPositions(context, q)
+    field = np.array([0.0, 0.0, -9.81])
+    expected = np.zeros(6)
+    for name, (mass, com, _) in believed.items():
+        J = model.plant.CalcJacobianTranslationalVelocity(
+            context, JacobianWrtVariable.kV, model.plant.GetBodyByName(name).body_frame(), com,
+            model.plant.world_frame(), model.plant.world_frame())
+        expected -= mass * J.T @ field
+    compensator = handles.systems["GravityShipCompensator"]
+    got = -compensator.model.gravity_matrix(q) @ field
+    assert np.linalg.norm(got - expected) <= 1e-9 * np.linalg.norm(expected)
+    assert np.linalg.norm(got + handles.controller_model.gravity_matrix(q) @ field) > 0.02 * np.linalg.norm(got)
+    # The feed-forward inside the diagram holds the same belief (its inverse dynamics at rest, w = 0).
+    inverse_dynamics = handles.systems["ModelBasedFeedforward"].GetSubsystemByName("inverse_dynamics")
+    id_context = inverse_dynamics.CreateDefaultContext()
+    qdd = np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
+    inverse_dynamics.get_input_port_estimated_state().FixValue(id_context, np.concatenate(
+        [np.zeros(3), q, np.zeros(9)]))
+    inverse_dynamics.get_input_port_desired_acceleration().FixValue(id_context, np.concatenate([np.zeros(3), qdd]))
+    tau = inverse_dynamics.get_output_port_generalized_force().Eval(id_context)[3:]
+    reference = _newton_euler("light", q, np.zeros(6), qdd)
+    assert np.linalg.norm(tau - reference) <= 1e-9 * np.linalg.norm(reference)
+    truth = ControllerModel("light")
+    assert handles.controller_model.total_mass_kg == truth.total_mass_kg
+    assert handles.plant.CalcTotalMass(handles.plant.CreateDefaultContext()) == pytest.approx(truth.total_mass_kg)
+
+
+def test_link_model_and_lag_ranges_are_checked():
+    assert LinkModelError(inertia_error=[0.1] * 6).validate("faults.link_model") == []
+    for bad in ([0.1] * 5, [0.0, 0.0, -0.95, 0.0, 0.0, 0.0], [1.5] + [0.0] * 5, [float("nan")] * 6):
+        problems = LinkModelError(inertia_error=bad).validate("faults.link_model")
+        assert problems and problems[0].startswith("faults.link_model.inertia_error")
+    assert BaseSensorFault(lag_s=0.05).validate("faults.base_sensors") == []
+    for bad in (-0.01, 0.2):
+        assert BaseSensorFault(lag_s=bad).validate("faults.base_sensors")[0].startswith("faults.base_sensors.lag_s")
+    scenario = load_scenario("heavy-payload", ["faults={link_model: {inertia_error: [0, 0, 0, 0, 0, 3]}}"])
+    assert any(p.startswith("faults.link_model.inertia_error") for p in scenario_problems(scenario))
+
+
+def test_lagged_deck_sensors_read_the_deck_as_it_was_lag_s_ago():
+    """On the moving deck: the inclinometers, the accelerometer and the gyros the controllers read are the
+    deck's true signals lag_s earlier (before t = lag_s: the deck as at t = 0)."""
+    scenario = load_scenario("ship-motion")
+    config = scenario.diagram_config(Variant(name="probe", controller="model_based", max_segments=1))
+    lag = 0.02
+    config.faults = FaultConfig(base_sensors=BaseSensorFault(lag_s=lag))
+    diagram, handles = build_diagram(config, logging=False)
+    simulator = Simulator(diagram)
+    root = simulator.get_context()
+    handles.initialize(diagram, root)
+    base, gravity = handles.systems["base_motion"], handles.systems["GravityShipCompensator"]
+    feedforward = handles.systems["ModelBasedFeedforward"]
+    ports = {"base_tilt": gravity.GetInputPort("base_tilt"),
+             "base_acceleration": gravity.GetInputPort("base_acceleration"),
+             "base_angular_velocity": feedforward.GetInputPort("base_angular_velocity")}
+    # The deck at t = 0 (the plant's sampled outputs then show its first step from k = 0 on).
+    initial = {name: base.GetOutputPort(name).Eval(base.GetMyContextFromRoot(root)).copy() for name in ports}
+    true, read = {name: [] for name in ports}, {name: [] for name in ports}
+    for k in range(60):
+        simulator.AdvanceTo(k * H)
+        for name, port in ports.items():
+            true[name].append(base.GetOutputPort(name).Eval(base.GetMyContextFromRoot(root)).copy())
+            read[name].append(port.Eval(port.get_system().GetMyContextFromRoot(root)).copy())
+    steps = int(round(lag / H))
+    for name in ports:
+        t, r = np.array(true[name]), np.array(read[name])
+        assert np.ptp(t, axis=0).max() > 1e-6, name  # the deck moves
+        np.testing.assert_array_equal(r[steps + 1:], t[1:-steps], err_msg=name)
+        np.testing.assert_array_equal(r[:steps + 1], np.tile(initial[name], (steps + 1, 1)), err_msg=name)
+
+
+def test_exact_model_errors_and_no_lag_change_nothing_bit_for_bit():
+    """Zero errors and lag_s = 0 give the no-fault model-based run's logs bit for bit and add no block."""
+    segment = CommandSegment(name="A-B", duration_s=0.3, translation_m=[0.0, 0.0, -0.02])
+    _, _, config = _short_heavy([segment], controller="model_based")
+    scenario, variant, _ = _short_heavy()
+    first = run_study(scenario, variant, config).result.signals
+    zero = dataclasses.replace(config, faults=FaultConfig(
+        payload_model=PayloadModelError(mass_error=0.0, com_offset_m=[0.0, 0.0, 0.0]),
+        link_model=LinkModelError(inertia_error=[0.0] * 6), base_sensors=BaseSensorFault(lag_s=0.0)))
+    _, handles = build_diagram(zero, logging=False)
+    assert not any(name.endswith("Lag") for name in handles.systems)
+    assert handles.systems["GravityShipCompensator"].model is handles.controller_model
+    second = run_study(scenario, variant, zero).result.signals
+    assert set(first) <= set(second)
+    for name in first:
+        assert np.array_equal(first[name][1], second[name][1]), name

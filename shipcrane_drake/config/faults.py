@@ -13,10 +13,13 @@ and the controllers, so the default diagram is unchanged. Random faults draw fro
   of Table C.1 (the Sec. 3.7 fall-back, see ``LoadCellFallback``).
 * ``base_sensors``: inclinometers and accelerometer (Sec. 3.3): noise, bias;
   and the rate gyros the model-based feed-forward reads (``gyro_*``; they
-  act only with ``controller: model_based``).
-* ``payload_model``: the controller's gravity model (Eq. 3.2-3.4) has the
-  payload mass wrong by a fraction and/or its COM offset; the plant keeps
-  the true payload.
+  act only with ``controller: model_based``); a lag of all of them
+  (``lag_s``: they read the deck as it was lag_s ago).
+* ``payload_model``: the controller's models of the payload (the gravity
+  model of Eq. 3.2-3.4 and the model-based feed-forward's) have its mass
+  wrong by a fraction and/or its COM offset; the plant keeps the true payload.
+* ``link_model``: the same models have the mass and rotational inertia of
+  links 1-6 wrong by a fraction each; the plant keeps the truth.
 * ``wind``: a drag force of a gusty wind on the payload (Sec. 1.2.3).
 * ``friction_drift``: the plant's friction magnitudes drift during the run
   (Sec. 1.2.1: temperature, wear, rain), a ramp of a scale factor (or a
@@ -125,6 +128,9 @@ class LoadCellFault:
         return problems
 
 
+MAX_SENSOR_LAG_S = 0.1  # ours: a deck sensor 100 ms late is a broken sensor, not a slow one
+
+
 @dataclasses.dataclass
 class BaseSensorFault:
     """Inclinometers [pitch, roll] and the base accelerometer: reading + bias + noise.
@@ -137,6 +143,9 @@ class BaseSensorFault:
         gyro_noise_deg_s: rms per sample of each rate gyro (base angular
             velocity, read by the model-based feed-forward only), deg/s.
         gyro_bias_deg_s: 3 gyro offsets (base coordinates), deg/s; empty: none.
+        lag_s: every one of these sensors reads the deck as it was ``lag_s``
+            ago (a delay line at the controller period T; rounded to a whole
+            number of periods), s, in [0, MAX_SENSOR_LAG_S]; 0: none.
     """
 
     tilt_noise_deg: float = 0.0
@@ -145,6 +154,7 @@ class BaseSensorFault:
     acceleration_bias_m_s2: List[float] = field(default_factory=list)
     gyro_noise_deg_s: float = 0.0
     gyro_bias_deg_s: List[float] = field(default_factory=list)
+    lag_s: float = 0.0
 
     def has_gyro_fault(self) -> bool:
         return self.gyro_noise_deg_s > 0 or any(v != 0 for v in self.gyro_bias_deg_s)
@@ -157,6 +167,8 @@ class BaseSensorFault:
         _vector(problems, where, "acceleration_bias_m_s2", self.acceleration_bias_m_s2, 3, "m/s^2")
         _nonnegative(problems, where, "gyro_noise_deg_s", self.gyro_noise_deg_s, "deg/s")
         _vector(problems, where, "gyro_bias_deg_s", self.gyro_bias_deg_s, 3, "deg/s")
+        if not _number(self.lag_s) or not 0.0 <= self.lag_s <= MAX_SENSOR_LAG_S:
+            problems.append(f"{where}.lag_s: {self.lag_s} must be in [0, {MAX_SENSOR_LAG_S:g}] (s)")
         return problems
 
 
@@ -165,7 +177,12 @@ MAX_COM_OFFSET_M = 2.0  # ours: a COM belief further off than this per axis is n
 
 @dataclasses.dataclass
 class PayloadModelError:
-    """The gravity model's payload: mass x (1 + mass_error), COM at the true one + com_offset_m.
+    """The controller's payload: mass x (1 + mass_error), COM at the true one + com_offset_m.
+
+    Both controller models that hold the payload's mass believe it: the
+    gravity model (Eq. 3.2-3.4) and the model-based feed-forward's inverse
+    dynamics (whose payload's rotational inertia about its COM is also
+    x (1 + mass_error): the same body, denser or lighter).
 
     Attributes:
         mass_error: fraction, in [-1, 1] (0.1: the model's payload is 10 % heavier).
@@ -188,8 +205,40 @@ class PayloadModelError:
         return problems
 
     def changes_model(self) -> bool:
-        """True if the gravity model differs from the true payload."""
+        """True if the controller's payload differs from the true one."""
         return self.mass_error != 0.0 or any(v != 0.0 for v in self.com_offset_m)
+
+
+LINK_ERROR_RANGE = (-0.9, 1.0)  # ours: a link believed at least 10 % and at most twice its mass
+
+
+@dataclasses.dataclass
+class LinkModelError:
+    """The controller's links 1-6: mass and rotational inertia (Table A.2) x (1 + inertia_error[i]).
+
+    The COM of each link stays where Table A.2 puts it. Both controller
+    models believe it, the gravity model (Eq. 3.2-3.4) and the model-based
+    feed-forward; the plant keeps Table A.2.
+
+    Attributes:
+        inertia_error: 6 fractions, links 1-6, each in LINK_ERROR_RANGE
+            (0.1: link 10 % heavier, its inertia too); empty: none.
+    """
+
+    inertia_error: List[float] = field(default_factory=list)
+
+    def validate(self, where) -> list[str]:
+        problems = []
+        _vector(problems, where, "inertia_error", self.inertia_error, NUM_JOINTS, "fractions, links 1-6")
+        low, high = LINK_ERROR_RANGE
+        if not problems and not all(low <= v <= high for v in self.inertia_error):
+            problems.append(f"{where}.inertia_error: {self.inertia_error} must be fractions in "
+                            f"[{low:g}, {high:g}] (links 1-6; 0.1: 10 % heavier)")
+        return problems
+
+    def changes_model(self) -> bool:
+        """True if the controller's links differ from Table A.2."""
+        return any(v != 0.0 for v in self.inertia_error)
 
 
 @dataclasses.dataclass
@@ -266,10 +315,11 @@ class FaultConfig:
     load_cells: Optional[LoadCellFault] = None
     base_sensors: Optional[BaseSensorFault] = None
     payload_model: Optional[PayloadModelError] = None
+    link_model: Optional[LinkModelError] = None
     wind: Optional[WindFault] = None
     friction_drift: Optional[FrictionDrift] = None
 
-    GROUPS = ("encoder", "load_cells", "base_sensors", "payload_model", "wind", "friction_drift")
+    GROUPS = ("encoder", "load_cells", "base_sensors", "payload_model", "link_model", "wind", "friction_drift")
 
     def validate(self, where: str = "faults") -> list[str]:
         problems = []

@@ -233,7 +233,8 @@ def build_diagram(
             builder,
             ModelBasedFeedforward(
                 controller_model.payload, h_ctrl,
-                velocity_gains=gains.kd2 - gains.kd1 if config.velocity_feedforward else None),
+                velocity_gains=gains.kd2 - gains.kd1 if config.velocity_feedforward else None,
+                model_error=faults.model_error()),
             "ModelBasedFeedforward",
         )
         builder.Connect(ik.GetOutputPort("q_desired"), feedforward.GetInputPort("q_desired"))

@@ -3,15 +3,19 @@
 The faults are configured in ``config/faults.py`` (the ``faults:`` section of
 a scenario); each enabled fault adds its named block (systems/sensor_faults.py,
 systems/wind_disturbance.py) between the sensor and the controllers, or
-changes a model the diagram uses (the gravity model's payload mass, the
-plant's friction drift). A fault that is off adds nothing.
+changes a model the diagram uses (the controller's masses and inertias of
+the payload and the links, the plant's friction drift). A fault that is off
+adds nothing.
 """
 
 import numpy as np
-from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.primitives import DiscreteTimeDelay
 
 from shipcrane_drake.config.faults import FAULT_SIGNALS
 from shipcrane_drake.diagram.logged_signals import log_port
+from shipcrane_drake.model.controller_model import ControllerModel, ModelError
+from shipcrane_drake.model.parameters import NUM_JOINTS
 from shipcrane_drake.systems.sensor_faults import (
     BaseSensorFaultBlock,
     EncoderFaultBlock,
@@ -20,6 +24,27 @@ from shipcrane_drake.systems.sensor_faults import (
     LoadCellFaultBlock,
 )
 from shipcrane_drake.systems.wind_disturbance import WindDisturbance
+
+# The delay lines of ``faults.base_sensors.lag_s``, by the base-motion port they delay.
+SENSOR_LAGS = {"base_tilt": "BaseTiltLag", "base_acceleration": "BaseAccelerationLag",
+               "base_angular_velocity": "BaseAngularVelocityLag"}
+
+
+def prime_sensor_lags(systems: dict, root_context) -> None:
+    """Fills each deck-sensor delay line with its input now: the deck was as at t = 0 before it.
+
+    Call after the plant's (and the deck's) initial state is set; a delay
+    line left at its default would read zero (a level, still deck) for the
+    first lag_s.
+    """
+    for name in SENSOR_LAGS.values():
+        delay = systems.get(name)
+        if delay is None:
+            continue
+        context = delay.GetMyMutableContextFromRoot(root_context)
+        reading = delay.get_input_port().Eval(context)
+        state = context.get_mutable_discrete_state_vector()
+        state.SetFromVector(np.tile(reading, state.size() // reading.size))
 
 
 class FaultWiring:
@@ -61,10 +86,26 @@ class FaultWiring:
         self._log("q_encoder", block.get_output_port(0))
         return block.get_output_port(0)
 
+    def _lag_steps(self) -> int:
+        """``base_sensors.lag_s`` in controller periods (0: no lag)."""
+        fault = self._group("base_sensors")
+        return 0 if fault is None else int(round(fault.lag_s / self.period_s))
+
+    def _lagged(self, port_name, port):
+        """``port`` through a DiscreteTimeDelay of ``lag_s`` (rounded to periods), or ``port`` itself."""
+        steps = self._lag_steps()
+        if steps == 0:
+            return port
+        delay = self._insert(SENSOR_LAGS[port_name], DiscreteTimeDelay(self.period_s, steps, port.size()),
+                             u=port)
+        return delay.get_output_port()
+
     def base_sensors(self, tilt_port, acceleration_port):
         fault = self._group("base_sensors")
         if fault is None:
             return tilt_port, acceleration_port
+        tilt_port, acceleration_port = self._lagged("base_tilt", tilt_port), self._lagged(
+            "base_acceleration", acceleration_port)
         block = self._insert("BaseSensorFault",
                              BaseSensorFaultBlock(fault, self.period_s, seed=(self.faults.seed, 2)),
                              base_tilt=tilt_port, base_acceleration=acceleration_port)
@@ -76,7 +117,10 @@ class FaultWiring:
     def gyros(self, rate_port):
         """The rate gyros' reading (model-based feed-forward): faulted if ``base_sensors`` has gyro faults."""
         fault = self._group("base_sensors")
-        if fault is None or not fault.has_gyro_fault():
+        if fault is None:
+            return rate_port
+        rate_port = self._lagged("base_angular_velocity", rate_port)
+        if not fault.has_gyro_fault():
             return rate_port
         block = self._insert("GyroFault", GyroFaultBlock(fault, self.period_s, seed=(self.faults.seed, 5)),
                              base_angular_velocity=rate_port)
@@ -102,12 +146,26 @@ class FaultWiring:
         self._log("load_cell_used", fallback.get_output_port(0))
         return fallback.get_output_port(0)
 
+    def model_error(self):
+        """The ModelError the controllers believe (``payload_model``, ``link_model``), or None: exact."""
+        payload, links = self._group("payload_model"), self._group("link_model")
+        payload = payload if payload is not None and payload.changes_model() else None
+        links = links if links is not None and links.changes_model() else None
+        if payload is None and links is None:
+            return None
+        return ModelError(
+            link_scales=(1.0,) * NUM_JOINTS if links is None else tuple(1.0 + e for e in links.inertia_error),
+            payload_mass_error=0.0 if payload is None else float(payload.mass_error),
+            payload_com_offset_m=(0.0, 0.0, 0.0) if payload is None or not payload.com_offset_m
+            else tuple(float(v) for v in payload.com_offset_m))
+
     def gravity_model(self, controller_model):
-        """The gravity compensator's model: ``controller_model``, or it with the payload's mass or COM wrong."""
-        fault = self._group("payload_model")
-        if fault is None or not fault.changes_model():
+        """The gravity compensator's model: ``controller_model``, or a model of the same payload believing
+        :meth:`model_error` (the IK, the estimators and the plant keep the truth)."""
+        error = self.model_error()
+        if error is None:
             return controller_model
-        return GravityModelWithMassError(controller_model, fault.mass_error, fault.com_offset_m)
+        return ControllerModel(controller_model.payload, error)
 
     def friction_drift(self):
         """The JointFrictionPlant's drift (a FrictionDrift or None)."""
@@ -125,51 +183,6 @@ class FaultWiring:
     def add_loggers(self) -> dict:
         """VectorLogSinks of the faults' signals, name -> logger."""
         return {name: log_port(self.builder, name, port, self.log_period_s) for name, port in self._log_requests}
-
-
-class GravityModelWithMassError:
-    """A ControllerModel's G'(q) (Eq. 3.2) with the payload's mass x (1 + mass_error) at COM + com_offset_m.
-
-    G'(q) = sum_b m_b J_b^T; the payload's term m_p J_p^T (J_p: Jacobian of
-    its COM) is added ``mass_error`` times more. With a COM offset d (link-6
-    frame) the payload's term is replaced: G' - m_p J_p(c)^T + (1 + e) m_p
-    J_p(c + d)^T. Without a payload: unchanged. The payload's inertia does
-    not enter G'. (A separate plant with the changed payload would be refused
-    above 3000 lb, yet a belief may exceed it.)
-    """
-
-    def __init__(self, model, mass_error: float, com_offset_m=()):
-        self.model = model
-        self.mass_error = float(mass_error)
-        self.com_offset_m = np.zeros(3) if len(com_offset_m) == 0 else np.asarray(com_offset_m, dtype=float)
-        plant = model.plant
-        self._plant = plant
-        self._context = plant.CreateDefaultContext()
-        self._kv = JacobianWrtVariable.kV
-        self._world = plant.world_frame()
-        self._payload = None
-        for i in range(plant.num_model_instances()):
-            instance = ModelInstanceIndex(i)
-            if plant.HasBodyNamed("payload", instance):
-                body = plant.GetBodyByName("payload", instance)
-                self._payload = (body.body_frame(), body.default_com(), body.default_mass())
-        self.total_mass_kg = model.total_mass_kg + (0.0 if self._payload is None else mass_error * self._payload[2])
-
-    def _com_jacobian(self, q, frame, point):
-        return self._plant.CalcJacobianTranslationalVelocity(self._context, self._kv, frame, point, self._world,
-                                                             self._world)
-
-    def gravity_matrix(self, q):
-        G = self.model.gravity_matrix(q)
-        if self._payload is None:
-            return G
-        frame, com, mass = self._payload
-        self._plant.SetPositions(self._context, q)
-        J = self._com_jacobian(q, frame, com)
-        if not np.any(self.com_offset_m):
-            return G + (self.mass_error * mass) * J.T
-        J_believed = self._com_jacobian(q, frame, np.asarray(com, dtype=float) + self.com_offset_m)
-        return G - mass * J.T + ((1.0 + self.mass_error) * mass) * J_believed.T
 
 
 def wind_application(plant, arm):

@@ -7,6 +7,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram
 
 from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.diagram.fault_wiring import prime_sensor_lags
 from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.parameters import NUM_JOINTS
@@ -45,6 +46,7 @@ class DiagramHandles:
         self.plant.SetVelocities(plant_context, self.arm, np.zeros(NUM_JOINTS))
         if self.deck is not None:
             self.deck.set_state(self.plant, plant_context, self.config.ship_motion, 0.0)
+        prime_sensor_lags(self.systems, root_context)  # faults.base_sensors.lag_s, if any
         for name in ("ResolvedRateIK", "JointPidController", "GravityShipCompensator"):
             system = self.systems[name]
             system.set_initial_state(system.GetMyMutableContextFromRoot(root_context), self.q0)

@@ -4,8 +4,11 @@ manipulator's kinematics, link masses (including payload)").
 The controllers do not read the simulated plant: they own a separate,
 fixed-base ``MultibodyPlant`` of the arm and the payload they were told about
 (Sec. 2.4.2: the operator identifies the payload). It may differ from the
-simulated one (e.g. a payload-mass error in robustness studies). Its world
-frame is the base coordinate system (DH frame 0).
+simulated one: a :class:`ModelError` (robustness studies) writes the
+believed masses and inertias of the links and the payload into the model's
+contexts (Drake's mass parameters), so no plant is built from them and a
+belief above the 3000 lb a real payload is checked against is possible. Its
+world frame is the base coordinate system (DH frame 0).
 
 Evaluations cost ~10 us each (Drake C++ behind one Python call). The model
 keeps a few contexts, each remembering the positions last set in it, so a
@@ -15,13 +18,61 @@ gravity compensator's queries at the measured q use another context and do
 not evict them.
 """
 
+import dataclasses
+
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BallRpyJoint, JacobianWrtVariable, SpatialInertia, UnitInertia
 
 from shipcrane_drake.model.manipulator import PayloadLike, add_manipulator
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 _NUM_CONTEXTS = 3
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelError:
+    """How the controller's model of the arm and payload differs from the truth (the plant).
+
+    Attributes:
+        link_scales: 6 factors 1 + e_i: link i's mass and rotational inertia
+            (Table A.2) x (1 + e_i), its COM unchanged.
+        payload_mass_error: e: the payload's mass and its rotational inertia
+            about its COM x (1 + e) (the same body, denser or lighter).
+        payload_com_offset_m: d: the payload's COM at the true one + d,
+            link-6 frame (the payload body's frame), m.
+    """
+
+    link_scales: tuple = (1.0,) * NUM_JOINTS
+    payload_mass_error: float = 0.0
+    payload_com_offset_m: tuple = (0.0, 0.0, 0.0)
+
+    def is_exact(self) -> bool:
+        return (all(s == 1.0 for s in self.link_scales) and self.payload_mass_error == 0.0
+                and not any(self.payload_com_offset_m))
+
+
+def apply_model_error(plant: MultibodyPlant, context, error: ModelError) -> None:
+    """Writes the believed spatial inertias of ``error`` into ``context`` (a context of ``plant``).
+
+    ``plant`` holds one arm (bodies ``link_1``-``link_6``) and at most one
+    body ``payload``; without a payload its error is ignored. Bodies whose
+    belief is exact keep their default parameters.
+    """
+    for i, scale in enumerate(error.link_scales, start=1):
+        if scale != 1.0:
+            body = plant.GetBodyByName(f"link_{i}")
+            M = body.default_spatial_inertia()
+            body.SetSpatialInertiaInBodyFrame(
+                context, SpatialInertia(scale * M.get_mass(), M.get_com(), M.get_unit_inertia()))
+    offset = np.asarray(error.payload_com_offset_m, dtype=float)
+    if plant.HasBodyNamed("payload") and (error.payload_mass_error != 0.0 or np.any(offset)):
+        body = plant.GetBodyByName("payload")
+        M = body.default_spatial_inertia()
+        com = M.get_com()
+        central = M.Shift(com).get_unit_inertia()  # unchanged by a uniform density factor
+        believed = SpatialInertia((1.0 + error.payload_mass_error) * M.get_mass(), np.zeros(3), central)
+        body.SetSpatialInertiaInBodyFrame(context, believed.Shift(-(com + offset)))
 
 
 class ControllerModel:
@@ -29,10 +80,13 @@ class ControllerModel:
 
     Args:
         payload: as for ``add_manipulator``.
+        model_error: a :class:`ModelError` the model believes (its masses
+            and inertias; kinematics are unchanged), or None: the truth.
     """
 
-    def __init__(self, payload: PayloadLike):
+    def __init__(self, payload: PayloadLike, model_error: ModelError | None = None):
         self.payload = payload
+        self.model_error = model_error
         self.plant = MultibodyPlant(0.0)
         self.arm = add_manipulator(self.plant, payload)
         self.plant.Finalize()
@@ -40,9 +94,12 @@ class ControllerModel:
         self._ee = self.plant.GetFrameByName("end_effector", self.arm)
         self._world = self.plant.world_frame()
         self._zero = np.zeros(3)
-        self.total_mass_kg = self.plant.CalcTotalMass(self._context)
         # Most recently used first: [positions as bytes, context].
         self._contexts = [[None, self.plant.CreateDefaultContext()] for _ in range(_NUM_CONTEXTS)]
+        if model_error is not None:
+            for context in [self._context] + [entry[1] for entry in self._contexts]:
+                apply_model_error(self.plant, context, model_error)
+        self.total_mass_kg = self.plant.CalcTotalMass(self._context)
 
     def _set(self, q):
         """A context of this model at positions q (most recently used first)."""

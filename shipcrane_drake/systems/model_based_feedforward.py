@@ -21,7 +21,7 @@ from pydrake.systems.primitives import (
     PassThrough,
 )
 
-from shipcrane_drake.model.controller_model import rotating_base_plant
+from shipcrane_drake.model.controller_model import apply_model_error, rotating_base_plant
 from shipcrane_drake.model.parameters import NUM_JOINTS
 from shipcrane_drake.systems._arguments import positive_scalar_argument, vector_argument
 
@@ -51,6 +51,9 @@ class ModelBasedFeedforward(Diagram):
       rotation (Coriolis and centrifugal of w, Euler of alpha), and gravity
       stays with Eq. 3.4 alone (no double counting; Eq. 3.4 also carries the
       base's translational acceleration, which acts as a uniform field).
+      With a ``model_error`` the plant's context carries the believed
+      masses and inertias (``apply_model_error``): the feed-forward's model
+      is then wrong as the gravity model is.
     * ``velocity_feedforward``: (KD2 - KD1) F(s) q_d, with F(s) q_d the
       PID's own Eq. 2.10-filtered desired velocity. At perfect tracking
       Eq. 2.11's derivative terms then cancel (KD1 vd - KD2 vm + (KD2 - KD1)
@@ -72,13 +75,18 @@ class ModelBasedFeedforward(Diagram):
         payload: the payload the controller was told (as for add_manipulator).
         period_s: the controller period T, s.
         velocity_gains: KD2 - KD1 per joint (Tables B.1/B.2), or None.
+        model_error: a ``ModelError`` the inverse dynamics believes, or None.
     """
 
-    def __init__(self, payload, period_s: float, velocity_gains=None):
+    def __init__(self, payload, period_s: float, velocity_gains=None, model_error=None):
         super().__init__()
         period_s = positive_scalar_argument("period_s", period_s)
         n, b = NUM_JOINTS, _BASE_DOFS
         self._plant = rotating_base_plant(payload)  # outlives the InverseDynamics (held here)
+        plant_context = None  # the plant's default context: the exact model
+        if model_error is not None:
+            plant_context = self._plant.CreateDefaultContext()
+            apply_model_error(self._plant, plant_context, model_error)
         builder = DiagramBuilder()
         q_d = builder.AddNamedSystem("q_desired", PassThrough(n))
         v_d = builder.AddNamedSystem("v_desired", PassThrough(n))
@@ -89,7 +97,8 @@ class ModelBasedFeedforward(Diagram):
         state = builder.AddNamedSystem("estimated_state", Multiplexer([b, n, b, n]))
         acceleration = builder.AddNamedSystem("desired_acceleration", Multiplexer([b, n]))
         inverse_dynamics = builder.AddNamedSystem(
-            "inverse_dynamics", InverseDynamics(self._plant, InverseDynamics.InverseDynamicsMode.kInverseDynamics))
+            "inverse_dynamics", InverseDynamics(self._plant, InverseDynamics.InverseDynamicsMode.kInverseDynamics,
+                                                plant_context=plant_context))
         select = np.hstack([np.zeros((n, b)), np.eye(n)])
         arm_torques = builder.AddNamedSystem("arm_joint_torques", MatrixGain(select))
 
