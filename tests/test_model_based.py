@@ -3,7 +3,8 @@
 tau_ff is checked against an independent inverse dynamics (a free-floating
 base instead of the block's BallRpyJoint); the tracking effect on shortened
 runs of the heavy-payload task (the thesis's design against the model-based
-variant on the same commands).
+variant on the same commands). The controller models' errors (faults.payload_model, link_model) against
+an independent Newton-Euler sum of the believed bodies; the deck-sensor lag against the true signals.
 """
 
 import dataclasses
@@ -27,8 +28,10 @@ from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.model.ship_frames import thesis_ship_motion
 from shipcrane_drake.scenarios.checks import scenario_problems
-from shipcrane_drake.scenarios.scenario import Variant, load_scenario
+from shipcrane_drake.scenarios.scenario import Variant, load_scenario, parse_scenario
 from shipcrane_drake.studies.run import run_study
+from shipcrane_drake.sweeps.plan import plan_sweep
+from shipcrane_drake.sweeps.spec import load_sweep_spec
 from shipcrane_drake.systems.model_based_feedforward import ModelBasedFeedforward
 from shipcrane_drake.systems.sensor_faults import GyroFaultBlock
 
@@ -272,27 +275,27 @@ LINK_ERRORS = [0.1, -0.08, 0.06, -0.1, 0.09, -0.05]
 PAYLOAD_ERROR, COM_OFFSET = -0.1, [0.04, -0.03, 0.05]
 
 
-def _believed_inertias(payload):
+def _believed_inertias(payload, links=LINK_ERRORS, payload_error=PAYLOAD_ERROR, offset=COM_OFFSET):
     """body name -> (mass, COM, rotational inertia about the body origin), body frame: the believed
     links (Table A.2 x (1 + e)) and payload (mass and central inertia x (1 + e), COM + d), from the
     plant's defaults and the payload's Table A.3 entries, in numpy."""
     model = ControllerModel(payload)
     believed = {}
-    for i, error in enumerate(LINK_ERRORS, start=1):
+    for i, error in enumerate(links, start=1):
         M = model.plant.GetBodyByName(f"link_{i}").default_spatial_inertia()
         believed[f"link_{i}"] = ((1 + error) * M.get_mass(), M.get_com(),
                                  (1 + error) * M.CalcRotationalInertia().CopyToFullMatrix3())
     spec = resolve_payload(payload)
-    mass, com = (1 + PAYLOAD_ERROR) * spec.mass_kg, np.add(spec.com_m, COM_OFFSET)
-    central = (1 + PAYLOAD_ERROR) * spec.inertia_kgm2.matrix()
+    mass, com = (1 + payload_error) * spec.mass_kg, np.add(spec.com_m, offset)
+    central = (1 + payload_error) * spec.inertia_kgm2.matrix()
     believed["payload"] = (mass, com, central + mass * (com @ com * np.eye(3) - np.outer(com, com)))
     return model, believed
 
 
-def _newton_euler(payload, q, v, vdot):
+def _newton_euler(payload, q, v, vdot, **errors):
     """sum_b J_b^T F_b of the believed bodies on the true arm's kinematics, fixed base, no gravity:
     F_b about the body origin o: [I_o alpha + m c x a_o + w x I_o w; m (a_o + alpha x c + w x (w x c))]."""
-    model, believed = _believed_inertias(payload)
+    model, believed = _believed_inertias(payload, **errors)
     plant, context, world = model.plant, model.plant.CreateDefaultContext(), model.plant.world_frame()
     plant.SetPositions(context, q)
     plant.SetVelocities(context, v)
@@ -320,13 +323,7 @@ def test_the_independent_newton_euler_sum_is_the_exact_models_inverse_dynamics()
     """The test's own model checked: with no error it gives M q-ddot + C q-dot of the controller's plant."""
     q = manipulator_parameters().pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
     v, qdd = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06]), np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
-    global LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET
-    saved = LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET
-    LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET = [0.0] * 6, 0.0, [0.0] * 3
-    try:
-        tau = _newton_euler("light", q, v, qdd)
-    finally:
-        LINK_ERRORS, PAYLOAD_ERROR, COM_OFFSET = saved
+    tau = _newton_euler("light", q, v, qdd, links=[0.0] * 6, payload_error=0.0, offset=[0.0] * 3)
     model = ControllerModel("light")
     context = model.plant.CreateDefaultContext()
     model.plant.SetPositions(context, q)
@@ -338,7 +335,7 @@ def test_the_independent_newton_euler_sum_is_the_exact_models_inverse_dynamics()
 @pytest.mark.parametrize("payload", ["heavy", "light"])
 def test_tau_ff_of_an_erroneous_model_is_that_models_inverse_dynamics(payload):
     """Links x (1 + e_i), payload mass x 0.9 and COM + d: tau_ff equals the believed bodies' Newton-Euler
-    sum to 1e-9, and differs from the exact model's (the heavy belief is below 3000 lb, a light one any)."""
+    sum to 1e-9, and differs from the exact model's by more than 2 %."""
     q = manipulator_parameters().pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
     qdd = np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
     v0 = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06])
@@ -434,7 +431,7 @@ def test_lagged_deck_sensors_read_the_deck_as_it_was_lag_s_ago():
         for name, port in ports.items():
             true[name].append(base.GetOutputPort(name).Eval(base.GetMyContextFromRoot(root)).copy())
             read[name].append(port.Eval(port.get_system().GetMyContextFromRoot(root)).copy())
-    steps = int(round(lag / H))
+    steps = round(lag / H)
     for name in ports:
         t, r = np.array(true[name]), np.array(read[name])
         assert np.ptp(t, axis=0).max() > 1e-6, name  # the deck moves
@@ -458,3 +455,34 @@ def test_exact_model_errors_and_no_lag_change_nothing_bit_for_bit():
     assert set(first) <= set(second)
     for name in first:
         assert np.array_equal(first[name][1], second[name][1]), name
+
+
+def test_the_robustness_sweep_gives_both_architectures_the_same_erroneous_models():
+    """model-based-robustness: 40 draws x 4 runs; a draw's thesis and model-based points read the same
+    errors, and each built diagram believes them (gravity model's mass; the lag lines; the feed-forward)."""
+    spec, path, data = load_sweep_spec("model-based-robustness")
+    plan = plan_sweep(spec, path.name, data, path.parent)
+    assert len(plan.points) == 160 and [run.label for run in plan.runs] == [
+        "thesis", "model-based", "thesis-deck", "model-based-deck"]
+    first = plan.points[:4]
+    assert len({tuple(p["overrides"][-len(spec.parameters):]) for p in first}) == 1
+    values = first[0]["values"]
+    links = [values[f"link_{i}_inertia_error"] for i in range(1, 7)]
+    truth = {payload: ControllerModel(payload) for payload in ("heavy", "light")}
+    for point in first:
+        scenario, _, problems = parse_scenario(point["scenario_text"], point["source"], point["overrides"],
+                                               point["base_dir"])
+        assert problems == []
+        config = scenario.diagram_config(scenario.variant(point["variant"]))
+        _, handles = build_diagram(config, logging=False)
+        model = truth[config.payload]
+        link_masses = [model.plant.GetBodyByName(f"link_{i}").default_mass() for i in range(1, 7)]
+        expected = (model.total_mass_kg + values["payload_mass_error"] * resolve_payload(config.payload).mass_kg
+                    + np.dot(links, link_masses))
+        assert handles.systems["GravityShipCompensator"].model.total_mass_kg == pytest.approx(expected, rel=1e-12)
+        assert ("ModelBasedFeedforward" in handles.systems) == point["variant"].startswith("model-based")
+        assert ("BaseAngularVelocityLag" in handles.systems) == point["variant"].startswith("model-based")
+        delay = handles.systems["BaseTiltLag"]
+        lag_steps = round(values["sensor_lag_s"] / config.controller_period_s)
+        assert delay.CreateDefaultContext().get_discrete_state_vector().size() == 2 * (lag_steps + 1)
+        assert config.faults.friction_drift.scale(0.0) == values["friction_scale"]

@@ -89,7 +89,7 @@ class FaultWiring:
     def _lag_steps(self) -> int:
         """``base_sensors.lag_s`` in controller periods (0: no lag)."""
         fault = self._group("base_sensors")
-        return 0 if fault is None else int(round(fault.lag_s / self.period_s))
+        return 0 if fault is None else round(fault.lag_s / self.period_s)
 
     def _lagged(self, port_name, port):
         """``port`` through a DiscreteTimeDelay of ``lag_s`` (rounded to periods), or ``port`` itself."""
