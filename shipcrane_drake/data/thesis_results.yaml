@@ -19,16 +19,20 @@ results:
     peak_translational_m: 0.0228
     mean_translational_m: 0.007
     segment_peaks_m: {A-E: 0.0228, E-F: 0.0045}
+    peak_orientation_below_deg: 1.0        # Sec. 4.3.1
+    uncompensated_segment_ratio: 10.0      # Fig. 4.5, "nearly a factor of 10 in some parts"
     note: "without friction compensation nearly 10x worse in parts (Fig. 4.5); peak orientation error < 1 deg"
   # Table 4.4: light-payload task.
   light-payload:
     source: "Table 4.4"
     peak_translational_m: 0.0152
     mean_translational_m: 0.0032
+    joint6_peak_error_deg: 1.04            # Sec. 4.3.2
     note: "peak joint error 1.04 deg (joint 6)"
   resolution:
     source: "Sec. 4.3.3"
     peak_translational_m: 0.003
+    uncompensated_unresponsive: true       # Sec. 4.3.3, "virtually unresponsive"
     note: "< 3 mm with compensation; without it 'virtually unresponsive'"
   # Table 4.5: repeatability (25 moves; without compensation the first 15).
   repeatability:

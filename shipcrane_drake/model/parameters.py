@@ -525,6 +525,11 @@ class ThesisResult:
     uncompensated_peak_ratio: Optional[float] = None
     mean_percent_error: Optional[float] = None
     target_percent_error: Optional[float] = None
+    # the findings read as numbers (issue 14's held-out set)
+    peak_orientation_below_deg: Optional[float] = None  # Sec. 4.3.1: "< 1 deg"
+    joint6_peak_error_deg: Optional[float] = None  # Sec. 4.3.2: joint 6's peak error
+    uncompensated_segment_ratio: Optional[float] = None  # Fig. 4.5: "nearly a factor of 10 in some parts"
+    uncompensated_unresponsive: Optional[bool] = None  # Sec. 4.3.3: "virtually unresponsive" without compensation
     note: str = ""
 
 

@@ -70,7 +70,7 @@ class SweepPlan:
                 {"name": name, "paths": p.all_paths(), "distribution": p.distribution, "low": p.low, "high": p.high,
                  "mean": p.mean, "std": p.std, "values": list(p.values or p.choices) or None,
                  "departs_from_thesis": name in departures, "thesis_source": departures.get(name, ""),
-                 "unit": p.unit}
+                 "unit": p.unit, **({"runs": list(p.runs)} if p.runs else {})}
                 for name, p in zip(self.spec.parameter_names(), self.spec.parameters)
             ],
             "salib_problem": self.salib_problem,
@@ -105,10 +105,12 @@ def _integer_paths(spec: SweepSpec) -> set:
     return {path for p in spec.parameters for path in p.all_paths() if field_type_at(Scenario, path)[0] is int}
 
 
-def parameter_overrides(spec: SweepSpec, row: dict, integer_paths: set = frozenset()) -> list[str]:
-    """The ``--set`` overrides of one design row."""
+def parameter_overrides(spec: SweepSpec, row: dict, integer_paths: set = frozenset(), label: str = "") -> list[str]:
+    """The ``--set`` overrides of one design row (on the run ``label``: the parameters that apply to it)."""
     out = []
     for name, parameter in zip(spec.parameter_names(), spec.parameters):
+        if label and not parameter.applies_to(label):
+            continue
         for path in parameter.all_paths():
             value = row[name]
             if path in integer_paths:
@@ -178,9 +180,10 @@ def plan_sweep(spec: SweepSpec, spec_source: str, spec_bytes: bytes, spec_dir: P
     rows, problem = design_rows(spec)
     integer_paths = _integer_paths(spec)
     points = []
+    spec_labels = [r.label or run_label(r) for r in spec.runs]  # the labels `parameters[].runs` names
     for sample, row in enumerate(rows):
-        overrides = parameter_overrides(spec, row, integer_paths)
-        for run in runs:
+        for run, spec_label in zip(runs, spec_labels):
+            overrides = parameter_overrides(spec, row, integer_paths, spec_label)
             points.append({
                 "point": len(points), "sample": sample, "run": run.label, "variant": run.variant,
                 "scenario": run.scenario, "scenario_text": run.text, "source": run.source, "base_dir": run.base_dir,

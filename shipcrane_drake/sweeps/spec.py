@@ -36,6 +36,7 @@ from shipcrane_drake.model.parameters import DATA_DIR
 from shipcrane_drake.scenarios.scenario import Scenario
 from shipcrane_drake.scenarios.thesis_fixed import thesis_source_of
 from shipcrane_drake.schema import build, check_document, field_type_at
+from shipcrane_drake.sweeps.unknowns import unknown_parameters
 
 SWEEP_DIR = DATA_DIR / "sweeps"
 DISTRIBUTIONS = ("uniform", "log_uniform", "normal", "choice")
@@ -88,6 +89,9 @@ class SweepParameter:
         levels: for a grid of a uniform/log-uniform parameter: this many
             levels from low to high (evenly, or evenly in log).
         unit: shown in the tables and plots.
+        runs: the run labels it applies to (default: every run); the other
+            runs keep their value (e.g. the square wave's edge time only on
+            the resolution runs).
     """
 
     name: str = ""
@@ -102,6 +106,10 @@ class SweepParameter:
     choices: List[str] = field(default_factory=list)
     levels: int = 0
     unit: str = ""
+    runs: List[str] = field(default_factory=list)
+
+    def applies_to(self, label: str) -> bool:
+        return not self.runs or label in self.runs
 
     def all_paths(self) -> list[str]:
         return list(self.paths) if self.paths else [self.path]
@@ -151,6 +159,9 @@ class SweepSpec:
         name, description: identification.
         runs: the base runs; every point runs once on each.
         parameters: the swept quantities.
+        unknowns: names of ``data/unknowns.yaml`` (or ``[all]``): each becomes
+            a parameter with the file's bounds, on the runs of the studies
+            it can move (``sweeps.unknowns``), after ``parameters``.
         design: how the points are drawn.
         metrics: ``metrics.json`` keys to collect: a top-level key
             (``peak_translational_error_m``), an entry of a list
@@ -170,6 +181,7 @@ class SweepSpec:
     description: str = ""
     runs: List[SweepRun] = field(default_factory=list)
     parameters: List[SweepParameter] = field(default_factory=list)
+    unknowns: List[str] = field(default_factory=list)
     design: SweepDesign = field(default_factory=SweepDesign)
     metrics: List[str] = field(default_factory=list)
     set: List[str] = field(default_factory=list)
@@ -319,12 +331,15 @@ def spec_problems(spec: SweepSpec) -> list[str]:
     for label in sorted({x for x in labels if labels.count(x) > 1}):
         problems.append(f"runs: the label {label!r} is used twice: give each run its own `label`")
     if not spec.parameters:
-        problems.append("parameters: at least one parameter is needed")
+        problems.append("parameters: at least one parameter (or an entry of `unknowns`) is needed")
     design = spec.design.kind
     if design not in DESIGNS:
         problems.append(f"design.kind: {design!r} is not one of {list(DESIGNS)}")
     for i, parameter in enumerate(spec.parameters):
         problems += parameter_problems(parameter, f"parameters[{i}]", design, spec.allow_thesis_values)
+        for label in parameter.runs:
+            if label not in labels:
+                problems.append(f"parameters[{i}].runs: {label!r} is not a run label; they are {labels}")
     names = spec.parameter_names()
     for name in sorted({n for n in names if names.count(n) > 1}):
         problems.append(f"parameters: the name {name!r} is used twice: give each parameter its own `name`")
@@ -382,6 +397,11 @@ def parse_sweep_spec(text, source: str = "sweep spec") -> SweepSpec:
         spec = build(SweepSpec, check.data)
     except Exception as error:  # noqa: BLE001 - reported as a problem of the document
         raise SweepSpecError(source, problems + [f"{source}: cannot be read into the schema: {error}"]) from error
+    if not problems and spec.unknowns:
+        runs = [(run.label or run_label(run), run.scenario) for run in spec.runs]
+        expanded, unknown_problems = unknown_parameters(spec.unknowns, runs)
+        spec.parameters += [build(SweepParameter, p) for p in expanded]
+        problems = [check.locate(p) for p in unknown_problems]
     if not problems:
         problems = [check.locate(p) for p in spec_problems(spec)]
     if problems:
