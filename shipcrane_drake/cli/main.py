@@ -22,6 +22,9 @@ Commands:
                 [--dry-run]
     shipcrane sweep analyse DIR                         a finished sweep ->
                                                         DIR/sweep.md, figures
+    shipcrane calibrate SPEC [--out DIR] [--workers N]  fit the unknowns to
+                [--scheduler ADDRESS] [--resume]        thesis numbers, test on
+                                                        held-out ones (cli/calibrate.py)
 
 Input errors end with a message listing every problem and exit code 2
 (``--debug`` shows the traceback). ``run``: 0 targets met, 1 missed (or the
@@ -40,6 +43,7 @@ from pathlib import Path
 from shipcrane_drake.analysis.feasibility import pose_feasibility
 from shipcrane_drake.analysis.model_summary import format_summary, payloads_for_summary, summarize
 from shipcrane_drake.cli.arguments import add_many_runs_arguments
+from shipcrane_drake.cli.calibrate import add_calibrate_command
 from shipcrane_drake.cli.faults import add_faults_command
 from shipcrane_drake.cli.gains import add_gains_commands
 from shipcrane_drake.cli.sweep import add_sweep_arguments, run_sweep_command
@@ -223,6 +227,8 @@ def build_parser() -> argparse.ArgumentParser:
                                               "DIR/results.csv")
     add_sweep_arguments(sweep)
     sweep.set_defaults(func=run_sweep_command)
+
+    add_calibrate_command(commands)
     return parser
 
 
