@@ -57,7 +57,7 @@ unknowns:
       moves the joint). Bounded by the friction feasibility check (analysis/feasibility.py,
       heavy payload at pose A, breakaway): alone, s3 may reach 0.724 (sigma3 = 0.46) before
       joint 4 cannot hold the payload; with s4 at its bound 0.35, s3 = 0.5 (sigma3 = 0.166, the
-      geometric mean of reading and print) still holds it (joint 4 margin 4 %).
+      geometric mean of reading and print) still holds it (joint 4 margin 9 %).
   - name: table_c2_sigma4_toward_printed
     path: plant_assumptions.table_c2_sigma4_toward_printed
     distribution: uniform
