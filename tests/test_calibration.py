@@ -164,11 +164,24 @@ def test_residuals_of_numbers_and_findings():
     assert cal.fit_loss({"heavy_peak": 0.0228 * 1.5}, ["heavy_peak"]) == pytest.approx(0.25)
 
 
+def test_the_bundled_calibration_fits_tables_4_2_and_4_4_and_holds_the_rest_out():
+    spec, _, _ = cal.load_calibration_spec("thesis-fit")
+    assert spec.fit == cal.DEFAULT_FIT
+    assert set(spec.held_out_names()) == set(cal.QUANTITIES) - set(cal.DEFAULT_FIT)
+    assert spec.fit_runs() == ["heavy", "light"]
+    fitted = {u.name for u in spec.fitted_unknowns()}
+    assert fitted == {n for n, u in unknowns_by_name().items() if "heavy-payload" in u.studies}
+    assert "transition_s" not in fitted and "repeatability_seed" not in fitted  # the fit runs cannot see them
+
+
 def test_a_bad_calibration_spec_names_its_field(tmp_path, capsys):
     path = tmp_path / "bad.yaml"
     path.write_text("fit: [heavy_peak, nope]\nheld_out: [heavy_peak]\n")
     assert main(["calibrate", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
+    path.write_text("unknowns: [transition_s]\n")
+    assert main(["calibrate", str(path), "--out", str(tmp_path / "out")]) == 2
+    assert "'transition_s' moves none of the fit set's runs" in capsys.readouterr().err
     assert "calibration spec bad.yaml" in err and "fit[1] (line 1): 'nope' is not a thesis quantity" in err
     assert "held_out (line 2): ['heavy_peak'] are in the fit set too" in err
 
@@ -190,3 +203,8 @@ def test_a_tiny_calibration_runs_every_stage_through_the_engine(tmp_path):
         assert (out / stage / "results.csv").is_file()
     assert "plant_assumptions:" in (out / "plant_assumptions.yaml").read_text()
     assert "stays the default" in (out / "calibration.md").read_text()
+    # a used folder is refused; --resume finds every stage done and runs nothing again
+    assert main(["calibrate", str(spec), "--out", str(out), "--workers", "1"]) == 2
+    assert main(["calibrate", str(spec), "--out", str(out), "--workers", "1", "--resume"]) == 0
+    again = json.loads((out / "calibration.json").read_text())
+    assert again["provenance"]["runs"] == 0 and again["unknowns"] == result["unknowns"]

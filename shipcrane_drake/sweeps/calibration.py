@@ -207,10 +207,14 @@ def _runs_of(names) -> list[str]:
 def calibration_problems(spec: CalibrationSpec) -> list[str]:
     problems = []
     table = unknowns_by_name()
+    fit_studies = {RUNS[r][0] for r in _runs_of([n for n in spec.fit if n in QUANTITIES])}
     if spec.unknowns != [ALL]:
         for i, name in enumerate(spec.unknowns):
             if name not in table:
                 problems.append(f"unknowns[{i}]: {name!r} is not an unknown; they are {sorted(table)} (or [all])")
+            elif not set(table[name].studies) & fit_studies:
+                problems.append(f"unknowns[{i}]: {name!r} moves none of the fit set's runs ({sorted(fit_studies)}): "
+                                "the fit cannot see it")
     for key, names in (("fit", spec.fit), ("held_out", spec.held_out)):
         for i, name in enumerate(names):
             if name not in QUANTITIES:
