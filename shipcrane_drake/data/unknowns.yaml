@@ -126,16 +126,17 @@ unknowns:
   - name: pose_a_q3_m
     path: plant_assumptions.pose_a_q3_m
     distribution: uniform
-    low: 0.99
+    low: 1.05
     high: 1.11
     default: 1.1
     unit: m
     studies: [heavy-payload, light-payload, resolution, repeatability, friction-extraction, ship-motion]
-    source: "Sec. 4.3.1 (pose A gives no q3); Table A.1's joint-3 range along the Sec. 4.3.2 path"
+    source: "Sec. 4.3.1 (pose A gives no q3); Table A.1's joint-3 range along the Sec. 4.3.2 and 4.3.4 paths"
     reason: >-
-      Pose A's joint 3 (default 1.1 m). Table A.1 allows [0.921, 1.327] m, but the light-payload
-      task (Sec. 4.3.2, and the studies that replay it: friction extraction, ship motion) leaves
-      Table A.1's joint-3 range on its way unless pose A's q3 is in [0.985, 1.11] m (the input
-      check's kinematic replay; the heavy task and the square wave stay inside for all of
-      Table A.1's range). It moves every study that starts at pose A (the repeatability test
-      starts from the heavy task's D).
+      Pose A's joint 3 (default 1.1 m). Table A.1 allows [0.921, 1.327] m, but the paths of
+      Chapter 4 stay inside Table A.1's joint-3 range (the input checks' kinematic replay) only
+      for part of it: the light-payload task (Sec. 4.3.2, and the friction extraction and ship
+      motion, which replay it) for q3 in [0.985, 1.11] m; the repeatability test (from the heavy
+      task's D) for q3 >= 1.03-1.045 m, depending on the draw (each of the ten draws below
+      stays inside from 1.05 m). The heavy task and the square wave stay inside for all of
+      Table A.1's range.
