@@ -273,3 +273,14 @@ def test_cli_refuses_a_folder_that_is_not_a_sweep(tmp_path, capsys):
     assert main(["sweep", "analyse", str(folder)]) == 2
     assert "no results yet" in capsys.readouterr().err
     assert main(["sweep", "analyse", str(tmp_path / "nowhere")]) == 2
+
+
+def test_a_stopped_point_is_no_miss_of_a_target_its_run_is_not_judged_by():
+    """A heavy task's stopped run does not count against the light task's target (all NaN on heavy runs)."""
+    nan = float("nan")
+    result = target_probability("targets_judged[light_all].meets_target", [nan, nan, nan],
+                                ["ok", "stopped", "targets_missed"])
+    assert (result.holds, result.n, result.stopped) == (0, 0, 0)
+    applies = target_probability("targets_judged[heavy_a_to_e].meets_target", [1.0, nan, 0.0],
+                                 ["ok", "stopped", "targets_missed"])
+    assert (applies.holds, applies.n, applies.stopped) == (1, 3, 1)

@@ -265,13 +265,15 @@ def summarize_metric(metric: str, values) -> MetricSummary:
 def target_probability(target: str, values, statuses, confidence: float = CONFIDENCE) -> TargetProbability:
     """P(``target`` holds) from one value (1.0 holds, 0.0 does not, NaN absent) and one status per point.
 
-    ``stopped`` points count as "does not hold" (a runaway stop met no target);
+    ``stopped`` points count as "does not hold" (a runaway stop met no target)
+    when the target applies to these points at all (some point has a value for
+    it: a heavy task's run is not judged by the light task's target);
     ``failed`` points are excluded and counted; a point that ran to the end
     without the metric is excluded as not judged.
     """
     values = np.asarray(values, dtype=float)
     statuses = np.asarray(statuses, dtype=object)
-    stopped = statuses == "stopped"
+    stopped = (statuses == "stopped") & bool(np.isfinite(values).any())
     finished = np.isin(statuses, ("ok", "targets_missed"))
     judged = finished & np.isfinite(values)
     holds = int(np.sum(judged & (values > 0.5)))
