@@ -243,7 +243,7 @@ def _wait_for_records(out: Path, count: int, process, timeout_s: float = 300.0) 
         if len(finished_points(out)) >= count:
             return
         assert process.poll() is None, process.communicate()
-        time.sleep(0.2)
+        time.sleep(0.05)
     raise AssertionError(f"no {count} finished points in {timeout_s} s")
 
 
@@ -267,7 +267,7 @@ def test_a_worker_killed_in_the_middle_of_a_point_loses_nothing(tmp_path):
 
 
 def test_an_interrupted_sweep_keeps_every_finished_point_and_resume_runs_only_the_rest(tmp_path):
-    spec = _write(tmp_path, _spec_text(samples=6, duration_s=2.0))
+    spec = _write(tmp_path, _spec_text(samples=8, duration_s=3.0))  # 4 rounds of 2 points: time to interrupt
     out = tmp_path / "out"
     process = subprocess.Popen(SHIPCRANE + ["sweep", str(spec), "--out", str(out), "--workers", "2"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -277,14 +277,14 @@ def test_an_interrupted_sweep_keeps_every_finished_point_and_resume_runs_only_th
     assert process.returncode == 130, stderr
     assert "--resume" in stderr and "Traceback" not in stderr
     first = finished_points(out)
-    assert 2 <= len(first) < 6
+    assert 2 <= len(first) < 8
     assert all(r["status"] != "failed" for r in first.values())  # nothing was recorded as failed by the interrupt
     assert sorted(read_results(out)["point"]) == sorted(first)  # the table holds every finished point
     result = _run_cli(["sweep", str(spec), "--out", str(out), "--resume", "--workers", "2"])
     assert result.returncode == 0, result.stderr
-    assert f"resuming: {len(first)} of 6 points are done; running {6 - len(first)}" in result.stdout
+    assert f"resuming: {len(first)} of 8 points are done; running {8 - len(first)}" in result.stdout
     final = finished_points(out)
-    assert sorted(final) == list(range(6))
+    assert sorted(final) == list(range(8))
     for point, record in first.items():  # the finished points were not run again
         assert final[point]["wall_time_s"] == record["wall_time_s"] and final[point]["worker"] == record["worker"]
 
