@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 
-def _spec_text(points: int, segments: int) -> str:
+def _spec_text(points: int, segments: int, recycle_after: int) -> str:
     shorten = f'set: ["variants[0].max_segments={segments}"]\n' if segments else ""
     return (
         "name: throughput\n"
@@ -37,7 +37,7 @@ def _spec_text(points: int, segments: int) -> str:
         "  - {name: mass_error, path: faults.payload_model.mass_error, low: -0.1, high: 0.1}\n"
         f"design: {{kind: latin_hypercube, samples: {points}, seed: 1}}\n"
         "metrics: [peak_translational_error_m]\n"
-        "recycle_after: 10\n"
+        f"recycle_after: {recycle_after}\n"
     )
 
 
@@ -46,6 +46,7 @@ def main() -> int:
     parser.add_argument("--points", type=int, default=40)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--segments", type=int, default=1, help="run the first N segments (0: the whole task)")
+    parser.add_argument("--recycle-after", type=int, default=10, help="points per worker process (the spec default)")
     args = parser.parse_args()
 
     from shipcrane_drake.engine.cluster import open_client
@@ -55,7 +56,7 @@ def main() -> int:
     from shipcrane_drake.sweeps.spec import parse_sweep_spec
     from shipcrane_drake.sweeps.sweep import open_sweep_folder, run_sweep
 
-    text = _spec_text(args.points, args.segments)
+    text = _spec_text(args.points, args.segments, args.recycle_after)
     spec = parse_sweep_spec(text, "throughput.yaml")
     plan = plan_sweep(spec, "throughput.yaml", text.encode(), Path("."))
 

@@ -201,7 +201,7 @@ def run_tasks(client, tasks: list[Task], on_outcome: Callable[[Outcome], Optiona
                     progress.finished(task, *shown)
                 if recycle_after and outcome.worker:
                     ran_on[outcome.worker] += 1
-                    if ran_on[outcome.worker] >= recycle_after:
+                    if ran_on[outcome.worker] >= recycle_after and pending:  # none left: no new process needed
                         _restart(client, outcome.worker)
                         ran_on.pop(outcome.worker, None)
             top_up()
