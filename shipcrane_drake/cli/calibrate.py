@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from shipcrane_drake.engine.cluster import check_scheduler_address, open_client, worker_count
-from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.cli.arguments import add_cluster_arguments, local_workers
+from shipcrane_drake.engine.cluster import open_client
 from shipcrane_drake.sweeps.calibration import load_calibration_spec, run_calibration
 
 EXIT_INTERRUPTED = 130
@@ -25,25 +25,18 @@ def add_calibrate_command(commands) -> None:
                                                       "test on held-out ones; DIR/calibration.md")
     calibrate.add_argument("spec", metavar="SPEC", help="a calibration spec (.yaml) or a bundled one's name (thesis-fit)")
     calibrate.add_argument("--out", help="output folder (default: out/calibrations/NAME)")
-    calibrate.add_argument("--workers", type=int, default=None,
-                           help="worker processes of the local cluster (default: one per core)")
-    calibrate.add_argument("--scheduler", metavar="ADDRESS",
-                           help="run on the Dask cluster at tcp://HOST:PORT instead of a local one")
+    add_cluster_arguments(calibrate)
     calibrate.add_argument("--resume", action="store_true", help="finish the calibration in --out")
     calibrate.set_defaults(func=run_calibrate_command)
 
 
 def run_calibrate_command(args) -> int:
-    if args.scheduler:
-        check_scheduler_address(args.scheduler)
-        if args.workers is not None:
-            raise UserInputError("--workers: only for the local cluster; a --scheduler's cluster has its own workers")
-    workers = worker_count(args.workers)
+    workers = local_workers(args)
     spec, path, data = load_calibration_spec(args.spec)
     out_dir = Path(args.out or Path("out") / "calibrations" / spec.name)
     print(f"calibrate {spec.name}: {len(spec.fitted_unknowns())} unknowns, fit set {spec.fit}; results in {out_dir}")
     try:
-        with open_client(None if args.scheduler else workers, args.scheduler) as client:
+        with open_client(workers, args.scheduler) as client:
             result = run_calibration(spec, path, data, out_dir, client, resume=args.resume)
     except KeyboardInterrupt:
         print(f"shipcrane: interrupted; `shipcrane calibrate {args.spec} --out {out_dir} --resume` finishes it")

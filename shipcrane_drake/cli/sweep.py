@@ -16,7 +16,8 @@ import sys
 from pathlib import Path
 
 from shipcrane_drake.cli.sweep_analyse import run_analyse
-from shipcrane_drake.engine.cluster import check_scheduler_address, open_client, worker_count
+from shipcrane_drake.cli.arguments import add_cluster_arguments, local_workers
+from shipcrane_drake.engine.cluster import open_client
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.sweeps.plan import check_points, plan_sweep
 from shipcrane_drake.sweeps.spec import load_sweep_spec
@@ -33,10 +34,7 @@ def add_sweep_arguments(sweep) -> None:
                        help="a sweep spec (.yaml) or a bundled spec's name; or `analyse DIR`")
     sweep.add_argument("directory", metavar="DIR", nargs="?", help="with `analyse`: the sweep's --out folder")
     sweep.add_argument("--out", help="output folder (default: out/sweeps/NAME)")
-    sweep.add_argument("--workers", type=int, default=None,
-                       help="worker processes of the local cluster (default: one per core)")
-    sweep.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on the Dask cluster at tcp://HOST:PORT instead of a local one")
+    add_cluster_arguments(sweep)
     sweep.add_argument("--resume", action="store_true", help="finish the sweep in --out: run only its missing points")
     sweep.add_argument("--overwrite", action="store_true", help="start again in a --out that holds files")
     sweep.add_argument("--dry-run", action="store_true",
@@ -64,11 +62,7 @@ def run_sweep_command(args) -> int:
         return run_analyse(args)
     if args.directory:
         raise UserInputError(f"sweep {args.spec} {args.directory}: one spec at a time (the folder is --out DIR)")
-    if args.scheduler:
-        check_scheduler_address(args.scheduler)
-        if args.workers is not None:
-            raise UserInputError("--workers: only for the local cluster; a --scheduler's cluster has its own workers")
-    workers = worker_count(args.workers)
+    workers = local_workers(args)
     spec, path, data = load_sweep_spec(args.spec)
     plan = plan_sweep(spec, path.name, data, path.parent)
     out_dir = Path(args.out or Path("out") / "sweeps" / spec.name)
@@ -93,7 +87,7 @@ def run_sweep_command(args) -> int:
         print(f"resuming: {len(records)} of {len(plan.points)} points are done; running {len(plan.points) - len(records)}")
     where = f"the cluster at {args.scheduler}" if args.scheduler else f"{workers} local worker(s)"
     print(f"running on {where}; results in {out_dir}")
-    with open_client(None if args.scheduler else workers, args.scheduler) as client:
+    with open_client(workers, args.scheduler) as client:
         summary = run_sweep(plan, out_dir, client, records)
     counts = ", ".join(f"{n} {s}" for s, n in sorted(summary.statuses.items()))
     print(f"sweep {spec.name}: {sum(summary.statuses.values())}/{summary.total} points finished ({counts}); "
