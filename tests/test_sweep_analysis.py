@@ -238,6 +238,7 @@ def test_analyse_monte_carlo_folder_per_run_label(tmp_path):
     light = analysis.distributions["light-deck"]["peak_translational_error_m"].mean
     assert heavy - light == pytest.approx(0.003, abs=0.002)
     assert analysis.throughput.runs_per_worker_hour == pytest.approx(120.0)
+    assert analysis.throughput.sessions == [] and math.isnan(analysis.throughput.runs_per_hour)
     assert set(analysis.failed["status"]) == {"failed", "stopped"}
     csv = analyse_sweep(_monte_carlo_folder(tmp_path / "csv", csv_only=True))
     assert csv.results_file == "results.csv"
@@ -256,6 +257,18 @@ def test_cli_writes_the_document_and_figures(tmp_path, capsys):
     for name in pngs:
         assert f"figures/{name}" in text
         assert (folder / "figures" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_sweeps_own_rate_comes_from_its_sessions_not_its_worker_names(tmp_path):
+    folder = _monte_carlo_folder(tmp_path / "mc")
+    sessions = [{"elapsed_s": 1800.0, "worker_threads": 2, "points_ran": 50, "interrupted": True},
+                {"elapsed_s": 900.0, "worker_threads": 2, "points_ran": 30, "interrupted": False}]
+    (folder / "sessions.json").write_text(json.dumps(sessions))
+    rate = analyse_sweep(folder).throughput
+    assert rate.runs_per_hour == pytest.approx(3600.0 * 80 / 2700.0)
+    assert main(["sweep", "analyse", str(folder)]) == 0
+    text = (folder / "sweep.md").read_text()
+    assert "**107 runs per hour**" in text and "50 points in 1800 s on 2 worker thread(s) (interrupted)" in text
 
 
 def test_cli_report_of_a_sobol_folder_with_failures(tmp_path):

@@ -176,6 +176,9 @@ def test_a_local_sweep_writes_every_point_its_table_and_its_manifest(local_sweep
     manifest = json.loads((out / "sweep.json").read_text())
     assert [p["point"] for p in manifest["points"]] == [0, 1, 2, 3]
     assert "4/4 points finished" in result.stdout
+    (session,) = json.loads((out / "sessions.json").read_text())
+    assert (session["points_ran"], session["worker_threads"], session["interrupted"]) == (4, 2, False)
+    assert session["runs_per_hour"] == pytest.approx(3600 * 4 / session["elapsed_s"], rel=1e-3)
 
 
 def _free_port() -> int:

@@ -2,12 +2,12 @@
 
 A sweep of hundreds of runs (``chapter5-sensitivity``: the thesis's Sec. 5.2
 factors) is too long for ``shipcrane report``. Its result, the manifest
-and the results table of ``shipcrane sweep``, is committed in
-``shipcrane_drake/data/sweeps/results/NAME/``. The report copies those two
+and the results table of ``shipcrane sweep`` (and its sessions' log), is committed in
+``shipcrane_drake/data/sweeps/results/NAME/``. The report copies those
 files into ``OUT/NAME/``, writes their ``sweep.md`` and figures there
 (``report.sweep_report``), and summarises P(target holds) and the leading
 factors in one section. To refresh it: ``shipcrane sweep NAME --out DIR``,
-then copy ``DIR/sweep.json`` and ``DIR/results.csv`` back.
+then copy ``DIR/sweep.json``, ``DIR/results.csv`` and ``DIR/sessions.json`` back.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pathlib import Path
 from shipcrane_drake.model.parameters import DATA_DIR
 from shipcrane_drake.report.document import Document
 from shipcrane_drake.report.sweep_report import ranking_sentence, write_sweep_report
-from shipcrane_drake.sweeps.results import MANIFEST_FILE, RESULTS_CSV
+from shipcrane_drake.sweeps.results import MANIFEST_FILE, RESULTS_CSV, SESSIONS_FILE
 from shipcrane_drake.sweeps.statistics import analyse_sweep
 
 COMMITTED_DIR = DATA_DIR / "sweeps" / "results"
@@ -43,8 +43,9 @@ def write_committed_sweep_section(doc: Document, out_dir: Path, name: str = SENS
         return {"name": name, "status": "not committed"}
     target = Path(out_dir) / name
     target.mkdir(parents=True, exist_ok=True)
-    for file in (MANIFEST_FILE, RESULTS_CSV):
-        shutil.copyfile(source / file, target / file)
+    for file in (MANIFEST_FILE, RESULTS_CSV, SESSIONS_FILE):  # sessions.json: the sweep's own rate, if kept
+        if (source / file).is_file():
+            shutil.copyfile(source / file, target / file)
     document = write_sweep_report(target)
     analysis = analyse_sweep(target)
     total = len(analysis.results)

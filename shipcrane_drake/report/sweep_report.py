@@ -102,12 +102,19 @@ def _what_was_swept(doc: Document, analysis: SweepAnalysis) -> None:
     doc.table(["run label"] + statuses, rows + [["all"] + [str(t) for t in total]])
     rate = analysis.throughput
     if rate.points:
-        doc.para(f"Wall time of the {rate.points} points that ran: {rate.total_wall_s / 3600:.2f} worker-hours, "
-                 f"{rate.mean_wall_s:.1f} s per point on average: **{rate.runs_per_worker_hour:.0f} runs per hour "
-                 f"per worker**, {rate.runs_per_hour_all_workers:.0f} runs per hour on the {rate.workers} "
-                 "worker(s) named in the results when all are busy (an upper bound: scheduling and idle time "
-                 "are not in the points' wall times). `missing`: planned points with no row (an interrupted "
-                 "sweep; `--resume` runs them).")
+        text = (f"Wall time of the {rate.points} points that ran: {rate.total_wall_s / 3600:.2f} worker-hours, "
+                f"{rate.mean_wall_s:.1f} s per point on average: **{rate.runs_per_worker_hour:.0f} runs per hour "
+                "per worker**.")
+        if rate.sessions:
+            sessions = "; ".join(
+                f"{int(s.get('points_ran', 0))} points in {float(s.get('elapsed_s', 0.0)):.0f} s on "
+                f"{int(s.get('worker_threads', 0))} worker thread(s)" + (" (interrupted)" if s.get("interrupted") else "")
+                for s in rate.sessions)
+            text += (f" The sweep itself ({len(rate.sessions)} session(s): {sessions}): "
+                     f"**{rate.runs_per_hour:.0f} runs per hour**, scheduling and idle workers included.")
+        else:
+            text += " (No `sessions.json`: the sweep's own elapsed time was not recorded.)"
+        doc.para(text + " `missing`: planned points with no row (an interrupted sweep; `--resume` runs them).")
 
 
 def _targets(doc: Document, analysis: SweepAnalysis, run: str) -> None:

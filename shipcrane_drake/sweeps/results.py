@@ -22,6 +22,7 @@ from shipcrane_drake.files import atomic_write, write_json
 
 MANIFEST_FILE = "sweep.json"
 POINTS_DIR = "points"
+SESSIONS_FILE = "sessions.json"  # one entry per `shipcrane sweep` session that ran points (--resume adds one)
 RESULTS_CSV = "results.csv"
 RESULTS_PARQUET = "results.parquet"
 STATUSES = ("ok", "targets_missed", "stopped", "failed")
@@ -100,3 +101,18 @@ def read_results(directory: Path):
     if (directory / RESULTS_PARQUET).is_file():
         return pd.read_parquet(directory / RESULTS_PARQUET)
     return pd.read_csv(directory / RESULTS_CSV)
+
+
+def read_sessions(directory: Path) -> list:
+    """The sessions of ``directory``'s ``sessions.json`` (oldest first); [] if there is none or it is unreadable."""
+    path = Path(directory) / SESSIONS_FILE
+    try:
+        sessions = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return []
+    return [s for s in sessions if isinstance(s, dict)] if isinstance(sessions, list) else []
+
+
+def append_session(directory: Path, session: dict) -> None:
+    """Adds one session (elapsed time, workers, points run) to ``sessions.json``, written atomically."""
+    write_json(Path(directory) / SESSIONS_FILE, read_sessions(directory) + [session])

@@ -45,6 +45,7 @@ import pandas as pd
 from scipy.stats import norm
 
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.sweeps.results import read_sessions
 
 MANIFEST_FILE = "sweep.json"
 RESULTS_PARQUET = "results.parquet"
@@ -184,18 +185,33 @@ class Indices:
 
 @dataclasses.dataclass
 class Throughput:
-    """Wall times of the points that ran (the workers' time, not the sweep's elapsed time)."""
+    """How fast the points ran: their own wall times, and the sweep sessions' elapsed times.
+
+    ``sessions`` are the entries of the folder's ``sessions.json`` (one per
+    ``shipcrane sweep`` session that ran points: ``elapsed_s``,
+    ``worker_threads``, ``points_ran``); a folder written before that file
+    existed has none, and then only the per-worker rate is known.
+    """
 
     points: int
     total_wall_s: float
     mean_wall_s: float
-    workers: int  # distinct worker names
-    runs_per_worker_hour: float  # 3600 / mean wall time
+    runs_per_worker_hour: float  # 3600 / mean wall time of a point
+    sessions: list = dataclasses.field(default_factory=list)
 
     @property
-    def runs_per_hour_all_workers(self) -> float:
-        """The rate with every worker busy all the time (an upper bound of the sweep's own rate)."""
-        return self.runs_per_worker_hour * max(self.workers, 1)
+    def session_points(self) -> int:
+        return sum(int(s.get("points_ran", 0)) for s in self.sessions)
+
+    @property
+    def session_elapsed_s(self) -> float:
+        return sum(float(s.get("elapsed_s", 0.0)) for s in self.sessions)
+
+    @property
+    def runs_per_hour(self) -> float:
+        """The sweep's own rate over its sessions (points per elapsed hour); NaN without sessions."""
+        elapsed = self.session_elapsed_s
+        return 3600.0 * self.session_points / elapsed if elapsed > 0 else math.nan
 
 
 @dataclasses.dataclass
@@ -530,12 +546,12 @@ def read_results(directory: Path) -> tuple[pd.DataFrame, str]:
     return table.sort_values(["run", "sample"], kind="stable").reset_index(drop=True), name
 
 
-def _throughput(table: pd.DataFrame) -> Throughput:
+def _throughput(table: pd.DataFrame, sessions: list) -> Throughput:
     ran = table[table["status"].isin(RAN)]
     wall = pd.to_numeric(ran.get("wall_time_s", pd.Series(dtype=float)), errors="coerce").dropna()
-    workers = int(table["worker"].nunique()) if "worker" in table.columns else 0
     mean = float(wall.mean()) if len(wall) else math.nan
-    return Throughput(int(len(wall)), float(wall.sum()), mean, workers, 3600.0 / mean if mean > 0 else math.nan)
+    return Throughput(int(len(wall)), float(wall.sum()), mean, 3600.0 / mean if mean > 0 else math.nan,
+                      list(sessions))
 
 
 def _parameter_values(parameters: list, rows: pd.DataFrame) -> pd.DataFrame:
@@ -574,5 +590,5 @@ def analyse_sweep(directory) -> SweepAnalysis:
             indices[run] = {m: compute(m, manifest, rows, seed=seed) for m in metrics}
     failed = table[table["status"].isin(("failed", "stopped"))][["point", "sample", "run", "status", "error"]]
     return SweepAnalysis(directory, manifest, table, results_file, labels, metrics, targets, counts,
-                         _throughput(table), distributions, probabilities, regressions, indices,
+                         _throughput(table, read_sessions(directory)), distributions, probabilities, regressions, indices,
                          failed.reset_index(drop=True))

@@ -15,10 +15,12 @@ from __future__ import annotations
 import dataclasses
 import json
 import shutil
+import datetime
 import time
 from collections import Counter
 from pathlib import Path
 
+from shipcrane_drake.engine.cluster import running_workers
 from shipcrane_drake.engine.progress import RunProgress
 from shipcrane_drake.engine.runner import Task, run_tasks
 from shipcrane_drake.errors import UserInputError
@@ -32,6 +34,8 @@ from shipcrane_drake.sweeps.results import (
     POINTS_DIR,
     RESULTS_CSV,
     RESULTS_PARQUET,
+    SESSIONS_FILE,
+    append_session,
     finished_points,
     write_point,
     write_tables,
@@ -50,6 +54,7 @@ class SweepSummary:
     wall_time_s: float = 0.0
     interrupted: bool = False
     peak_rss_mb: float = 0.0  # the largest worker peak seen this session
+    worker_threads: int = 0  # the cluster's worker threads when the session started (tasks run at once)
 
     @property
     def runs_per_hour(self) -> float:
@@ -88,7 +93,7 @@ def open_sweep_folder(out_dir: Path, plan: SweepPlan, resume: bool, overwrite: b
             held = "a sweep" if manifest_path.is_file() else "files"
             raise UserInputError(f"--out {out_dir}: the folder holds {held} already; pass --resume to finish that "
                                  "sweep, --overwrite to start again, or choose another --out")
-        for name in (MANIFEST_FILE, RESULTS_CSV, RESULTS_PARQUET):
+        for name in (MANIFEST_FILE, RESULTS_CSV, RESULTS_PARQUET, SESSIONS_FILE):
             (out_dir / name).unlink(missing_ok=True)
         shutil.rmtree(out_dir / POINTS_DIR, ignore_errors=True)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -163,6 +168,8 @@ def run_sweep(plan: SweepPlan, out_dir: Path, client, records: dict, stream=None
             summary.peak_rss_mb = max(summary.peak_rss_mb, record["peak_rss_mb"])
         return _line(record, first_metric), record["status"] != "failed"
 
+    started_utc = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    summary.worker_threads = sum(running_workers(client).values()) if tasks else 0
     start = time.monotonic()
     try:
         if not tasks and records:
@@ -170,7 +177,21 @@ def run_sweep(plan: SweepPlan, out_dir: Path, client, records: dict, stream=None
         run_tasks(client, tasks, on_outcome, progress=progress, recycle_after=plan.spec.recycle_after)
     except KeyboardInterrupt:
         summary.interrupted = True
+        # Ctrl-C may land between a point's record and the tables' rewrite:
+        # the records on disk are the truth, so the tables are made from them.
+        on_disk = finished_points(out_dir)
+        write_tables(out_dir, on_disk, manifest)
+        summary.statuses = Counter(r["status"] for r in on_disk.values())
+        summary.ran = len(on_disk) - summary.done_before
     finally:
         summary.wall_time_s = time.monotonic() - start
         progress.close()
+        if summary.ran:
+            # The sweep's own rate (elapsed time, workers busy or not), which the
+            # points' wall times alone cannot give: `sweep analyse` reports it.
+            append_session(out_dir, {
+                "started_utc": started_utc, "elapsed_s": round(summary.wall_time_s, 3),
+                "worker_threads": summary.worker_threads, "points_ran": summary.ran,
+                "runs_per_hour": round(summary.runs_per_hour, 2), "interrupted": summary.interrupted,
+                "peak_worker_rss_mb": round(summary.peak_rss_mb, 1)})
     return summary
