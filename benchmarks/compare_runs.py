@@ -11,7 +11,7 @@ by this script itself):
     .venv/bin/python benchmarks/compare_runs.py run --tree . --out "$base/new_runs" --jobs 2
     .venv/bin/python benchmarks/compare_runs.py compare "$base/runs" "$base/new_runs"
 
-``run --tree DIR --out OUT [--jobs 2] [--only SCENARIO ...]``
+``run --tree DIR --out OUT [--jobs 2] [--only SCENARIO ...] [--duration S]``
     Reads the scenarios and their variants from ``python -m shipcrane_drake
     list`` and runs ``python -m shipcrane_drake run NAME --variant V --out
     OUT/NAME/V --no-plots --overwrite`` for each, at most ``--jobs`` at a time,
@@ -131,11 +131,13 @@ def git_commit(tree: Path) -> str:
         return "unknown"
 
 
-def run_one(tree: Path, out: Path, env: dict, name: str, variant: str) -> dict:
+def run_one(tree: Path, out: Path, env: dict, name: str, variant: str, duration_s=None) -> dict:
     target = out / name / variant
     log = out / LOG_DIR / f"{name}.{variant}.log"
     command = [sys.executable, "-m", "shipcrane_drake", "run", name, "--variant", variant,
                "--out", str(target), "--no-plots", "--overwrite"]
+    if duration_s is not None:
+        command += ["--duration", str(duration_s)]
     t0 = time.monotonic()
     with open(log, "w") as stream:
         code = subprocess.run(command, env=env, cwd=tree, stdout=stream, stderr=subprocess.STDOUT,
@@ -164,7 +166,7 @@ def command_run(args) -> int:
     t0 = time.monotonic()
     results = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(run_one, tree, out, env, n, v) for n, v in runs]
+        futures = [pool.submit(run_one, tree, out, env, n, v, args.duration) for n, v in runs]
         for future in concurrent.futures.as_completed(futures):
             r = future.result()
             results.append(r)
@@ -353,6 +355,8 @@ def main(argv=None) -> int:
     run.add_argument("--out", required=True, help="output folder: OUT/SCENARIO/VARIANT")
     run.add_argument("--jobs", type=int, default=2, help="parallel runs (default 2; the machine has 2 cores)")
     run.add_argument("--only", nargs="+", metavar="SCENARIO", help="only these scenarios (all their variants)")
+    run.add_argument("--duration", type=float, metavar="S",
+                     help="only the first S simulated seconds of each run (shipcrane run --duration)")
     compare = sub.add_parser("compare", help="compare two output folders bit for bit")
     compare.add_argument("a")
     compare.add_argument("b")

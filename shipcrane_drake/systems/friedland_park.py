@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from shipcrane_drake.systems._arguments import positive_scalar_argument, scalar_or_vector_argument, vector_argument
 from shipcrane_drake.systems._discrete import DiscreteJointController
@@ -169,6 +170,8 @@ class FriedlandParkEstimator(DiscreteJointController):
         self._joint_constants = tuple(zip(
             (self._inertia * self._k).tolist(), self._k.tolist(), self._mu.tolist()))
         self._decay_list = self._handover_decay.tolist()
+        self._params = np.ascontiguousarray(np.vstack([self._inertia * self._k, self._k, self._mu]))
+        self._zeros_array = np.zeros(n)
         # Exponents of the one numpy power call per update: |v_prev|^mu,
         # |v|^mu, |v_mid|^(mu - 1).
         self._exponents = np.concatenate([self._mu, self._mu, self._mu - 1.0])
@@ -197,60 +200,98 @@ class FriedlandParkEstimator(DiscreteJointController):
 
     # ---- the update ---------------------------------------------------------
     def _update(self, context, discrete_state):
-        # Plain floats, the same operations in the same order as the numpy
-        # form of the docstring (w(v) = J k |v|^mu, Eq. 3.18).
         n = self._n
-        x = context.get_discrete_state(self._internal_index).value().tolist()
+        has_ff, ff, contact = self._read_contact_mode(context)
+        x = context.get_discrete_state(self._internal_index).get_value()
+        v = self._v.Eval(context)
+        if not contact:
+            # Adapting (Eq. 3.18-3.20): one kernel, written in place. The
+            # powers |v|^mu are numpy's (not the kernel's libm pow: the two
+            # may differ in the last bit, which the mean slope's difference
+            # quotient would amplify), one call for all joints.
+            v_prev = x[self._v_prev_slice]
+            powers = np.abs(np.concatenate((v_prev, v, 0.5 * (v_prev + v)))) ** self._exponents
+            _friedland_park_step(
+                v, self._tau.Eval(context), x, powers, self._params, self._period, has_ff,
+                np.asarray(ff, dtype=float) if has_ff else self._zeros_array,
+                discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
+                discrete_state.get_mutable_vector(self._internal_index).get_mutable_value(),
+            )
+            return
+        # Contact mode (Sec. 3.7), plain floats.
+        x = x.tolist()
         a_hat = x[self._a_hat_slice]
         z = x[self._z_slice]
-        v_prev = x[self._v_prev_slice]
-        tau_prev = x[self._tau_prev_slice]
         offset = x[self._offset_slice]
         started, contact_prev = x[5 * n] > 0.5, x[5 * n + 1] > 0.5
-
-        v = self._v.Eval(context).tolist()
+        v = v.tolist()
         tau = self._tau.Eval(context).tolist()
-        has_ff, ff, contact = self._read_contact_mode(context)
         sign = [_sign(vj) for vj in v]
-
-        if not contact:
-            new_a_hat = [0.0] * n
-            new_z = [0.0] * n
-            T = self._period
-            resume = contact_prev and has_ff
-            v_mid = [0.5 * (a + b) for a, b in zip(v_prev, v)]
-            # numpy's power (not math's: the two differ in the last bit).
-            powers = (np.abs(np.array(v_prev + v + v_mid)) ** self._exponents).tolist()
-            for j, (Jk, k, mu) in enumerate(self._joint_constants):
-                w = Jk * powers[n + j]
-                if not started:
-                    zj = a_hat[j] + w
-                elif contact_prev:
-                    # Leaving contact: resume from the compensation being output.
-                    a = (ff[j] + offset[j]) * sign[j] if resume and sign[j] != 0.0 else a_hat[j]
-                    zj = a + w
+        # a_hat frozen; z is recomputed from it on leaving contact.
+        if has_ff:
+            if not contact_prev:
+                if started:
+                    estimate_prev = context.get_discrete_state(self._output_index).value().tolist()
                 else:
-                    zj = z[j] + tau_prev[j] * k * T * _mean_slope_of_power_scalar(
-                        v_prev[j], v[j], mu, powers[j], powers[n + j], powers[2 * n + j])
-                new_z[j] = zj
-                new_a_hat[j] = zj - w
-            a_hat, z = new_a_hat, new_z
-            estimate = [a * s for a, s in zip(a_hat, sign)]
-        else:
-            # a_hat frozen; z is recomputed from it on leaving contact.
-            if has_ff:
-                if not contact_prev:
-                    if started:
-                        estimate_prev = context.get_discrete_state(self._output_index).value().tolist()
-                    else:
-                        estimate_prev = self._zeros
-                    offset = [e - f for e, f in zip(estimate_prev, ff)]
-                else:
-                    offset = [b * decay for b, decay in zip(offset, self._decay_list)]
-                estimate = [f + b for f, b in zip(ff, offset)]
+                    estimate_prev = self._zeros
+                offset = [e - f for e, f in zip(estimate_prev, ff)]
             else:
-                estimate = [a * s for a, s in zip(a_hat, sign)]
+                offset = [b * decay for b, decay in zip(offset, self._decay_list)]
+            estimate = [f + b for f, b in zip(ff, offset)]
+        else:
+            estimate = [a * s for a, s in zip(a_hat, sign)]
 
         discrete_state.set_value(self._output_index, np.array(estimate))
         discrete_state.set_value(self._internal_index, np.array(
             a_hat + z + v + tau + offset + [1.0, float(contact)]))
+
+
+@njit(cache=True)
+def _friedland_park_step(v, tau, x, powers, params, T, has_ff, ff, estimate, new):  # pragma: no cover - compiled
+    """One adapting period of Eq. 3.18-3.20 (the class docstring's discrete form).
+
+    ``x`` / ``new``: internal state before / after (a_hat | z | v_prev |
+    tau_prev | offset | [started, contact at the last update]); ``estimate``:
+    the new a_hat sgn(v) (Eq. 3.17). ``powers``: |v_prev|^mu, |v|^mu,
+    |v_mid|^(mu - 1) (3 n). ``params`` rows: J k, k, mu. ``has_ff``, ``ff``:
+    a friction feed-forward is connected, its values (read only on leaving
+    contact, to resume from the compensation being output).
+    Scalar float64 arithmetic in the Python form's order (bit for bit).
+    """
+    n = v.shape[0]
+    started = x[5 * n] > 0.5
+    contact_prev = x[5 * n + 1] > 0.5
+    for j in range(n):
+        vj = v[j]
+        sign = 1.0 if vj > 0.0 else (-1.0 if vj < 0.0 else (0.0 if vj == 0.0 else vj))
+        w = params[0, j] * powers[n + j]
+        if not started:
+            zj = x[j] + w
+        elif contact_prev:
+            # Leaving contact: resume from the compensation being output.
+            if has_ff and sign != 0.0:
+                a = (ff[j] + x[4 * n + j]) * sign
+            else:
+                a = x[j]
+            zj = a + w
+        else:
+            v0 = x[2 * n + j]
+            dv = vj - v0
+            if abs(dv) <= 1e-6 * max(abs(v0), abs(vj)):
+                vm = 0.5 * (v0 + vj)
+                if vm == 0.0:
+                    slope = 0.0
+                else:
+                    slope = params[2, j] * powers[2 * n + j] * (1.0 if vm > 0.0 else -1.0)
+            else:
+                slope = (powers[n + j] - powers[j]) / dv
+            zj = x[n + j] + x[3 * n + j] * params[1, j] * T * slope
+        a_hat = zj - w
+        estimate[j] = a_hat * sign
+        new[j] = a_hat
+        new[n + j] = zj
+        new[2 * n + j] = vj
+        new[3 * n + j] = tau[j]
+        new[4 * n + j] = x[4 * n + j]
+    new[5 * n] = 1.0
+    new[5 * n + 1] = 0.0

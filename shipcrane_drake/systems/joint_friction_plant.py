@@ -14,6 +14,7 @@ import math
 import numbers
 
 import numpy as np
+from numba import njit
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, Demultiplexer, Gain
 
@@ -309,8 +310,10 @@ class _FrictionElements(LeafSystem):
         self._screw_joints = screw_joints
         self._direct_joints = direct_joints
         self._joint_ratio = joint_ratio
-        self._neg_s0_list = neg_s0.tolist()
-        self._neg_s1_list = neg_s1.tolist()
+        # The kernel's constants (rows as in _friction_step's docstring).
+        self._screw_params = np.array([joint[1:] for joint in screw_joints], dtype=float)
+        self._direct_params = np.array([joint[1:] for joint in direct_joints], dtype=float)
+        self._neg_s = np.ascontiguousarray(np.vstack([neg_s0, neg_s1]))
         self._tau_port = self.DeclareVectorInputPort("tau_motor", NUM_JOINTS)
         self._state_port = self.DeclareVectorInputPort("joint_state", 2 * NUM_JOINTS)
         self.state_index = self.DeclareDiscreteState(_STATE_SIZE)
@@ -335,34 +338,57 @@ class _FrictionElements(LeafSystem):
         output.set_value(x[_Z] / self._joint_ratio)
 
     def _update(self, context, discrete_state):
-        """One period of the bristles, exact for the sampled velocity held."""
-        tau = self._tau_port.Eval(context).tolist()
-        v = self._state_port.Eval(context).tolist()
-        x = context.get_discrete_state(self.state_index).get_value().tolist()
-        h = self.period_s
-        rho = self.elastic_ratio
-        exp = math.exp
-        step = fr.elastoplastic_update_scalar
-        new = x[:]  # python floats, written back once
-        scale = 1.0 if self._drift is None else self._drift.scale(context.get_time())
-        for j, n, s0, s1, screw, a1, a2, a3, b1, b2, b3 in self._screw_joints:
-            z = x[j]
-            speed_signed = n * v[6 + j]  # motor speed
-            speed = abs(speed_signed)
-            # Eq. 3.12: the load cell sits beyond the motor-side friction.
-            f_load = abs((tau[j] - s0 * z - s1 * x[6 + j]) * screw)
-            new[12 + j] = f_load
-            # Eq. 3.9 with Eq. 3.8, at the motor speed.
-            magnitude = scale * ((a2 + a1 * f_load) * (b1 + b2 * exp(-b3 * speed)) + a3 * speed)
-            new[j], new[6 + j] = step(z, speed_signed, magnitude / s0, h, rho)
-        for j, s0, q1, q2, q3, q4 in self._direct_joints:
-            speed_signed = v[6 + j]
-            t = tau[j]
-            # Eq. 3.10 with the commanded motor torque.
-            magnitude = scale * (1.0 + q1 * abs(speed_signed)) * (q2 + q3 * abs(t) + q4 * t * t)
-            new[j], new[6 + j] = step(x[j], speed_signed, magnitude / s0, h, rho)
-        discrete_state.set_value(self.state_index, np.array(new))
-        discrete_state.set_value(self._friction_index, np.array([
-            a * z + b * w
-            for a, b, z, w in zip(self._neg_s0_list, self._neg_s1_list, new[_Z], new[_ZDOT])
-        ]))
+        """One period of the bristles, exact for the sampled velocity held (kernel below)."""
+        _friction_step(
+            self._tau_port.Eval(context),
+            self._state_port.Eval(context),
+            context.get_discrete_state(self.state_index).get_value(),
+            self._screw_params,
+            self._direct_params,
+            self._neg_s,
+            self.period_s,
+            self.elastic_ratio,
+            1.0 if self._drift is None else self._drift.scale(context.get_time()),
+            discrete_state.get_mutable_vector(self.state_index).get_mutable_value(),
+            discrete_state.get_mutable_vector(self._friction_index).get_mutable_value(),
+        )
+
+
+_elastoplastic_step = njit(cache=True)(fr.elastoplastic_update_scalar)
+
+
+@njit(cache=True)
+def _friction_step(tau, joint_state, x, screw, direct, neg_s, h, rho, scale, new, friction):  # pragma: no cover
+    """One period of the six friction elements: Eq. 3.9 (with Eq. 3.8 and the
+    load cell of Eq. 3.12) on joints 1-3 at the motor, Eq. 3.10 on joints 4-6,
+    each the magnitude of an elastoplastic element (model/friction.py).
+
+    ``x`` / ``new``: z (6) | elastic rate (6) | |F_load| (3); ``friction``:
+    the new signed friction -(sigma0 z + sigma1 w). ``screw`` rows per joint
+    1-3: N, sigma0, sigma1, 2 pi r / L, alpha1-3, beta1-3 (Table C.1);
+    ``direct`` rows per joint 4-6: sigma0, Table C.2's sigma1-4; ``neg_s``:
+    -sigma0 (6), -sigma1 (6). ``scale``: the friction drift's factor now.
+    Scalar float64 arithmetic in the Python form's order (bit for bit).
+    """
+    for j in range(3):
+        n, s0, s1, screw_ratio = screw[j, 0], screw[j, 1], screw[j, 2], screw[j, 3]
+        a1, a2, a3, b1, b2, b3 = screw[j, 4], screw[j, 5], screw[j, 6], screw[j, 7], screw[j, 8], screw[j, 9]
+        z = x[j]
+        speed_signed = n * joint_state[6 + j]  # motor speed
+        speed = abs(speed_signed)
+        # Eq. 3.12: the load cell sits beyond the motor-side friction.
+        f_load = abs((tau[j] - s0 * z - s1 * x[6 + j]) * screw_ratio)
+        new[12 + j] = f_load
+        # Eq. 3.9 with Eq. 3.8, at the motor speed.
+        magnitude = scale * ((a2 + a1 * f_load) * (b1 + b2 * math.exp(-b3 * speed)) + a3 * speed)
+        new[j], new[6 + j] = _elastoplastic_step(z, speed_signed, magnitude / s0, h, rho)
+    for k in range(3):
+        j = 3 + k
+        s0, q1, q2, q3, q4 = direct[k, 0], direct[k, 1], direct[k, 2], direct[k, 3], direct[k, 4]
+        speed_signed = joint_state[6 + j]
+        t = tau[j]
+        # Eq. 3.10 with the commanded motor torque.
+        magnitude = scale * (1.0 + q1 * abs(speed_signed)) * (q2 + q3 * abs(t) + q4 * t * t)
+        new[j], new[6 + j] = _elastoplastic_step(x[j], speed_signed, magnitude / s0, h, rho)
+    for j in range(6):
+        friction[j] = neg_s[0, j] * new[j] + neg_s[1, j] * new[6 + j]

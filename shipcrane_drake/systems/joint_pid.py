@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from shipcrane_drake.systems._arguments import positive_scalar_argument, vector_argument
 from shipcrane_drake.systems._discrete import DiscreteJointController
@@ -113,17 +114,9 @@ class JointPidController(DiscreteJointController):
         self._declare_internal_output("v_desired_filtered", self._vd_slice)
         self._declare_update()
 
-        # Plain-float constants of the update (same values as the numpy forms:
-        # (1 - phi), ki T / 2 evaluated as (ki * T) * 0.5).
-        self._constants = tuple(
-            zip(
-                self._kp.tolist(),
-                ((self._ki * self._period) * 0.5).tolist(),
-                self._kd1.tolist(),
-                self._kd2.tolist(),
-                self._limit.tolist(),
-            )
-        )
+        # The update's constants, one row each (ki T / 2 evaluated as (ki * T) * 0.5).
+        self._params = np.ascontiguousarray(np.vstack(
+            [self._kp, (self._ki * self._period) * 0.5, self._kd1, self._kd2, self._limit]))
 
     def gains(self):
         """(kp, ki, kd1, kd2, integral_limit) as copies."""
@@ -171,38 +164,53 @@ class JointPidController(DiscreteJointController):
             self._output_index, self._kp * (qd - qm) + integral + self._kd1 * vd - self._kd2 * vm
         )
 
-    # ---- outputs and the update --------------------------------------------
+    # ---- the update ----------------------------------------------------------
     def _update(self, context, discrete_state):
-        # Plain floats: the same operations, in the same order, as the numpy
-        # form in the class docstring (six joints: numpy's per-call overhead
-        # would dominate).
-        qd = self._q_desired.Eval(context).tolist()
-        qm = self._q_measured.Eval(context).tolist()
-        x = context.get_discrete_state(self._internal_index).value().tolist()
-        n = self._n
-        tau = [0.0] * n
-        new = x[:]
-        if x[self._started_offset] > 0.5:
-            T, phi = self._period, self._phi
-            one_minus_phi = 1.0 - phi
-            for j, (kp, ki_half_T, kd1, kd2, limit) in enumerate(self._constants):
-                qdj, qmj = qd[j], qm[j]
-                qd_prev, qm_prev = x[2 * n + j], x[3 * n + j]
-                e = qdj - qmj
-                vd = phi * x[j] + one_minus_phi * (qdj - qd_prev) / T
-                vm = phi * x[n + j] + one_minus_phi * (qmj - qm_prev) / T
-                integral = x[4 * n + j] + ki_half_T * ((qd_prev - qm_prev) + e)
-                if integral < -limit:
-                    integral = -limit
-                elif integral > limit:
-                    integral = limit
-                tau[j] = kp * e + integral + kd1 * vd - kd2 * vm
-                new[j], new[n + j], new[4 * n + j] = vd, vm, integral
+        # Read once, written in place: the kernel fills the update buffers.
+        _pid_step(
+            self._q_desired.Eval(context),
+            self._q_measured.Eval(context),
+            context.get_discrete_state(self._internal_index).get_value(),
+            self._params,
+            self._phi,
+            self._period,
+            discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
+            discrete_state.get_mutable_vector(self._internal_index).get_mutable_value(),
+        )
+
+
+@njit(cache=True)
+def _pid_step(qd, qm, x, params, phi, T, tau, new):  # pragma: no cover - compiled
+    """One period of Eq. 2.10-2.12 for n joints (the class docstring's discrete law).
+
+    ``x`` / ``new``: internal state before / after (vd | vm | qd_prev | qm_prev
+    | integral | started, n values each, then one flag); ``tau``: the new
+    output. ``params`` rows: kp, ki T / 2, kd1, kd2, S (Eq. 2.12's limit).
+    Scalar float64 arithmetic in the numpy form's order, so the result is
+    bit for bit that of the docstring's equations evaluated in Python.
+    """
+    n = qd.shape[0]
+    started = x[5 * n] > 0.5
+    one_minus_phi = 1.0 - phi
+    for j in range(n):
+        kp, ki_half_T, kd1, kd2, limit = params[0, j], params[1, j], params[2, j], params[3, j], params[4, j]
+        qdj, qmj = qd[j], qm[j]
+        if started:
+            qd_prev, qm_prev = x[2 * n + j], x[3 * n + j]
+            e = qdj - qmj
+            vd = phi * x[j] + one_minus_phi * (qdj - qd_prev) / T
+            vm = phi * x[n + j] + one_minus_phi * (qmj - qm_prev) / T
+            integral = x[4 * n + j] + ki_half_T * ((qd_prev - qm_prev) + e)
+            if integral < -limit:
+                integral = -limit
+            elif integral > limit:
+                integral = limit
+            tau[j] = kp * e + integral + kd1 * vd - kd2 * vm
+            new[j], new[n + j], new[4 * n + j] = vd, vm, integral
         else:
-            for j, (kp, _, kd1, kd2, _) in enumerate(self._constants):
-                tau[j] = kp * (qd[j] - qm[j]) + x[4 * n + j] + kd1 * x[j] - kd2 * x[n + j]
-        new[2 * n : 3 * n] = qd
-        new[3 * n : 4 * n] = qm
-        new[self._started_offset] = 1.0
-        discrete_state.set_value(self._output_index, np.array(tau))
-        discrete_state.set_value(self._internal_index, np.array(new))
+            # First sample: taken as the previous one (no derivative kick).
+            tau[j] = kp * (qdj - qmj) + x[4 * n + j] + kd1 * x[j] - kd2 * x[n + j]
+            new[j], new[n + j], new[4 * n + j] = x[j], x[n + j], x[4 * n + j]
+        new[2 * n + j] = qdj
+        new[3 * n + j] = qmj
+    new[5 * n] = 1.0

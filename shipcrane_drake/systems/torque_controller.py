@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from shipcrane_drake.systems._arguments import (
     bool_argument,
@@ -188,6 +189,8 @@ class TorqueController(DiscreteJointController):
         self._pi_constants = tuple(zip(
             self._gain.tolist(), (1.0 + self._gain).tolist(), (self._ki * self._period).tolist()))
         self._kp_list = self._kp.tolist()
+        self._params = np.ascontiguousarray(np.vstack(
+            [self._joint_ratio, self._screw_ratio, self._gain, 1.0 + self._gain, self._ki * self._period]))
         self._ki_positive = (self._ki > 0).tolist()
         self._decay_list = self._handover_decay.tolist()
 
@@ -235,11 +238,25 @@ class TorqueController(DiscreteJointController):
 
     # ---- the update ---------------------------------------------------------
     def _update(self, context, discrete_state):
-        # Plain floats, the same operations in the same order as the numpy
-        # form of the class docstring.
+        has_ff, ff, contact = self._read_contact_mode(context)
+        if not contact:
+            # The loop of every sample out of contact (or open loop): one kernel,
+            # written in place into the update buffers.
+            _torque_step(
+                self._tau_desired.Eval(context),
+                self._load_cell.Eval(context),
+                context.get_discrete_state(self._internal_index).get_value(),
+                self._params,
+                self._delay,
+                self._enabled,
+                discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
+                discrete_state.get_mutable_vector(self._internal_index).get_mutable_value(),
+            )
+            return
+        # Contact mode (Sec. 3.7): plain floats, the same operations in the
+        # same order as the class docstring's equations.
         n, d = self._n, self._delay
         x = context.get_discrete_state(self._internal_index).value().tolist()
-        integral = x[self._integral_slice]
         history = x[self._history_slice]
         tau_dm_prev = x[self._tau_dm_prev_slice]
         offset = x[self._offset_slice]
@@ -255,19 +272,10 @@ class TorqueController(DiscreteJointController):
             friction = [h - f / rho for h, f, rho in zip(oldest, load_cell, self._screw_ratio_list)]
         else:
             friction = self._zeros
-        has_ff, ff, contact = self._read_contact_mode(context)
 
         if not self._enabled:
             tau = tau_dm
-        elif not contact:
-            tau = [0.0] * n
-            new_integral = [0.0] * n
-            for j, (G, one_plus_G, ki_T) in enumerate(self._pi_constants):
-                reference = tau_dm[j] + friction[j]
-                tau_j = (G * reference + integral[j]) / one_plus_G
-                tau[j] = tau_j
-                new_integral[j] = integral[j] + ki_T * (reference - tau_j)
-            integral = new_integral
+            integral = x[self._integral_slice]
         else:
             if not contact_prev:
                 if started:
@@ -288,3 +296,48 @@ class TorqueController(DiscreteJointController):
         discrete_state.set_value(self._internal_index, np.array(
             friction + integral + tau + history[: (d - 1) * n] + tau_dm + offset
             + [min(valid + 1.0, float(d)), float(contact), 1.0]))
+
+
+@njit(cache=True)
+def _torque_step(tau_desired, load_cell, x, params, d, enabled, tau, new):  # pragma: no cover - compiled
+    """One period out of contact: Eq. 3.12's friction measurement, then the PI
+    law of Eq. 3.13 solved for the new command (the class docstring's form).
+
+    ``x`` / ``new``: internal state before / after (friction | integral |
+    command history, d x n newest first | tau_d / N | hand-over offset |
+    [valid samples, contact, started]); ``tau``: the new motor command.
+    ``params`` rows: N (joint_ratio), rho (screw_ratio), G, 1 + G, Ki T.
+    Scalar float64 arithmetic in the Python form's order (bit for bit).
+    """
+    n = tau_desired.shape[0]
+    history = 2 * n
+    tau_dm_prev = history + n * d
+    offset = tau_dm_prev + n
+    flags = offset + n
+    valid = x[flags]
+    for j in range(n):
+        tau_dm = tau_desired[j] / params[0, j]
+        if valid >= d:
+            friction = x[history + (d - 1) * n + j] - load_cell[j] / params[1, j]
+        else:
+            friction = 0.0
+        integral = x[n + j]
+        if enabled:
+            reference = tau_dm + friction
+            tau_j = (params[2, j] * reference + integral) / params[3, j]
+            integral = integral + params[4, j] * (reference - tau_j)
+        else:
+            tau_j = tau_dm
+        tau[j] = tau_j
+        new[j] = friction
+        new[n + j] = integral
+        new[tau_dm_prev + j] = tau_dm
+        new[offset + j] = x[offset + j]
+    # The history shifts by one command, newest first.
+    for i in range(n * d - 1, n - 1, -1):
+        new[history + i] = x[history + i - n]
+    for j in range(n):
+        new[history + j] = tau[j]
+    new[flags] = min(valid + 1.0, float(d))
+    new[flags + 1] = 0.0
+    new[flags + 2] = 1.0
