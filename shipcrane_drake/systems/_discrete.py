@@ -71,6 +71,15 @@ class DiscreteJointController(LeafSystem):
 
         self.DeclareVectorOutputPort(name, self._n, calc, {self.discrete_state_ticket(internal)})
 
+    def _internal_state(self, context):
+        """The internal state group's values (a read-only view, no copy)."""
+        return context.get_discrete_state(self._internal_index).get_value()
+
+    def _update_buffers(self, discrete_state):
+        """(main output, internal state) of the update buffer, writable views: a kernel fills them in place."""
+        return (discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
+                discrete_state.get_mutable_vector(self._internal_index).get_mutable_value())
+
     def _declare_update(self) -> None:
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
 

@@ -202,7 +202,7 @@ class FriedlandParkEstimator(DiscreteJointController):
     def _update(self, context, discrete_state):
         n = self._n
         has_ff, ff, contact = self._read_contact_mode(context)
-        x = context.get_discrete_state(self._internal_index).get_value()
+        x = self._internal_state(context)
         v = self._v.Eval(context)
         if not contact:
             # Adapting (Eq. 3.18-3.20): one kernel, written in place. The
@@ -214,8 +214,7 @@ class FriedlandParkEstimator(DiscreteJointController):
             _friedland_park_step(
                 v, self._tau.Eval(context), x, powers, self._params, self._period, has_ff,
                 np.asarray(ff, dtype=float) if has_ff else self._zeros_array,
-                discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
-                discrete_state.get_mutable_vector(self._internal_index).get_mutable_value(),
+                *self._update_buffers(discrete_state),
             )
             return
         # Contact mode (Sec. 3.7), plain floats.

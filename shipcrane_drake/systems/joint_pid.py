@@ -170,12 +170,11 @@ class JointPidController(DiscreteJointController):
         _pid_step(
             self._q_desired.Eval(context),
             self._q_measured.Eval(context),
-            context.get_discrete_state(self._internal_index).get_value(),
+            self._internal_state(context),
             self._params,
             self._phi,
             self._period,
-            discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
-            discrete_state.get_mutable_vector(self._internal_index).get_mutable_value(),
+            *self._update_buffers(discrete_state),
         )
 
 

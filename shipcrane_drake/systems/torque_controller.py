@@ -245,12 +245,11 @@ class TorqueController(DiscreteJointController):
             _torque_step(
                 self._tau_desired.Eval(context),
                 self._load_cell.Eval(context),
-                context.get_discrete_state(self._internal_index).get_value(),
+                self._internal_state(context),
                 self._params,
                 self._delay,
                 self._enabled,
-                discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
-                discrete_state.get_mutable_vector(self._internal_index).get_mutable_value(),
+                *self._update_buffers(discrete_state),
             )
             return
         # Contact mode (Sec. 3.7): plain floats, the same operations in the
