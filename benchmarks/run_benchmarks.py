@@ -153,10 +153,16 @@ def _advance(simulator, t_end, chunk_s=1.0, on_chunk=None):
     return time.perf_counter() - start
 
 
-def run_case(case, seconds, profile=False):
-    """One timing (or profiled) run of ``case``; returns a dict of numbers."""
+def run_case(case, seconds, profile=False, floor=False):
+    """One timing (or profiled) run of ``case``; returns a dict of numbers.
+
+    ``floor``: every Python block's discrete update is made empty (issue 17's
+    "floor": the same diagram and its dispatch, none of the blocks' work).
+    """
     import gc
 
+    if floor:
+        install_floor()
     timings = install_profiler() if profile else None
     config = _config(case)
     result = {"case": case, "step_s": config.plant_time_step_s}
@@ -287,6 +293,41 @@ def install_profiler():
     return timings
 
 
+def install_floor():
+    """Patches LeafSystem so that every periodic/per-step update callback declared afterwards does nothing.
+
+    Drake still dispatches each event into Python (the callback is called and
+    returns at once), so a run measures the diagram's cost with the blocks'
+    own work and input evaluations removed: the floor of this design. The
+    state keeps its initial values (the holding torques), so the arm holds.
+    """
+    import pydrake.all  # noqa: F401
+    from pydrake.systems import framework
+
+    import shipcrane_drake.diagram.builder  # noqa: F401
+    import shipcrane_drake.diagram.simulate  # noqa: F401
+
+    def empty(*args):
+        return None
+
+    def patch(method_name, arg_index, kwarg):
+        original = getattr(framework.LeafSystem, method_name)
+
+        def declare(self, *args, **kwargs):
+            if kwarg in kwargs:
+                kwargs[kwarg] = empty
+            elif len(args) > arg_index and callable(args[arg_index]):
+                args = list(args)
+                args[arg_index] = empty
+            return original(self, *args, **kwargs)
+
+        setattr(framework.LeafSystem, method_name, declare)
+
+    patch("DeclarePeriodicDiscreteUpdateEvent", 2, "update")
+    patch("DeclarePeriodicUnrestrictedUpdateEvent", 2, "update")
+    patch("DeclarePerStepDiscreteUpdateEvent", 0, "update")
+
+
 def _path_name(system):
     """The system's path below the root diagram ("JointFrictionPlant/friction_elements")."""
     parts = [p for p in system.GetSystemPathname().split("::") if p]
@@ -298,11 +339,11 @@ def _path_name(system):
 # --------------------------------------------------------------------------
 # Driver
 # --------------------------------------------------------------------------
-def _in_process(case, seconds, profile=False):
+def _in_process(case, seconds, profile=False, floor=False):
     """Runs ``run_case`` in a fresh (spawned) process: clean RSS, no cross-talk."""
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(1) as pool:
-        return pool.apply(run_case, (case, seconds, profile))
+        return pool.apply(run_case, (case, seconds, profile, floor))
 
 
 def main(argv=None):
@@ -363,6 +404,26 @@ def main(argv=None):
           "growth from the end of the first simulated second on: the diagrams' 20 loggers\n"
           "store ~0.1 MB per simulated second (more while their buffers double), the plant alone "
           "logs nothing; a leak would show as more.")
+
+    # The floor: the same diagrams with every Python update empty (issue 17).
+    print()
+    print("Floor: the same diagram, every Python block's update empty (its dispatch kept); "
+          "full - floor = the blocks' own work")
+    print(f"  {'case':32s} {'full us/step':>12s} {'floor us/step':>13s} {'full - floor':>12s} "
+          f"{'floor vs plant':>14s}")
+    for case in ("a_hold_fixed", "b_hold_ship", "c_cartesian_move"):
+        seconds = move_s if case == "c_cartesian_move" else hold_s
+        best = None
+        for _ in range(repeats):
+            r = _in_process(case, seconds, floor=True)
+            if best is None or r["wall_s"] < best["wall_s"]:
+                best = r
+        full = results[case]["wall_s"] / results[case]["steps"] * 1e6
+        floor_us = best["wall_s"] / best["steps"] * 1e6
+        plant = results[PLANT_OF[case]]
+        plant_us = plant["wall_s"] / plant["steps"] * 1e6
+        print(f"  {LABELS[case]:32s} {full:12.1f} {floor_us:13.1f} {full - floor_us:12.1f} "
+              f"{plant_us / floor_us:13.2f}x")
 
     if args.no_profile:
         return results

@@ -68,7 +68,7 @@ def test_condition_check_decides_as_the_svd(model, rng, margin, monkeypatch):
     context = ik.CreateDefaultContext()  # the bounds are discrete state
     update = context.get_discrete_state().Clone()
     for _ in range(steps):
-        J = ik._jacobian_at(q, q.tobytes())
+        J = ik._kinematics_at(q, q.tobytes())[1]
         q_new = q + 2e-3 * rng.standard_normal(6)
         decided = ik._condition_below_limit(J, q.tobytes(), q_new, context.get_discrete_state(), update)
         context.get_mutable_discrete_state().SetFrom(update)

@@ -159,11 +159,11 @@ def test_nan_in_a_controller_is_caught_before_the_plant_uses_it(monkeypatch):
 
 
 def test_nan_reaching_the_controller_model_is_a_clean_stop(monkeypatch):
-    """A NaN encoder reading reaches the gravity model (Drake refuses it): still a stop record."""
+    """A NaN encoder reading reaches the controller model (which refuses it): still a stop record."""
     nan_from_50_ms(monkeypatch, sensor_faults.EncoderFaultBlock, "_calc", "_q", 4)
     result = simulate(DiagramConfig(payload="light", faults=FaultConfig(encoder=EncoderFault())), duration_s=0.2)
     assert result.stop.reason == "solver_failure" and result.stop.time_s == pytest.approx(0.05)
-    assert "AllFinite" in result.stop.message
+    assert "joint positions are not finite" in result.stop.message
 
 
 def test_a_diagram_run_twice_gives_the_same_stop_and_logs():

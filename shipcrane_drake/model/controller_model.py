@@ -26,6 +26,7 @@ from pydrake.multibody.tree import BallRpyJoint, JacobianWrtVariable, SpatialIne
 
 from shipcrane_drake.model.manipulator import PayloadLike, add_manipulator
 from shipcrane_drake.model.parameters import NUM_JOINTS
+from shipcrane_drake.model.serial_chain import SerialChain
 
 _NUM_CONTEXTS = 3
 
@@ -100,6 +101,9 @@ class ControllerModel:
             for context in [self._context] + [entry[1] for entry in self._contexts]:
                 apply_model_error(self.plant, context, model_error)
         self.total_mass_kg = self.plant.CalcTotalMass(self._context)
+        # The same kinematics and G'(q) as one compiled pass (model/serial_chain.py),
+        # for the blocks that query them every period.
+        self.chain = SerialChain(self.plant, self._context, self._ee)
 
     def _set(self, q):
         """A context of this model at positions q (most recently used first)."""

@@ -29,25 +29,40 @@ def committed_sweep_dir(name: str) -> Path:
     return COMMITTED_DIR / name
 
 
+def not_committed_sentence(name: str) -> str:
+    return (f"No committed result of the `{name}` sweep in this installation "
+            f"(`shipcrane sweep {name}` runs it; docs/sweeps.md).")
+
+
+def copy_and_analyse(out_dir: Path, name: str):
+    """Copies the committed sweep ``name`` into ``OUT/NAME/``, writes its sweep.md and figures there.
+
+    Returns (its ``SweepAnalysis``, the sweep.md path), or None if this
+    installation holds no committed result of it.
+    """
+    source = committed_sweep_dir(name)
+    if not (source / MANIFEST_FILE).is_file() or not (source / RESULTS_CSV).is_file():
+        return None
+    target = Path(out_dir) / name
+    target.mkdir(parents=True, exist_ok=True)
+    for file in (MANIFEST_FILE, RESULTS_CSV, SESSIONS_FILE):  # sessions.json: the sweep's own rate, if kept
+        if (source / file).is_file():
+            shutil.copyfile(source / file, target / file)
+    return analyse_sweep(target), write_sweep_report(target)
+
+
 def _percent(value: float) -> str:
     return "-" if value != value else f"{100 * value:.0f} %"
 
 
 def write_committed_sweep_section(doc: Document, out_dir: Path, name: str = SENSITIVITY_SWEEP) -> dict:
     """Adds the section of the committed sweep ``name``; returns its summary for summary.json."""
-    source = committed_sweep_dir(name)
     doc.heading(2, "Beyond the thesis: sensitivity to the Sec. 5.2 factors (Monte Carlo)")
-    if not (source / MANIFEST_FILE).is_file() or not (source / RESULTS_CSV).is_file():
-        doc.para(f"No committed result of the `{name}` sweep in this installation "
-                 f"(`shipcrane sweep {name}` runs it; docs/sweeps.md).")
+    copied = copy_and_analyse(out_dir, name)
+    if copied is None:
+        doc.para(not_committed_sentence(name))
         return {"name": name, "status": "not committed"}
-    target = Path(out_dir) / name
-    target.mkdir(parents=True, exist_ok=True)
-    for file in (MANIFEST_FILE, RESULTS_CSV, SESSIONS_FILE):  # sessions.json: the sweep's own rate, if kept
-        if (source / file).is_file():
-            shutil.copyfile(source / file, target / file)
-    document = write_sweep_report(target)
-    analysis = analyse_sweep(target)
+    analysis, document = copied
     total = len(analysis.results)
     doc.para(
         f"The thesis's Sec. 5.2 names the next questions: \"sensitivity to factors like sensor error, model parameter "

@@ -56,6 +56,7 @@ from shipcrane_drake.engine.cluster import check_scheduler_address
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.report.committed_sweeps import write_committed_sweep_section
+from shipcrane_drake.report.sea_state_sweeps import write_sea_state_section
 from shipcrane_drake.report.document import (
     Document,
     fmt_cm,
@@ -289,13 +290,15 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
 
     failed = [j for j in summary["jobs"] if j["status"] != "ok"]
     _write_document(doc, summary, sections, out_dir, quick)
-    if not studies:  # the whole report: the committed Sec. 5.2 sweep too (read, not run)
-        try:
-            summary["committed_sweeps"] = [write_committed_sweep_section(doc, out_dir)]
-        except Exception as error:  # the report's own runs stay good
-            summary["committed_sweeps"] = [{"error": f"{type(error).__name__}: {error}"}]
-            doc.para(f"**The committed sweep's section failed:** {type(error).__name__}: {error}")
-            traceback.print_exc()
+    if not studies:  # the whole report: the committed sweeps too (read, not run)
+        summary["committed_sweeps"] = []
+        for section in (write_committed_sweep_section, write_sea_state_section):
+            try:
+                summary["committed_sweeps"].append(section(doc, out_dir))
+            except Exception as error:  # the report's own runs stay good
+                summary["committed_sweeps"].append({"error": f"{type(error).__name__}: {error}"})
+                doc.para(f"**A committed sweep's section failed:** {type(error).__name__}: {error}")
+                traceback.print_exc()
     write_json(out_dir / "summary.json", summary)
     write_text(out_dir / "report.md", doc.markdown())
     write_text(out_dir / "report.html", doc.html("shipcrane_drake: reproduction of Garretson (2005), Chapter 4"))

@@ -71,7 +71,13 @@ class GravityShipCompensator(LeafSystem):
         return R_BW(tilt[0], tilt[1]) @ self.g_world - np.asarray(acceleration)
 
     def feedforward(self, q, tilt=(0.0, 0.0), acceleration=(0.0, 0.0, 0.0)) -> np.ndarray:
-        return -self.model.gravity_matrix(q) @ self.field_in_base(tilt, acceleration)
+        return -self._gravity_matrix(q) @ self.field_in_base(tilt, acceleration)
+
+    def _gravity_matrix(self, q) -> np.ndarray:
+        """G'(q) from the model's compiled chain (model/serial_chain.py; equal to Drake's to rounding)."""
+        chain = self.model.chain
+        chain.evaluate(q)
+        return chain.gravity
 
     def set_initial_state(self, context, q0) -> None:
         """Starts with the upright-gravity feed-forward at q0 (no start-up jump)."""
@@ -113,7 +119,7 @@ class GravityShipCompensator(LeafSystem):
         if memo[0] == key:
             tau = memo[1]
         else:
-            tau = -self.model.gravity_matrix(q) @ field
+            tau = -self._gravity_matrix(q) @ field
             self._tau_memo = (key, tau)
         discrete_state.set_value(self._state, tau)
 

@@ -134,16 +134,16 @@ class ResolvedRateIK(LeafSystem):
         # is the next step's J(q_d)). Each memo is one (key, value) tuple,
         # read and replaced whole.
         self._memo = (None, None)
-        self._jacobian_memo = (None, None)
+        self._kinematics_memo = (None, None)
 
     def initial_state(self, q0) -> np.ndarray:
         """q_d | v_d | p_ref | R_ref | status (26) at rest at q0 with X_ref = FK(q0)."""
         q0 = np.asarray(q0, dtype=float)
-        X = self.model.end_effector_pose(q0)
+        X, _ = self._kinematics_at(q0, q0.tobytes())
         state = np.zeros(26)
         state[0:6] = q0
-        state[12:15] = X.translation()
-        state[15:24] = X.rotation().matrix().reshape(9)
+        state[12:15] = X[:3, 3]
+        state[15:24] = X[:3, :3].reshape(9)
         return state
 
     def set_initial_state(self, context, q0) -> None:
@@ -154,16 +154,25 @@ class ResolvedRateIK(LeafSystem):
         context.SetDiscreteState(self._bounds_group, np.zeros(8))
 
     def condition_number(self, q) -> float:
-        s = np.linalg.svd(self.model.jacobian(q), compute_uv=False)
+        q = np.asarray(q, dtype=float)
+        s = np.linalg.svd(self._kinematics_at(q, q.tobytes())[1], compute_uv=False)
         return np.inf if s[-1] == 0 else float(s[0] / s[-1])
 
-    def _jacobian_at(self, q, key):
-        memo = self._jacobian_memo
+    def _kinematics_at(self, q, key):
+        """(X_base_ee as a 4x4 matrix, J(q)) from the model's compiled chain (model/serial_chain.py).
+
+        Memoised on ``key`` (q's bytes): the step's condition check at the new
+        q_d is the next step's FK and Jacobian. Copies, so the chain's buffers
+        may be reused by the next query.
+        """
+        memo = self._kinematics_memo
         if memo[0] == key:
             return memo[1]
-        J = self.model.jacobian(q)
-        self._jacobian_memo = (key, J)
-        return J
+        chain = self.model.chain
+        chain.evaluate(q, gravity=False)
+        value = (chain.pose.copy(), chain.jacobian.copy())
+        self._kinematics_memo = (key, value)
+        return value
 
     def _update(self, context, discrete_state):
         xd = context.get_discrete_state()
@@ -205,15 +214,15 @@ class ResolvedRateIK(LeafSystem):
             ):
                 status = _STATUS_LIMIT
                 q_new = np.clip(q_new, self.q_lower, self.q_upper)
-            X = self.model.end_effector_pose(q_new)
-            x_new = np.concatenate([X.translation(), X.rotation().matrix().reshape(9)])
+            X, _ = self._kinematics_at(q_new, q_new.tobytes())
+            x_new = np.concatenate([X[:3, 3], X[:3, :3].reshape(9)])
             return q_new, (q_new - q) / h, x_new, status
         V = command
         V_list = V.tolist()
         x_list = x_ref.tolist()
         R_ref = x_ref[3:12].reshape(3, 3)
-        X = self.model.end_effector_pose(q).GetAsMatrix4()
-        R = X[:3, :3].copy()  # contiguous, as RotationMatrix.matrix() returns it
+        X, J = self._kinematics_at(q, q_key)
+        R = X[:3, :3].copy()  # contiguous
         E = (R_ref @ R.T).tolist()  # orientation_error(R_ref, R), in floats below
         p = X[:3, 3].tolist()
         gain = self.gain
@@ -227,7 +236,6 @@ class ResolvedRateIK(LeafSystem):
             V_list[4] + gain * (x_list[1] - p[1]),
             V_list[5] + gain * (x_list[2] - p[2]),
         ])
-        J = self._jacobian_at(q, q_key)
         # gain * h (< 1) of the present path error is removed per step.
         qdot = _solve(J, rhs)
         q_new = q + h * qdot
@@ -261,7 +269,7 @@ class ResolvedRateIK(LeafSystem):
         ``_bounds_group`` (read from ``xd``, written to ``discrete_state``).
         """
         key = q_new.tobytes()
-        J_new = self._jacobian_at(q_new, key)
+        J_new = self._kinematics_at(q_new, key)[1]
         bounds = xd.value(self._bounds_group)  # [upper, lower, q (6)]
         if bounds[2:].tobytes() == q_key:
             D = J_new - J

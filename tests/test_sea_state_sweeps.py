@@ -1,0 +1,57 @@
+"""The report's sea-state section (report/sea_state_sweeps.py): its rows and operating limits."""
+
+import math
+
+import pandas as pd
+import pytest
+
+from shipcrane_drake.report.committed_sweeps import committed_sweep_dir
+from shipcrane_drake.report.document import Document
+from shipcrane_drake.report.sea_state_sweeps import (
+    SEA_STATE_SWEEPS,
+    SeaStateRow,
+    deck_motion,
+    operating_limits,
+    write_sea_state_section,
+)
+
+
+def _row(code, holds, n=5, variant="uncompensated"):
+    return SeaStateRow("s", 90.0, code, "light", variant, "light_all", holds, n, 0.0, 1.0, 0.02, 0.03)
+
+
+def test_the_limit_is_the_last_state_where_every_seed_holds():
+    rows = [_row(4, 5), _row(5, 5), _row(6, 3), _row(7, 5), _row(8, 0)]
+    (limit,) = operating_limits(rows)
+    assert (limit["holds_up_to"], limit["first_miss"], limit["first_miss_rate"]) == (5, 6, "3/5")
+    (none,) = operating_limits([_row(4, 5, variant="compensated"), _row(5, 5, variant="compensated")])
+    assert (none["holds_up_to"], none["first_miss"]) == (5, None)
+    (already,) = operating_limits([_row(4, 4), _row(5, 5)])
+    assert (already["holds_up_to"], already["first_miss"]) == (None, 4)
+
+
+def test_beam_seas_roll_the_deck_more_than_head_seas_and_more_in_higher_states():
+    rolls = [deck_motion(code, 90.0)[0] for code in (4, 5, 6)]
+    assert rolls == sorted(rolls) and rolls[0] > deck_motion(4, 150.0)[0]
+    roll, vertical = deck_motion(6, 90.0)
+    assert 10.0 < roll < 16.0 and 0.05 < vertical < 0.3  # Table 4.6's sinusoid is 13 deg
+
+
+@pytest.mark.parametrize("name", SEA_STATE_SWEEPS)
+def test_the_committed_sea_state_results_give_the_reports_limits(name, tmp_path):
+    folder = committed_sweep_dir(name)
+    if not (folder / "results.csv").is_file():
+        pytest.skip(f"{name}: no committed result")
+    doc = Document()
+    summary = write_sea_state_section(doc, tmp_path)
+    table = pd.read_csv(folder / "results.csv")
+    assert (table["status"] != "failed").all()
+    rows = [r for r in summary["rows"] if r["sweep"] == name]
+    assert sum(r["n"] for r in rows if r["target"] != "heavy_insertion") == len(table)
+    for row in rows:  # each row's count is the table's own
+        label = ("beam-" if name.endswith("beam") else "") + f"sea-state-{row['code']}-{row['task']}-{row['variant']}"
+        ran = table[table["run"] == label]
+        column = f"m:targets_judged[{row['target']}].meets_target"
+        assert (row["holds"], row["n"]) == (int(ran[column].sum()), len(ran))
+        assert math.isclose(row["max_peak_m"], ran[f"m:targets_judged[{row['target']}].peak_translational_error_m"].max())
+    assert "operating limit" in doc.markdown() or "no operating limit" in doc.markdown()
