@@ -16,7 +16,7 @@ from shipcrane_drake.systems.friedland_park import (
 )
 from shipcrane_drake.config.commands import CommandSegment
 from shipcrane_drake.systems.joystick import JoystickRateSource
-from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK, _singular_values, _solve
+from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK, _resolved_rate_step, _singular_values
 
 
 @pytest.fixture(scope="module")
@@ -40,15 +40,26 @@ def test_controller_model_context_cache_gives_fresh_results(model, rng):
         assert np.array_equal(X.GetAsMatrix4(), X_fresh.GetAsMatrix4())
 
 
-@pytest.mark.filterwarnings("ignore:invalid value encountered")
 def test_linear_algebra_shortcuts_equal_numpy_linalg(rng):
     for _ in range(50):
         A = rng.standard_normal((6, 6))
-        b = rng.standard_normal(6)
-        assert np.array_equal(_solve(A, b), np.linalg.solve(A, b))
         assert np.array_equal(_singular_values(A), np.linalg.svd(A, compute_uv=False))
+
+
+def test_the_resolved_rate_kernel_solves_eq_2_6_and_refuses_a_singular_jacobian(rng):
+    """_resolved_rate_step: J qdot = V + gain e (e = 0 on the path), q_new = q + h qdot, limits checked."""
+    for _ in range(20):
+        J = rng.standard_normal((6, 6))
+        V, q = rng.standard_normal(6), rng.standard_normal(6)
+        X = np.eye(4)
+        X[:3, 3] = rng.standard_normal(3)
+        x_ref = np.concatenate([X[:3, 3], np.eye(3).reshape(9)])  # on the path: no correction
+        qdot, q_new = np.empty(6), np.empty(6)
+        inside = _resolved_rate_step(V, x_ref, X, J, q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot, q_new)
+        assert np.allclose(J @ qdot, V, rtol=1e-10, atol=1e-10) and np.array_equal(q_new, q + 1e-3 * qdot)
+        assert inside == bool(np.all(np.abs(1e-3 * qdot) <= 1.0))
     with pytest.raises(np.linalg.LinAlgError):
-        _solve(np.zeros((6, 6)), np.ones(6))
+        _resolved_rate_step(V, x_ref, X, np.zeros((6, 6)), q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot, q_new)
 
 
 @pytest.mark.parametrize("margin", [0.5, 1.0 + 1e-7, 1.02, 3.0])

@@ -70,7 +70,8 @@ def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None) 
 
     from shipcrane_drake.engine.worker_plugins import IgnoreInterrupts
 
-    _quiet_dask_logs()
+    debug = bool(os.environ.get("SHIPCRANE_ENGINE_DEBUG"))  # runner.DEBUG_ENV
+    _quiet_dask_logs(logging.WARNING if debug else logging.CRITICAL)
     if scheduler:
         check_scheduler_address(scheduler)
         try:
@@ -100,7 +101,7 @@ def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None) 
         # task's outcome, a dead worker's included, is reported by the engine.
         cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None,
                                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                               silence_logs=logging.CRITICAL, memory_limit=0)
+                               silence_logs=logging.WARNING if debug else logging.CRITICAL, memory_limit=0)
         client = Client(cluster)
         try:
             client.register_plugin(IgnoreInterrupts(), name="shipcrane-ignore-interrupts")

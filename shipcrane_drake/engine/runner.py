@@ -38,6 +38,7 @@ EVENT_TOPIC = "shipcrane-engine"
 PROGRESS_INTERVAL_S = 0.5  # wall time between a task's progress events
 POLL_S = 0.25  # wall time between looks at the tasks in flight
 NO_WORKER_S = 300.0  # tasks left but no running worker for this long: the cluster is gone
+DEBUG_ENV = "SHIPCRANE_ENGINE_DEBUG"  # set: Dask warnings and each restart's outcome on stderr
 RESTART_TIMEOUT_S = 60.0  # a recycled worker's new process must join within this
 
 
@@ -241,7 +242,11 @@ def _restart(client, worker: str) -> None:
     """
     if worker not in client.nthreads():
         return
+    t0 = time.monotonic()
     try:
-        client.restart_workers([worker], timeout=RESTART_TIMEOUT_S, raise_for_error=False)
-    except Exception:  # noqa: BLE001 - recycling is a memory bound, not a result
-        pass
+        result = client.restart_workers([worker], timeout=RESTART_TIMEOUT_S, raise_for_error=False)
+    except Exception as error:  # noqa: BLE001 - recycling is a memory bound, not a result
+        result = repr(error)
+    if os.environ.get(DEBUG_ENV):  # the restarts' outcomes, for a lost worker's post-mortem
+        print(f"[engine] restart {worker}: {result} in {time.monotonic() - t0:.1f} s; now {running_workers(client)}",
+              file=sys.stderr, flush=True)

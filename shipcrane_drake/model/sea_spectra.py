@@ -175,9 +175,9 @@ class SeaStateCode:
     3700; code 9 is open-ended, ``hs_high_m`` = inf). ``hs_m``: the value
     used for the code, the middle of the range (14 m for code 9, its lower
     bound). ``tp_s``: a typical peak period, the most probable modal period of
-    the open-ocean North Atlantic table of Lee & Bales (1984), as reproduced
-    in NATO STANAG 4194 (the WMO code gives no period; codes 0-1 take code
-    2's period, code 9 the ">8" row's): a representative value, not a law.
+    the open-ocean North Atlantic annual sea-state table of Bales (1983), as
+    used in NATO STANAG 4194 (the WMO code gives no period; codes 0-1 take
+    code 2's period, code 9 the ">8" row's): a representative value, not a law.
     """
 
     code: int

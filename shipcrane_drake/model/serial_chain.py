@@ -127,7 +127,7 @@ def _parent_joint(plant, body):
     return None
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _multiply(A, B, out):  # pragma: no cover - compiled
     """out = A B for 4x4 rigid transforms (the last row is [0, 0, 0, 1])."""
     for r in range(3):
@@ -140,7 +140,7 @@ def _multiply(A, B, out):  # pragma: no cover - compiled
     out[3, 3] = 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def chain_kinematics(q, X_W_base, X_PF, X_MC, axis, prismatic, body_link, X_LB, mass, com,
                      ee_link, X_LE, want_gravity, links, origins, axes_world,
                      pose, jacobian, gravity):  # pragma: no cover - compiled

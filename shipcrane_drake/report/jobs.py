@@ -212,5 +212,7 @@ def run_jobs(jobs: list[Job], workers: int, quick: bool, display: ReportProgress
         return finished_line(job, result), result.get("status") == "ok"
 
     with open_client(None if scheduler else min(workers, len(jobs)) or 1, scheduler) as client:
-        run_tasks(client, tasks, on_outcome, progress=display, recycle_after=1)
+        # No recycling: a run leaves ~0.4 MB behind, and a Dask nanny's restart
+        # now and then fails to bring its worker back (docs/sweeps.md).
+        run_tasks(client, tasks, on_outcome, progress=display)
     return results

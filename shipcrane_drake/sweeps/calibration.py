@@ -176,7 +176,7 @@ class CalibrationSpec:
     design: SweepDesign = field(default_factory=lambda: SweepDesign(kind="latin_hypercube", samples=40, seed=14))
     refine: int = 3
     set: List[str] = field(default_factory=list)
-    recycle_after: int = 10
+    recycle_after: int = 0
 
     def held_out_names(self) -> list[str]:
         return list(self.held_out) or [q for q in QUANTITIES if q not in self.fit]

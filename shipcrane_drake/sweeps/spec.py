@@ -174,7 +174,11 @@ class SweepSpec:
             (``scenarios.thesis_fixed``); the results are then marked as
             departing from the thesis.
         recycle_after: a worker process is replaced after this many points
-            (pydrake's per-build memory cannot pile up).
+            (a bound on pydrake's per-build memory, ~0.4 MB a run); 0 (the
+            default): never. Off by default because a Dask nanny's restart
+            now and then fails to bring its worker back (seen about once in
+            15-20 restarts on this 2-core machine, with and without the
+            kernels of issue 17), which leaves the sweep a worker short.
     """
 
     name: str = ""
@@ -186,7 +190,7 @@ class SweepSpec:
     metrics: List[str] = field(default_factory=list)
     set: List[str] = field(default_factory=list)
     allow_thesis_values: bool = False
-    recycle_after: int = 10
+    recycle_after: int = 0
 
     def parameter_names(self) -> list[str]:
         return [p.name or p.path for p in self.parameters]
@@ -356,8 +360,8 @@ def spec_problems(spec: SweepSpec) -> list[str]:
         if metric_parts(key) is None:
             problems.append(f"metrics[{i}]: {key!r} is not a metrics.json key "
                             "(e.g. peak_translational_error_m, segments[A-B].meets_target, peak_joint_error_deg[4])")
-    if spec.recycle_after < 1:
-        problems.append(f"recycle_after: {spec.recycle_after} must be >= 1 (points per worker process)")
+    if spec.recycle_after < 0:
+        problems.append(f"recycle_after: {spec.recycle_after} must be >= 0 (points per worker process; 0: never)")
     return problems
 
 

@@ -174,7 +174,7 @@ def run_sweep(plan: SweepPlan, out_dir: Path, client, records: dict, stream=None
     try:
         if not tasks and records:
             write_tables(out_dir, records, manifest)
-        run_tasks(client, tasks, on_outcome, progress=progress, recycle_after=plan.spec.recycle_after)
+        run_tasks(client, tasks, on_outcome, progress=progress, recycle_after=plan.spec.recycle_after or None)
     except KeyboardInterrupt:
         summary.interrupted = True
         # Ctrl-C may land between a point's record and the tables' rewrite:

@@ -245,7 +245,7 @@ class FriedlandParkEstimator(DiscreteJointController):
             a_hat + z + v + tau + offset + [1.0, float(contact)]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _friedland_park_step(v, tau, x, powers, params, T, has_ff, ff, estimate, new):  # pragma: no cover - compiled
     """One adapting period of Eq. 3.18-3.20 (the class docstring's discrete form).
 

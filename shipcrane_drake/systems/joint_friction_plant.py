@@ -354,10 +354,10 @@ class _FrictionElements(LeafSystem):
         )
 
 
-_elastoplastic_step = njit(cache=True)(fr.elastoplastic_update_scalar)
+_elastoplastic_step = njit(cache=True, error_model="numpy")(fr.elastoplastic_update_scalar)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _friction_step(tau, joint_state, x, screw, direct, neg_s, h, rho, scale, new, friction):  # pragma: no cover
     """One period of the six friction elements: Eq. 3.9 (with Eq. 3.8 and the
     load cell of Eq. 3.12) on joints 1-3 at the motor, Eq. 3.10 on joints 4-6,

@@ -178,7 +178,7 @@ class JointPidController(DiscreteJointController):
         )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _pid_step(qd, qm, x, params, phi, T, tau, new):  # pragma: no cover - compiled
     """One period of Eq. 2.10-2.12 for n joints (the class docstring's discrete law).
 

@@ -5,9 +5,9 @@ joint command itself (direct joint control), integrated to q_desired.
 """
 
 import math
-import operator
 
 import numpy as np
+from numba import njit
 from numpy.linalg import _umath_linalg
 from pydrake.systems.framework import LeafSystem
 
@@ -217,41 +217,17 @@ class ResolvedRateIK(LeafSystem):
             X, _ = self._kinematics_at(q_new, q_new.tobytes())
             x_new = np.concatenate([X[:3, 3], X[:3, :3].reshape(9)])
             return q_new, (q_new - q) / h, x_new, status
-        V = command
-        V_list = V.tolist()
-        x_list = x_ref.tolist()
-        R_ref = x_ref[3:12].reshape(3, 3)
         X, J = self._kinematics_at(q, q_key)
-        R = X[:3, :3].copy()  # contiguous
-        E = (R_ref @ R.T).tolist()  # orientation_error(R_ref, R), in floats below
-        p = X[:3, 3].tolist()
-        gain = self.gain
-        # V + gain e, e = [orientation error; p_ref - p] (same operations as
-        # the numpy form, element by element).
-        rhs = np.array([
-            V_list[0] + gain * (0.5 * (E[2][1] - E[1][2])),
-            V_list[1] + gain * (0.5 * (E[0][2] - E[2][0])),
-            V_list[2] + gain * (0.5 * (E[1][0] - E[0][1])),
-            V_list[3] + gain * (x_list[0] - p[0]),
-            V_list[4] + gain * (x_list[1] - p[1]),
-            V_list[5] + gain * (x_list[2] - p[2]),
-        ])
-        # gain * h (< 1) of the present path error is removed per step.
-        qdot = _solve(J, rhs)
-        q_new = q + h * qdot
-        q_list = q_new.tolist()
-        if any(map(operator.lt, q_list, self._lower_list)) or any(
-            map(operator.gt, q_list, self._upper_list)
-        ):
+        qdot, q_new = np.empty(6), np.empty(6)
+        # Eq. 2.6 with the path correction: J qdot = V + gain e (kernel below).
+        if not _resolved_rate_step(command, x_ref, X, J, q, h, self.gain, self.q_lower, self.q_upper,
+                                   qdot, q_new):
             return None, _ZERO_RATE, None, _STATUS_LIMIT
         if not self._condition_below_limit(J, q_key, q_new, xd, discrete_state):
             return None, _ZERO_RATE, None, _STATUS_SINGULAR
-        p_next = [x_list[0] + h * V_list[3], x_list[1] + h * V_list[4], x_list[2] + h * V_list[5]]
-        if V_list[0] == 0.0 and V_list[1] == 0.0 and V_list[2] == 0.0:
-            R_next = x_list[3:12]  # exp(0) R_ref = R_ref
-        else:
-            R_next = (rotation_exp(h * V[0:3]) @ R_ref).reshape(9).tolist()
-        return q_new, qdot, np.array(p_next + R_next), _STATUS_CLEAR
+        x_new = np.empty(12)
+        _advance_path(command, x_ref, h, x_new)
+        return q_new, qdot, x_new, _STATUS_CLEAR
 
     def _condition_below_limit(self, J, q_key, q_new, xd, discrete_state) -> bool:
         """condition_number(q_new) <= condition_limit, decided as the SVD decides it.
@@ -286,23 +262,13 @@ class ResolvedRateIK(LeafSystem):
         return not condition > self.condition_limit
 
 
-def _solve(A, b):
-    """np.linalg.solve(A, b) for one square A, without its per-call Python wrapper.
+def _singular_values(A):
+    """np.linalg.svd(A, compute_uv=False) for one matrix, without its per-call Python wrapper.
 
     Calls the same LAPACK gufunc (so the result is bit for bit the same); a
-    singular A (non-finite result) goes through np.linalg.solve, which raises
-    its LinAlgError as before (after numpy's "invalid value" RuntimeWarning
-    of the first call: np.linalg's per-call errstate, which would silence
-    it, costs more than the solve).
+    non-finite result goes through np.linalg.svd, which raises its
+    LinAlgError as before.
     """
-    x = _umath_linalg.solve1(A, b, signature="dd->d")
-    if not math.isfinite(x.sum()):  # NaN/inf anywhere (or an overflowing sum)
-        return np.linalg.solve(A, b)
-    return x
-
-
-def _singular_values(A):
-    """np.linalg.svd(A, compute_uv=False) (same gufunc; see `_solve`)."""
     s = _umath_linalg.svd(A, signature="d->d")
     if not math.isfinite(s.sum()):
         return np.linalg.svd(A, compute_uv=False)
@@ -315,3 +281,62 @@ _STATUS_LIMIT = np.array([0.0, 1.0])  # index STATUS_JOINT_LIMIT
 _ZERO_RATE = np.zeros(6)
 for _constant in (_STATUS_CLEAR, _STATUS_SINGULAR, _STATUS_LIMIT, _ZERO_RATE):
     _constant.flags.writeable = False
+
+
+@njit(cache=True, error_model="numpy")
+def _resolved_rate_step(V, x_ref, X, J, q, h, gain, lower, upper, qdot, q_new):  # pragma: no cover - compiled
+    """One Cartesian-mode step of Eq. 2.6 with the path correction (class docstring).
+
+    ``V``: the command [w; v]; ``x_ref``: the commanded path [p_ref; R_ref
+    row-major]; ``X``, ``J``: FK (4x4) and the Jacobian at ``q``. Fills
+    ``qdot`` = J^-1 (V + gain e), e = [orientation error of R from R_ref
+    (small-angle form of ``orientation_error``); p_ref - p], and ``q_new`` =
+    q + h qdot. Returns False if q_new leaves [lower, upper] (Table A.1).
+    """
+    rhs = np.empty(6)
+    # E = R_ref R^T; the orientation error is its skew part.
+    E = np.empty((3, 3))
+    for i in range(3):
+        for k in range(3):
+            E[i, k] = x_ref[3 + 3 * i] * X[k, 0] + x_ref[4 + 3 * i] * X[k, 1] + x_ref[5 + 3 * i] * X[k, 2]
+    rhs[0] = V[0] + gain * (0.5 * (E[2, 1] - E[1, 2]))
+    rhs[1] = V[1] + gain * (0.5 * (E[0, 2] - E[2, 0]))
+    rhs[2] = V[2] + gain * (0.5 * (E[1, 0] - E[0, 1]))
+    for i in range(3):
+        rhs[3 + i] = V[3 + i] + gain * (x_ref[i] - X[i, 3])
+    # gain * h (< 1) of the present path error is removed per step.
+    solution = np.linalg.solve(J, rhs)
+    inside = True
+    for j in range(6):
+        qdot[j] = solution[j]
+        q_new[j] = q[j] + h * solution[j]
+        if q_new[j] < lower[j] or q_new[j] > upper[j]:
+            inside = False
+    return inside
+
+
+@njit(cache=True, error_model="numpy")
+def _advance_path(V, x_ref, h, x_new):  # pragma: no cover - compiled
+    """The commanded path one period on: p_ref += h v, R_ref = exp(h [w]x) R_ref (Rodrigues)."""
+    for i in range(3):
+        x_new[i] = x_ref[i] + h * V[3 + i]
+    wx, wy, wz = h * V[0], h * V[1], h * V[2]
+    angle = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if angle == 0.0:
+        for i in range(9):
+            x_new[3 + i] = x_ref[3 + i]
+        return
+    K = np.array([[0.0, -wz, wy], [wz, 0.0, -wx], [-wy, wx, 0.0]])
+    if angle < 1e-12:
+        a, b = 1.0, 0.0
+    else:
+        a, b = math.sin(angle) / angle, (1.0 - math.cos(angle)) / (angle * angle)
+    # exp(h [w]x) = I + a K + b K^2 (``rotation_exp``), then times R_ref.
+    M = np.empty((3, 3))
+    for i in range(3):
+        for k in range(3):
+            KK = K[i, 0] * K[0, k] + K[i, 1] * K[1, k] + K[i, 2] * K[2, k]
+            M[i, k] = (1.0 if i == k else 0.0) + a * K[i, k] + b * KK
+    for i in range(3):
+        for k in range(3):
+            x_new[3 + 3 * i + k] = M[i, 0] * x_ref[3 + k] + M[i, 1] * x_ref[6 + k] + M[i, 2] * x_ref[9 + k]

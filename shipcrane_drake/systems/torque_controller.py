@@ -297,7 +297,7 @@ class TorqueController(DiscreteJointController):
             + [min(valid + 1.0, float(d)), float(contact), 1.0]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _torque_step(tau_desired, load_cell, x, params, d, enabled, tau, new):  # pragma: no cover - compiled
     """One period out of contact: Eq. 3.12's friction measurement, then the PI
     law of Eq. 3.13 solved for the new command (the class docstring's form).

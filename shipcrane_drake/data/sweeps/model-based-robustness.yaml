@@ -67,4 +67,3 @@ metrics:
   - peak_translational_error_m
   - mean_translational_error_m
   - meets_targets
-recycle_after: 10

@@ -84,4 +84,3 @@ metrics:
   - "targets_judged[light_all].peak_orientation_error_deg"
   - peak_translational_error_m
   - mean_translational_error_m
-recycle_after: 10

@@ -21,4 +21,3 @@ metrics:
   - "peak_joint_error_deg[5]"                           # Sec. 4.3.2: joint 6, 1.04 deg (light)
   - "targets_judged[heavy_a_to_e].meets_target"
   - "targets_judged[light_all].meets_target"
-recycle_after: 10

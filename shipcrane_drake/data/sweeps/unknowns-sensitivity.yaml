@@ -46,4 +46,3 @@ metrics:
   - "targets_judged[heavy_a_to_e].meets_target"
   - "targets_judged[light_all].meets_target"
   - "targets_judged[resolution].meets_target"
-recycle_after: 10
