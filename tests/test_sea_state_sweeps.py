@@ -40,8 +40,7 @@ def test_beam_seas_roll_the_deck_more_than_head_seas_and_more_in_higher_states()
 @pytest.mark.parametrize("name", SEA_STATE_SWEEPS)
 def test_the_committed_sea_state_results_give_the_reports_limits(name, tmp_path):
     folder = committed_sweep_dir(name)
-    if not (folder / "results.csv").is_file():
-        pytest.skip(f"{name}: no committed result")
+    assert (folder / "results.csv").is_file(), f"{name}: its committed result is package data"
     doc = Document()
     summary = write_sea_state_section(doc, tmp_path)
     table = pd.read_csv(folder / "results.csv")
