@@ -20,7 +20,8 @@ from shipcrane_drake.scenarios.thesis_fixed import thesis_source_of
 from shipcrane_drake.sweeps import calibration as cal
 from shipcrane_drake.sweeps.spec import SweepSpecError, load_sweep_spec, parse_sweep_spec
 from shipcrane_drake.sweeps.surrogate import UnitBox, fit_surrogate, minimise
-from shipcrane_drake.sweeps.unknowns import load_unknowns, unknowns_by_name
+from shipcrane_drake.scenarios.readings import load_reading
+from shipcrane_drake.scenarios.unknowns import load_unknowns, unknowns_by_name
 
 
 def test_no_unknown_is_a_value_the_thesis_fixes_and_each_default_is_inside_its_bounds():
@@ -60,7 +61,8 @@ def test_a_spec_naming_unknowns_gets_their_bounds_on_the_runs_they_move():
     assert by_name["gear_ratio_r"].low == unknowns_by_name()["gear_ratio_r"].low
     assert spec.design.samples >= 200
     quick, _, _ = load_sweep_spec("unknowns-sensitivity-quick")
-    assert {p.name for p in quick.parameters} == {n for n, u in unknowns_by_name().items() if "light-payload" in u.studies}
+    assert {p.name for p in quick.parameters} == set(unknowns_by_name())  # every row of issue 14's table
+    assert {r.scenario for r in quick.runs} >= {"heavy-payload", "repeatability", "friction-extraction", "resolution"}
     with pytest.raises(SweepSpecError, match="moves none of the runs"):
         parse_sweep_spec("runs: [{scenario: light-payload}]\nunknowns: [transition_s]\n"
                          "design: {kind: latin_hypercube, samples: 2}\nmetrics: [peak_translational_error_m]\n")
@@ -201,7 +203,10 @@ def test_a_tiny_calibration_runs_every_stage_through_the_engine(tmp_path):
     assert result["loss"]["calibrated"] <= min(p["loss"] for p in result["proposals"]) + 1e-12
     for stage in ("design", "refine-1", "default", "calibrated"):
         assert (out / stage / "results.csv").is_file()
-    assert "plant_assumptions:" in (out / "plant_assumptions.yaml").read_text()
+    reading = load_reading(str(out / "reading.yaml"))
+    assert reading.plant_assumptions == result["plant_assumptions"]
+    assert reading.provenance["fit_set"] == ["light_peak", "light_mean"] and reading.provenance["runs"] == result["provenance"]["runs"]
+    assert main(["validate", "light-payload", "--reading", str(out / "reading.yaml")]) == 0
     assert "stays the default" in (out / "calibration.md").read_text()
     # a used folder is refused; --resume finds every stage done and runs nothing again
     assert main(["calibrate", str(spec), "--out", str(out), "--workers", "1"]) == 2

@@ -10,6 +10,7 @@ import json
 import math
 import os
 import signal
+import shutil
 import socket
 import subprocess
 import sys
@@ -299,6 +300,30 @@ def test_resume_refuses_a_folder_of_another_spec_and_a_new_sweep_refuses_a_used_
     assert "holds a sweep of another spec" in capsys.readouterr().err
     assert main(["sweep", str(other), "--out", str(out)]) == 2
     assert "pass --resume to finish that sweep, --overwrite to start again" in capsys.readouterr().err
+
+
+def test_resume_grows_a_monte_carlo_sweep_and_runs_only_the_new_draws(local_sweep, tmp_path, capsys):
+    spec = _write(tmp_path, _spec_text(samples=2, design="monte_carlo"))
+    out = tmp_path / "grow"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1"]) == 0
+    first = finished_points(out)
+    table_before = (out / "results.csv").read_text()
+    shutil.rmtree(out / "points")  # a committed result keeps the manifest and the table only
+    spec.write_text("# more draws\n" + _spec_text(samples=3, design="monte_carlo"))
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--resume"]) == 0
+    assert "resuming: 2 of 3 points are done; running 1" in capsys.readouterr().out
+    final = finished_points(out)
+    assert sorted(final) == [0, 1, 2]
+    for point, record in first.items():  # the earlier draws are kept as they ran, rebuilt from the table
+        assert final[point]["wall_time_s"] == record["wall_time_s"] and final[point]["values"] == record["values"]
+        assert {k: float(v) for k, v in final[point]["collected"].items()} == pytest.approx(
+            {k: float(v) for k, v in record["collected"].items()}, nan_ok=True)  # a boolean comes back as 0/1
+    rows = (out / "results.csv").read_text().splitlines()
+    assert rows[:3] == table_before.splitlines()[:3]  # header and both earlier rows, digit for digit
+    # a Latin hypercube restratifies when it grows: its points change, so it is another sweep
+    _, lhs_out, _ = local_sweep
+    assert main(["sweep", str(_write(tmp_path, _spec_text(samples=5), "lhs.yaml")), "--out", str(lhs_out), "--resume"]) == 2
+    assert "holds a sweep of another spec" in capsys.readouterr().err
 
 
 def test_the_report_reads_a_committed_sweep_and_overwrite_removes_its_analysis(local_sweep, tmp_path, monkeypatch):

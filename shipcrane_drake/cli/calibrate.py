@@ -3,8 +3,8 @@
     shipcrane calibrate SPEC [--out DIR] [--workers N] [--scheduler ADDRESS] [--resume]
 
 Every run goes through the sweep engine (``sweeps.calibration``); the
-result is DIR/calibration.md, calibration.json and plant_assumptions.yaml,
-a reading the user may apply with ``--set``: never the default. Exit codes:
+result is DIR/calibration.md, calibration.json and reading.yaml, a reading
+overlay the user may select with ``--reading DIR/reading.yaml``: never the default. Exit codes:
 0 done, 2 a problem of the spec or the options, 130 interrupted
 (``--resume`` finishes it).
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 
 from shipcrane_drake.cli.arguments import add_cluster_arguments, local_workers
 from shipcrane_drake.engine.cluster import open_client
-from shipcrane_drake.sweeps.calibration import load_calibration_spec, run_calibration
+from shipcrane_drake.sweeps.calibration import READING_FILE, load_calibration_spec, run_calibration
 
 EXIT_INTERRUPTED = 130
 
@@ -44,6 +44,6 @@ def run_calibrate_command(args) -> int:
     counts = result["held_out_reproduced"]
     print(f"fit loss: default {result['loss']['default']:.4g}, calibrated {result['loss']['calibrated']:.4g}; "
           f"held-out reproduced: default {counts['default']}/{counts['of']}, calibrated {counts['calibrated']}/{counts['of']}")
-    print(f"wrote {out_dir / 'calibration.md'} (the calibrated reading: {out_dir / 'plant_assumptions.yaml'}; "
-          "the default reading is unchanged)")
+    print(f"wrote {out_dir / 'calibration.md'} (the calibrated reading: {out_dir / READING_FILE}, selected with "
+          f"--reading {out_dir / READING_FILE}; the default reading is unchanged)")
     return 0

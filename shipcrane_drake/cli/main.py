@@ -47,7 +47,7 @@ from shipcrane_drake.cli.calibrate import add_calibrate_command
 from shipcrane_drake.cli.faults import add_faults_command
 from shipcrane_drake.cli.gains import add_gains_commands
 from shipcrane_drake.cli.sweep import add_sweep_arguments, run_sweep_command
-from shipcrane_drake.cli.run import check_file, list_scenarios, print_warnings, run_scenario_command
+from shipcrane_drake.cli.run import check_file, list_scenarios, overrides_of, print_warnings, run_scenario_command
 from shipcrane_drake.cli.view import teleop_command
 from shipcrane_drake.diagram.export import REPO_DIAGRAM_DIR, write_diagrams
 from shipcrane_drake.errors import UserInputError
@@ -109,7 +109,7 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_validate(args) -> int:
-    checked = check_file(args.file, args.set or [])
+    checked = check_file(args.file, overrides_of(args))
     if checked.errors:
         print(f"{args.file}: {len(checked.errors)} problem(s):", file=sys.stderr)
         for problem in checked.errors:
@@ -175,6 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--frictionless", action="store_true", help="plant without joint friction")
     run.add_argument("--no-ship-compensation", action="store_true", help="gravity feed-forward only (Eq. 3.2)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field, e.g. diagram.payload=light")
+    run.add_argument("--reading", metavar="NAME|FILE", help="a reading overlay: a bundled name (calibrated) or a file; default the documented reading")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     run.add_argument("--meshcat", action="store_true",
                      help="live 3D view in Meshcat (localhost; URL printed), simulated in real time")
@@ -199,6 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate = commands.add_parser("validate", help="check a scenario file and explain every problem")
     validate.add_argument("file", metavar="FILE", help="a scenario .yaml file (or a bundled name)")
     validate.add_argument("--set", action="append", metavar="KEY=VALUE", help="check with this override (as for run)")
+    validate.add_argument("--reading", metavar="NAME|FILE", help="a reading overlay: a bundled name (calibrated) or a file; default the documented reading")
     validate.set_defaults(func=_cmd_validate)
 
     urdf = commands.add_parser("generate-urdf", help="regenerate the URDF files from the parameters")

@@ -51,6 +51,12 @@ def check_file(name_or_path: str, overrides=()):
     return check_scenario_source(name_or_path, overrides)
 
 
+def overrides_of(args) -> list[str]:
+    """The ``--set`` overrides of a command, with ``--reading NAME`` as the first (``reading=NAME``)."""
+    reading = getattr(args, "reading", None)
+    return ([f"reading={reading}"] if reading else []) + list(args.set or [])
+
+
 def print_warnings(warnings, stream=None) -> None:
     stream = stream or sys.stderr
     for warning in warnings:
@@ -152,7 +158,7 @@ def run_scenario_command(args) -> int:
     duration = None if getattr(args, "duration", None) is None else check_duration(args.duration)
     if duration is not None and any(item.split("=", 1)[0].strip() == "duration_s" for item in args.set or []):
         raise UserInputError("--duration and --set duration_s=...: both set the simulated time; give one")
-    checked = check_file(args.scenario, args.set or [])
+    checked = check_file(args.scenario, overrides_of(args))
     if checked.errors:
         name = checked.scenario.name if checked.scenario is not None and checked.scenario.name else args.scenario
         raise UserInputError(

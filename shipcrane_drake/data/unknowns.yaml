@@ -1,7 +1,7 @@
 # The unknowns of issue 14: every value the thesis leaves to us that can move a
 # Chapter 4 number, with its plausible bounds and the reasoning
 # (docs/model.md, "Unknowns and their bounds"). The ONE place these bounds are
-# written: sweep specs name them (`unknowns: [...]`, sweeps/unknowns.py) and
+# written: sweep specs name them (`unknowns: [...]`, scenarios/unknowns.py) and
 # `shipcrane calibrate` fits within them. No value the thesis fixes is here
 # (scenarios/thesis_fixed.py refuses such a path; tests/test_calibration.py checks).
 #

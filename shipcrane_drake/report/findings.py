@@ -367,7 +367,8 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
 
     def row(measure, target, thesis_text, ours, passed, truncated=False):
         rtf = None if base is None else base["metrics"]["realtime_factor"]
-        rows.append({"study": f"{scenario.study} {scenario.name}", "measure": measure, "target": target,
+        rows.append({"study": f"{scenario.study} {scenario.name}", "scenario": scenario.name, "measure": measure,
+                     "target": target,
                      "thesis": thesis_text, "ours": ours, "pass": None if truncated else passed,
                      "truncated": truncated, "realtime_factor": rtf})
 

@@ -57,6 +57,8 @@ from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.report.committed_sweeps import write_committed_sweep_section
 from shipcrane_drake.report.sea_state_sweeps import write_sea_state_section
+from shipcrane_drake.report.unknowns_section import (FINDING_QUANTITIES, SUMMARY_QUANTITIES, calibrated_text,
+                                                     load_committed_calibration, write_unknowns_section)
 from shipcrane_drake.report.document import (
     Document,
     fmt_cm,
@@ -292,7 +294,7 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     _write_document(doc, summary, sections, out_dir, quick)
     if not studies:  # the whole report: the committed sweeps too (read, not run)
         summary["committed_sweeps"] = []
-        for section in (write_committed_sweep_section, write_sea_state_section):
+        for section in (write_committed_sweep_section, write_sea_state_section, write_unknowns_section):
             try:
                 summary["committed_sweeps"].append(section(doc, out_dir))
             except Exception as error:  # the report's own runs stay good
@@ -402,19 +404,31 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         doc.heading(2, "Failed runs")
         doc.bullets([f"{j['scenario']} [{j['variant']}]: {j['error']} (see `{j['directory']}/{RUN_LOG}`)" for j in failed])
 
+    calibration = load_committed_calibration()  # issue 14: the calibrated reading's column, when committed
+    calibrated = ["calibrated reading"] if calibration else []
     doc.heading(2, "Summary")
     doc.table(
-        ["study", "measure", "target", "thesis result", "ours", "pass", "real-time factor"],
-        [[r["study"], r["measure"], r["target"], r["thesis"], r["ours"], fmt_pass(r["pass"], r.get("truncated")),
-          "-" if r["realtime_factor"] is None else f"{r['realtime_factor']:.2f}x"] for r in summary["summary_table"]],
+        ["study", "measure", "target", "thesis result", "ours"] + calibrated + ["pass", "real-time factor"],
+        [[r["study"], r["measure"], r["target"], r["thesis"], r["ours"]]
+         + ([calibrated_text(SUMMARY_QUANTITIES.get((r.get("scenario"), r["measure"])), calibration)] if calibration else [])
+         + [fmt_pass(r["pass"], r.get("truncated")),
+            "-" if r["realtime_factor"] is None else f"{r['realtime_factor']:.2f}x"] for r in summary["summary_table"]],
     )
+    if calibration:
+        doc.para("\"Calibrated reading\": the same result with the unknowns fitted to Tables 4.2 and 4.4 "
+                 "(`--reading calibrated`; from the committed calibration, not run by this report; see \"Which "
+                 "assumptions decide the numbers\"). \"Ours\" is the documented default reading.")
     findings = summary["findings"]
     if findings:
         doc.heading(2, "The thesis's findings, measured")
         doc.table(
-            ["study", "finding", "thesis", "ours", "criterion", "verdict"],
-            [[f["study"], f["finding"], f["thesis"], f["ours"], f["criterion"],
-              f["verdict"] if f["reproduced"] is not False else f"**{f['verdict']}**"] for f in findings],
+            ["study", "finding", "thesis", "ours"] + calibrated + ["criterion", "verdict"],
+            [[f["study"], f["finding"], f["thesis"], f["ours"]]
+             + ([calibrated_text([FINDING_QUANTITIES[(f["study"], f["finding"])]]
+                                 if (f["study"], f["finding"]) in FINDING_QUANTITIES else None, calibration)]
+                if calibration else [])
+             + [f["criterion"], f["verdict"] if f["reproduced"] is not False else f"**{f['verdict']}**"]
+             for f in findings],
         )
         not_reproduced = [f for f in findings if f["reproduced"] is False]
         if not_reproduced:

@@ -44,6 +44,7 @@ from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters, t
 from shipcrane_drake.model.sea_state import SeaStateSpec
 from shipcrane_drake.model.ship_frames import ShipMotionSpec, thesis_ship_motion
 from shipcrane_drake.scenarios.generators import generator_problems, repeatability_commands, square_wave_commands
+from shipcrane_drake.scenarios.readings import load_reading, with_reading
 from shipcrane_drake.schema import build, check_document, translate_loader_error
 
 SCENARIO_DIR = DATA_DIR / "scenarios"
@@ -208,6 +209,10 @@ class Scenario:
         plant_assumptions: the assumptions the thesis leaves open, for every
             variant (config/plant_assumptions.py); it replaces
             ``diagram.plant_assumptions``.
+        reading: a reading overlay (scenarios/readings.py): a bundled name
+            ("calibrated") or a file; its ``plant_assumptions`` values are
+            merged into this scenario's when it is read. "" (default): the
+            documented reading.
     """
 
     name: str = ""
@@ -231,6 +236,7 @@ class Scenario:
     commands_from: str = ""
     faults: Optional[FaultConfig] = None
     plant_assumptions: Optional[PlantAssumptions] = None
+    reading: str = ""
 
     # ---- targets -------------------------------------------------------
     def target_table(self) -> dict:
@@ -421,7 +427,24 @@ def parse_scenario(data, source: str = "scenario", overrides=(), base_dir=None):
             return None, check, problems + [f"{source}: cannot be read into the schema: {error}"]
     if base_dir is not None:
         resolve_relative_files(scenario, base_dir)
+    if scenario.reading:
+        problems += [check.locate(p) for p in apply_reading(scenario, base_dir)]
     return scenario, check, problems
+
+
+def apply_reading(scenario: Scenario, base_dir=None) -> list[str]:
+    """Merges the overlay ``scenario.reading`` names into its plant assumptions; returns the problems.
+
+    The merged section becomes the top-level ``plant_assumptions`` (which
+    every variant uses); ``reading`` keeps the name, for the run's record.
+    """
+    try:
+        overlay = load_reading(scenario.reading, base_dir)
+    except ValueError as error:
+        return [f"reading: {error}"]
+    merged, clashes = with_reading(scenario.assumptions(), overlay)
+    scenario.plant_assumptions = merged
+    return clashes
 
 
 def load_scenario(name_or_path: str, overrides=()) -> Scenario:

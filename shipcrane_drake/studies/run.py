@@ -143,6 +143,8 @@ def run_study(
     assumed = config.plant_assumptions.given() if config.plant_assumptions is not None else {}
     if assumed:  # only then: a run without plant_assumptions writes the metrics it always did
         metrics["plant_assumptions"] = assumed
+    if scenario.reading:  # a reading overlay, not the documented reading: say which
+        metrics["reading"] = scenario.reading
     if config.controller != "thesis":  # recorded only when not the default (default outputs unchanged)
         metrics["controller"] = config.controller
         metrics["velocity_feedforward"] = config.velocity_feedforward

@@ -19,9 +19,10 @@ into its own sweep folder under ``--out``:
 The fit loss is the mean of the fit quantities' squared normalised errors
 ((ours - thesis) / thesis; a "below"/"at least" finding only when it is
 missed). It reads the fit set only: a held-out number cannot change the fit.
-The result, ``calibration.md``/``.json``, is a reading the user may apply
-(``plant_assumptions.yaml`` and ``--set`` lines): it never replaces the
-documented default.
+The result, ``calibration.md``/``.json``, and ``reading.yaml``: a reading
+overlay (``scenarios/readings.py``) a user selects with ``--reading FILE``
+or a scenario's ``reading:``; it never replaces the documented default. The
+committed ``thesis-fit`` result is the bundled reading ``calibrated``.
 """
 
 from __future__ import annotations
@@ -46,12 +47,14 @@ from shipcrane_drake.sweeps.results import MANIFEST_FILE, finished_points
 from shipcrane_drake.sweeps.spec import SweepDesign, SweepParameter, SweepRun, SweepSpec, SweepSpecError
 from shipcrane_drake.sweeps.surrogate import UnitBox, fit_surrogate, minimise
 from shipcrane_drake.sweeps.sweep import open_sweep_folder, run_sweep
-from shipcrane_drake.sweeps.unknowns import ALL, unknowns_by_name
+from shipcrane_drake.scenarios.readings import reading_yaml
+from shipcrane_drake.scenarios.unknowns import ALL, unknowns_by_name
 
 CALIBRATION_DIR = DATA_DIR / "calibrations"
 REPRODUCED_TOLERANCE = 0.2  # a thesis number is reproduced within 20 % of it (ours)
 UNRESPONSIVE_FRACTION = 0.8  # "virtually unresponsive": the axis error reaches 80 % of the 1 cm step (ours)
 RESOLUTION_STEP_M = 0.01  # Sec. 4.3.3's square wave amplitude
+READING_FILE = "reading.yaml"  # the calibrated reading, as an overlay (scenarios/readings.py)
 DESIGN_KINDS = ("latin_hypercube", "monte_carlo")  # the designs that take choice unknowns
 
 # run label -> (bundled scenario, variant)
@@ -390,7 +393,7 @@ class _Stages:
 
 def run_calibration(spec: CalibrationSpec, spec_path: Path, spec_bytes: bytes, out_dir: Path, client,
                     resume: bool = False, log=print) -> dict:
-    """Every stage (module docstring); writes DIR/calibration.md, .json and plant_assumptions.yaml; returns the json."""
+    """Every stage (module docstring); writes DIR/calibration.md, .json and reading.yaml; returns the json."""
     out_dir = check_folder_path(out_dir)
     if out_dir.exists() and any(out_dir.iterdir()) and not resume:
         raise UserInputError(f"--out {out_dir}: the folder holds files already; pass --resume to finish that "
@@ -428,7 +431,7 @@ def run_calibration(spec: CalibrationSpec, spec_path: Path, spec_bytes: bytes, o
                      proposals, default_values, calibrated_values, stages.runs_done)
     write_json(out_dir / "calibration.json", result)
     write_text(out_dir / "calibration.md", calibration_markdown(result))
-    write_text(out_dir / "plant_assumptions.yaml", snippet_yaml(result))
+    write_text(out_dir / READING_FILE, reading_text(result))
     return result
 
 
@@ -515,14 +518,26 @@ def calibration_markdown(result: dict) -> str:
               "The documented default reading stays the default"
               + (" (the calibrated reading is better on the held-out set: a candidate to discuss, not a replacement)."
                  if better else " (the calibrated reading is not better on the held-out set)."),
-              "To run a study with the calibrated reading, add `plant_assumptions.yaml`'s section to a scenario, or:", "",
+              f"To run a study with the calibrated reading: `shipcrane run SCENARIO --reading {READING_FILE}` "
+              "(the overlay in this folder), or `reading: FILE` in a scenario; the same values as overrides:", "",
               "```", " ".join(f"--set {s}" for s in result["set"]), "```", ""]
     return "\n".join(lines)
 
 
-def snippet_yaml(result: dict) -> str:
+def reading_text(result: dict) -> str:
+    """The calibrated reading as an overlay file (scenarios/readings.py): the fitted values and their provenance.
+
+    Only the unknowns of data/unknowns.yaml, within their bounds (the
+    overlay's own check); never the default: a scenario's ``reading:`` or
+    ``--reading`` selects it.
+    """
     p = result["provenance"]
-    header = (f"# A calibrated reading (shipcrane calibrate {p['spec']}, sha256 {p['spec_sha256'][:12]}, seed {p['seed']}, "
-              f"{p['points_evaluated']} points)\n# fit set: {', '.join(p['fit_set'])}; objective: {p['objective']}\n"
-              "# NOT the default: add this section to a scenario, or pass each value with --set, to use it.\n")
-    return header + yaml.safe_dump({"plant_assumptions": result["plant_assumptions"]}, sort_keys=False)
+    provenance = {key: p[key] for key in ("spec", "spec_sha256", "seed", "design", "refine", "set", "fit_set",
+                                          "held_out_set", "objective", "runs", "points_evaluated", "written")}
+    provenance["best_stage"] = result["best_stage"]
+    provenance["loss"] = result["loss"]
+    provenance["held_out_reproduced"] = result["held_out_reproduced"]
+    header = (f"A calibrated reading: shipcrane calibrate {p['spec']} (seed {p['seed']}, {p['points_evaluated']} "
+              f"points, {p['runs']} runs).\nFit set: {', '.join(p['fit_set'])}. NOT the default reading: select it "
+              "with `reading: NAME` in a scenario or `--reading FILE`.")
+    return reading_yaml(provenance, result["plant_assumptions"], header)

@@ -8,7 +8,10 @@
 * ``sweep.json``: the manifest (``sweeps.plan.SweepPlan.manifest``).
 
 ``--resume`` reads the records back (:func:`finished_points`) and runs
-only the points that have none.
+only the points that have none. A committed result keeps only the manifest
+and the table; :func:`records_from_table` rebuilds the records from it
+(every table column; not the runs' whole metrics), so such a folder
+resumes too.
 """
 
 from __future__ import annotations
@@ -47,6 +50,42 @@ def finished_points(directory: Path) -> dict:
             out[int(record["point"])] = record
         except (OSError, ValueError, KeyError, TypeError):
             continue
+    return out
+
+
+TABLE_FIELDS = ("status", "error", "wall_time_s", "worker", "attempts", "peak_rss_mb")
+
+
+def records_from_table(directory: Path, manifest: dict) -> dict:
+    """point id -> a record rebuilt from ``results.csv`` (for a folder that kept no ``points/``).
+
+    Its parameter values are the manifest's (exact), its metrics the table's
+    columns (written with 17 digits, so :func:`record_row` gives the same
+    row back); ``metrics_json``, the run's whole metrics, is gone.
+    """
+    # deferred: pandas loads only where a table is read
+    import pandas as pd
+
+    path = Path(directory) / RESULTS_CSV
+    if not path.is_file():
+        return {}
+    planned = {int(p["point"]): p for p in manifest.get("points") or []}
+    out = {}
+    for row in pd.read_csv(path, keep_default_na=False, na_values=[""]).to_dict("records"):
+        point = int(row["point"])
+        if point not in planned:
+            continue
+        plan = planned[point]
+        record = {"point": point, "sample": plan["sample"], "run": plan["run"], "scenario": row["scenario"],
+                  "variant": row["variant"], "values": dict(plan["values"]), "overrides": plan.get("overrides", []),
+                  "collected": {k: (None if pd.isna(row.get(f"m:{k}")) else row[f"m:{k}"])
+                                for k in manifest["metrics"]},
+                  "metrics_json": None, "from_table": True}
+        for key in TABLE_FIELDS:
+            value = row.get(key)
+            record[key] = "" if key in ("error", "worker") and pd.isna(value) else value
+        record["attempts"] = int(record["attempts"])
+        out[point] = record
     return out
 
 

@@ -36,7 +36,7 @@ from shipcrane_drake.model.parameters import DATA_DIR
 from shipcrane_drake.scenarios.scenario import Scenario
 from shipcrane_drake.scenarios.thesis_fixed import thesis_source_of
 from shipcrane_drake.schema import build, check_document, field_type_at
-from shipcrane_drake.sweeps.unknowns import unknown_parameters
+from shipcrane_drake.scenarios.unknowns import unknown_parameters
 
 SWEEP_DIR = DATA_DIR / "sweeps"
 DISTRIBUTIONS = ("uniform", "log_uniform", "normal", "choice")
@@ -161,7 +161,7 @@ class SweepSpec:
         parameters: the swept quantities.
         unknowns: names of ``data/unknowns.yaml`` (or ``[all]``): each becomes
             a parameter with the file's bounds, on the runs of the studies
-            it can move (``sweeps.unknowns``), after ``parameters``.
+            it can move (``scenarios.unknowns``), after ``parameters``.
         design: how the points are drawn.
         metrics: ``metrics.json`` keys to collect: a top-level key
             (``peak_translational_error_m``), an entry of a list

@@ -37,6 +37,7 @@ from shipcrane_drake.sweeps.results import (
     SESSIONS_FILE,
     append_session,
     finished_points,
+    records_from_table,
     write_point,
     write_tables,
 )
@@ -83,11 +84,19 @@ def open_sweep_folder(out_dir: Path, plan: SweepPlan, resume: bool, overwrite: b
             earlier = _read_json(manifest_path)
         except ValueError as error:
             raise UserInputError(f"--resume: {manifest_path} cannot be read ({error})") from error
-        if earlier.get("spec_sha256") != manifest["spec_sha256"] or earlier.get("points") != manifest["points"]:
+        same = earlier.get("spec_sha256") == manifest["spec_sha256"] and earlier.get("points") == manifest["points"]
+        if not same and not grows(earlier, manifest):
             raise UserInputError(f"--resume: {out_dir} holds a sweep of another spec ({earlier.get('spec_name')!r}, "
                                  "or the spec file changed); resume with the spec it was started with, or give "
                                  "another --out")
-        return finished_points(out_dir)
+        if not same:  # the design grew: the earlier points are the first ones of the new plan, as they were run
+            write_json(manifest_path, manifest)
+        records = finished_points(out_dir)
+        if not records:  # a committed result keeps its table, not its points/: rebuild them from it
+            records = records_from_table(out_dir, manifest)
+            for record in records.values():
+                write_point(out_dir, record)
+        return records
     if out_dir.exists() and any(out_dir.iterdir()):
         if not overwrite:
             held = "a sweep" if manifest_path.is_file() else "files"
@@ -99,6 +108,25 @@ def open_sweep_folder(out_dir: Path, plan: SweepPlan, resume: bool, overwrite: b
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(manifest_path, manifest)
     return {}
+
+
+def grows(earlier: dict, manifest: dict) -> bool:
+    """The new manifest is the earlier sweep with more samples, its points the earlier ones first.
+
+    Only ``design.samples`` may differ (and the spec file's text, e.g. its
+    comments), and every earlier point must be the new plan's point of the
+    same index, value for value: true of a Monte Carlo design (its draws are
+    a stream, so more samples only append), not of a Latin hypercube (which
+    restratifies) or a Sobol' or Morris design.
+    """
+    def without_samples(spec: dict) -> dict:
+        spec = json.loads(json.dumps(spec))
+        (spec.get("design") or {}).pop("samples", None)
+        return spec
+
+    old_points, new_points = earlier.get("points") or [], manifest.get("points") or []
+    return (len(new_points) > len(old_points) and new_points[:len(old_points)] == old_points
+            and without_samples(earlier.get("spec") or {}) == without_samples(manifest.get("spec") or {}))
 
 
 def _read_json(path: Path) -> dict:

@@ -18,7 +18,10 @@
 # still base plus the sensor errors), hence the two runs of the light task on the deck.
 #
 # Runs per draw: the whole heavy task on the fixed base (Table 4.1: A-E and insertion) and the whole
-# light task on the thesis's deck motion (Table 4.3), each with both architectures: 4 x 40 = 160.
+# light task on the thesis's deck motion (Table 4.3), each with both architectures: 4 x 200 = 800
+# (~2.6 h on 2 cores at ~310 runs/h). The first 40 draws ran first (160 runs); a Monte Carlo design
+# only appends draws when it grows, so `shipcrane sweep model-based-robustness --out DIR --resume` on
+# that folder runs only the new ones.
 name: model-based-robustness
 description: "Issue 15 item 3: thesis vs model-based under payload, link, friction and base-sensor errors and a deck-sensor lag (Monte Carlo)"
 runs:
@@ -53,7 +56,7 @@ parameters:
   - {name: accel_bias_y_m_s2, path: "faults.base_sensors.acceleration_bias_m_s2[1]", low: -0.02, high: 0.02, unit: m/s^2}
   - {name: accel_bias_z_m_s2, path: "faults.base_sensors.acceleration_bias_m_s2[2]", low: -0.05, high: 0.05, unit: m/s^2}
   - {name: sensor_lag_s, path: faults.base_sensors.lag_s, low: 0.02, high: 0.05, unit: s}
-design: {kind: monte_carlo, samples: 40, seed: 1503}
+design: {kind: monte_carlo, samples: 200, seed: 1503}
 metrics:
   - "targets_judged[heavy_a_to_e].meets_target"       # Table 4.1, heavy A-E motions
   - "targets_judged[heavy_insertion].meets_target"    # Table 4.1, heavy insertion E-F
