@@ -158,6 +158,23 @@ def test_propose_reads_only_the_fit_set_and_its_reading_holds_only_the_unknowns_
     assert all(by_field[k].contains(v) for k, v in snippet.items())
 
 
+def test_propose_keeps_away_from_the_part_of_the_box_where_the_fit_runs_stop():
+    # the loss's minimum (ramp 0.4) lies in a band where every run was stopped: no fit quantity there
+    box = _box()
+
+    def stops(v):
+        return 0.35 < v["ramp_fraction"] < 0.45
+
+    samples = [(v, {n: None for n in y} if stops(v) else y) for v, y in _synthetic_samples(box, n=80)]
+    assert sum(1 for v, _ in samples if stops(v)) > 5
+    finished = [(v, y) for v, y in samples if not stops(v)]
+    blind, _ = cal.propose(box, finished, cal.DEFAULT_FIT, seed=3)
+    assert stops(blind)  # the quantities' models alone interpolate across the band, into it
+    values, _ = cal.propose(box, samples, cal.DEFAULT_FIT, seed=3)
+    assert not stops(values) and values["profile"] == "cosine"
+    assert values["gear_ratio_r"] == pytest.approx(7.0, rel=0.15)  # the rest of the minimum is kept
+
+
 def test_residuals_of_numbers_and_findings():
     assert cal.residual("number", 0.011, 0.01) == pytest.approx(0.1)
     assert cal.residual("below", 0.9, 1.0) == 0.0 and cal.residual("below", 2.0, 1.0) == pytest.approx(1.0)

@@ -39,6 +39,9 @@ def add_sweep_arguments(sweep) -> None:
     sweep.add_argument("--overwrite", action="store_true", help="start again in a --out that holds files")
     sweep.add_argument("--dry-run", action="store_true",
                        help="list the points and check each one's inputs; simulate nothing")
+    sweep.add_argument("--pair", action="append", metavar="A:B",
+                       help="with `analyse`: compare run labels A and B draw by draw (repeatable), "
+                            "e.g. thesis:model-based")
 
 
 def _print_problems(bad: dict, total: int) -> None:

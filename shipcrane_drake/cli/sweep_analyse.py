@@ -2,6 +2,16 @@
 
 from pathlib import Path
 
+from shipcrane_drake.errors import UserInputError
+
+
+def parse_pair(text: str) -> tuple[str, str]:
+    """``A:B`` -> (A, B): two run labels of the sweep."""
+    a, sep, b = text.partition(":")
+    if not sep or not a or not b or ":" in b:
+        raise UserInputError(f"--pair {text!r}: give two run labels as A:B (e.g. thesis:model-based)")
+    return a, b
+
 
 def run_analyse(args) -> int:
     """Writes DIR/sweep.md and DIR/figures/*.png; 0. A folder that is not a sweep folder or has no
@@ -9,6 +19,10 @@ def run_analyse(args) -> int:
     # deferred: pandas, SALib and matplotlib are loaded only by this command, not at every CLI start
     from shipcrane_drake.report.sweep_report import write_sweep_report
 
-    path = write_sweep_report(Path(args.directory))
+    pairs = [parse_pair(text) for text in getattr(args, "pair", None) or []]
+    try:
+        path = write_sweep_report(Path(args.directory), pairs)
+    except ValueError as error:
+        raise UserInputError(f"sweep analyse --pair: {error}") from None
     print(f"wrote {path} and its figures in {path.parent / 'figures'}/")
     return 0

@@ -16,6 +16,9 @@ into ``DIR/figures/`` (:mod:`shipcrane_drake.viz.plots.sweep`) and
 * per metric: the ranking of the factors in words (Sobol' ST / Morris mu*
   for SALib designs, else the standardized regression coefficients with the
   fit's R^2) and its three figures;
+* with ``--pair A:B``: the two run labels compared draw by draw on their
+  peak errors (``sweeps.paired``): wins, paired differences, the errors
+  that eat B's advantage and where it stops being better;
 * the failed and stopped points with their errors.
 
 Written atomically (:func:`~shipcrane_drake.report.run_files.write_text`);
@@ -28,6 +31,7 @@ from pathlib import Path
 
 from shipcrane_drake.report.document import Document, is_finite
 from shipcrane_drake.files import write_text
+from shipcrane_drake.sweeps.paired import PairedComparison, paired_comparison
 from shipcrane_drake.sweeps.statistics import (
     LOW_R2,
     STATUSES,
@@ -44,14 +48,82 @@ TOP_FACTORS = 3  # the factors named in words per metric and run label
 ERROR_CHARS = 300  # an error longer than this is cut in the table (the points' files have it whole)
 
 
-def write_sweep_report(directory) -> Path:
-    """Writes ``DIR/sweep.md`` and ``DIR/figures/*.png``; returns the document's path."""
+def write_sweep_report(directory, pairs=()) -> Path:
+    """Writes ``DIR/sweep.md`` and ``DIR/figures/*.png``; returns the document's path.
+
+    ``pairs``: (A, B) run labels to compare draw by draw (``--pair A:B``);
+    ValueError naming a label or metric the sweep does not have.
+    """
     directory = Path(directory)
     analysis = analyse_sweep(directory)
+    comparisons = paired_comparisons(analysis, pairs)
     figures = save_sweep_figures(analysis, directory / FIGURES_DIR)
     path = directory / SWEEP_MD
-    write_text(path, sweep_document(analysis, figures).markdown())
+    write_text(path, sweep_document(analysis, figures, comparisons).markdown())
     return path
+
+
+PAIRED_METRICS = ("peak_translational_error_m", "peak_orientation_error_deg")
+
+
+def paired_comparisons(analysis: SweepAnalysis, pairs) -> list[PairedComparison]:
+    """Every pair on each of the sweep's peak-error metrics that both its labels measured."""
+    out = []
+    for a, b in pairs:
+        for metric in analysis.metrics:
+            if not metric.endswith(PAIRED_METRICS):
+                continue
+            comparison = paired_comparison(analysis, a, b, metric)
+            if comparison.n:
+                out.append(comparison)
+    return out
+
+
+def _in_unit(metric: str, value: float) -> str:
+    if not is_finite(value):
+        return "-"
+    return f"{100 * value:+.2f} cm" if metric.endswith("_m") else f"{value:+.2f} deg"
+
+
+def _crossing(c: PairedComparison, value: float) -> str:
+    if not is_finite(c.intercept) or c.intercept <= 0:
+        return "no crossing: the fit gives B no advantage at the exact model"
+    if not is_finite(value):
+        return "never: the errors do not shrink B's advantage"
+    return f"{value:.2f}" + (" (beyond the bounds: extrapolated)" if value > 1 else "")
+
+
+def _paired(doc: Document, comparisons: list[PairedComparison]) -> None:
+    if not comparisons:
+        return
+    doc.heading(2, "Paired comparisons (the same draws)")
+    doc.para(
+        "d = A - B per draw (positive: B better), on the draws where both finished; a runaway stop loses (a stop of A "
+        "alone is a win of B). Magnitude of an error: |x - exact| over the largest its bounds allow (0: the exact "
+        "model, 1: the sweep's worst). Fit: d = d0 + sum s_j m_j; s_j is how much of B's advantage error j takes "
+        "across its bounds, and B stops being better at m_j = -d0 / s_j (that error alone) or at t* = -d0 / sum s_j "
+        "(every error at the same magnitude). A linear fit extrapolated past 1 is a hint, not a measurement, and one "
+        "with fewer than about three draws per error is loose: its d0 may even contradict the exact-model runs.")
+    rows = []
+    for c in comparisons:
+        rows.append([f"{c.a} vs {c.b}", f"`{c.metric}`", f"{c.b_wins} / {c.decided}",
+                     f"{100 * c.win_low:.0f}-{100 * c.win_high:.0f} %",
+                     f"{c.a_stopped} / {c.b_stopped} / {c.both_stopped}",
+                     f"{_in_unit(c.metric, c.median_difference)} [{_in_unit(c.metric, c.p5_difference)}, "
+                     f"{_in_unit(c.metric, c.p95_difference)}]",
+                     _in_unit(c.metric, c.intercept), "-" if not is_finite(c.r2) else f"{c.r2:.2f}",
+                     _crossing(c, c.common_crossing)])
+    doc.table(["A vs B", "metric", "B better / draws", "95 % interval", "stopped: A / B / both",
+               "median d [p5, p95]", "fit d0", "fit R^2", "t*: every error together"], rows)
+    bullets = []
+    for c in comparisons:
+        eaten = c.strongest()
+        if eaten:
+            bullets.append(f"{c.a} vs {c.b}, `{c.metric}`: the errors that take most of B's advantage: " + "; ".join(
+                f"`{name}` ({_in_unit(c.metric, c.slopes[name])} across its bounds; B stops being better with it "
+                f"alone at magnitude: {_crossing(c, c.crossings[name])})" for name in eaten) + ".")
+    if bullets:
+        doc.bullets(bullets)
 
 
 def _g(value, digits: int = 4) -> str:
@@ -214,8 +286,9 @@ def _cut(text: str) -> str:
     return text if len(text) <= ERROR_CHARS else text[:ERROR_CHARS] + " ..."
 
 
-def sweep_document(analysis: SweepAnalysis, figures: dict) -> Document:
-    """The document of ``analysis``; ``figures``: metric -> {kind: PNG path} (:func:`save_sweep_figures`)."""
+def sweep_document(analysis: SweepAnalysis, figures: dict, comparisons=()) -> Document:
+    """The document of ``analysis``; ``figures``: metric -> {kind: PNG path} (:func:`save_sweep_figures`);
+    ``comparisons``: the paired comparisons (:func:`paired_comparisons`)."""
     doc = Document()
     doc.heading(1, f"Sweep `{analysis.manifest.get('spec_name', analysis.directory.name)}`")
     ran = sum(analysis.status_counts[r][s] for r in analysis.run_labels for s in ("ok", "targets_missed", "stopped"))
@@ -232,6 +305,7 @@ def sweep_document(analysis: SweepAnalysis, figures: dict) -> Document:
         _targets(doc, analysis, run)
         _distributions(doc, analysis, run)
     _sensitivities(doc, analysis, figures)
+    _paired(doc, list(comparisons))
     _failed(doc, analysis)
     return doc
 

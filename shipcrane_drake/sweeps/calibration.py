@@ -299,10 +299,19 @@ def measure(names: list[str], metrics_by_run: dict) -> dict:
     return out
 
 
+STOP_PENALTY = 10.0  # added to the surrogate loss where the stop model says a fit run stops (losses are ~0.01-2)
+
+
 def propose(box: UnitBox, samples: list[tuple[dict, dict]], fit: list[str], seed: int = 0, thesis=None):
     """(values, predicted loss): the surrogate's minimum of the fit loss within the box.
 
-    ``samples``: (unknown values, fit quantity -> ours) of the real runs so far.
+    ``samples``: (unknown values, fit quantity -> ours) of the real runs so far;
+    a sample missing a fit quantity is a point where a fit run was stopped
+    (a runaway check) or failed. Those points teach a second model, of the
+    stop (1) against a finished run (0): the loss is penalised by
+    ``STOP_PENALTY`` x its prediction, so the proposal keeps away from the
+    part of the box where the arm cannot do the task, which the quantities'
+    models, fitted on finished runs only, cannot see.
     """
     thesis = thesis or thesis_results()
     usable = [(v, y) for v, y in samples if all(y.get(n) is not None for n in fit)]
@@ -312,12 +321,17 @@ def propose(box: UnitBox, samples: list[tuple[dict, dict]], fit: list[str], seed
     X = np.array([box.encode(v) for v, _ in usable])
     Y = np.array([[y[n] for n in fit] for _, y in usable])
     surrogate = fit_surrogate(X, Y)
+    stops = [1.0 if any(y.get(n) is None for n in fit) else 0.0 for _, y in samples]
+    stop_model = fit_surrogate(np.array([box.encode(v) for v, _ in samples]), np.array(stops)) if any(stops) else None
     targets = [QUANTITIES[n].thesis(thesis) for n in fit]
     kinds = [QUANTITIES[n].kind for n in fit]
 
     def loss(x):
         predicted = surrogate.predict(x)[0]
-        return float(np.mean([residual(k, p, t) ** 2 for k, p, t in zip(kinds, predicted, targets)]))
+        value = float(np.mean([residual(k, p, t) ** 2 for k, p, t in zip(kinds, predicted, targets)]))
+        if stop_model is not None:
+            value += STOP_PENALTY * float(np.clip(stop_model.predict(x)[0, 0], 0.0, 1.0))
+        return value
 
     x, value = minimise(loss, box, seed)
     return box.decode(x), value

@@ -1,0 +1,140 @@
+"""Two run labels of a sweep on the same draws, compared draw by draw (issue 15: is the model worth it?).
+
+A sweep that runs two architectures on every draw (``model-based-robustness``:
+``thesis`` and ``model-based``) answers more than two P(target holds): on
+the same draw, which one is better, and how large must the model's errors
+grow before the second stops being better. For a metric where lower is
+better (a peak error):
+
+- the draws where one of them was stopped by a runaway check (a stop
+  loses: its metrics stop with it and are not compared);
+- on the draws where both finished, the paired difference d = y_a - y_b
+  (positive: ``b`` better), its median and 5-95 % range, and how many
+  draws ``b`` wins (a stop of ``a`` alone counts as a win of ``b``, and the
+  reverse), with a Wilson interval;
+- each parameter's **magnitude** m in [0, 1]: |x - nominal| / (the largest
+  |x - nominal| its bounds allow), the nominal being the exact model: 0 for
+  an error whose bounds hold 0, 1 for a scale whose bounds hold 1, else 0
+  (a lag);
+- the linear fit d = d0 + sum_j s_j m_j: d0 is the advantage of ``b`` with
+  the exact model (extrapolated), s_j how much error j eats of it across
+  its bounds. Its crossings are where ``b`` **stops being better**: error j
+  alone at magnitude -d0 / s_j, and every error together at the common
+  magnitude t* = -d0 / sum_j s_j (> 1: beyond the sweep's bounds, an
+  extrapolation of a linear fit, said so).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pandas as pd
+
+from shipcrane_drake.sweeps.statistics import SweepAnalysis, wilson_interval
+
+
+
+def nominal_of(parameter: dict) -> float:
+    """The exact model's value of a fault parameter (see the module docstring)."""
+    low, high = float(parameter.get("low", 0.0)), float(parameter.get("high", 0.0))
+    if low <= 0.0 <= high:
+        return 0.0
+    if low < 1.0 < high:
+        return 1.0
+    return 0.0
+
+
+def magnitudes(parameters: list, values: pd.DataFrame) -> pd.DataFrame:
+    """Each numeric parameter's |x - nominal| over the largest its bounds allow (0: exact, 1: the worst)."""
+    out = {}
+    for p in parameters:
+        if p.get("distribution") not in ("uniform", "log_uniform", "normal") or p.get("low") is None:
+            continue
+        nominal = nominal_of(p)
+        reach = max(abs(float(p["low"]) - nominal), abs(float(p["high"]) - nominal))
+        if reach > 0 and p["name"] in values:
+            out[p["name"]] = (pd.to_numeric(values[p["name"]], errors="coerce") - nominal).abs() / reach
+    return pd.DataFrame(out, index=values.index)
+
+
+@dataclasses.dataclass
+class PairedComparison:
+    a: str
+    b: str
+    metric: str
+    draws: int  # draws that ran both
+    a_stopped: int  # draws where a (only) was stopped
+    b_stopped: int
+    both_stopped: int
+    n: int  # draws where both finished with a value: the paired differences
+    b_wins: int  # of the draws with a winner: b better, or a alone stopped
+    decided: int
+    win_low: float
+    win_high: float
+    median_difference: float  # a - b (positive: b better), the metric's unit
+    p5_difference: float
+    p95_difference: float
+    intercept: float  # d0: d with every error at 0 (the fit's extrapolation)
+    slopes: dict  # parameter -> s_j: change of d from its magnitude 0 to 1
+    r2: float
+    crossings: dict  # parameter -> the magnitude of it alone at which d = 0 (NaN: it does not close the gap)
+    common_crossing: float  # t*: every error at this magnitude closes the gap (NaN: they do not)
+
+    def strongest(self, count: int = 3) -> list:
+        """The errors that eat most of b's advantage (most negative s_j)."""
+        return [k for k, v in sorted(self.slopes.items(), key=lambda kv: kv[1]) if v < 0][:count]
+
+
+def _fit(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
+    A = np.column_stack([np.ones(len(y)), x])
+    b, *_ = np.linalg.lstsq(A, y, rcond=None)
+    residual = y - A @ b
+    total = float(((y - y.mean()) ** 2).sum())
+    return b, (1.0 - float(residual @ residual) / total) if total > 0 else math.nan
+
+
+FINISHED = ("ok", "targets_missed")
+
+
+def paired_comparison(analysis: SweepAnalysis, a: str, b: str, metric: str) -> PairedComparison:
+    """``b`` against ``a`` on ``metric`` (lower is better), draw by draw; ValueError naming an unknown label."""
+    table = analysis.results
+    for label in (a, b):
+        if label not in set(table["run"]):
+            raise ValueError(f"{label!r} is not a run label of this sweep (they are {sorted(set(table['run']))})")
+    column = f"m:{metric}"
+    if column not in table:
+        raise ValueError(f"{metric!r} is not a metric of this sweep (they are {analysis.metrics})")
+    ra = table[table["run"] == a].set_index("sample")
+    rb = table[table["run"] == b].set_index("sample")
+    common = ra.index.intersection(rb.index)
+    status_a, status_b = ra.loc[common, "status"], rb.loc[common, "status"]
+    a_stop, b_stop = status_a == "stopped", status_b == "stopped"
+    finished = status_a.isin(FINISHED) & status_b.isin(FINISHED)
+    ya = pd.to_numeric(ra.loc[common, column], errors="coerce")
+    yb = pd.to_numeric(rb.loc[common, column], errors="coerce")
+    d = (ya - yb)[finished]
+    d = d[np.isfinite(d.to_numpy(dtype=float))]
+    y = d.to_numpy(dtype=float)
+    n = len(y)
+    only_a = int((a_stop & status_b.isin(FINISHED)).sum())
+    only_b = int((b_stop & status_a.isin(FINISHED)).sum())
+    wins, decided = int((y > 0).sum()) + only_a, int((y != 0).sum()) + only_a + only_b
+    low, high = wilson_interval(wins, decided) if decided else (math.nan, math.nan)
+    values = pd.DataFrame({p["name"]: ra.loc[d.index, f"p:{p['name']}"] for p in analysis.parameters
+                           if f"p:{p['name']}" in ra}, index=d.index)
+    mags = magnitudes(analysis.parameters, values)
+    d0, slopes, r2, crossings, common_crossing = math.nan, {}, math.nan, {}, math.nan
+    if mags.shape[1] and n >= mags.shape[1] + 2:
+        coef, r2 = _fit(mags.to_numpy(dtype=float), y)
+        d0 = float(coef[0])
+        slopes = {name: float(c) for name, c in zip(mags.columns, coef[1:])}
+        crossings = {name: (-d0 / s if s < 0 < d0 else math.nan) for name, s in slopes.items()}
+        total = sum(slopes.values())
+        common_crossing = -d0 / total if total < 0 < d0 else math.nan
+    return PairedComparison(
+        a, b, metric, len(common), only_a, only_b, int((a_stop & b_stop).sum()), n, wins, decided, low, high,
+        float(np.median(y)) if n else math.nan, float(np.percentile(y, 5)) if n else math.nan,
+        float(np.percentile(y, 95)) if n else math.nan, d0, slopes, r2, crossings, common_crossing)
