@@ -285,7 +285,26 @@ def test_the_eta_is_the_simulated_time_left_at_the_rate_so_far():
     display.progress(0, 100.0, 100.0)
     display.progress(1, 25.0, 100.0)
     display.finished(jobs[0], "done", True)  # 100 s done, 25 s of job 1 running: 125 of 250 s
-    assert display.eta_s(now=start + 50.0) == pytest.approx(125.0 * 50.0 / 125.0)
+    # 2 workers at 125 / (50 x 2) = 1.25 simulated s per s each: job 1's 75 s take 60 s, job 2 (50 s)
+    # runs meanwhile on the free worker in 40 s; the whole pool's rate would say 50 s
+    assert display.eta_s(now=start + 50.0) == pytest.approx(60.0)
+
+
+def test_the_eta_counts_the_tail_where_one_long_run_is_left_on_one_worker():
+    import io
+
+    from shipcrane_drake.report.jobs import Job
+    from shipcrane_drake.report.progress import ReportProgress
+
+    jobs = [Job(i, "s", f"v{i}", Path("."), estimate_s=s) for i, s in enumerate((100.0, 10.0))]
+    display = ReportProgress(len(jobs), io.StringIO(), planned_s={j.id: j.estimate_s for j in jobs})
+    display.started(jobs[0])
+    display.started(jobs[1])
+    display.progress(0, 10.0, 100.0)
+    display.finished(jobs[1], "done", True)
+    # 20 simulated s in 20 s on 2 workers: 0.5 s per s each, so job 0's last 90 s take 180 s on its worker
+    # while the other idles; the pool's rate (1 s per s) would say 90 s
+    assert display.eta_s(now=display.start + 20.0) == pytest.approx(180.0)
 
 
 def test_list_shows_each_study_s_simulated_time():

@@ -80,3 +80,28 @@ def test_a_finding_no_point_holds_is_counted_as_never_reproduced():
     orientation = _row(rows, "heavy_orientation")  # 2 deg everywhere against "< 1 deg"
     assert orientation.reproducing == 0 and orientation.low == orientation.high == 2.0
     assert not math.isfinite(orientation.r2)  # a constant result: no fit to speak of
+
+
+def test_the_calibrated_column_maps_rows_and_findings_the_report_writes():
+    """Each (scenario, measure) and (scenario, finding) the column maps is a name the report writes."""
+    import inspect
+
+    from shipcrane_drake.report import findings
+    from shipcrane_drake.report.unknowns_section import (FINDING_QUANTITIES, SUMMARY_QUANTITIES, _UNITS,
+                                                         calibrated_text)
+    from shipcrane_drake.sweeps.calibration import QUANTITIES
+
+    source = inspect.getsource(findings)
+    for (scenario, measure), quantities in SUMMARY_QUANTITIES.items():
+        assert f'"{measure}"' in source, measure
+        assert all(q in QUANTITIES and q in _UNITS for q in quantities)
+    for (scenario, finding), quantity in FINDING_QUANTITIES.items():
+        assert f'"{finding}"' in source, finding
+        assert quantity in QUANTITIES and QUANTITIES[quantity].unit == _UNITS[quantity]
+    calibration = {"fit": [{"name": "heavy_peak", "default": 0.0264, "calibrated": 0.0231},
+                           {"name": "heavy_mean", "default": 0.007, "calibrated": 0.0065}],
+                   "held_out": [{"name": "repeatability_mean", "default": 0.00336, "calibrated": 0.0021}]}
+    assert calibrated_text(("heavy_peak", "heavy_mean"), calibration) == "2.31 cm / 0.65 cm"
+    assert calibrated_text(("repeatability_mean",), calibration) == "2.10 mm"
+    assert calibrated_text(("extraction_error",), calibration) == "-"  # not in this calibration
+    assert calibrated_text(None, calibration) == "-" and calibrated_text(("heavy_peak",), None) == "-"

@@ -5,10 +5,17 @@ time, runs per hour, the ETA, each running run's simulated time) is redrawn
 in place; otherwise it is printed every :data:`STATUS_INTERVAL_S`. The
 caller writes each finished run's own line (``finished``).
 
-The ETA divides the simulated seconds still to run by the rate at which the
-pool has got through simulated seconds so far (all workers together, start-up
-and figures included), so it holds on a slow machine as on a fast one.
+The ETA schedules what is left at the rate each worker has got through
+simulated seconds so far (start-up and figures included, so it holds on a
+slow machine as on a fast one): each running run finishes its own simulated
+seconds, and each waiting run starts on the first worker free (in the order
+the runs were given), so the tail, where one long run is left on one worker
+while the others idle, is in the estimate. Dividing the seconds left by the
+whole pool's rate instead came out 24 % short after the first minute of the
+report (benchmarks/README.md, issue 17).
 """
+
+import heapq
 
 import shutil
 import sys
@@ -34,6 +41,8 @@ class RunProgress:
         self.stream = stream or sys.stderr
         self.planned_s = dict(planned_s or {})
         self.finished_s = 0.0  # planned simulated seconds of the finished jobs
+        self.finished_ids = set()
+        self.workers = 0  # the most runs seen running at once: the pool's width
         self.interactive = self.stream.isatty()
         self.total = total
         self.done = 0
@@ -51,6 +60,7 @@ class RunProgress:
     def started(self, job) -> None:
         with self._lock:
             self.running.setdefault(job.id, [f"{job.scenario}/{job.variant}", 0.0, float("nan")])
+            self.workers = max(self.workers, len(self.running))
 
     def progress(self, job_id: int, t: float, t_end: float) -> None:
         with self._lock:
@@ -63,6 +73,7 @@ class RunProgress:
             self.done += 1
             self.failed += 0 if ok else 1
             self.finished_s += self.planned_s.get(job.id, 0.0)
+            self.finished_ids.add(job.id)
             eta = self.eta_s()
             suffix = f", ETA {_clock(eta)}" if eta is not None and self.done < self.total else ""
             self._write_line(f"[{self.done}/{self.total} {self.elapsed()}{suffix}] {line}")
@@ -72,11 +83,19 @@ class RunProgress:
         elapsed = (time.monotonic() if now is None else now) - self.start
         if not self.planned_s and elapsed >= ETA_AFTER_S and self.done:
             return max(self.total - self.done, 0) * elapsed / self.done
-        total = sum(self.planned_s.values())
-        done = self.finished_s + sum(min(t, self.planned_s.get(i, t)) for i, (_, t, _) in self.running.items())
+        progress = {i: min(t, self.planned_s.get(i, t)) for i, (_, t, _) in self.running.items()}
+        done = self.finished_s + sum(progress.values())
         if not self.planned_s or elapsed < ETA_AFTER_S or done <= 0.0:
             return None
-        return max(total - done, 0.0) * elapsed / done
+        workers = max(self.workers, 1)
+        rate = done / (elapsed * workers)  # simulated s per wall s, per worker
+        free = sorted(max(self.planned_s.get(i, 0.0) - t, 0.0) / rate for i, t in progress.items())
+        free += [0.0] * (workers - len(free))  # idle workers
+        heapq.heapify(free)
+        waiting = [i for i in self.planned_s if i not in self.finished_ids and i not in self.running]
+        for job in waiting:
+            heapq.heappush(free, heapq.heappop(free) + self.planned_s[job] / rate)
+        return max(free) if free else 0.0
 
     def runs_per_hour(self) -> Optional[float]:
         """Finished runs per wall hour so far (None before any has finished)."""
