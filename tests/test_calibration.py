@@ -47,9 +47,27 @@ def test_the_table_c2_box_holds_the_heavy_payload_at_pose_a_and_its_edges_are_wh
         return report.net_max["reading"][0] / report.required[3] - 1.0
 
     s3, s4 = u["table_c2_sigma3_toward_printed"].high, u["table_c2_sigma4_toward_printed"].high
-    assert 0.0 < margin(s3, s4) < 0.1  # the worst corner still holds it, barely
+    assert margin(s3, s4) > 0.0  # the worst corner holds it still
     assert margin(0.72, 0.0) > 0 > margin(0.73, 0.0)  # docs: s3 alone up to 0.724
     assert margin(0.0, 0.525) > 0 > margin(0.0, 0.535)  # docs: s4 alone up to 0.530
+
+
+def test_the_table_c2_box_is_where_the_committed_grid_does_the_heavy_task_and_its_edge_is_where_it_stops():
+    import pandas as pd
+
+    from shipcrane_drake.report.committed_sweeps import committed_sweep_dir
+
+    table = pd.read_csv(committed_sweep_dir("table-c2-task-feasibility") / "results.csv")
+    u = unknowns_by_name()
+    s3, s4 = u["table_c2_sigma3_toward_printed"].high, u["table_c2_sigma4_toward_printed"].high
+    s3_col, s4_col = table["p:table_c2_sigma3_toward_printed"], table["p:table_c2_sigma4_toward_printed"]
+    inside = table[(s3_col <= s3 + 1e-12) & (s4_col <= s4 + 1e-12)]
+    assert len(inside) >= 12 and set(inside["status"]) <= {"ok", "targets_missed"}  # every run finished
+    # one grid step beyond either bound, joint 4 passes its motor limit
+    for a, b in ((s3 + 0.1, s4), (s3, s4 + 0.04)):
+        beyond = table[((s3_col - a).abs() < 1e-9) & ((s4_col - b).abs() < 1e-9)]
+        assert len(beyond) and (beyond["status"] == "stopped").any(), (a, b)
+        assert beyond.loc[beyond["status"] == "stopped", "error"].str.contains("joint 4 actuator command").all()
 
 
 def test_a_spec_naming_unknowns_gets_their_bounds_on_the_runs_they_move():

@@ -47,30 +47,33 @@ unknowns:
     path: plant_assumptions.table_c2_sigma3_toward_printed
     distribution: uniform
     low: 0.0
-    high: 0.5
+    high: 0.2
     default: 0.0
     unit: "-"
     studies: [heavy-payload, light-payload, resolution, repeatability, friction-extraction, ship-motion]
-    source: "Table C.2 (sigma3 printed 1.66, read 1.66e-2); shipcrane feasibility"
+    source: "Table C.2 (sigma3 printed 1.66, read 1.66e-2); shipcrane feasibility; data/sweeps/table-c2-task-feasibility.yaml"
     reason: >-
       Log scale from our reading (0: sigma3 = 1.66e-2) toward the print (1: 1.66, no torque
-      moves the joint). Bounded by the friction feasibility check (analysis/feasibility.py,
-      heavy payload at pose A, breakaway): alone, s3 may reach 0.724 (sigma3 = 0.46) before
-      joint 4 cannot hold the payload; with s4 at its bound 0.35, s3 = 0.5 (sigma3 = 0.166, the
-      geometric mean of reading and print) still holds it (joint 4 margin 9 %).
+      moves the joint). The breakaway check (analysis/feasibility.py, heavy payload held at
+      pose A) allows s3 up to 0.724 alone, but the thesis's arm also did the heavy task: the
+      committed grid table-c2-task-feasibility runs it at ramps 0.1 and 0.25, and joint 4's
+      command passes its 26 kN m motor limit (data/actuator_limits.yaml) at s3 = 0.3 with
+      s4 >= 0.08, and at s3 = 0.2 with s4 >= 0.12. Every grid point of [0, 0.2] x [0, 0.08]
+      does the task (sigma3 up to 4.17e-2, 2.5x our reading).
   - name: table_c2_sigma4_toward_printed
     path: plant_assumptions.table_c2_sigma4_toward_printed
     distribution: uniform
     low: 0.0
-    high: 0.35
+    high: 0.08
     default: 0.0
     unit: "-"
     studies: [heavy-payload, light-payload, resolution, repeatability, friction-extraction, ship-motion]
-    source: "Table C.2 (sigma4 read one decade below the print); shipcrane feasibility"
+    source: "Table C.2 (sigma4 read one decade below the print); shipcrane feasibility; data/sweeps/table-c2-task-feasibility.yaml"
     reason: >-
-      Log scale from our reading (0) toward the print (1, ten times larger). Alone, s4 may
-      reach 0.530 (sigma4 x 3.4) before joint 4 cannot hold the heavy payload at pose A; 0.35
-      (sigma4 x 2.24) keeps every corner of the box with s3 <= 0.5 feasible.
+      Log scale from our reading (0) toward the print (1, ten times larger). The breakaway
+      check allows s4 up to 0.530 alone; doing the heavy task within joint 4's motor limit
+      (the same grid) allows s4 = 0.16 at s3 = 0, 0.12 at s3 = 0.1 and 0.08 at s3 = 0.2 (sigma4
+      x 1.20): the box [0, 0.2] x [0, 0.08] is inside that set.
   - name: profile
     path: plant_assumptions.profile
     distribution: choice

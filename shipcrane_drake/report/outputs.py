@@ -51,9 +51,12 @@ REPORT_FILES = ("report.md", "report.html", "summary.json")
 COMPARISON_FIGURES = ("comparison_*.png",)
 # The committed sweep results a report analyses (report/committed_sweeps.py):
 # OUT/<sweep>/ with the copied manifest and table, sweep.md and figures/*.png.
-REPORT_SWEEPS = ("chapter5-sensitivity", "sea-states", "sea-states-beam")
+REPORT_SWEEPS = ("chapter5-sensitivity", "sea-states", "sea-states-beam", "unknowns-sensitivity-quick")
 SWEEP_FILES = ("sweep.json", "results.csv", "sessions.json", "sweep.md")
 SWEEP_FIGURES = ("*.png",)
+# The committed calibration a report copies (report/unknowns_section.py): OUT/calibration/<name>/.
+REPORT_CALIBRATIONS = ("thesis-fit",)
+CALIBRATION_FILES = ("calibration.json", "calibration.md")
 
 # The fault study's own files (report/fault_study.py) and its scenario files,
 # OUT/scenarios/<fault>--<study>.yaml.
@@ -129,6 +132,12 @@ def remove_report_outputs(out_dir: Path, scenarios: Iterable[str]) -> list[Path]
             removed += remove_files(folder / "figures", SWEEP_FIGURES) + remove_files(folder, SWEEP_FILES)
             _remove_if_empty(folder / "figures")
             _remove_if_empty(folder)
+    for calibration in REPORT_CALIBRATIONS:
+        folder = out_dir / "calibration" / calibration
+        if folder.is_dir() and not folder.is_symlink():
+            removed += remove_files(folder, CALIBRATION_FILES)
+            _remove_if_empty(folder)
+            _remove_if_empty(folder.parent)
     return removed
 
 
