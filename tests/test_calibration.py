@@ -79,8 +79,12 @@ def test_a_spec_naming_unknowns_gets_their_bounds_on_the_runs_they_move():
     assert by_name["gear_ratio_r"].low == unknowns_by_name()["gear_ratio_r"].low
     assert spec.design.samples >= 200
     quick, _, _ = load_sweep_spec("unknowns-sensitivity-quick")
-    assert {p.name for p in quick.parameters} == set(unknowns_by_name())  # every row of issue 14's table
-    assert {r.scenario for r in quick.runs} >= {"heavy-payload", "repeatability", "friction-extraction", "resolution"}
+    repeat, _, _ = load_sweep_spec("unknowns-sensitivity-repeatability")
+    # between them, every row of issue 14's table and every unknown
+    assert {r.scenario for r in quick.runs + repeat.runs} >= {"heavy-payload", "light-payload", "repeatability",
+                                                               "friction-extraction", "resolution"}
+    assert {p.name for p in quick.parameters} | {p.name for p in repeat.parameters} == set(unknowns_by_name())
+    assert "transition_s" not in {p.name for p in repeat.parameters}
     with pytest.raises(SweepSpecError, match="moves none of the runs"):
         parse_sweep_spec("runs: [{scenario: light-payload}]\nunknowns: [transition_s]\n"
                          "design: {kind: latin_hypercube, samples: 2}\nmetrics: [peak_translational_error_m]\n")

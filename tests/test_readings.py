@@ -70,3 +70,14 @@ def test_an_unknown_reading_names_the_bundled_ones(capsys):
     assert main(["validate", "light-payload", "--reading", "nope"]) == 2
     err = capsys.readouterr().err
     assert "reading" in err and "'nope' is neither a bundled reading (calibrated" in err
+
+
+def test_a_run_with_a_reading_records_it_and_its_values(tmp_path):
+    import json
+
+    path = _overlay(tmp_path, "provenance: {spec: test}\nplant_assumptions: {ramp_fraction: 0.4}\n")
+    out = tmp_path / "run"
+    code = main(["run", "light-payload", "--reading", str(path), "--duration", "0.3", "--no-plots", "--out", str(out)])
+    assert code in (0, 1)  # a shortened run is not complete
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["reading"] == str(path) and metrics["plant_assumptions"] == {"ramp_fraction": 0.4}

@@ -51,7 +51,8 @@ REPORT_FILES = ("report.md", "report.html", "summary.json")
 COMPARISON_FIGURES = ("comparison_*.png",)
 # The committed sweep results a report analyses (report/committed_sweeps.py):
 # OUT/<sweep>/ with the copied manifest and table, sweep.md and figures/*.png.
-REPORT_SWEEPS = ("chapter5-sensitivity", "sea-states", "sea-states-beam", "unknowns-sensitivity-quick")
+REPORT_SWEEPS = ("chapter5-sensitivity", "sea-states", "sea-states-beam", "unknowns-sensitivity-quick",
+                 "unknowns-sensitivity-repeatability")
 SWEEP_FILES = ("sweep.json", "results.csv", "sessions.json", "sweep.md")
 SWEEP_FIGURES = ("*.png",)
 # The committed calibration a report copies (report/unknowns_section.py): OUT/calibration/<name>/.

@@ -2,7 +2,8 @@
 
 Two committed results, never run again by ``shipcrane report``:
 
-- the sweep ``unknowns-sensitivity-quick`` (``data/sweeps/results/``): every
+- the sweeps ``unknowns-sensitivity-quick`` and
+  ``unknowns-sensitivity-repeatability`` (``data/sweeps/results/``): every
   unknown of data/unknowns.yaml within its bounds, on the runs behind each
   missed result; ``sweeps.unknowns_analysis`` gives each result's effect per
   unknown across the bounds and whether any point reproduces the thesis;
@@ -29,7 +30,7 @@ from shipcrane_drake.report.document import Document, fmt_cm, fmt_deg, fmt_mm, i
 from shipcrane_drake.sweeps.calibration import REPRODUCED_TOLERANCE
 from shipcrane_drake.sweeps.unknowns_analysis import ResultSensitivity, sensitivity_table
 
-UNKNOWNS_SWEEP = "unknowns-sensitivity-quick"
+UNKNOWNS_SWEEPS = ("unknowns-sensitivity-quick", "unknowns-sensitivity-repeatability")
 CALIBRATION = "thesis-fit"
 CALIBRATION_DIR = DATA_DIR / "calibrations" / "results"
 
@@ -195,34 +196,37 @@ def write_unknowns_section(doc: Document, out_dir: Path) -> dict:
         "square wave's edge time, the repeatability moves, pose A's q3. Their plausible bounds and the reasons are "
         "in docs/model.md, \"Unknowns and their bounds\" (`data/unknowns.yaml`); nothing the thesis fixes (gains, "
         "tables as read, targets, stated distances and durations) is among them.")
-    summary = {}
-    copied = copy_and_analyse(out_dir, UNKNOWNS_SWEEP)
-    if copied is None:
-        doc.para(not_committed_sentence(UNKNOWNS_SWEEP))
-        summary["sensitivity"] = "not committed"
-    else:
+    summary = {"sensitivity": {}}
+    rows, unknowns, described = [], [], []
+    for name in UNKNOWNS_SWEEPS:
+        copied = copy_and_analyse(out_dir, name)
+        if copied is None:
+            doc.para(not_committed_sentence(name))
+            continue
         analysis, document = copied
-        rows = sensitivity_table(analysis)
-        unknowns = [p["name"] for p in analysis.parameters]
+        rows += sensitivity_table(analysis)
+        unknowns += [p["name"] for p in analysis.parameters if p["name"] not in unknowns]
         design = analysis.design
+        described.append(f"`{name}` ({design.get('kind')}, {design.get('samples')} points, seed {design.get('seed')}, "
+                         f"{len(analysis.results)} runs; [its analysis]({name}/{document.name}))")
+    if rows:
         doc.para(
-            f"Sensitivity: the sweep `{UNKNOWNS_SWEEP}` ({design.get('kind')}, {design.get('samples')} points, seed "
-            f"{design.get('seed')}; {len(analysis.results)} runs; [its analysis]({UNKNOWNS_SWEEP}/{document.name})). "
-            "Each cell is the change of the result across that unknown's bounds, from a least-squares fit on all of "
-            "them (log-uniform ones on log10; the profile: cosine minus trapezoid; the repeatability draw: the spread "
-            "of the per-draw means of the fit's residuals); the strongest is in bold, an empty cell an unknown that "
-            "cannot move the result's runs. \"Reproduce\": points whose value is within "
-            f"{REPRODUCED_TOLERANCE:.0%} of the thesis's number, or that hold its finding. A low R^2 says the "
-            "effects interact or the result is noisy; the range column stands regardless.")
+            "Sensitivity: the sweeps " + " and ".join(described) + ". Each cell is the change of the result across "
+            "that unknown's bounds, from a least-squares fit on all of them (log-uniform ones on log10; the profile: "
+            "cosine minus trapezoid; the repeatability draw: the spread of the per-draw means of the fit's "
+            "residuals); the strongest is in bold, an empty cell an unknown that cannot move the result's runs. "
+            f"\"Reproduce\": points whose value is within {REPRODUCED_TOLERANCE:.0%} of the thesis's number, or that "
+            "hold its finding. A low R^2 says the effects interact or the result is noisy; the range column stands "
+            "regardless.")
         doc.table(["result", "thesis", "range within the bounds", "points that reproduce", "R^2"]
                   + [f"`{u}`" for u in unknowns], _sensitivity_rows(rows, unknowns))
         never = _never_sentences(rows)
         if never:
             doc.bullets(never)
-        summary["sensitivity"] = {
-            row.result.name: {"low": row.low, "high": row.high, "reproducing": row.reproducing, "n": row.n,
-                              "stopped": row.stopped, "r2": row.r2, "strongest": row.strongest,
-                              "effects": row.effects} for row in rows}
+    summary["sensitivity"] = {
+        row.result.name: {"low": row.low, "high": row.high, "reproducing": row.reproducing, "n": row.n,
+                          "stopped": row.stopped, "r2": row.r2, "strongest": row.strongest,
+                          "effects": row.effects} for row in rows} or "not committed"
     calibration = load_committed_calibration()
     if calibration is None:
         doc.para(f"No committed result of the calibration `{CALIBRATION}` in this installation "
