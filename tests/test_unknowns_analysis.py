@@ -105,3 +105,33 @@ def test_the_calibrated_column_maps_rows_and_findings_the_report_writes():
     assert calibrated_text(("repeatability_mean",), calibration) == "2.10 mm"
     assert calibrated_text(("extraction_error",), calibration) == "-"  # not in this calibration
     assert calibrated_text(None, calibration) == "-" and calibrated_text(("heavy_peak",), None) == "-"
+
+
+def test_the_report_section_reads_the_committed_sensitivity_and_calibration(tmp_path):
+    """The committed results are package data: the section finds them, and its numbers are theirs."""
+    import json
+
+    from shipcrane_drake.report.document import Document
+    from shipcrane_drake.report.outputs import remove_report_outputs
+    from shipcrane_drake.report.unknowns_section import CALIBRATION_DIR, write_unknowns_section
+
+    doc = Document()
+    summary = write_unknowns_section(doc, tmp_path)
+    text = doc.markdown()
+    assert isinstance(summary["sensitivity"], dict) and isinstance(summary["calibration"], dict)
+    # every row of issue 14's table is measured by one of the two sweeps, on most of its points
+    assert set(summary["sensitivity"]) == {r.name for r in ua.RESULTS}
+    for name, row in summary["sensitivity"].items():
+        assert row["n"] >= 6 and row["low"] <= row["high"], name
+    calibration = json.loads((CALIBRATION_DIR / "thesis-fit" / "calibration.json").read_text())
+    counts = calibration["held_out_reproduced"]
+    assert f"default {counts['default']} of {counts['of']}, calibrated {counts['calibrated']} of {counts['of']}" in text
+    assert [r["name"] for r in calibration["fit"]] == ["heavy_peak", "heavy_mean", "heavy_insertion", "light_peak",
+                                                      "light_mean"]
+    assert (tmp_path / "calibration" / "thesis-fit" / "calibration.md").is_file()
+    # the calibrated values are the overlay's, and the overlay holds only fitted unknowns
+    from shipcrane_drake.scenarios.readings import load_reading
+
+    assert load_reading("calibrated").plant_assumptions == calibration["plant_assumptions"]
+    remove_report_outputs(tmp_path, [])
+    assert not any(p.is_file() for p in tmp_path.rglob("*"))
