@@ -238,6 +238,8 @@ def test_a_tiny_calibration_runs_every_stage_through_the_engine(tmp_path):
     assert [r["name"] for r in result["fit"]] == ["light_peak", "light_mean"]
     assert [r["name"] for r in result["held_out"]] == ["heavy_orientation"]
     assert result["provenance"]["points_evaluated"] == 4 and result["provenance"]["fit_set"] == ["light_peak", "light_mean"]
+    # 3 design + 1 refinement runs (light), the default (light, heavy) and the calibrated held-out run (heavy)
+    assert result["provenance"]["runs"] == result["provenance"]["runs_this_session"] == 7
     assert set(result["plant_assumptions"]) == {"ramp_fraction"} and 0.1 <= result["plant_assumptions"]["ramp_fraction"] <= 0.5
     assert result["loss"]["calibrated"] <= min(p["loss"] for p in result["proposals"]) + 1e-12
     for stage in ("design", "refine-1", "default", "calibrated"):
@@ -251,4 +253,5 @@ def test_a_tiny_calibration_runs_every_stage_through_the_engine(tmp_path):
     assert main(["calibrate", str(spec), "--out", str(out), "--workers", "1"]) == 2
     assert main(["calibrate", str(spec), "--out", str(out), "--workers", "1", "--resume"]) == 0
     again = json.loads((out / "calibration.json").read_text())
-    assert again["provenance"]["runs"] == 0 and again["unknowns"] == result["unknowns"]
+    assert again["provenance"]["runs_this_session"] == 0 and again["provenance"]["runs"] == 7
+    assert again["unknowns"] == result["unknowns"]

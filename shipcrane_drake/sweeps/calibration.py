@@ -379,7 +379,8 @@ class _Stages:
 
     def __init__(self, spec, out_dir: Path, client, resume: bool, log):
         self.spec, self.out_dir, self.client, self.resume, self.log = spec, out_dir, client, resume, log
-        self.runs_done = 0
+        self.runs_done = 0  # this session
+        self.runs_total = 0  # every stage's finished runs, this session's and earlier ones (--resume)
 
     def run(self, stage: str, runs: list[str], parameters: list, design: SweepDesign) -> list[tuple[dict, dict]]:
         sweep_spec = _stage_spec(self.spec, stage, runs, parameters, design)
@@ -397,6 +398,7 @@ class _Stages:
         if summary.interrupted:
             raise KeyboardInterrupt
         self.runs_done += summary.ran
+        self.runs_total += len(finished_points(folder))
         by_sample: dict = {}
         for record in finished_points(folder).values():
             entry = by_sample.setdefault(record["sample"], ({k: v for k, v in record["values"].items()}, {}))
@@ -442,7 +444,7 @@ def run_calibration(spec: CalibrationSpec, spec_path: Path, spec_bytes: bytes, o
     default_values = measure(fit + held, default_metrics)
     calibrated_values = {**best_fit, **measure(held, calibrated_metrics)}
     result = _result(spec, spec_path, spec_bytes, unknowns, best_values, best_stage, best_loss, evaluated,
-                     proposals, default_values, calibrated_values, stages.runs_done)
+                     proposals, default_values, calibrated_values, stages.runs_total, stages.runs_done)
     write_json(out_dir / "calibration.json", result)
     write_text(out_dir / "calibration.md", calibration_markdown(result))
     write_text(out_dir / READING_FILE, reading_text(result))
@@ -468,7 +470,7 @@ def _row(name: str, default, calibrated, thesis) -> dict:
 
 
 def _result(spec, spec_path, spec_bytes, unknowns, best, best_stage, best_loss, evaluated, proposals,
-            default_values, calibrated_values, runs_done) -> dict:
+            default_values, calibrated_values, runs_total, runs_done) -> dict:
     import hashlib  # deferred: only the provenance needs it
 
     thesis = thesis_results()
@@ -479,7 +481,7 @@ def _result(spec, spec_path, spec_bytes, unknowns, best, best_stage, best_loss, 
                        "seed": spec.design.seed, "design": dataclasses.asdict(spec.design), "refine": spec.refine,
                        "set": list(spec.set), "fit_set": list(spec.fit), "held_out_set": spec.held_out_names(),
                        "objective": "mean over the fit set of ((ours - thesis) / thesis)^2 (findings: only when missed)",
-                       "runs": runs_done, "points_evaluated": len(evaluated),
+                       "runs": runs_total, "runs_this_session": runs_done, "points_evaluated": len(evaluated),
                        "written": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")},
         "unknowns": [{"name": u.name, "path": u.path, "low": u.low, "high": u.high, "options": u.options() or None,
                       "default": u.default, "calibrated": best[u.name]} for u in unknowns],
@@ -512,7 +514,8 @@ def calibration_markdown(result: dict) -> str:
              f"Fit set: {', '.join(p['fit_set'])}. Held out (not seen by the fit): {', '.join(p['held_out_set'])}.",
              f"Objective: {p['objective']}. Design {p['design']['kind']} of {p['design']['samples']} points "
              f"(seed {p['seed']}), {p['refine']} refinement run(s); {p['points_evaluated']} points evaluated, "
-             f"{p['runs']} runs this session. Best point: {result['best_stage']}.", "",
+             f"{p['runs']} runs ({p.get('runs_this_session', p['runs'])} this session). "
+             f"Best point: {result['best_stage']}.", "",
              "## Unknowns", "", "| unknown | bounds | default | calibrated |", "|---|---|---|---|"]
     for u in result["unknowns"]:
         bounds = f"{u['options']}" if u["options"] else f"[{u['low']:g}, {u['high']:g}]"
@@ -547,7 +550,8 @@ def reading_text(result: dict) -> str:
     """
     p = result["provenance"]
     provenance = {key: p[key] for key in ("spec", "spec_sha256", "seed", "design", "refine", "set", "fit_set",
-                                          "held_out_set", "objective", "runs", "points_evaluated", "written")}
+                                          "held_out_set", "objective", "runs", "runs_this_session",
+                                          "points_evaluated", "written")}
     provenance["best_stage"] = result["best_stage"]
     provenance["loss"] = result["loss"]
     provenance["held_out_reproduced"] = result["held_out_reproduced"]
