@@ -170,7 +170,8 @@ def _write_calibration(doc: Document, out_dir: Path, calibration: dict) -> dict:
     for title, entries in (("fit", calibration["fit"]), ("held out", calibration["held_out"])):
         for r in entries:
             mark = lambda ok: " (reproduced)" if ok else ""  # noqa: E731
-            rows.append([title, f"{r['text']} ({r['source']})", fmt_quantity(r["name"], r["unit"], r["thesis"]),
+            bound = {"below": "< ", "at_least": ">= "}.get(r["kind"], "")
+            rows.append([title, f"{r['text']} ({r['source']})", bound + fmt_quantity(r["name"], r["unit"], r["thesis"]),
                          fmt_quantity(r["name"], r["unit"], r["default"]) + mark(r["reproduced_default"]),
                          fmt_quantity(r["name"], r["unit"], r["calibrated"]) + mark(r["reproduced_calibrated"])])
     doc.table(["set", "result", "thesis", "default reading", "calibrated reading"], rows)
