@@ -462,7 +462,7 @@ def test_the_robustness_sweep_gives_both_architectures_the_same_erroneous_models
     errors, and each built diagram believes them (gravity model's mass; the lag lines; the feed-forward)."""
     spec, path, data = load_sweep_spec("model-based-robustness")
     plan = plan_sweep(spec, path.name, data, path.parent)
-    assert len(plan.points) == 160 and [run.label for run in plan.runs] == [
+    assert len(plan.points) == 800 and [run.label for run in plan.runs] == [
         "thesis", "model-based", "thesis-deck", "model-based-deck"]
     first = plan.points[:4]
     assert len({tuple(p["overrides"][-len(spec.parameters):]) for p in first}) == 1

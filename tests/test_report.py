@@ -68,7 +68,7 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
 
     markdown = (out / "report.md").read_text()
     assert "QUICK MODE" in markdown.splitlines()[0]
-    assert "| study | measure | target | thesis result | ours | pass | real-time factor |" in markdown
+    assert "| study | measure | target | thesis result | ours | calibrated reading | pass | real-time factor |" in markdown
     for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown):
         assert not Path(image).is_absolute()
         assert_png(out / image)
