@@ -27,7 +27,7 @@ from typing import Optional
 from shipcrane_drake.model.parameters import DATA_DIR
 from shipcrane_drake.report.committed_sweeps import copy_and_analyse, not_committed_sentence
 from shipcrane_drake.report.document import Document, fmt_cm, fmt_deg, fmt_mm, is_finite
-from shipcrane_drake.sweeps.calibration import REPRODUCED_TOLERANCE
+from shipcrane_drake.sweeps.calibration import QUANTITIES, REPRODUCED_TOLERANCE
 from shipcrane_drake.sweeps.unknowns_analysis import ResultSensitivity, sensitivity_table
 
 UNKNOWNS_SWEEPS = ("unknowns-sensitivity-quick", "unknowns-sensitivity-repeatability")
@@ -90,10 +90,7 @@ FINDING_QUANTITIES = {  # (scenario, finding) -> quantity
     ("resolution", "resolution without compensation"): "resolution_unresponsive",
     ("friction-extraction", "extracted friction model accuracy (Eq. 4.4)"): "extraction_error",
 }
-_UNITS = {"heavy_mean": "m", "heavy_peak": "m", "light_peak": "m", "light_mean": "m", "heavy_insertion": "m",
-          "repeatability_max": "m", "repeatability_mean": "m", "repeatability_mean_uncompensated": "m",
-          "repeatability_max_uncompensated": "m", "resolution_unresponsive": "m", "extraction_error": "%",
-          "heavy_orientation": "deg", "light_joint6_peak": "deg", "heavy_uncompensated_ratio": "-"}
+_UNITS = {name: q.unit for name, q in QUANTITIES.items()}  # each quantity's unit, as sweeps.calibration gives it
 
 
 def calibrated_text(quantities, calibration: Optional[dict]) -> str:

@@ -103,15 +103,14 @@ class ResultSensitivity:
         return max(finite, key=finite.get) if finite else ""
 
 
-def point_table(analysis: SweepAnalysis) -> tuple[pd.DataFrame, pd.DataFrame, pd.Series]:
-    """(unknowns by sample, metrics {run: {metric}} by sample, statuses by sample and run)."""
+def point_table(analysis: SweepAnalysis) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(unknowns by sample, the results table)."""
     table = analysis.results
     names = [p["name"] for p in analysis.parameters]
     values = {}
     for sample, rows in table.groupby("sample"):
         values[sample] = {n: next((v for v in rows.get(f"p:{n}", []) if not pd.isna(v)), np.nan) for n in names}
-    status = table.set_index(["sample", "run"])["status"]
-    return pd.DataFrame.from_dict(values, orient="index"), table, status
+    return pd.DataFrame.from_dict(values, orient="index"), table
 
 
 def _metrics_of(table: pd.DataFrame, sample, runs, metrics) -> Optional[dict]:
@@ -137,7 +136,7 @@ def _options(parameter: dict) -> list:
 def result_sensitivity(analysis: SweepAnalysis, result: Result, thesis=None) -> ResultSensitivity:
     thesis = thesis or thesis_results()
     target = result.thesis(thesis)
-    unknowns, table, _ = point_table(analysis)
+    unknowns, table = point_table(analysis)
     metrics = [m for m in analysis.metrics]
     y = {}
     stopped = 0
