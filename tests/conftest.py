@@ -30,3 +30,21 @@ def meshcat():
     from shipcrane_drake.viz.arm_view import start_meshcat  # deferred: only the drawing tests start a server
 
     return start_meshcat()
+
+
+# Module fixtures that run whole studies, rigs, a wheel install or a report.
+# Under pytest-xdist (`--dist loadgroup`, pyproject.toml) the tests that share
+# one run on one worker, so the fixture is computed once, not once per worker.
+SHARED_EXPENSIVE_FIXTURES = (
+    "heavy", "light", "quick_report", "installed", "constant_stick", "oscillating_stick", "local_sweep",
+    "one_roll_period", "replay", "sea_state_section",
+)
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist reads the groups
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        for name in SHARED_EXPENSIVE_FIXTURES:
+            if name in item.fixturenames:
+                item.add_marker(pytest.mark.xdist_group(f"{item.module.__name__}.{name}"))
+                break

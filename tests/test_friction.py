@@ -537,16 +537,21 @@ def slip_speed_prediction():
     return u, speed
 
 
-SLIP_T_FINAL = 480.0  # joints 1-2 settle slowly: J / (N^2 alpha3) = 77 s, 58 s
+# The slip speed does not depend on the inertia, only how fast it is reached:
+# joints 1-2 settle with J / (N^2 alpha3) = 77 s, 58 s on the rig's inertias.
+# A rig 8x lighter (stable: the stick loop's margin is 13.8, test below)
+# settles in 9.6 s, 7.3 s, so 60 s is the same 6.2 time constants as 480 s.
+SLIP_INERTIA_RATIO = 8.0
+SLIP_T_FINAL = 60.0
 
 
 def test_rig_slips_above_breakaway_at_the_eq_3_9_3_10_speed():
     u, predicted = slip_speed_prediction()
     tau = holding_torque() + u
-    data = run_rig(ConstantVectorSource(tau), SLIP_T_FINAL)
+    data = run_rig(ConstantVectorSource(tau), SLIP_T_FINAL, inertia_ratio=SLIP_INERTIA_RATIO)
     t, v = data["t"], data["state"][6:]
     v_end = v[:, -1]
-    v_before = v[:, int(np.argmin(np.abs(t - (SLIP_T_FINAL - 10.0))))]
+    v_before = v[:, int(np.argmin(np.abs(t - (SLIP_T_FINAL - 10.0 / SLIP_INERTIA_RATIO))))]
     # Friction magnitude at the measured end speed (Eq. 3.9 with the measured
     # load cell; Eq. 3.10 with the motor torque) against the applied excess.
     f_load = np.abs(data["load_cell"][:, -1])
@@ -556,12 +561,12 @@ def test_rig_slips_above_breakaway_at_the_eq_3_9_3_10_speed():
             [fr.torque_dependent_magnitude(v_end[j], tau[j], *table_c2(j - 3)) for j in range(3, 6)],
         ]
     )
-    time_constants = RIG_INERTIA[:3] / (N[:3] ** 2 * np.array(LD.alpha3))
+    time_constants = RIG_INERTIA[:3] / SLIP_INERTIA_RATIO / (N[:3] ** 2 * np.array(LD.alpha3))
     print()
     _print("slip predicted speed (rad/s|m/s)", predicted)
     _print("slip simulated speed at the end", v_end)
     _print("slip relative speed error", v_end / predicted - 1.0)
-    _print("slip change over the last 10 s (relative)", (v_end - v_before) / predicted)
+    _print("slip change over the last 1.25 s (10 s of the full rig; relative)", (v_end - v_before) / predicted)
     _print("slip (friction magnitude - applied) / applied", magnitude / u - 1.0)
     _print("joints 1-3 velocity time constant J/(N^2 alpha3) s", time_constants)
     print(f"slip wall time {data['wall_s']:.1f} s for {SLIP_T_FINAL:g} s")

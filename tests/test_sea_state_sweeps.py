@@ -37,12 +37,19 @@ def test_beam_seas_roll_the_deck_more_than_head_seas_and_more_in_higher_states()
     assert 10.0 < roll < 16.0 and 0.05 < vertical < 0.3  # Table 4.6's sinusoid is 13 deg
 
 
+@pytest.fixture(scope="module")
+def sea_state_section(tmp_path_factory):
+    """The report's section, once for both sweeps; its figures are drawn by the report, not needed here."""
+    doc = Document()
+    summary = write_sea_state_section(doc, tmp_path_factory.mktemp("sea-states"), figures=False)
+    return doc, summary
+
+
 @pytest.mark.parametrize("name", SEA_STATE_SWEEPS)
-def test_the_committed_sea_state_results_give_the_reports_limits(name, tmp_path):
+def test_the_committed_sea_state_results_give_the_reports_limits(name, sea_state_section):
     folder = committed_sweep_dir(name)
     assert (folder / "results.csv").is_file(), f"{name}: its committed result is package data"
-    doc = Document()
-    summary = write_sea_state_section(doc, tmp_path)
+    doc, summary = sea_state_section
     table = pd.read_csv(folder / "results.csv")
     assert (table["status"] != "failed").all()
     rows = [r for r in summary["rows"] if r["sweep"] == name]

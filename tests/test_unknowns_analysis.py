@@ -116,7 +116,7 @@ def test_the_report_section_reads_the_committed_sensitivity_and_calibration(tmp_
     from shipcrane_drake.report.unknowns_section import CALIBRATION_DIR, write_unknowns_section
 
     doc = Document()
-    summary = write_unknowns_section(doc, tmp_path)
+    summary = write_unknowns_section(doc, tmp_path, figures=False)  # the tables are the point here
     text = doc.markdown()
     assert isinstance(summary["sensitivity"], dict) and isinstance(summary["calibration"], dict)
     # every row of issue 14's table is measured by one of the two sweeps, on most of its points

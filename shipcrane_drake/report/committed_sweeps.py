@@ -34,11 +34,12 @@ def not_committed_sentence(name: str) -> str:
             f"(`shipcrane sweep {name}` runs it; docs/sweeps.md).")
 
 
-def copy_and_analyse(out_dir: Path, name: str):
+def copy_and_analyse(out_dir: Path, name: str, figures: bool = True):
     """Copies the committed sweep ``name`` into ``OUT/NAME/``, writes its sweep.md and figures there.
 
     Returns (its ``SweepAnalysis``, the sweep.md path), or None if this
-    installation holds no committed result of it.
+    installation holds no committed result of it. ``figures=False``: the
+    sweep.md without its figures (:func:`write_sweep_report`).
     """
     source = committed_sweep_dir(name)
     if not (source / MANIFEST_FILE).is_file() or not (source / RESULTS_CSV).is_file():
@@ -48,17 +49,21 @@ def copy_and_analyse(out_dir: Path, name: str):
     for file in (MANIFEST_FILE, RESULTS_CSV, SESSIONS_FILE):  # sessions.json: the sweep's own rate, if kept
         if (source / file).is_file():
             shutil.copyfile(source / file, target / file)
-    return analyse_sweep(target), write_sweep_report(target)
+    analysis = analyse_sweep(target)
+    return analysis, write_sweep_report(target, figures=figures, analysis=analysis)
 
 
 def _percent(value: float) -> str:
     return "-" if value != value else f"{100 * value:.0f} %"
 
 
-def write_committed_sweep_section(doc: Document, out_dir: Path, name: str = SENSITIVITY_SWEEP) -> dict:
-    """Adds the section of the committed sweep ``name``; returns its summary for summary.json."""
+def write_committed_sweep_section(doc: Document, out_dir: Path, name: str = SENSITIVITY_SWEEP,
+                                  figures: bool = True) -> dict:
+    """Adds the section of the committed sweep ``name``; returns its summary for summary.json.
+
+    ``figures=False``: its sweep.md without figures (:func:`copy_and_analyse`)."""
     doc.heading(2, "Beyond the thesis: sensitivity to the Sec. 5.2 factors (Monte Carlo)")
-    copied = copy_and_analyse(out_dir, name)
+    copied = copy_and_analyse(out_dir, name, figures)
     if copied is None:
         doc.para(not_committed_sentence(name))
         return {"name": name, "status": "not committed"}

@@ -140,12 +140,13 @@ def _limit_sentence(limit: dict) -> str:
             f"{limit['first_miss_rate']} hold: **the operating limit is sea state {limit['holds_up_to']}**.")
 
 
-def write_sea_state_section(doc: Document, out_dir: Path) -> dict:
-    """Adds the section; returns its summary for summary.json."""
+def write_sea_state_section(doc: Document, out_dir: Path, figures: bool = True) -> dict:
+    """Adds the section; returns its summary for summary.json. ``figures=False``: the sweeps' sweep.md
+    without figures (:func:`~shipcrane_drake.report.committed_sweeps.copy_and_analyse`)."""
     doc.heading(2, "Beyond the thesis: irregular seas (WMO sea states, issue 16)")
     rows, missing, links = [], [], []
     for name in SEA_STATE_SWEEPS:
-        copied = copy_and_analyse(out_dir, name)
+        copied = copy_and_analyse(out_dir, name, figures)
         if copied is None:
             missing.append(name)
             continue

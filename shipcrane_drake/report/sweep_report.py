@@ -48,16 +48,19 @@ TOP_FACTORS = 3  # the factors named in words per metric and run label
 ERROR_CHARS = 300  # an error longer than this is cut in the table (the points' files have it whole)
 
 
-def write_sweep_report(directory, pairs=()) -> Path:
+def write_sweep_report(directory, pairs=(), figures: bool = True, analysis: SweepAnalysis | None = None) -> Path:
     """Writes ``DIR/sweep.md`` and ``DIR/figures/*.png``; returns the document's path.
 
     ``pairs``: (A, B) run labels to compare draw by draw (``--pair A:B``);
     ValueError naming a label or metric the sweep does not have.
+    ``figures=False`` writes the document without its figures (a committed
+    sweep's ~27 figures cost ~1 s each; a test of the tables needs none).
+    ``analysis``: ``analyse_sweep(directory)`` if the caller has it already.
     """
     directory = Path(directory)
-    analysis = analyse_sweep(directory)
+    analysis = analysis if analysis is not None else analyse_sweep(directory)
     comparisons = paired_comparisons(analysis, pairs)
-    figures = save_sweep_figures(analysis, directory / FIGURES_DIR)
+    figures = save_sweep_figures(analysis, directory / FIGURES_DIR) if figures else {}
     path = directory / SWEEP_MD
     write_text(path, sweep_document(analysis, figures, comparisons).markdown())
     return path

@@ -185,8 +185,9 @@ def _write_calibration(doc: Document, out_dir: Path, calibration: dict) -> dict:
     return {"spec": p["spec"], "held_out_reproduced": counts, "loss": calibration["loss"]}
 
 
-def write_unknowns_section(doc: Document, out_dir: Path) -> dict:
-    """Adds the section; returns its summary for summary.json."""
+def write_unknowns_section(doc: Document, out_dir: Path, figures: bool = True) -> dict:
+    """Adds the section; returns its summary for summary.json. ``figures=False``: the sweeps' sweep.md
+    without figures (:func:`~shipcrane_drake.report.committed_sweeps.copy_and_analyse`)."""
     doc.heading(2, "Which assumptions decide the numbers (issue 14)")
     doc.para(
         "Several of the thesis's numbers are missed (the summary and findings above). Each rests on values the thesis "
@@ -197,7 +198,7 @@ def write_unknowns_section(doc: Document, out_dir: Path) -> dict:
     summary = {"sensitivity": {}}
     rows, unknowns, described = [], [], []
     for name in UNKNOWNS_SWEEPS:
-        copied = copy_and_analyse(out_dir, name)
+        copied = copy_and_analyse(out_dir, name, figures)
         if copied is None:
             doc.para(not_committed_sentence(name))
             continue
