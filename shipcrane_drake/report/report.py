@@ -294,9 +294,16 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     _write_document(doc, summary, sections, out_dir, quick)
     if not studies:  # the whole report: the committed sweeps too (read, not run)
         summary["committed_sweeps"] = []
-        for section in (write_committed_sweep_section, write_sea_state_section, write_unknowns_section):
+        committed_sections = ((write_committed_sweep_section, "the Sec. 5.2 sensitivity sweep"),
+                              (write_sea_state_section, "the sea-state sweeps"),
+                              (write_unknowns_section, "the unknowns' sweeps and the calibration"))
+        # Read, not run, but their ~130 figures took ~2 min on one core of a slow machine: say so, section by section.
+        display.message("report: the committed sweeps' sections (their analyses and figures) ...")
+        for section, label in committed_sections:
+            start = time.monotonic()
             try:
                 summary["committed_sweeps"].append(section(doc, out_dir))
+                display.message(f"report: {label}: done in {time.monotonic() - start:.0f} s")
             except Exception as error:  # the report's own runs stay good
                 summary["committed_sweeps"].append({"error": f"{type(error).__name__}: {error}"})
                 doc.para(f"**A committed sweep's section failed:** {type(error).__name__}: {error}")
