@@ -297,3 +297,37 @@ def test_a_stopped_point_is_no_miss_of_a_target_its_run_is_not_judged_by():
     applies = target_probability("targets_judged[heavy_a_to_e].meets_target", [1.0, nan, 0.0],
                                  ["ok", "stopped", "targets_missed"])
     assert (applies.holds, applies.n, applies.stopped) == (1, 3, 1)
+
+
+def test_a_choice_parameter_is_plotted_at_its_level_whatever_the_number_format():
+    """The spec lists seeds as 1.0, 2.0; the table reads 1, 2: both are the same level (the sea-state
+    sweeps' scatter figures were empty before)."""
+    from types import SimpleNamespace
+
+    from shipcrane_drake.viz.plots.sweep import _parameter_axis
+
+    analysis = SimpleNamespace(parameters=[{"name": "seed", "distribution": "choice", "values": [1.0, 2.0, 3.0]},
+                                           {"name": "profile", "distribution": "choice",
+                                            "values": ["trapezoid", "cosine"]}])
+    x, levels, log = _parameter_axis(analysis, "seed", [3, 1, 2, 7])
+    np.testing.assert_array_equal(x[:3], [2.0, 0.0, 1.0])
+    assert math.isnan(x[3]) and levels == ["1.0", "2.0", "3.0"] and not log
+    x, levels, _ = _parameter_axis(analysis, "profile", ["cosine", "trapezoid"])
+    np.testing.assert_array_equal(x, [1.0, 0.0])
+
+
+def test_a_figure_that_would_show_nothing_is_not_drawn():
+    """No run label with indices or a regression: no sensitivity figure (sweep.md says why per label)."""
+    from types import SimpleNamespace
+
+    from shipcrane_drake.viz.plots.sweep import figure_sensitivity
+
+    failed = SimpleNamespace(error="no parameter varies over the points")
+    fitted = SimpleNamespace(error="", coefficients={"gain": 0.8, "lag": -0.2}, explains=True, r2=0.9)
+    analysis = SimpleNamespace(run_labels=["a", "b"], indices={}, targets={},
+                               parameters=[{"name": "gain"}, {"name": "lag"}],
+                               regressions={"a": {"y_m": failed}, "b": {"y_m": failed}})
+    assert figure_sensitivity(analysis, "y_m") is None
+    analysis.regressions["b"]["y_m"] = fitted
+    fig = figure_sensitivity(analysis, "y_m")
+    assert fig is not None and len(fig.axes) == 1 and fig.axes[0].get_title().startswith("b:")

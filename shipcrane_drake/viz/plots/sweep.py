@@ -5,11 +5,11 @@
 * ``hist_<metric>.png``: its distribution over the points that ran, one
   histogram per run label on shared bins, the p5/p50/p95 marked;
 * ``sensitivity_<metric>.png``: its sensitivity to each parameter, one panel
-  per run label: Sobol' S1 and ST with their confidence-interval bars, or
+  per run label that has one (none at all: no figure): Sobol' S1 and ST with their confidence-interval bars, or
   Morris mu* (with its interval) and sigma, when the design is SALib's and
   the indices could be computed; else the standardized regression
   coefficients, titled with the fit's R^2;
-* ``scatter_<metric>.png``: the metric against the two strongest parameters
+* ``scatter_<metric>.png`` (if any point has values to plot): the metric against the two strongest parameters
   (:meth:`SweepAnalysis.strongest_parameters`), coloured by run label; a
   log-uniform parameter on a log axis, a choice parameter at its level's index.
 
@@ -126,8 +126,18 @@ def _sensitivity_panel(axes, analysis: SweepAnalysis, run: str, metric: str) -> 
         legend_outside(axes)
 
 
-def figure_sensitivity(analysis: SweepAnalysis, metric: str) -> Figure:
-    runs = analysis.run_labels
+def _has_sensitivity(analysis: SweepAnalysis, run: str, metric: str) -> bool:
+    """Run label ``run`` has indices or a regression of ``metric`` to draw (sweep.md gives the reason if not)."""
+    indices = analysis.indices.get(run, {}).get(metric)
+    regression = analysis.regressions.get(run, {}).get(metric)
+    return (indices is not None and not indices.error) or (regression is not None and not regression.error)
+
+
+def figure_sensitivity(analysis: SweepAnalysis, metric: str) -> Figure | None:
+    """One panel per run label that has something to show; None if none has (e.g. a sweep of seeds only)."""
+    runs = [run for run in analysis.run_labels if _has_sensitivity(analysis, run, metric)]
+    if not runs:
+        return None
     fig = new_figure(10, 1.2 + 0.35 * max(len(analysis.parameters), 2) * len(runs) + 0.6 * len(runs))
     for k, run in enumerate(runs):
         _sensitivity_panel(fig.add_subplot(len(runs), 1, k + 1), analysis, run, metric)
@@ -140,9 +150,17 @@ def _parameter_axis(analysis: SweepAnalysis, name: str, values):
     parameter = next((p for p in analysis.parameters if p["name"] == name), {})
     numbers = np.asarray([_number(v) for v in values], dtype=float)
     if parameter.get("distribution") == "choice" or not np.all(np.isfinite(numbers)):
-        levels = [str(v) for v in parameter.get("values") or sorted({str(v) for v in values})]
-        return np.asarray([levels.index(str(v)) if str(v) in levels else np.nan for v in values]), levels, False
+        listed = parameter.get("values") or sorted({str(v) for v in values})
+        # a level is matched by value: the table reads 1 where the spec's list says 1.0
+        index = {_level_key(level): k for k, level in enumerate(listed)}
+        x = np.asarray([index.get(_level_key(v), np.nan) for v in values], dtype=float)
+        return x, [str(level) for level in listed], False
     return numbers, None, parameter.get("distribution") == "log_uniform"
+
+
+def _level_key(value):
+    number = _number(value)
+    return number if np.isfinite(number) else str(value)
 
 
 def _number(value) -> float:
@@ -152,8 +170,22 @@ def _number(value) -> float:
         return float("nan")
 
 
-def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure:
+def _has_points(analysis: SweepAnalysis, metric: str, names) -> bool:
+    for run in analysis.run_labels:
+        rows = _ran(analysis, run)
+        y = rows[f"m:{metric}"].to_numpy(dtype=float)
+        for name in names:
+            x = _parameter_axis(analysis, name, rows[f"p:{name}"].tolist())[0]
+            if np.any(np.isfinite(x) & np.isfinite(y)):
+                return True
+    return False
+
+
+def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure | None:
+    """None if no point has both the metric and a parameter value to plot."""
     names = analysis.strongest_parameters(metric, 2) or [p["name"] for p in analysis.parameters[:2]]
+    if not _has_points(analysis, metric, names):
+        return None
     fig = new_figure(10, 4.6)
     panels = fig.subplots(1, max(len(names), 1), squeeze=False)[0]
     for axes, name in zip(panels, names):
@@ -180,14 +212,19 @@ def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure:
 
 
 def save_sweep_figures(analysis: SweepAnalysis, out_dir: Path) -> dict:
-    """Writes the three figures of every metric into ``out_dir``; returns metric -> {kind: path}."""
+    """Writes the figures of every metric into ``out_dir``; returns metric -> {kind: path}.
+
+    A figure that would show nothing is not drawn: the sensitivity figure
+    when no run label has indices or a regression (sweep.md says why, label
+    by label), the scatter when no point has a value to plot.
+    """
     written = {}
     for metric in analysis.metrics:
         names = figure_names(metric)
-        written[metric] = {
-            "hist": save(figure_histogram(analysis, metric), out_dir, names["hist"]),
-            "sensitivity": save(figure_sensitivity(analysis, metric), out_dir, names["sensitivity"]),
-        }
-        if analysis.parameters:
-            written[metric]["scatter"] = save(figure_scatter(analysis, metric), out_dir, names["scatter"])
+        written[metric] = {"hist": save(figure_histogram(analysis, metric), out_dir, names["hist"])}
+        figures = {"sensitivity": figure_sensitivity(analysis, metric),
+                   "scatter": figure_scatter(analysis, metric) if analysis.parameters else None}
+        for kind, fig in figures.items():
+            if fig is not None:
+                written[metric][kind] = save(fig, out_dir, names[kind])
     return written
