@@ -16,7 +16,9 @@ from shipcrane_drake.systems.friedland_park import (
 )
 from shipcrane_drake.config.commands import CommandSegment
 from shipcrane_drake.systems.joystick import JoystickRateSource
-from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK, _resolved_rate_step, _singular_values
+from shipcrane_drake.systems._lapack import solve_into
+from shipcrane_drake.systems.resolved_rate_ik import (STEP_INSIDE, STEP_OUTSIDE_LIMITS, STEP_SINGULAR, ResolvedRateIK,
+                                                   _resolved_rate_step, _singular_values)
 
 
 @pytest.fixture(scope="module")
@@ -55,11 +57,21 @@ def test_the_resolved_rate_kernel_solves_eq_2_6_and_refuses_a_singular_jacobian(
         X[:3, 3] = rng.standard_normal(3)
         x_ref = np.concatenate([X[:3, 3], np.eye(3).reshape(9)])  # on the path: no correction
         qdot, q_new = np.empty(6), np.empty(6)
-        inside = _resolved_rate_step(V, x_ref, X, J, q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot, q_new)
+        step = _resolved_rate_step(V, x_ref, X, J, q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot, q_new)
+        assert np.array_equal(qdot, np.linalg.solve(J, V))  # the same LAPACK routine on the same data
         assert np.allclose(J @ qdot, V, rtol=1e-10, atol=1e-10) and np.array_equal(q_new, q + 1e-3 * qdot)
-        assert inside == bool(np.all(np.abs(1e-3 * qdot) <= 1.0))
-    with pytest.raises(np.linalg.LinAlgError):
-        _resolved_rate_step(V, x_ref, X, np.zeros((6, 6)), q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot, q_new)
+        assert step == (STEP_INSIDE if np.all(np.abs(1e-3 * qdot) <= 1.0) else STEP_OUTSIDE_LIMITS)
+    assert _resolved_rate_step(V, x_ref, X, np.zeros((6, 6)), q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot,
+                               q_new) == STEP_SINGULAR
+
+
+def test_the_compiled_solve_is_numpys_bit_for_bit(rng):
+    """_lapack.solve_into calls np.linalg.solve's dgesv directly (issue 17: 1 s to compile, not 5-14 s)."""
+    x = np.empty(6)
+    for _ in range(200):
+        A, b = rng.standard_normal((6, 6)), rng.standard_normal(6)
+        assert solve_into(A, b, x) == 0 and np.array_equal(x, np.linalg.solve(A, b))
+    assert solve_into(np.zeros((6, 6)), b, x) == 1
 
 
 @pytest.mark.parametrize("margin", [0.5, 1.0 + 1e-7, 1.02, 3.0])

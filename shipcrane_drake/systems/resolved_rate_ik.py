@@ -12,6 +12,7 @@ from numpy.linalg import _umath_linalg
 from pydrake.systems.framework import LeafSystem
 
 from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.systems._lapack import solve_into
 from shipcrane_drake.config.commands import MODE_JOINT
 
 # Status bits (output port `status`).
@@ -220,8 +221,10 @@ class ResolvedRateIK(LeafSystem):
         X, J = self._kinematics_at(q, q_key)
         qdot, q_new = np.empty(6), np.empty(6)
         # Eq. 2.6 with the path correction: J qdot = V + gain e (kernel below).
-        if not _resolved_rate_step(command, x_ref, X, J, q, h, self.gain, self.q_lower, self.q_upper,
-                                   qdot, q_new):
+        step = _resolved_rate_step(command, x_ref, X, J, q, h, self.gain, self.q_lower, self.q_upper, qdot, q_new)
+        if step == STEP_SINGULAR:  # as np.linalg.solve did (near-singular poses are refused below, by the bound)
+            raise np.linalg.LinAlgError(f"ResolvedRateIK: the Jacobian is exactly singular at q = {q.tolist()}")
+        if step == STEP_OUTSIDE_LIMITS:
             return None, _ZERO_RATE, None, _STATUS_LIMIT
         if not self._condition_below_limit(J, q_key, q_new, xd, discrete_state):
             return None, _ZERO_RATE, None, _STATUS_SINGULAR
@@ -275,6 +278,8 @@ def _singular_values(A):
     return s
 
 
+# _resolved_rate_step's outcomes.
+STEP_INSIDE, STEP_OUTSIDE_LIMITS, STEP_SINGULAR = 0, 1, 2
 _STATUS_CLEAR = np.zeros(2)
 _STATUS_SINGULAR = np.array([1.0, 0.0])  # index STATUS_SINGULARITY_REFUSED
 _STATUS_LIMIT = np.array([0.0, 1.0])  # index STATUS_JOINT_LIMIT
@@ -291,7 +296,9 @@ def _resolved_rate_step(V, x_ref, X, J, q, h, gain, lower, upper, qdot, q_new): 
     row-major]; ``X``, ``J``: FK (4x4) and the Jacobian at ``q``. Fills
     ``qdot`` = J^-1 (V + gain e), e = [orientation error of R from R_ref
     (small-angle form of ``orientation_error``); p_ref - p], and ``q_new`` =
-    q + h qdot. Returns False if q_new leaves [lower, upper] (Table A.1).
+    q + h qdot. Returns STEP_INSIDE, STEP_OUTSIDE_LIMITS if q_new leaves
+    [lower, upper] (Table A.1), or STEP_SINGULAR if J is exactly singular
+    (LAPACK's dgesv, as np.linalg.solve: ``_lapack.solve_into``).
     """
     rhs = np.empty(6)
     # E = R_ref R^T; the orientation error is its skew part.
@@ -305,14 +312,14 @@ def _resolved_rate_step(V, x_ref, X, J, q, h, gain, lower, upper, qdot, q_new): 
     for i in range(3):
         rhs[3 + i] = V[3 + i] + gain * (x_ref[i] - X[i, 3])
     # gain * h (< 1) of the present path error is removed per step.
-    solution = np.linalg.solve(J, rhs)
-    inside = True
+    if solve_into(J, rhs, qdot) != 0:
+        return STEP_SINGULAR
+    status = STEP_INSIDE
     for j in range(6):
-        qdot[j] = solution[j]
-        q_new[j] = q[j] + h * solution[j]
+        q_new[j] = q[j] + h * qdot[j]
         if q_new[j] < lower[j] or q_new[j] > upper[j]:
-            inside = False
-    return inside
+            status = STEP_OUTSIDE_LIMITS
+    return status
 
 
 @njit(cache=True, error_model="numpy")
