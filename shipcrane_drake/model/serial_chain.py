@@ -152,7 +152,8 @@ def chain_kinematics(q, X_W_base, X_PF, X_MC, axis, prismatic, body_link, X_LB, 
         if not np.isfinite(q[i]):
             return False
     X_WF = np.empty((4, 4))
-    X_FM = np.eye(4)
+    X_FM = np.zeros((4, 4))  # its last row stays [0, 0, 0, 1] (np.eye's implementation costs ~1 s of JIT)
+    X_FM[3, 3] = 1.0
     X_WM = np.empty((4, 4))
     parent = X_W_base
     for i in range(n):
