@@ -17,8 +17,8 @@ from shipcrane_drake.systems.friedland_park import (
 from shipcrane_drake.config.commands import CommandSegment
 from shipcrane_drake.systems.joystick import JoystickRateSource
 from shipcrane_drake.systems._lapack import solve_into
-from shipcrane_drake.systems.resolved_rate_ik import (STEP_INSIDE, STEP_OUTSIDE_LIMITS, STEP_SINGULAR, ResolvedRateIK,
-                                                   _resolved_rate_step, _singular_values)
+from shipcrane_drake.systems.resolved_rate_ik import (STEP_INSIDE, STEP_NOT_FINITE, STEP_OUTSIDE_LIMITS, STEP_SINGULAR,
+                                                   ResolvedRateIK, _resolved_rate_step, _singular_values)
 
 
 @pytest.fixture(scope="module")
@@ -63,6 +63,8 @@ def test_the_resolved_rate_kernel_solves_eq_2_6_and_refuses_a_singular_jacobian(
         assert step == (STEP_INSIDE if np.all(np.abs(1e-3 * qdot) <= 1.0) else STEP_OUTSIDE_LIMITS)
     assert _resolved_rate_step(V, x_ref, X, np.zeros((6, 6)), q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot,
                                q_new) == STEP_SINGULAR
+    V[2] = np.nan  # numba's np.linalg.solve raised on it; LAPACK alone would pass it on
+    assert _resolved_rate_step(V, x_ref, X, J, q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot, q_new) == STEP_NOT_FINITE
 
 
 def test_the_compiled_solve_is_numpys_bit_for_bit(rng):

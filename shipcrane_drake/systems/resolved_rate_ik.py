@@ -224,6 +224,9 @@ class ResolvedRateIK(LeafSystem):
         step = _resolved_rate_step(command, x_ref, X, J, q, h, self.gain, self.q_lower, self.q_upper, qdot, q_new)
         if step == STEP_SINGULAR:  # as np.linalg.solve did (near-singular poses are refused below, by the bound)
             raise np.linalg.LinAlgError(f"ResolvedRateIK: the Jacobian is exactly singular at q = {q.tolist()}")
+        if step == STEP_NOT_FINITE:
+            raise np.linalg.LinAlgError(f"ResolvedRateIK: Eq. 2.6 gave a non-finite joint rate at q = {q.tolist()} "
+                                        f"(command {command.tolist()})")
         if step == STEP_OUTSIDE_LIMITS:
             return None, _ZERO_RATE, None, _STATUS_LIMIT
         if not self._condition_below_limit(J, q_key, q_new, xd, discrete_state):
@@ -279,7 +282,7 @@ def _singular_values(A):
 
 
 # _resolved_rate_step's outcomes.
-STEP_INSIDE, STEP_OUTSIDE_LIMITS, STEP_SINGULAR = 0, 1, 2
+STEP_INSIDE, STEP_OUTSIDE_LIMITS, STEP_SINGULAR, STEP_NOT_FINITE = 0, 1, 2, 3
 _STATUS_CLEAR = np.zeros(2)
 _STATUS_SINGULAR = np.array([1.0, 0.0])  # index STATUS_SINGULARITY_REFUSED
 _STATUS_LIMIT = np.array([0.0, 1.0])  # index STATUS_JOINT_LIMIT
@@ -297,8 +300,9 @@ def _resolved_rate_step(V, x_ref, X, J, q, h, gain, lower, upper, qdot, q_new): 
     ``qdot`` = J^-1 (V + gain e), e = [orientation error of R from R_ref
     (small-angle form of ``orientation_error``); p_ref - p], and ``q_new`` =
     q + h qdot. Returns STEP_INSIDE, STEP_OUTSIDE_LIMITS if q_new leaves
-    [lower, upper] (Table A.1), or STEP_SINGULAR if J is exactly singular
-    (LAPACK's dgesv, as np.linalg.solve: ``_lapack.solve_into``).
+    [lower, upper] (Table A.1), STEP_SINGULAR if J is exactly singular
+    (LAPACK's dgesv, as np.linalg.solve: ``_lapack.solve_into``), or
+    STEP_NOT_FINITE if qdot is not finite (a non-finite J, V or path).
     """
     rhs = np.empty(6)
     # E = R_ref R^T; the orientation error is its skew part.
@@ -316,6 +320,8 @@ def _resolved_rate_step(V, x_ref, X, J, q, h, gain, lower, upper, qdot, q_new): 
         return STEP_SINGULAR
     status = STEP_INSIDE
     for j in range(6):
+        if not np.isfinite(qdot[j]):  # np.linalg.solve refused non-finite input; LAPACK passes it through
+            return STEP_NOT_FINITE
         q_new[j] = q[j] + h * qdot[j]
         if q_new[j] < lower[j] or q_new[j] > upper[j]:
             status = STEP_OUTSIDE_LIMITS
