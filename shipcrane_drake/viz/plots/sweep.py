@@ -5,11 +5,12 @@
 * ``hist_<metric>.png``: its distribution over the points that ran, one
   histogram per run label on shared bins, the p5/p50/p95 marked;
 * ``sensitivity_<metric>.png``: its sensitivity to each parameter, one panel
-  per run label that has one (none at all: no figure): Sobol' S1 and ST with their confidence-interval bars, or
-  Morris mu* (with its interval) and sigma, when the design is SALib's and
-  the indices could be computed; else the standardized regression
-  coefficients, titled with the fit's R^2;
-* ``scatter_<metric>.png`` (if any point has values to plot): the metric against the two strongest parameters
+  per run label that has one (no figure if none has): Sobol' S1 and ST with
+  their confidence-interval bars, or Morris mu* (with its interval) and
+  sigma, when the design is SALib's and the indices could be computed; else
+  the standardized regression coefficients, titled with the fit's R^2;
+* ``scatter_<metric>.png`` (if any point has values to plot): the metric
+  against the two strongest parameters
   (:meth:`SweepAnalysis.strongest_parameters`), coloured by run label; a
   log-uniform parameter on a log axis, a choice parameter at its level's index.
 
@@ -170,23 +171,11 @@ def _number(value) -> float:
         return float("nan")
 
 
-def _has_points(analysis: SweepAnalysis, metric: str, names) -> bool:
-    for run in analysis.run_labels:
-        rows = _ran(analysis, run)
-        y = rows[f"m:{metric}"].to_numpy(dtype=float)
-        for name in names:
-            x = _parameter_axis(analysis, name, rows[f"p:{name}"].tolist())[0]
-            if np.any(np.isfinite(x) & np.isfinite(y)):
-                return True
-    return False
-
-
 def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure | None:
     """None if no point has both the metric and a parameter value to plot."""
     names = analysis.strongest_parameters(metric, 2) or [p["name"] for p in analysis.parameters[:2]]
-    if not _has_points(analysis, metric, names):
-        return None
     fig = new_figure(10, 4.6)
+    plotted = False
     panels = fig.subplots(1, max(len(names), 1), squeeze=False)[0]
     for axes, name in zip(panels, names):
         parameter = next((p for p in analysis.parameters if p["name"] == name), {})
@@ -195,6 +184,7 @@ def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure | None:
             x, levels, log = _parameter_axis(analysis, name, rows[f"p:{name}"].tolist())
             y = rows[f"m:{metric}"].to_numpy(dtype=float)
             stopped = (rows["status"] == "stopped").to_numpy()
+            plotted = plotted or bool(np.any(np.isfinite(x) & np.isfinite(y)))
             axes.scatter(x[~stopped], y[~stopped], s=10, alpha=0.6, color=_color(k), label=run)
             if stopped.any():
                 axes.scatter(x[stopped], y[stopped], s=22, marker="x", color=_color(k), label=f"{run}: stopped")
@@ -205,6 +195,8 @@ def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure | None:
         unit = parameter.get("unit")
         axes.set_xlabel(f"{name} ({unit})" if unit and unit != "-" else name)
         axes.set_ylabel(_label(analysis, metric))
+    if not plotted:
+        return None
     if len(panels) and panels[-1].get_legend_handles_labels()[0]:
         legend_outside(panels[-1])
     fig.suptitle(f"{_label(analysis, metric)} against its strongest parameters", fontsize=10)
