@@ -341,6 +341,10 @@ def test_cli_analyse_prints_the_table_and_writes_pngs(tmp_path, capsys):
     assert "Tracking a smooth ramp" in out and "heavy-payload" in out
     row = next(line for line in out.splitlines() if line.split()[:2] == ["5", "10.00"])
     assert row.split()[7] == "2.3339"
+    # The Friedland-Park feed-through table: joint 4's diag M is 7.07x its apparent inertia at pose A.
+    assert "Friedland-Park velocity feed-through" in out
+    row = next(line for line in out.splitlines() if line.split()[:3] == ["4", "1266.1", "179.0"])
+    assert row.split()[3] == "7.07"
     for name in ("open_loop_bode", "closed_loop_bode", "step", "root_locus"):
         with open(tmp_path / f"{name}.png", "rb") as stream:
             assert stream.read(8) == b"\x89PNG\r\n\x1a\n", name

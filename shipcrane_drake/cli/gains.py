@@ -6,7 +6,8 @@ analyse [--payload P] [--pose NAME|q...] [--gains auto|heavy|light|FILE] [--out 
     the tracking table: each joint's ramp lag at the peak speeds of a
     bundled task (heavy-payload for the heavy payload, light-payload
     otherwise), without and with the model-based feed-forward (exact and
-    off by EPS); with --out, the Bode, step and root-locus PNGs
+    off by EPS); then the Friedland-Park estimators' velocity feed-through
+    loop (gains/estimator_loop.py) at the pose and those speeds; with --out, the Bode, step and root-locus PNGs
     (viz/plots/loop_plots.py).
 design --payload P [--pose NAME|q...] [--resonance-hz F ...] [--zeta 0.7] [--out FILE] ...
     gains by the design rule of gains/design.py, written as a gain file that
@@ -29,12 +30,15 @@ import numpy as np
 import yaml
 
 from shipcrane_drake.errors import PayloadError, UserInputError
+from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.gains.design import design_gains, design_payload
+from shipcrane_drake.gains.estimator_loop import ESTIMATED_JOINTS, estimator_loop, format_estimator_loop
 from shipcrane_drake.gains.files import gain_file_text, load_gain_file, write_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains, table_gains
 from shipcrane_drake.checks.motion import replay
 from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis, format_tracking
 from shipcrane_drake.gains.schedule import scheduled_gains
+from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
 from shipcrane_drake.files import check_file_path, check_folder_path
@@ -116,6 +120,10 @@ def cmd_analyse(args) -> int:
     speeds, ramps = task_peak_speeds(task)
     print(format_tracking(analysis, speeds, ramps, (0.0, args.model_error),
                           source=f"the peak joint speeds of {task}'s commands (kinematic replay)"))
+    fp = controller_parameters().friedland_park
+    loop = estimator_loop(ControllerModel(analysis.payload if payload is not None else "none").mass_matrix(q),
+                          fp.k, fp.mu, DiagramConfig().controller_period_s, speeds[list(ESTIMATED_JOINTS)])
+    print(format_estimator_loop(loop, source=f"each joint at its peak speed in {task}, all at once, at this pose"))
     if args.out and not args.no_plots:
         # matplotlib and python-control take ~1 s to import: only for the figures.
         from shipcrane_drake.viz.plots.loop_plots import save_loop_figures

@@ -33,6 +33,12 @@ GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
 # friction compensation); "model_based": the same plus the commanded motion's
 # dynamics fed forward (systems/model_based_feedforward.py; docs/model.md).
 CONTROLLER_CHOICES = ("thesis", "model_based")
+# The Friedland-Park estimator's J_i, "the effective joint inertia" of Eq. 3.18
+# (gains/estimator_loop.py; docs/model.md): "diagonal", diag M(q0), is the
+# documented reading; "apparent", 1/diag(M^-1(q0)), the inertia the joint's
+# torque moves with the others free, keeps the estimate's velocity
+# feed-through loop stable on the coupled arm.
+ESTIMATOR_INERTIA_CHOICES = ("diagonal", "apparent")
 
 
 @dataclasses.dataclass
@@ -133,6 +139,11 @@ class DiagramConfig:
             (KD2 - KD1) times the Eq. 2.10-filtered desired velocity forward
             (cancels Eq. 2.11's derivative terms at perfect tracking); off:
             the rigid-body feed-forward alone. Ignored by "thesis".
+        friedland_park_inertia: the Friedland-Park estimators' J_i (Eq. 3.18):
+            "diagonal" (default, the documented reading), diag M at the
+            start pose; "apparent", 1/diag(M^-1) there, the inertia each
+            joint's torque moves with the others free (beyond the thesis:
+            gains/estimator_loop.py says why it matters).
         runaway: the checks that stop a diverging run (runaway.py).
         faults: sensor and model faults (faults.py); None = none.
         plant_assumptions: the assumptions the thesis leaves open
@@ -165,6 +176,7 @@ class DiagramConfig:
     allow_joint_limit_stops: bool = False
     controller: str = "thesis"
     velocity_feedforward: bool = True
+    friedland_park_inertia: str = "diagonal"
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
     faults: Optional[FaultConfig] = None
     plant_assumptions: PlantAssumptions = field(default_factory=PlantAssumptions)
@@ -229,6 +241,9 @@ class DiagramConfig:
                 problems.append(text)
         if self.controller not in CONTROLLER_CHOICES:
             problems.append(f"controller: {self.controller!r} is not one of {list(CONTROLLER_CHOICES)}")
+        if self.friedland_park_inertia not in ESTIMATOR_INERTIA_CHOICES:
+            problems.append(f"friedland_park_inertia: {self.friedland_park_inertia!r} is not one of "
+                            f"{list(ESTIMATOR_INERTIA_CHOICES)}")
         if self.gains not in GAIN_CHOICES:
             problems.append(f"gains: {self.gains!r} is not one of {list(GAIN_CHOICES)}")
         if self.gains == "custom":

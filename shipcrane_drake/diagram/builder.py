@@ -38,6 +38,7 @@ from shipcrane_drake.diagram.logged_signals import BASE_MOTION, JOYSTICK, LOGGED
 from shipcrane_drake.diagram.runaway_guard import attach_runaway_monitor
 from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
 from shipcrane_drake.model.controller_model import ControllerModel
+from shipcrane_drake.gains.estimator_loop import estimator_inertia
 from shipcrane_drake.gains.files import load_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains, table_gains
 from shipcrane_drake.gains.schedule import scheduled_gains
@@ -182,7 +183,7 @@ def build_diagram(
         FriedlandParkEstimator(
             k=ctrl.friedland_park.k,
             mu=ctrl.friedland_park.mu,
-            inertia=inertia[DIRECT_JOINTS],
+            inertia=estimator_inertia(config.friedland_park_inertia, controller_model.mass_matrix(q0))[DIRECT_JOINTS],
             period=h_ctrl,
         ),
         "FriedlandParkEstimator",

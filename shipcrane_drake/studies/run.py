@@ -148,6 +148,8 @@ def run_study(
     if config.controller != "thesis":  # recorded only when not the default (default outputs unchanged)
         metrics["controller"] = config.controller
         metrics["velocity_feedforward"] = config.velocity_feedforward
+    if config.friedland_park_inertia != "diagonal":  # likewise: only a non-default reading is recorded
+        metrics["friedland_park_inertia"] = config.friedland_park_inertia
     targeted = [s["meets_target"] for s in segments if s["meets_target"] is not None]
     meets = all(targeted) if targeted else True
     extraction = None

@@ -92,6 +92,15 @@ class FriedlandParkEstimator(DiscreteJointController):
     h = 1/4 is |v| = 0.25 rad/s. For smaller h the digital decay is faster
     than Eq. 3.22's by about 1.5 h^2 per sample in the exponent.
 
+    **On the coupled arm** the same loop runs through the arm's inertia: the
+    torque of joint j moves it by (M^-1)_jj, not 1/J, so each joint's h is
+    multiplied by r_j = J_j (M^-1)_jj, and the joints couple
+    (``gains/estimator_loop.py``: the loop grows once the largest eigenvalue
+    of T (M^-1)_EE diag(J k mu |v|^(mu-1)) passes 1). With J = diag M,
+    r_4 = 7-15 on the heavy task, which puts joint 4's limit at
+    0.07-0.14 rad/s; ``inertia`` = 1/diag(M^-1) makes r = 1 at the pose it
+    is computed for (``DiagramConfig.friedland_park_inertia``).
+
     At rest, sgn(v) of a tiny velocity still applies the full +-a_hat
     (Eq. 3.17 as written; no deadband is applied).
 
@@ -133,7 +142,9 @@ class FriedlandParkEstimator(DiscreteJointController):
     Args:
         k: Table B.5 gain, n values, finite and >= 0 (k = 0: no adaptation).
         mu: Table B.5 exponent, n values, finite and > 0.
-        inertia: effective joint inertia J (diag M(q)), n values > 0, kg m^2.
+        inertia: effective joint inertia J, n values > 0, kg m^2 (the
+            diagram passes diag M(q0), or 1/diag(M^-1(q0)) with
+            ``friedland_park_inertia: apparent``).
         period: sampling period T, s (> 0, finite).
         handover_time_constant_s: decay time of the contact-mode hand-over
             offset, s, scalar or n values in (0, inf] (inf: hold). The
@@ -175,6 +186,11 @@ class FriedlandParkEstimator(DiscreteJointController):
         # Exponents of the one numpy power call per update: |v_prev|^mu,
         # |v|^mu, |v_mid|^(mu - 1).
         self._exponents = np.concatenate([self._mu, self._mu, self._mu - 1.0])
+
+    @property
+    def inertia(self) -> np.ndarray:
+        """The J of Eq. 3.18, per joint, kg m^2 (a copy)."""
+        return self._inertia.copy()
 
     def _w(self, v):
         """J k |v|^mu, the Eq. 3.18 term."""
