@@ -138,3 +138,36 @@ def test_joystick_constant_ports_equal_the_profile():
             assert np.array_equal(joystick.GetOutputPort("cartesian_velocity").Eval(context), cartesian)
             assert np.array_equal(joystick.GetOutputPort("joint_velocity").Eval(context), joint)
             assert joystick.GetOutputPort("mode").Eval(context)[0] == mode
+
+
+def test_drake_prefills_the_update_buffer_with_the_current_state():
+    """The kernels read the state from the update buffer (systems/_discrete.py): Drake must fill it first.
+
+    A two-group system whose update records what the buffer holds on entry,
+    against the context's state, over steps in which the state changes.
+    """
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import LeafSystem
+
+    seen = []
+
+    class Counter(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.DeclareDiscreteState(np.array([1.0, 2.0]))
+            self.DeclareDiscreteState(np.array([-3.0]))
+            self.DeclarePeriodicDiscreteUpdateEvent(1e-3, 0.0, self._update)
+
+        def _update(self, context, discrete_state):
+            for group in (0, 1):
+                seen.append((discrete_state.get_mutable_value(group).copy(),
+                             context.get_discrete_state(group).get_value().copy()))
+            discrete_state.get_mutable_value(0)[:] *= 1.5
+            discrete_state.get_mutable_value(1)[0] -= 1.0
+
+    simulator = Simulator(Counter())
+    simulator.AdvanceTo(0.0105)
+    assert len(seen) == 22
+    for buffer, state in seen:
+        assert np.array_equal(buffer, state)
+    assert not np.array_equal(seen[0][1], seen[-2][1])  # the state did change between updates

@@ -76,9 +76,18 @@ class DiscreteJointController(LeafSystem):
         return context.get_discrete_state(self._internal_index).get_value()
 
     def _update_buffers(self, discrete_state):
-        """(main output, internal state) of the update buffer, writable views: a kernel fills them in place."""
-        return (discrete_state.get_mutable_vector(self._output_index).get_mutable_value(),
-                discrete_state.get_mutable_vector(self._internal_index).get_mutable_value())
+        """(main output, internal state) of the update buffer, writable views: a kernel fills them in place.
+
+        Drake fills the buffer with the current discrete state before it calls
+        the update (``LeafSystem::DispatchDiscreteVariableUpdateHandler``), so
+        the internal view holds the state before the update too: a kernel
+        reads it from there and writes the new state over it (each kernel
+        reads a joint's slots before it writes them). That spares the
+        context's state view, a pybind11 call per update
+        (tests/test_fast_paths.py checks the pre-filled buffer).
+        """
+        return (discrete_state.get_mutable_value(self._output_index),
+                discrete_state.get_mutable_value(self._internal_index))
 
     def _declare_update(self) -> None:
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)

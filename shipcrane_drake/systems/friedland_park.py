@@ -218,23 +218,24 @@ class FriedlandParkEstimator(DiscreteJointController):
     def _update(self, context, discrete_state):
         n = self._n
         has_ff, ff, contact = self._read_contact_mode(context)
-        x = self._internal_state(context)
         v = self._v.Eval(context)
         if not contact:
-            # Adapting (Eq. 3.18-3.20): one kernel, written in place. The
-            # powers |v|^mu are numpy's (not the kernel's libm pow: the two
-            # may differ in the last bit, which the mean slope's difference
-            # quotient would amplify), one call for all joints.
-            v_prev = x[self._v_prev_slice]
+            # Adapting (Eq. 3.18-3.20): one kernel, reading the internal state
+            # from the update buffer (pre-filled with it) and overwriting it.
+            # The powers |v|^mu are numpy's (not the kernel's libm pow: the
+            # two may differ in the last bit, which the mean slope's
+            # difference quotient would amplify), one call for all joints.
+            estimate, internal = self._update_buffers(discrete_state)
+            v_prev = internal[self._v_prev_slice]
             powers = np.abs(np.concatenate((v_prev, v, 0.5 * (v_prev + v)))) ** self._exponents
             _friedland_park_step(
-                v, self._tau.Eval(context), x, powers, self._params, self._period, has_ff,
+                v, self._tau.Eval(context), internal, powers, self._params, self._period, has_ff,
                 np.asarray(ff, dtype=float) if has_ff else self._zeros_array,
-                *self._update_buffers(discrete_state),
+                estimate, internal,
             )
             return
         # Contact mode (Sec. 3.7), plain floats.
-        x = x.tolist()
+        x = self._internal_state(context).tolist()
         a_hat = x[self._a_hat_slice]
         z = x[self._z_slice]
         offset = x[self._offset_slice]

@@ -338,19 +338,25 @@ class _FrictionElements(LeafSystem):
         output.set_value(x[_Z] / self._joint_ratio)
 
     def _update(self, context, discrete_state):
-        """One period of the bristles, exact for the sampled velocity held (kernel below)."""
+        """One period of the bristles, exact for the sampled velocity held (kernel below).
+
+        The kernel reads the state from the update buffer, which Drake fills
+        with the current state before the update, and overwrites it in place
+        (it reads each joint's slots before writing them).
+        """
+        state = discrete_state.get_mutable_value(self.state_index)
         _friction_step(
             self._tau_port.Eval(context),
             self._state_port.Eval(context),
-            context.get_discrete_state(self.state_index).get_value(),
+            state,
             self._screw_params,
             self._direct_params,
             self._neg_s,
             self.period_s,
             self.elastic_ratio,
             1.0 if self._drift is None else self._drift.scale(context.get_time()),
-            discrete_state.get_mutable_vector(self.state_index).get_mutable_value(),
-            discrete_state.get_mutable_vector(self._friction_index).get_mutable_value(),
+            state,
+            discrete_state.get_mutable_value(self._friction_index),
         )
 
 

@@ -166,15 +166,18 @@ class JointPidController(DiscreteJointController):
 
     # ---- the update ----------------------------------------------------------
     def _update(self, context, discrete_state):
-        # Read once, written in place: the kernel fills the update buffers.
+        # Read once, written in place: the kernel reads the internal state from
+        # the update buffer (pre-filled with it) and overwrites it.
+        tau, internal = self._update_buffers(discrete_state)
         _pid_step(
             self._q_desired.Eval(context),
             self._q_measured.Eval(context),
-            self._internal_state(context),
+            internal,
             self._params,
             self._phi,
             self._period,
-            *self._update_buffers(discrete_state),
+            tau,
+            internal,
         )
 
 

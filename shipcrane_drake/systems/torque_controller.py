@@ -242,14 +242,16 @@ class TorqueController(DiscreteJointController):
         if not contact:
             # The loop of every sample out of contact (or open loop): one kernel,
             # written in place into the update buffers.
+            tau, internal = self._update_buffers(discrete_state)  # internal: pre-filled with the state
             _torque_step(
                 self._tau_desired.Eval(context),
                 self._load_cell.Eval(context),
-                self._internal_state(context),
+                internal,
                 self._params,
                 self._delay,
                 self._enabled,
-                *self._update_buffers(discrete_state),
+                tau,
+                internal,
             )
             return
         # Contact mode (Sec. 3.7): plain floats, the same operations in the
