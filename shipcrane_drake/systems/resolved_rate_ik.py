@@ -176,7 +176,10 @@ class ResolvedRateIK(LeafSystem):
         return value
 
     def _update(self, context, discrete_state):
-        xd = context.get_discrete_state()
+        # Drake fills the update buffer with the current state before the
+        # update, so the state is read from it (one pybind11 call fewer); every
+        # group is read before it is written.
+        xd = discrete_state
         q = xd.value(self._q_group)
         x_ref = xd.value(self._x_group)
         joint_mode = self._mode.Eval(context)[0] == MODE_JOINT
