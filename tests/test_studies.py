@@ -204,3 +204,33 @@ def test_mark_truncated_at_the_boundaries():
         ("a", False, 2.0, None), ("b", True, 3.0, 4.0)]
     assert segments_not_run(config, 3.0) == ["c"] and segments_not_run(config, 5.0) == []
     assert rows[1]["end_s"] == 4.0  # the rows given are not changed
+
+
+def test_heavy_task_runs_close_to_the_estimator_loop_limit(heavy):
+    """The Friedland-Park feed-through loop gain of the exact-model heavy task (docs/model.md).
+
+    With J = diag M it peaks at 0.97 in B-C (joint 5 nearing 0 deg aligns
+    joints 4 and 6): a margin of a few percent, which a 10 % payload error
+    can take (the robustness sweep's divergences). The peak is recomputed here
+    from the logged state with the non-symmetric G; without the estimators
+    there is no record.
+    """
+    import numpy as np
+
+    from shipcrane_drake.gains.estimator_loop import feedthrough_gain_matrix
+    from shipcrane_drake.model.parameters import controller_parameters
+
+    run = heavy["compensated"]
+    loop = run.metrics["friedland_park_loop_gain"]
+    assert loop["inertia"] == "diagonal"
+    assert 0.9 < loop["peak"] < 1.0
+    assert 2.0 < loop["t_s"] < 12.0  # B-C, motion and settling
+    t, state = run.result.signals["joint_state"]
+    i = int(np.searchsorted(t, loop["t_s"]))
+    model = run.result.handles.controller_model
+    fp = controller_parameters().friedland_park
+    J = np.diag(model.mass_matrix(run.result.handles.q0))[3:]
+    G = feedthrough_gain_matrix(model.mass_matrix(state[i, :6]), J, fp.k, fp.mu, state[i, 9:12],
+                                run.config.controller_period_s)
+    np.testing.assert_allclose(np.max(np.linalg.eigvals(G).real), loop["peak"], rtol=1e-9)
+    assert "friedland_park_loop_gain" not in heavy["no-friction-compensation"].metrics

@@ -117,6 +117,10 @@ def metrics_table(metrics: dict) -> str:
     ):
         if key in metrics:
             lines.append(f"{label}: {scale * metrics[key]:.3f} {unit}")
+    loop = metrics.get("friedland_park_loop_gain")
+    if loop is not None and math.isfinite(loop["peak"]):
+        lines.append(f"Friedland-Park feed-through loop gain (Eq. 3.18, J {loop['inertia']}): peak {loop['peak']:.2f} "
+                     f"at {loop['t_s']:.1f} s (grows above 1; gains/estimator_loop.py)")
     cut = [s for s in metrics["segments"] if s.get("truncated")]
     for seg in cut:
         lines.append(f"TRUNCATED: {seg['name']} ran {seg['start_s']:g}-{seg['end_s']:g} s of its "

@@ -57,6 +57,7 @@ __all__ = [
     "feedthrough_loop_gain",
     "format_estimator_loop",
     "inertia_ratios",
+    "loop_gain_along",
     "unit_gain_speeds",
 ]
 
@@ -128,6 +129,18 @@ def feedthrough_growth_per_period(mass_matrix, inertia, k, mu, v, period_s,
     for g in np.maximum(np.linalg.eigvalsh(0.5 * (symmetric + symmetric.T)), 0.0):
         growth = max(growth, np.sqrt(g) if g > 0.25 else 0.5 * (1.0 + np.sqrt(1.0 - 4.0 * g)))
     return float(growth)
+
+
+def loop_gain_along(mass_matrix_of, q, v, inertia, k, mu, period_s,
+                    joints: Sequence[int] = ESTIMATED_JOINTS) -> np.ndarray:
+    """rho at each sample of a run: ``q``, ``v`` (samples x 6, rad, m for joint 3; rad/s, m/s).
+
+    ``mass_matrix_of(q)``: the arm's M(q) (the plant's, not the controller's
+    belief); ``inertia``: the estimators' J (joints of ``joints``).
+    """
+    index = list(joints)
+    return np.array([feedthrough_loop_gain(mass_matrix_of(qi), inertia, k, mu, vi[index], period_s, joints)
+                     for qi, vi in zip(np.asarray(q, dtype=float), np.asarray(v, dtype=float))])
 
 
 def unit_gain_speeds(mass_matrix, inertia, k, mu, period_s, joints: Sequence[int] = ESTIMATED_JOINTS) -> np.ndarray:

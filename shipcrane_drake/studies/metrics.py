@@ -19,14 +19,17 @@ figures read the same functions (one rule for each number):
 * resolution (Sec. 4.3.3, Fig. 4.9): the error along the square wave's axis
   (:func:`axis_error`) and the fraction of each commanded step travelled
   (:func:`axis_track`, :func:`step_response_fractions`);
-* the peaks (:func:`peak`, :func:`peak_joint_error_deg`).
+* the peaks (:func:`peak`, :func:`peak_joint_error_deg`);
+* the Friedland-Park estimators' velocity feed-through loop gain along the
+  run (:func:`estimator_loop_metrics`; gains/estimator_loop.py).
 """
 
 import numpy as np
 
 from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.gains.estimator_loop import ESTIMATED_JOINTS, estimator_inertia, loop_gain_along
 from shipcrane_drake.diagram.simulate import end_effector_poses
-from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
+from shipcrane_drake.model.parameters import controller_parameters, manipulator_parameters, thesis_results
 from shipcrane_drake.scenarios.scenario import Scenario
 
 
@@ -153,6 +156,33 @@ def repeatability_metrics(config: DiagramConfig, result) -> dict:
         "mean_final_error_m": mean,
         "target_mean_final_error_m": target.translational_m,
         "meets_repeatability_target": bool(finals) and mean <= target.translational_m,
+    }
+
+
+def estimator_loop_metrics(config: DiagramConfig, result) -> dict:
+    """The peak of the estimators' feed-through loop gain rho over the logged samples.
+
+    rho > 1: the loop of Eq. 3.18's velocity term grows (gains/estimator_loop.py).
+    M(q) is the arm's on a fixed base (the plant's payload, no model error;
+    on the deck the base's own motion is left out).
+    """
+    t, state = result.signals["joint_state"]
+    model = result.handles.controller_model
+    fp = controller_parameters().friedland_park
+    inertia = estimator_inertia(config.friedland_park_inertia,
+                                model.mass_matrix(result.handles.q0))[list(ESTIMATED_JOINTS)]
+    rho = loop_gain_along(model.mass_matrix, state[:, :6], state[:, 6:12], inertia, fp.k, fp.mu,
+                          config.controller_period_s)
+    if rho.size == 0:
+        return {"peak": float("nan"), "t_s": float("nan"), "inertia": config.friedland_park_inertia}
+    i = int(np.argmax(rho))
+    return {
+        "peak": float(rho[i]),
+        "t_s": float(t[i]),
+        "joint_speeds_rad_s": state[i, 6 + ESTIMATED_JOINTS[0]: 6 + ESTIMATED_JOINTS[-1] + 1].tolist(),
+        "inertia": config.friedland_park_inertia,
+        "definition": "max eigenvalue of T (M^-1)_EE diag(J k mu |v|^(mu-1)) over the logged samples, joints 4-6; "
+                      "the estimate's velocity feed-through (Eq. 3.18) grows above 1 (gains/estimator_loop.py)",
     }
 
 

@@ -45,6 +45,7 @@ from shipcrane_drake.scenarios.scenario import Scenario, Variant
 from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.studies.metrics import (
     axis_error,
+    estimator_loop_metrics,
     mark_truncated,
     peak,
     peak_joint_error_deg,
@@ -150,6 +151,8 @@ def run_study(
         metrics["velocity_feedforward"] = config.velocity_feedforward
     if config.friedland_park_inertia != "diagonal":  # likewise: only a non-default reading is recorded
         metrics["friedland_park_inertia"] = config.friedland_park_inertia
+    if config.friction_compensation:  # the estimators run
+        metrics["friedland_park_loop_gain"] = estimator_loop_metrics(config, result)
     targeted = [s["meets_target"] for s in segments if s["meets_target"] is not None]
     meets = all(targeted) if targeted else True
     extraction = None
