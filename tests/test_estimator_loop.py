@@ -175,3 +175,23 @@ def test_configuration_choice_is_checked_and_reaches_the_estimator(heavy_pose_a_
         diagram, _ = build_diagram(DiagramConfig(friedland_park_inertia=choice), logging=False)
         np.testing.assert_allclose(diagram.GetSubsystemByName("FriedlandParkEstimator").inertia, expected,
                                    rtol=1e-12)
+
+
+def test_the_estimator_inertia_sweep_draws_the_robustness_sweeps_errors():
+    """estimator-inertia-robustness's sample k is model-based-robustness's sample k (its baseline rows)."""
+    from shipcrane_drake.sweeps.plan import plan_sweep
+    from shipcrane_drake.sweeps.spec import load_sweep_spec
+
+    plans = {}
+    for name in ("model-based-robustness", "estimator-inertia-robustness"):
+        spec, path, data = load_sweep_spec(name)
+        plans[name] = plan_sweep(spec, path.name, data, path.parent)
+    base, apparent = plans["model-based-robustness"], plans["estimator-inertia-robustness"]
+    assert [run.label for run in apparent.runs] == ["thesis-apparent", "model-based-apparent"]
+    by_sample = {p["sample"]: p for p in base.points if p["run"] == "thesis"}
+    assert len(apparent.points) == 400
+    for point in apparent.points:
+        twin = by_sample[point["sample"]]
+        assert point["values"] == twin["values"]
+        assert point["scenario_text"] == twin["scenario_text"]
+        assert "diagram.friedland_park_inertia=apparent" in point["overrides"]
