@@ -490,7 +490,7 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
                 header += ["peak error along the axis"]
             if analysis == "friction_extraction":
                 header += ["Eq. 4.4 mean error", "fitted sigma", "true sigma"]
-            header += ["meets targets", "real-time factor"]
+            header += ["estimator loop gain", "meets targets", "real-time factor"]
             rows = []
             for job, result in scenario_jobs:
                 m = (result or {}).get("metrics")
@@ -508,11 +508,16 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
                     value = m.get("mean_percent_error")
                     row += ["-" if value is None else f"{value:.3g} %", fmt_list(m.get("fitted_sigma")),
                             fmt_list(m.get("true_sigma"))]
-                row += ["truncated" if is_truncated(m) else ("yes" if m["meets_targets"] else "**no**"),
+                loop = m.get("friedland_park_loop_gain")  # absent without the estimators
+                row += ["-" if loop is None else f"{loop['peak']:.2f}",
+                        "truncated" if is_truncated(m) else ("yes" if m["meets_targets"] else "**no**"),
                         f"{m['realtime_factor']:.2f}x"]
                 rows.append(row)
             doc.para("Variants compared:")
             doc.table(header, rows)
+            doc.para("Estimator loop gain: the peak over the run of the Friedland-Park estimators' velocity "
+                     "feed-through loop gain (Eq. 3.18); that loop grows above 1 (docs/model.md, "
+                     "\"The Friedland-Park estimators' velocity feed-through\"); - : estimators off.")
         if model_based:
             _write_model_based(doc, model_based)
         if study_findings:
