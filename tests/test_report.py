@@ -73,6 +73,10 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
         assert not Path(image).is_absolute()
         assert_png(out / image)
     assert "(resolution/compensated/replay.html)" in markdown
+    # the variants table: the compensated run's estimator loop gain, "-" where the estimators are off
+    loop = summary["jobs"][0]["metrics"]["friedland_park_loop_gain"]["peak"]
+    rows = [line for line in markdown.splitlines() if line.startswith(("| compensated |", "| no-friction-compensation |"))]
+    assert f"| {loop:.2f} |" in rows[0] and "| - |" in rows[1]
     page = (out / "report.html").read_text()
     assert page.startswith("<!DOCTYPE html>") and "<table>" in page
     sources = re.findall(r'<img src="([^"]+)"', page)
