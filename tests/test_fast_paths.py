@@ -5,6 +5,8 @@ and after the speed-up bit for bit; these tests pin the pieces that rely on an
 argument rather than on doing the same arithmetic.)
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -171,3 +173,37 @@ def test_drake_prefills_the_update_buffer_with_the_current_state():
     for buffer, state in seen:
         assert np.array_equal(buffer, state)
     assert not np.array_equal(seen[0][1], seen[-2][1])  # the state did change between updates
+
+
+def test_friedland_park_kernel_is_the_discrete_law_with_the_c_librarys_pow(rng):
+    """The estimator's kernel against the class docstring's law written with math.pow, bit for bit.
+
+    Random velocities (steady, reversing, nearly equal samples: the mean
+    slope's near branch), gains with mu = 2 and a non-integer mu.
+    """
+    from shipcrane_drake.systems.friedland_park import _friedland_park_step
+
+    n, T = 3, 1e-3
+    for mu_value in (2.0, 1.7):
+        params = np.array([[1266.0 * 500, 1038.0 * 300, 207.0 * 400], [500.0, 300.0, 400.0], [mu_value] * 3])
+        for _ in range(300):
+            x = rng.standard_normal(5 * n + 2)
+            x[5 * n:] = [1.0, 0.0]  # started, not leaving contact
+            v = rng.standard_normal(n) * 0.1
+            if rng.random() < 0.3:  # nearly equal samples: the near branch
+                v = x[2 * n:3 * n] * (1.0 + 1e-8 * rng.standard_normal(n))
+            tau = rng.standard_normal(n) * 100.0
+            estimate, new = np.empty(n), np.empty(5 * n + 2)
+            _friedland_park_step(v, tau, x.copy(), params, T, False, np.zeros(n), estimate, new)
+            for j in range(n):
+                jk, k, mu = params[:, j]
+                v0, v1 = x[2 * n + j], v[j]
+                if abs(v1 - v0) <= 1e-6 * max(abs(v0), abs(v1)):
+                    vm = 0.5 * (v0 + v1)
+                    slope = 0.0 if vm == 0.0 else mu * math.pow(abs(vm), mu - 1.0) * (1.0 if vm > 0 else -1.0)
+                else:
+                    slope = (math.pow(abs(v1), mu) - math.pow(abs(v0), mu)) / (v1 - v0)
+                z = x[n + j] + x[3 * n + j] * k * T * slope
+                a_hat = z - jk * math.pow(abs(v1), mu)
+                assert new[j] == a_hat and new[n + j] == z
+                assert estimate[j] == a_hat * np.sign(v1)

@@ -183,9 +183,6 @@ class FriedlandParkEstimator(DiscreteJointController):
         self._decay_list = self._handover_decay.tolist()
         self._params = np.ascontiguousarray(np.vstack([self._inertia * self._k, self._k, self._mu]))
         self._zeros_array = np.zeros(n)
-        # Exponents of the one numpy power call per update: |v_prev|^mu,
-        # |v|^mu, |v_mid|^(mu - 1).
-        self._exponents = np.concatenate([self._mu, self._mu, self._mu - 1.0])
 
     @property
     def inertia(self) -> np.ndarray:
@@ -222,14 +219,9 @@ class FriedlandParkEstimator(DiscreteJointController):
         if not contact:
             # Adapting (Eq. 3.18-3.20): one kernel, reading the internal state
             # from the update buffer (pre-filled with it) and overwriting it.
-            # The powers |v|^mu are numpy's (not the kernel's libm pow: the
-            # two may differ in the last bit, which the mean slope's
-            # difference quotient would amplify), one call for all joints.
             estimate, internal = self._update_buffers(discrete_state)
-            v_prev = internal[self._v_prev_slice]
-            powers = np.abs(np.concatenate((v_prev, v, 0.5 * (v_prev + v)))) ** self._exponents
             _friedland_park_step(
-                v, self._tau.Eval(context), internal, powers, self._params, self._period, has_ff,
+                v, self._tau.Eval(context), internal, self._params, self._period, has_ff,
                 np.asarray(ff, dtype=float) if has_ff else self._zeros_array,
                 estimate, internal,
             )
@@ -263,16 +255,20 @@ class FriedlandParkEstimator(DiscreteJointController):
 
 
 @njit(cache=True, error_model="numpy")
-def _friedland_park_step(v, tau, x, powers, params, T, has_ff, ff, estimate, new):  # pragma: no cover - compiled
+def _friedland_park_step(v, tau, x, params, T, has_ff, ff, estimate, new):  # pragma: no cover - compiled
     """One adapting period of Eq. 3.18-3.20 (the class docstring's discrete form).
 
     ``x`` / ``new``: internal state before / after (a_hat | z | v_prev |
     tau_prev | offset | [started, contact at the last update]); ``estimate``:
-    the new a_hat sgn(v) (Eq. 3.17). ``powers``: |v_prev|^mu, |v|^mu,
-    |v_mid|^(mu - 1) (3 n). ``params`` rows: J k, k, mu. ``has_ff``, ``ff``:
-    a friction feed-forward is connected, its values (read only on leaving
-    contact, to resume from the compensation being output).
-    Scalar float64 arithmetic in the Python form's order (bit for bit).
+    the new a_hat sgn(v) (Eq. 3.17). ``params`` rows: J k, k, mu.
+    ``has_ff``, ``ff``: a friction feed-forward is connected, its values
+    (read only on leaving contact, to resume from the compensation being
+    output). Scalar float64 arithmetic in the Python form's order. The powers
+    |v|^mu are the C library's pow (numba's ``**`` on floats): numpy's power
+    equals it bit for bit on x86-64 without AVX-512 (tests/test_fast_paths.py
+    checks the kernel against ``math.pow``); where numpy uses its AVX-512
+    SVML pow the two may differ in the last bit, which the mean slope's
+    difference quotient amplifies, and this kernel keeps the C library's.
     """
     n = v.shape[0]
     started = x[5 * n] > 0.5
@@ -280,7 +276,9 @@ def _friedland_park_step(v, tau, x, powers, params, T, has_ff, ff, estimate, new
     for j in range(n):
         vj = v[j]
         sign = 1.0 if vj > 0.0 else (-1.0 if vj < 0.0 else (0.0 if vj == 0.0 else vj))
-        w = params[0, j] * powers[n + j]
+        mu = params[2, j]
+        power = abs(vj) ** mu
+        w = params[0, j] * power
         if not started:
             zj = x[j] + w
         elif contact_prev:
@@ -298,9 +296,9 @@ def _friedland_park_step(v, tau, x, powers, params, T, has_ff, ff, estimate, new
                 if vm == 0.0:
                     slope = 0.0
                 else:
-                    slope = params[2, j] * powers[2 * n + j] * (1.0 if vm > 0.0 else -1.0)
+                    slope = mu * abs(vm) ** (mu - 1.0) * (1.0 if vm > 0.0 else -1.0)
             else:
-                slope = (powers[n + j] - powers[j]) / dv
+                slope = (power - abs(v0) ** mu) / dv
             zj = x[n + j] + x[3 * n + j] * params[1, j] * T * slope
         a_hat = zj - w
         estimate[j] = a_hat * sign
