@@ -121,7 +121,7 @@ def cmd_analyse(args) -> int:
     print(format_tracking(analysis, speeds, ramps, (0.0, args.model_error),
                           source=f"the peak joint speeds of {task}'s commands (kinematic replay)"))
     fp = controller_parameters().friedland_park
-    loop = estimator_loop(ControllerModel(analysis.payload if payload is not None else "none").mass_matrix(q),
+    loop = estimator_loop(ControllerModel(payload if payload is not None else "none").mass_matrix(q),
                           fp.k, fp.mu, DiagramConfig().controller_period_s, speeds[list(ESTIMATED_JOINTS)])
     print(format_estimator_loop(loop, source=f"each joint at its peak speed in {task}, all at once, at this pose"))
     if args.out and not args.no_plots:
