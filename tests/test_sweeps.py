@@ -23,7 +23,7 @@ import pytest
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.sweeps.design import design_rows
 from shipcrane_drake.sweeps.plan import plan_sweep
-from shipcrane_drake.sweeps.results import finished_points, read_results
+from shipcrane_drake.sweeps.results import finished_points, read_results, read_sessions
 from shipcrane_drake.sweeps.spec import SweepSpecError, metric_value, parse_sweep_spec
 
 SHIPCRANE = [sys.executable, "-m", "shipcrane_drake"]
@@ -291,6 +291,29 @@ def test_an_interrupted_sweep_keeps_every_finished_point_and_resume_runs_only_th
     assert sorted(final) == list(range(8))
     for point, record in first.items():  # the finished points were not run again
         assert final[point]["wall_time_s"] == record["wall_time_s"] and final[point]["worker"] == record["worker"]
+
+
+def test_sigterm_stops_a_background_sweep_as_ctrl_c_does(tmp_path):
+    """A sweep started in the background (SIGINT ignored, as `cmd &` leaves it) and stopped by `kill PID`.
+
+    SIGTERM takes the Ctrl-C path (engine/signals.py): exit 130, every
+    finished point in the table, the session recorded as interrupted.
+    """
+    spec = _write(tmp_path, _spec_text(samples=8, duration_s=3.0))
+    out = tmp_path / "out"
+    process = subprocess.Popen(SHIPCRANE + ["sweep", str(spec), "--out", str(out), "--workers", "2"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    _wait_for_records(out, 2, process)
+    process.send_signal(signal.SIGTERM)  # the main process only, as `kill PID`
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "--resume" in stderr and "Traceback" not in stderr
+    finished = finished_points(out)
+    assert 2 <= len(finished) < 8
+    assert sorted(read_results(out)["point"]) == sorted(finished)
+    session = read_sessions(out)[-1]
+    assert session["interrupted"] is True and session["points_ran"] == len(finished)
 
 
 def test_resume_refuses_a_folder_of_another_spec_and_a_new_sweep_refuses_a_used_folder(local_sweep, tmp_path, capsys):

@@ -23,6 +23,7 @@ from pathlib import Path
 from shipcrane_drake.engine.cluster import running_workers
 from shipcrane_drake.engine.progress import RunProgress
 from shipcrane_drake.engine.runner import Task, run_tasks
+from shipcrane_drake.engine.signals import sigterm_as_interrupt
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.files import check_folder_path, write_json
 from shipcrane_drake.scenarios.scenario import parse_scenario
@@ -202,7 +203,8 @@ def run_sweep(plan: SweepPlan, out_dir: Path, client, records: dict, stream=None
     try:
         if not tasks and records:
             write_tables(out_dir, records, manifest)
-        run_tasks(client, tasks, on_outcome, progress=progress, recycle_after=plan.spec.recycle_after or None)
+        with sigterm_as_interrupt():  # `kill` (SIGTERM) stops the sweep as Ctrl-C does
+            run_tasks(client, tasks, on_outcome, progress=progress, recycle_after=plan.spec.recycle_after or None)
     except KeyboardInterrupt:
         summary.interrupted = True
         # Ctrl-C may land between a point's record and the tables' rewrite:
