@@ -106,13 +106,17 @@ def feedthrough_gain_matrix(mass_matrix, inertia, k, mu, v, period_s,
     return period_s * _block(mass_matrix, joints) * _feedback_gains(inertia, k, mu, v)[None, :]
 
 
+def _eigenvalues(mass_matrix, inertia, k, mu, v, period_s, joints) -> np.ndarray:
+    """G's eigenvalues (ascending, clipped at 0), from the similar symmetric T B^(1/2) (M^-1)_EE B^(1/2)."""
+    root = np.sqrt(_feedback_gains(inertia, k, mu, v))
+    symmetric = period_s * root[:, None] * _block(mass_matrix, joints) * root[None, :]
+    return np.maximum(np.linalg.eigvalsh(0.5 * (symmetric + symmetric.T)), 0.0)
+
+
 def feedthrough_loop_gain(mass_matrix, inertia, k, mu, v, period_s,
                           joints: Sequence[int] = ESTIMATED_JOINTS) -> float:
     """rho: the largest eigenvalue of :func:`feedthrough_gain_matrix` (real, >= 0); above 1 the loop grows."""
-    # From the similar symmetric form T B^(1/2) (M^-1)_EE B^(1/2), whose eigenvalues are real.
-    root = np.sqrt(_feedback_gains(inertia, k, mu, v))
-    symmetric = period_s * root[:, None] * _block(mass_matrix, joints) * root[None, :]
-    return float(max(np.linalg.eigvalsh(0.5 * (symmetric + symmetric.T)).max(), 0.0))
+    return float(_eigenvalues(mass_matrix, inertia, k, mu, v, period_s, joints)[-1])
 
 
 def feedthrough_growth_per_period(mass_matrix, inertia, k, mu, v, period_s,
@@ -123,12 +127,8 @@ def feedthrough_growth_per_period(mass_matrix, inertia, k, mu, v, period_s,
     for small g the slow real root (1 + sqrt(1 - 4 g)) / 2 ~ 1 - g leads, so
     a nearly idle joint's mode decays slowly while a fast one rings.
     """
-    root = np.sqrt(_feedback_gains(inertia, k, mu, v))
-    symmetric = period_s * root[:, None] * _block(mass_matrix, joints) * root[None, :]
-    growth = 0.0
-    for g in np.maximum(np.linalg.eigvalsh(0.5 * (symmetric + symmetric.T)), 0.0):
-        growth = max(growth, np.sqrt(g) if g > 0.25 else 0.5 * (1.0 + np.sqrt(1.0 - 4.0 * g)))
-    return float(growth)
+    return float(max(np.sqrt(g) if g > 0.25 else 0.5 * (1.0 + np.sqrt(1.0 - 4.0 * g))
+                     for g in _eigenvalues(mass_matrix, inertia, k, mu, v, period_s, joints)))
 
 
 def loop_gain_along(mass_matrix_of, q, v, inertia, k, mu, period_s,
