@@ -127,6 +127,7 @@ def build_diagram(
     plant.Finalize()
 
     controller_model = ControllerModel(payload)
+    mass_matrix_q0 = controller_model.mass_matrix(q0)  # M(q0): the estimators' J, the bristles' inertia
     inertia = controller_model.effective_inertia(q0)
     gains = _gains(config, payload_spec)
     faults = FaultWiring(builder, config)  # inserts only the enabled faults' blocks
@@ -183,7 +184,7 @@ def build_diagram(
         FriedlandParkEstimator(
             k=ctrl.friedland_park.k,
             mu=ctrl.friedland_park.mu,
-            inertia=estimator_inertia(config.friedland_park_inertia, controller_model.mass_matrix(q0))[DIRECT_JOINTS],
+            inertia=estimator_inertia(config.friedland_park_inertia, mass_matrix_q0)[DIRECT_JOINTS],
             period=h_ctrl,
         ),
         "FriedlandParkEstimator",
@@ -194,7 +195,7 @@ def build_diagram(
             period_s=config.plant_time_step_s,
             # The bristles' stiffness rule needs the inertia each joint shows
             # with the others free, 1/diag(M^-1), not diag M (friction.py).
-            joint_inertia=apparent_inertia(controller_model.mass_matrix(q0)),
+            joint_inertia=apparent_inertia(mass_matrix_q0),
             friction_enabled=config.plant_friction,
             sigma_set=config.friction_table,
             stiffness_number=config.bristle_stiffness_number,

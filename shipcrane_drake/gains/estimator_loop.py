@@ -75,10 +75,10 @@ def estimator_inertia(choice: str, mass_matrix) -> np.ndarray:
 
 
 def _block(mass_matrix, joints) -> np.ndarray:
-    """(M^-1)_EE: the rows and columns of M^-1 for ``joints`` (M^-1 of the whole arm)."""
+    """(M^-1)_EE: the rows and columns of M^-1 for ``joints`` (M^-1 of the whole arm; a stack of M too)."""
     inverse = np.linalg.inv(np.asarray(mass_matrix, dtype=float))
     index = np.asarray(joints)
-    return inverse[np.ix_(index, index)]
+    return inverse[..., index[:, None], index[None, :]]
 
 
 def inertia_ratios(mass_matrix, inertia, joints: Sequence[int] = ESTIMATED_JOINTS) -> np.ndarray:
@@ -86,7 +86,7 @@ def inertia_ratios(mass_matrix, inertia, joints: Sequence[int] = ESTIMATED_JOINT
 
     ``inertia``: the estimators' J, one value per joint of ``joints``.
     """
-    return np.asarray(inertia, dtype=float) * np.diag(_block(mass_matrix, joints))
+    return np.asarray(inertia, dtype=float) * np.diagonal(_block(mass_matrix, joints), axis1=-2, axis2=-1)
 
 
 def _feedback_gains(inertia, k, mu, v) -> np.ndarray:
@@ -107,10 +107,13 @@ def feedthrough_gain_matrix(mass_matrix, inertia, k, mu, v, period_s,
 
 
 def _eigenvalues(mass_matrix, inertia, k, mu, v, period_s, joints) -> np.ndarray:
-    """G's eigenvalues (ascending, clipped at 0), from the similar symmetric T B^(1/2) (M^-1)_EE B^(1/2)."""
+    """G's eigenvalues (ascending, clipped at 0), from the similar symmetric T B^(1/2) (M^-1)_EE B^(1/2).
+
+    A stack of mass matrices with one row of ``v`` each gives a stack of eigenvalues.
+    """
     root = np.sqrt(_feedback_gains(inertia, k, mu, v))
-    symmetric = period_s * root[:, None] * _block(mass_matrix, joints) * root[None, :]
-    return np.maximum(np.linalg.eigvalsh(0.5 * (symmetric + symmetric.T)), 0.0)
+    symmetric = period_s * root[..., :, None] * _block(mass_matrix, joints) * root[..., None, :]
+    return np.maximum(np.linalg.eigvalsh(0.5 * (symmetric + np.swapaxes(symmetric, -1, -2))), 0.0)
 
 
 def feedthrough_loop_gain(mass_matrix, inertia, k, mu, v, period_s,
@@ -136,11 +139,15 @@ def loop_gain_along(mass_matrix_of, q, v, inertia, k, mu, period_s,
     """rho at each sample of a run: ``q``, ``v`` (samples x 6, rad, m for joint 3; rad/s, m/s).
 
     ``mass_matrix_of(q)``: the arm's M(q) (the plant's, not the controller's
-    belief); ``inertia``: the estimators' J (joints of ``joints``).
+    belief); ``inertia``: the estimators' J (joints of ``joints``). The
+    samples' eigenvalue problems are solved as one stack.
     """
-    index = list(joints)
-    return np.array([feedthrough_loop_gain(mass_matrix_of(qi), inertia, k, mu, vi[index], period_s, joints)
-                     for qi, vi in zip(np.asarray(q, dtype=float), np.asarray(v, dtype=float))])
+    q = np.asarray(q, dtype=float)
+    if q.shape[0] == 0:
+        return np.zeros(0)
+    masses = np.array([mass_matrix_of(qi) for qi in q])
+    speeds = np.asarray(v, dtype=float)[:, list(joints)]
+    return _eigenvalues(masses, inertia, k, mu, speeds, period_s, joints)[:, -1]
 
 
 def unit_gain_speeds(mass_matrix, inertia, k, mu, period_s, joints: Sequence[int] = ESTIMATED_JOINTS) -> np.ndarray:

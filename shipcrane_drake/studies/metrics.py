@@ -179,7 +179,7 @@ def estimator_loop_metrics(config: DiagramConfig, result) -> dict:
     return {
         "peak": float(rho[i]),
         "t_s": float(t[i]),
-        "joint_speeds_rad_s": state[i, 6 + ESTIMATED_JOINTS[0]: 6 + ESTIMATED_JOINTS[-1] + 1].tolist(),
+        "joint_speeds_rad_s": [float(state[i, 6 + j]) for j in ESTIMATED_JOINTS],
         "inertia": config.friedland_park_inertia,
         "definition": "max eigenvalue of T (M^-1)_EE diag(J k mu |v|^(mu-1)) over the logged samples, joints 4-6; "
                       "the estimate's velocity feed-through (Eq. 3.18) grows above 1 (gains/estimator_loop.py)",
