@@ -258,7 +258,7 @@ def test_too_few_moving_samples_raise_with_the_count():
     # ... but not when more are asked for, or the learning time eats it all.
     with pytest.raises(ValueError, match=r"need at least 100000 kept samples .*found \d+ "):
         fx.extract_friction_model(t, qdot, tau, a_hat, true, min_samples=100000)
-    with pytest.raises(ValueError, match=r"too few samples.*found 0 \(of \d+ samples, \d+ moving\)"):
+    with pytest.raises(fx.TooFewSamples, match=r"too few samples.*found 0 \(of \d+ samples, \d+ moving\)"):
         fx.extract_friction_model(t, qdot, tau, a_hat, true, learning_time_s=10.0)
     rest = np.zeros_like(qdot)
     with pytest.raises(ValueError, match=r"found 0 \(of \d+ samples, 0 moving\)"):

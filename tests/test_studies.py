@@ -140,6 +140,23 @@ def test_friction_extraction_mean_error():
     assert fitted[1] == pytest.approx(true[1], rel=0.1)  # sigma2, the Coulomb level
 
 
+def test_a_friction_extraction_cut_short_keeps_its_run_and_says_why(tmp_path):
+    """Too short a record for Eq. 4.3 is the user's --duration, not an internal error: the run's
+    tracking results are kept (and written), the fit is reported missing with the reason."""
+    scenario = load_scenario("friction-extraction")
+    scenario.duration_s = 1.0  # inside the estimator's 3 s learning transient: nothing to fit
+    run = run_study(scenario)
+    assert run.extraction is None
+    assert "mean_percent_error" not in run.metrics and "fitted_sigma" not in run.metrics
+    error = run.metrics["friction_extraction_error"]
+    assert "joint 6 not fitted, the run ended at 1 s" in error and "too few samples" in error
+    assert error in run.run_warnings and error in run.metrics["input_warnings"]
+    assert run.metrics["meets_targets"] is False
+    assert run.metrics["peak_translational_error_m"] > 0
+    write_run(run, tmp_path)
+    assert json.loads((tmp_path / "metrics.json").read_text())["friction_extraction_error"] == error
+
+
 def test_ship_motion_findings_shortened():
     """Sec. 4.3.5: uncompensated ~doubles the peak; compensated ~ no ship motion."""
     scenario = load_scenario("ship-motion")

@@ -145,6 +145,15 @@ def test_metric_keys_reach_segments_by_name_and_lists_by_index():
     assert metric_value(metrics, "no_such_key") is None
 
 
+def test_a_point_whose_extraction_could_not_be_fitted_keeps_its_reason():
+    from shipcrane_drake.sweeps.point import point_status
+
+    reason = "friction_extraction: joint 6 not fitted, the run ended at 1 s: too few samples to fit Eq. 4.3"
+    assert point_status({"segments": [], "meets_targets": False, "friction_extraction_error": reason}) == (
+        "targets_missed", reason)
+    assert point_status({"segments": [{"meets_target": True}], "meets_targets": True}) == ("ok", "")
+
+
 # --------------------------------------------------------------------------
 # The engine, for real
 # --------------------------------------------------------------------------

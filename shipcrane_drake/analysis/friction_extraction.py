@@ -114,6 +114,10 @@ DEFAULT_MIN_SAMPLES = 50
 _UNIFORM_TOLERANCE = 0.01
 
 
+class TooFewSamples(ValueError):
+    """The record keeps fewer samples than the fit needs (:data:`DEFAULT_MIN_SAMPLES`)."""
+
+
 # --------------------------------------------------------------------------
 # Result
 # --------------------------------------------------------------------------
@@ -418,7 +422,7 @@ def extract_friction_model(
             else f"after {learning_time_s:g} s of moving time (learning transient; "
             f"ends at t = {learn_end:.6g} s)"
         )
-        raise ValueError(
+        raise TooFewSamples(
             f"too few samples to fit Eq. 4.3: need at least {min_samples} kept samples "
             f"(|qdot| >= {min_speed:g} rad/s, {rule}), found {n_kept} "
             f"(of {t.size} samples, {int(moving.sum())} moving)"

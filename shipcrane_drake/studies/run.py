@@ -164,13 +164,21 @@ def run_study(
         errors["axis_error_m"] = along
         metrics["peak_axis_error_m"] = peak(np.abs(along))
     elif scenario.analysis == "friction_extraction":
-        extraction = _friction_extraction(scenario, result)
-        metrics["fitted_sigma"] = [float(v) for v in extraction.fitted_sigma]
-        metrics["true_sigma"] = extraction_true_sigma(scenario, config)
-        metrics["mean_percent_error"] = float(extraction.mean_percent_error)
         target = thesis_results().results["friction-extraction"].target_percent_error
+        metrics["true_sigma"] = extraction_true_sigma(scenario, config)
         metrics["target_percent_error"] = target
-        meets = meets and metrics["mean_percent_error"] < target
+        try:
+            extraction = _friction_extraction(scenario, result)
+        except ExtractionNotPossible as error:
+            # The run itself is a result (logs, tracking metrics): keep it, say why there is no fit.
+            metrics["friction_extraction_error"] = str(error)
+            run_warnings.append(str(error))
+            warnings.append(str(error))
+            meets = False
+        else:
+            metrics["fitted_sigma"] = [float(v) for v in extraction.fitted_sigma]
+            metrics["mean_percent_error"] = float(extraction.mean_percent_error)
+            meets = meets and metrics["mean_percent_error"] < target
     metrics["meets_targets"] = bool(meets and complete)
     return StudyRun(scenario, variant, config, result, metrics, errors, extraction, run_warnings)
 
@@ -232,12 +240,23 @@ def extraction_arrays(scenario, result):
     }
 
 
+class ExtractionNotPossible(ValueError):
+    """The record holds too few usable samples for Eq. 4.3 (a run cut short, or a joint that barely moved)."""
+
+
 def _friction_extraction(scenario, result):
-    """Sec. 4.3.6: Eq. 4.3 fitted to the studied joint's Friedland-Park record (Table B.5 gains)."""
+    """Sec. 4.3.6: Eq. 4.3 fitted to the studied joint's Friedland-Park record (Table B.5 gains);
+    ExtractionNotPossible when the record is too short for the fit."""
     # deferred: scipy (optimize, signal) is loaded only by a friction-extraction study
-    from shipcrane_drake.analysis.friction_extraction import extract_friction_model
+    from shipcrane_drake.analysis.friction_extraction import TooFewSamples, extract_friction_model
 
     arrays = extraction_arrays(scenario, result)
     fp = controller_parameters().friedland_park
-    j = scenario.friction_extraction.joint - 4
-    return extract_friction_model(**arrays, estimator_gains=(fp.k[j], fp.mu[j]))
+    joint = scenario.friction_extraction.joint
+    try:
+        return extract_friction_model(**arrays, estimator_gains=(fp.k[joint - 4], fp.mu[joint - 4]))
+    except TooFewSamples as error:
+        raise ExtractionNotPossible(
+            f"friction_extraction: joint {joint} not fitted, the run ended at {result.sim_time_s:g} s: {error}; "
+            "run the scenario's full duration_s (or longer) so the joint moves past the estimator's learning "
+            "transient") from None

@@ -5,7 +5,8 @@ object crosses a process) and returns plain data: the run's whole
 ``metrics.json`` dict, the collected metrics, and the point's status:
 
 * ``ok``: every judged target met (or none judged);
-* ``targets_missed``: a judged segment (or the study's own target) missed;
+* ``targets_missed``: a judged segment (or the study's own target) missed,
+  or a friction extraction whose record was too short to fit (its error);
 * ``stopped``: a runaway check stopped the run (its record is the error);
   it does not meet its targets, and its metrics cover what ran.
 
@@ -32,6 +33,9 @@ def point_status(metrics: dict) -> tuple[str, str]:
     missed = any(flag is False for flag in judged)
     if metrics.get("complete", True) and not metrics.get("meets_targets", True):
         missed = True
+    unfitted = metrics.get("friction_extraction_error")  # the run is kept; its Eq. 4.3 fit could not be made
+    if unfitted:
+        return "targets_missed", unfitted
     return ("targets_missed" if missed else "ok"), ""
 
 
