@@ -67,3 +67,71 @@ def test_an_unknown_label_or_pair_is_named(tmp_path, capsys):
         paired_comparison(_analysis(), "a", "c", METRIC)
     assert main(["sweep", "analyse", str(tmp_path), "--pair", "a"]) == 2
     assert "--pair 'a': give two run labels as A:B" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------
+# Two folders on the same draws (--baseline)
+# --------------------------------------------------------------------------
+def _folder(directory, labels, samples=None, change=None):
+    """A sweep folder holding ``labels``' rows of :func:`_analysis` (``samples``: the ones it ran;
+    ``change``: (sample, column, value) written instead of the drawn value)."""
+    import json
+
+    table = _analysis().results
+    table = table[table["run"].isin(labels)].copy()
+    if samples is not None:
+        table = table[table["sample"].isin(samples)]
+    if change is not None:
+        sample, column, value = change
+        table.loc[table["sample"] == sample, column] = value
+    table.insert(0, "point", range(len(table)))
+    table["error"] = ""
+    directory.mkdir(parents=True)
+    manifest = {"spec_name": directory.name, "design": {"kind": "monte_carlo", "seed": 7, "samples": 40},
+                "parameters": PARAMETERS, "runs": [{"label": label} for label in labels], "metrics": [METRIC],
+                "targets": [], "points": [{"point": int(p), "sample": int(s), "run": r}
+                                          for p, s, r in zip(table["point"], table["sample"], table["run"])]}
+    (directory / "sweep.json").write_text(json.dumps(manifest))
+    table.to_csv(directory / "results.csv", index=False)
+    return directory
+
+
+def test_a_baseline_folder_on_the_same_draws_pairs_as_one_sweep_would(tmp_path):
+    from shipcrane_drake.sweeps.paired import with_baseline
+    from shipcrane_drake.sweeps.statistics import analyse_sweep
+
+    here = analyse_sweep(_folder(tmp_path / "here", ["b"]))
+    there = analyse_sweep(_folder(tmp_path / "there", ["a"], samples=range(30)))
+    joined, record = with_baseline(here, there)
+    assert (record.name, record.labels, record.shared_samples) == ("there", ["a"], 30)
+    assert joined.run_labels == ["b"]  # the statistics per label stay this sweep's own
+    c = paired_comparison(joined, "a", "b", METRIC)
+    table = _analysis().results
+    one = types.SimpleNamespace(results=table[table["sample"] < 30], parameters=PARAMETERS, metrics=[METRIC])
+    same = paired_comparison(one, "a", "b", METRIC)
+    assert (c.draws, c.n, c.b_wins, c.decided) == (same.draws, same.n, same.b_wins, same.decided)
+    assert (c.draws, c.n, c.a_stopped, c.b_stopped) == (30, 27, 1, 2)  # samples 3 (a) and 5, 6 (b) stopped
+    assert c.intercept == pytest.approx(same.intercept, rel=1e-12)
+
+
+def test_a_baseline_of_other_draws_or_the_same_labels_is_refused(tmp_path):
+    from shipcrane_drake.sweeps.paired import with_baseline
+    from shipcrane_drake.sweeps.statistics import analyse_sweep
+
+    here = analyse_sweep(_folder(tmp_path / "here", ["b"]))
+    moved = analyse_sweep(_folder(tmp_path / "moved", ["a"], change=(7, "p:lag_s", 0.031)))
+    with pytest.raises(ValueError, match=r"sample 7's lag_s is .* here and 0.031 there; the two sweeps did not"):
+        with_baseline(here, moved)
+    with pytest.raises(ValueError, match=r"run label\(s\) \['b'\] are in both sweeps"):
+        with_baseline(here, analyse_sweep(_folder(tmp_path / "same", ["b"])))
+
+
+def test_the_cli_pairs_across_folders_and_names_a_bad_baseline(tmp_path, capsys):
+    here, there = _folder(tmp_path / "here", ["b"]), _folder(tmp_path / "there", ["a"])
+    assert main(["sweep", "analyse", str(here), "--baseline", str(there), "--pair", "a:b"]) == 0
+    text = (here / "sweep.md").read_text()
+    assert "Run labels `a` are the sweep `there`" in text and "| a vs b |" in text
+    assert main(["sweep", "analyse", str(here), "--baseline", str(tmp_path / "nowhere"), "--pair", "a:b"]) == 2
+    assert "sweep analyse --baseline:" in capsys.readouterr().err
+    assert main(["sweep", "analyse", str(here), "--baseline", str(there)]) == 2
+    assert "give the labels to compare with --pair A:B" in capsys.readouterr().err

@@ -2,7 +2,8 @@
 
     shipcrane sweep SPEC [--out DIR] [--workers N] [--scheduler ADDRESS]
                          [--resume] [--overwrite] [--dry-run]
-    shipcrane sweep analyse DIR      statistics, figures and DIR/sweep.md of a finished sweep
+    shipcrane sweep analyse DIR [--pair A:B ...] [--baseline OTHER]
+                                     statistics, figures and DIR/sweep.md of a finished sweep
 
 Exit codes: 0 every point ran (a missed target is a result, not an error),
 1 some points failed (their errors are in the table), 2 a problem of the
@@ -42,6 +43,9 @@ def add_sweep_arguments(sweep) -> None:
     sweep.add_argument("--pair", action="append", metavar="A:B",
                        help="with `analyse`: compare run labels A and B draw by draw (repeatable), "
                             "e.g. thesis:model-based")
+    sweep.add_argument("--baseline", metavar="OTHER",
+                       help="with `analyse`: another sweep folder on the same draws (checked); --pair may name its "
+                            "run labels, e.g. --baseline out/sweeps/model-based-robustness --pair thesis:thesis-apparent")
 
 
 def _print_problems(bad: dict, total: int) -> None:
@@ -65,6 +69,8 @@ def run_sweep_command(args) -> int:
         return run_analyse(args)
     if args.directory:
         raise UserInputError(f"sweep {args.spec} {args.directory}: one spec at a time (the folder is --out DIR)")
+    if args.pair or args.baseline:
+        raise UserInputError("sweep: --pair and --baseline go with `shipcrane sweep analyse DIR`")
     workers = local_workers(args)
     spec, path, data = load_sweep_spec(args.spec)
     plan = plan_sweep(spec, path.name, data, path.parent)

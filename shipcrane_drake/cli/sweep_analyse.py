@@ -18,10 +18,20 @@ def run_analyse(args) -> int:
     results is a UserInputError: the CLI prints it and exits 2."""
     # deferred: pandas, SALib and matplotlib are loaded only by this command, not at every CLI start
     from shipcrane_drake.report.sweep_report import write_sweep_report
+    from shipcrane_drake.sweeps.statistics import analyse_sweep
 
     pairs = [parse_pair(text) for text in getattr(args, "pair", None) or []]
+    other = getattr(args, "baseline", None)
+    if other and not pairs:
+        raise UserInputError("sweep analyse --baseline: give the labels to compare with --pair A:B "
+                             "(one of them may be the baseline's)")
+    analysis = analyse_sweep(Path(args.directory))  # a folder that is no sweep's: its own UserInputError
     try:
-        path = write_sweep_report(Path(args.directory), pairs)
+        baseline = analyse_sweep(Path(other)) if other else None
+    except UserInputError as error:
+        raise UserInputError(f"sweep analyse --baseline: {error}") from None
+    try:
+        path = write_sweep_report(Path(args.directory), pairs, analysis=analysis, baseline=baseline)
     except ValueError as error:
         raise UserInputError(f"sweep analyse --pair: {error}") from None
     print(f"wrote {path} and its figures in {path.parent / 'figures'}/")

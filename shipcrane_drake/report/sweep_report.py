@@ -18,7 +18,9 @@ into ``DIR/figures/`` (:mod:`shipcrane_drake.viz.plots.sweep`) and
   fit's R^2) and its three figures;
 * with ``--pair A:B``: the two run labels compared draw by draw on their
   peak errors (``sweeps.paired``): wins, paired differences, the errors
-  that eat B's advantage and where it stops being better;
+  that eat B's advantage and where it stops being better; with
+  ``--baseline OTHER``, A or B may be a run label of the sweep in OTHER that
+  sampled the same draws (checked, ``sweeps.paired.with_baseline``);
 * the failed and stopped points with their errors.
 
 Written atomically (:func:`~shipcrane_drake.report.run_files.write_text`);
@@ -31,7 +33,7 @@ from pathlib import Path
 
 from shipcrane_drake.report.document import Document, is_finite
 from shipcrane_drake.files import write_text
-from shipcrane_drake.sweeps.paired import PairedComparison, paired_comparison
+from shipcrane_drake.sweeps.paired import Baseline, PairedComparison, paired_comparison, with_baseline
 from shipcrane_drake.sweeps.statistics import (
     LOW_R2,
     STATUSES,
@@ -48,21 +50,30 @@ TOP_FACTORS = 3  # the factors named in words per metric and run label
 ERROR_CHARS = 300  # an error longer than this is cut in the table (the points' files have it whole)
 
 
-def write_sweep_report(directory, pairs=(), figures: bool = True, analysis: SweepAnalysis | None = None) -> Path:
+def write_sweep_report(directory, pairs=(), figures: bool = True, analysis: SweepAnalysis | None = None,
+                       baseline=None) -> Path:
     """Writes ``DIR/sweep.md`` and ``DIR/figures/*.png``; returns the document's path.
 
     ``pairs``: (A, B) run labels to compare draw by draw (``--pair A:B``);
     ValueError naming a label or metric the sweep does not have.
+    ``baseline``: another sweep on the same draws (its folder or its
+    :class:`SweepAnalysis`) whose run labels the pairs may name
+    (``--baseline DIR``); ValueError when its draws differ.
     ``figures=False`` writes the document without its figures (a committed
     sweep's ~27 figures cost ~1 s each; a test of the tables needs none).
     ``analysis``: ``analyse_sweep(directory)`` if the caller has it already.
     """
     directory = Path(directory)
     analysis = analysis if analysis is not None else analyse_sweep(directory)
-    comparisons = paired_comparisons(analysis, pairs)
+    if baseline is not None and not isinstance(baseline, SweepAnalysis):
+        baseline = analyse_sweep(baseline)
+    joined, record = (analysis, None) if baseline is None else with_baseline(analysis, baseline)
+    if record is not None:  # name only the baseline's labels the pairs compare
+        record.labels = [label for label in record.labels if any(label in pair for pair in pairs)]
+    comparisons = paired_comparisons(joined, pairs)
     figures = save_sweep_figures(analysis, directory / FIGURES_DIR) if figures else {}
     path = directory / SWEEP_MD
-    write_text(path, sweep_document(analysis, figures, comparisons).markdown())
+    write_text(path, sweep_document(analysis, figures, comparisons, record).markdown())
     return path
 
 
@@ -96,10 +107,14 @@ def _crossing(c: PairedComparison, value: float) -> str:
     return f"{value:.2f}" + (" (beyond the bounds: extrapolated)" if value > 1 else "")
 
 
-def _paired(doc: Document, comparisons: list[PairedComparison]) -> None:
+def _paired(doc: Document, comparisons: list[PairedComparison], baseline: Baseline | None = None) -> None:
     if not comparisons:
         return
     doc.heading(2, "Paired comparisons (the same draws)")
+    if baseline is not None:
+        doc.para(f"Run labels {', '.join(f'`{label}`' for label in baseline.labels)} are the sweep "
+                 f"`{baseline.name}` (`{baseline.directory}`), on the {baseline.shared_samples} samples both sweeps "
+                 "ran; every parameter value of those samples was checked equal in the two folders.")
     doc.para(
         "d = A - B per draw (positive: B better), on the draws where both finished; a runaway stop loses (a stop of A "
         "alone is a win of B). Magnitude of an error: |x - exact| over the largest its bounds allow (0: the exact "
@@ -289,9 +304,10 @@ def _cut(text: str) -> str:
     return text if len(text) <= ERROR_CHARS else text[:ERROR_CHARS] + " ..."
 
 
-def sweep_document(analysis: SweepAnalysis, figures: dict, comparisons=()) -> Document:
+def sweep_document(analysis: SweepAnalysis, figures: dict, comparisons=(), baseline: Baseline | None = None) -> Document:
     """The document of ``analysis``; ``figures``: metric -> {kind: PNG path} (:func:`save_sweep_figures`);
-    ``comparisons``: the paired comparisons (:func:`paired_comparisons`)."""
+    ``comparisons``: the paired comparisons (:func:`paired_comparisons`), some of whose labels may be
+    ``baseline``'s (:func:`~shipcrane_drake.sweeps.paired.with_baseline`)."""
     doc = Document()
     doc.heading(1, f"Sweep `{analysis.manifest.get('spec_name', analysis.directory.name)}`")
     ran = sum(analysis.status_counts[r][s] for r in analysis.run_labels for s in ("ok", "targets_missed", "stopped"))
@@ -308,7 +324,7 @@ def sweep_document(analysis: SweepAnalysis, figures: dict, comparisons=()) -> Do
         _targets(doc, analysis, run)
         _distributions(doc, analysis, run)
     _sensitivities(doc, analysis, figures)
-    _paired(doc, list(comparisons))
+    _paired(doc, list(comparisons), baseline)
     _failed(doc, analysis)
     return doc
 

@@ -22,6 +22,13 @@ better (a peak error):
   alone at magnitude -d0 / s_j, and every error together at the common
   magnitude t* = -d0 / sum_j s_j (> 1: beyond the sweep's bounds, an
   extrapolation of a linear fit, said so).
+
+A sweep that reruns another's draws with one change (``estimator-inertia-robustness``
+reruns ``model-based-robustness``'s heavy task with another reading) is paired
+with it by :func:`with_baseline` (``--baseline DIR``): the other folder's run
+labels join this one's, on the samples both ran, once every shared sample's
+parameter values are checked equal; a mismatch is an error, never a silent
+join of different draws.
 """
 
 from __future__ import annotations
@@ -96,6 +103,70 @@ def _fit(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 FINISHED = ("ok", "targets_missed")
+SAME_DRAW_RTOL = 1e-12  # the two folders' CSV/parquet round trips of one draw agree far closer than this
+
+
+@dataclasses.dataclass
+class Baseline:
+    """The other sweep folder whose run labels :func:`with_baseline` joined."""
+
+    name: str  # its spec's name
+    directory: str
+    labels: list  # the run labels taken from it
+    shared_samples: int  # samples both folders ran (their parameter values checked equal)
+
+
+def _same_values(here: pd.Series, there: pd.Series) -> pd.Series:
+    a, b = pd.to_numeric(here, errors="coerce"), pd.to_numeric(there, errors="coerce")
+    numeric = a.notna() & b.notna()
+    close = pd.Series(np.isclose(a.fillna(0.0), b.fillna(0.0), rtol=SAME_DRAW_RTOL, atol=0.0), index=here.index)
+    return (numeric & close) | (~numeric & (here.astype(str) == there.astype(str)))
+
+
+def _plain(value):
+    return value.item() if hasattr(value, "item") else value
+
+
+def _draws(table: pd.DataFrame, columns: list) -> pd.DataFrame:
+    """One row per sample: its parameter values (every run label of a sweep shares a sample's draw)."""
+    return table.drop_duplicates("sample").set_index("sample")[columns]
+
+
+def with_baseline(analysis: SweepAnalysis, baseline: SweepAnalysis) -> tuple[SweepAnalysis, Baseline]:
+    """``analysis`` with ``baseline``'s run labels added to its results table, for :func:`paired_comparison`
+    across two folders; ValueError when the two did not sample the same draws or share a run label.
+
+    Only the results table grows: the statistics per run label (``run_labels``,
+    distributions, targets) stay this sweep's own; the baseline's are in its own
+    sweep.md."""
+    here = [p["name"] for p in analysis.parameters]
+    there = [p["name"] for p in baseline.parameters]
+    if set(here) != set(there):
+        raise ValueError(f"--baseline {baseline.directory}: its parameters differ from this sweep's "
+                         f"(only here: {sorted(set(here) - set(there))}, only there: {sorted(set(there) - set(here))}); "
+                         "a paired comparison needs the same draws")
+    shared = sorted(set(analysis.run_labels) & set(baseline.run_labels))
+    if shared:
+        raise ValueError(f"--baseline {baseline.directory}: run label(s) {shared} are in both sweeps; "
+                         "a paired comparison needs each label to name one set of runs")
+    columns = [f"p:{name}" for name in here]
+    mine, theirs = _draws(analysis.results, columns), _draws(baseline.results, columns)
+    samples = mine.index.intersection(theirs.index)
+    if not len(samples):
+        raise ValueError(f"--baseline {baseline.directory}: the two sweeps ran no sample in common")
+    for column in columns:
+        same = _same_values(mine.loc[samples, column], theirs.loc[samples, column])
+        if not same.all():
+            sample = same.index[~same.to_numpy()][0]
+            raise ValueError(
+                f"--baseline {baseline.directory}: sample {sample}'s {column[2:]} is {_plain(mine.loc[sample, column])!r} "
+                f"here and {_plain(theirs.loc[sample, column])!r} there; the two sweeps did not sample the same draws "
+                "(same parameters, design, samples and seed)")
+    joined = pd.concat([analysis.results, baseline.results[baseline.results["sample"].isin(samples)]],
+                       ignore_index=True, sort=False)
+    record = Baseline(baseline.manifest.get("spec_name", baseline.directory.name), str(baseline.directory),
+                      list(baseline.run_labels), int(len(samples)))
+    return dataclasses.replace(analysis, results=joined), record
 
 
 def paired_comparison(analysis: SweepAnalysis, a: str, b: str, metric: str) -> PairedComparison:
