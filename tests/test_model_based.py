@@ -486,3 +486,57 @@ def test_the_robustness_sweep_gives_both_architectures_the_same_erroneous_models
         lag_steps = round(values["sensor_lag_s"] / config.controller_period_s)
         assert delay.CreateDefaultContext().get_discrete_state_vector().size() == 2 * (lag_steps + 1)
         assert config.faults.friction_drift.scale(0.0) == values["friction_scale"]
+
+
+# ---- the rate gyros' noise and the optional filter (docs/model.md, "The rate gyros' noise") ----------
+def _alpha_of_white_gyro_noise(gyro_filter_s, sigma=0.01, steps=20000):
+    """rms of the feed-forward's base_angular_acceleration for white gyro noise of sigma (rad/s) per period."""
+    from pydrake.common import RandomDistribution
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import Gain, RandomSource
+
+    builder = DiagramBuilder()
+    feedforward = builder.AddSystem(ModelBasedFeedforward("light", H, gyro_filter_s=gyro_filter_s))
+    noise = builder.AddSystem(RandomSource(RandomDistribution.kGaussian, 3, sampling_interval_sec=H))
+    scale = builder.AddSystem(Gain(sigma, 3))
+    builder.Connect(noise.get_output_port(), scale.get_input_port())
+    builder.Connect(scale.get_output_port(), feedforward.GetInputPort("base_angular_velocity"))
+    alpha = LogVectorOutput(feedforward.GetOutputPort("base_angular_acceleration"), builder, H)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    for name in ("q_desired", "v_desired", "v_desired_filtered"):
+        feedforward.GetInputPort(name).FixValue(feedforward.GetMyMutableContextFromRoot(context), np.zeros(6))
+    simulator = Simulator(diagram, context)
+    simulator.AdvanceTo(steps * H)
+    samples = alpha.FindLog(context).data()[:, 10:]  # past the derivative's two start-up samples
+    return float(np.sqrt(np.mean(samples ** 2)))
+
+
+def test_the_gyro_filter_brings_the_derivatives_noise_from_sqrt2_over_t_to_about_one_over_tau():
+    sigma, tau = 0.01, 0.05
+    a = np.exp(-H / tau)
+    assert _alpha_of_white_gyro_noise(0.0, sigma) == pytest.approx(np.sqrt(2) * sigma / H, rel=0.03)
+    filtered = _alpha_of_white_gyro_noise(tau, sigma)
+    assert filtered == pytest.approx((1 - a) * sigma * np.sqrt(2 / (1 + a)) / H, rel=0.05)
+    assert filtered == pytest.approx(sigma / tau, rel=0.05)
+
+
+def test_the_gyro_filter_starts_at_the_first_reading_and_is_validated():
+    from shipcrane_drake.checks.config_checks import validate_config
+
+    scenario = load_scenario("ship-motion")
+    variant = Variant(name="probe", controller="model_based", max_segments=1)
+    config = dataclasses.replace(scenario.diagram_config(variant), gyro_filter_s=0.1)
+    diagram, handles = build_diagram(config, logging=False)
+    simulator = Simulator(diagram)
+    handles.initialize(diagram, simulator.get_mutable_context())
+    simulator.AdvanceTo(0.005)
+    feedforward = handles.systems["ModelBasedFeedforward"]
+    alpha = feedforward.GetOutputPort("base_angular_acceleration").Eval(
+        feedforward.GetMyContextFromRoot(simulator.get_context()))
+    # The deck's true alpha is ~0.02 rad/s^2; a filter started at zero would climb to the 0.068 rad/s
+    # roll rate at about 0.068 / 0.1 = 0.7 rad/s^2.
+    assert np.max(np.abs(alpha)) < 0.05
+    assert handles.systems["ModelBasedFeedforward"].GetSubsystemByName("gyro_filter") is not None
+    with pytest.raises(ConfigError, match=r"gyro_filter_s: -0.1 must be in \[0, 1\] s"):
+        validate_config(dataclasses.replace(config, gyro_filter_s=-0.1))

@@ -139,6 +139,14 @@ class DiagramConfig:
             (KD2 - KD1) times the Eq. 2.10-filtered desired velocity forward
             (cancels Eq. 2.11's derivative terms at perfect tracking); off:
             the rigid-body feed-forward alone. Ignored by "thesis".
+        gyro_filter_s: with ``controller: model_based``, the time constant of a
+            first-order discrete low-pass on the rate gyros' reading, before
+            the deck's rotation rate and its derivative (the rotational
+            acceleration) reach the inverse dynamics; 0 (default): none, the
+            reading used as it comes. Beyond the thesis (docs/model.md, "The
+            rate gyros' noise"): the derivative multiplies white gyro noise by
+            sqrt(2)/T, the filter brings that to about 1/tau. Ignored by
+            "thesis". In [0, 1] s.
         friedland_park_inertia: the Friedland-Park estimators' J_i (Eq. 3.18):
             "diagonal" (default, the documented reading), diag M at the
             start pose; "apparent", 1/diag(M^-1) there, the inertia each
@@ -176,6 +184,7 @@ class DiagramConfig:
     allow_joint_limit_stops: bool = False
     controller: str = "thesis"
     velocity_feedforward: bool = True
+    gyro_filter_s: float = 0.0
     friedland_park_inertia: str = "diagonal"
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
     faults: Optional[FaultConfig] = None
@@ -241,6 +250,9 @@ class DiagramConfig:
                 problems.append(text)
         if self.controller not in CONTROLLER_CHOICES:
             problems.append(f"controller: {self.controller!r} is not one of {list(CONTROLLER_CHOICES)}")
+        if (not isinstance(self.gyro_filter_s, (int, float)) or not math.isfinite(self.gyro_filter_s)
+                or not 0.0 <= self.gyro_filter_s <= 1.0):
+            problems.append(f"gyro_filter_s: {self.gyro_filter_s} must be in [0, 1] s")
         if self.friedland_park_inertia not in ESTIMATOR_INERTIA_CHOICES:
             problems.append(f"friedland_park_inertia: {self.friedland_park_inertia!r} is not one of "
                             f"{list(ESTIMATOR_INERTIA_CHOICES)}")

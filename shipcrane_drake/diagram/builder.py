@@ -236,7 +236,7 @@ def build_diagram(
             ModelBasedFeedforward(
                 controller_model.payload, h_ctrl,
                 velocity_gains=gains.kd2 - gains.kd1 if config.velocity_feedforward else None,
-                model_error=faults.model_error()),
+                model_error=faults.model_error(), gyro_filter_s=config.gyro_filter_s),
             "ModelBasedFeedforward",
         )
         builder.Connect(ik.GetOutputPort("q_desired"), feedforward.GetInputPort("q_desired"))

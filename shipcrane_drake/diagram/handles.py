@@ -47,6 +47,9 @@ class DiagramHandles:
         if self.deck is not None:
             self.deck.set_state(self.plant, plant_context, self.config.ship_motion, 0.0)
         prime_sensor_lags(self.systems, root_context)  # faults.base_sensors.lag_s, if any
+        feedforward = self.systems.get("ModelBasedFeedforward")
+        if feedforward is not None:  # its gyro filter, if any, starts at the (lagged, faulty) reading
+            feedforward.set_initial_state(root_context)
         for name in ("ResolvedRateIK", "JointPidController", "GravityShipCompensator"):
             system = self.systems[name]
             system.set_initial_state(system.GetMyMutableContextFromRoot(root_context), self.q0)

@@ -149,6 +149,8 @@ def run_study(
     if config.controller != "thesis":  # recorded only when not the default (default outputs unchanged)
         metrics["controller"] = config.controller
         metrics["velocity_feedforward"] = config.velocity_feedforward
+        if config.gyro_filter_s:  # only a filter that ran (the default, none, writes what it always did)
+            metrics["gyro_filter_s"] = config.gyro_filter_s
     if config.friedland_park_inertia != "diagonal":  # likewise: only a non-default reading is recorded
         metrics["friedland_park_inertia"] = config.friedland_park_inertia
     if config.friction_compensation:  # the estimators run

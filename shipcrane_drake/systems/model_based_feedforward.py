@@ -9,6 +9,8 @@ block adds, to Eq. 3.4's gravity/ship term, the torque of the desired joint
 trajectory itself (docs/model.md, "The model-based variant").
 """
 
+import math
+
 import numpy as np
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -16,6 +18,7 @@ from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     DiscreteDerivative,
+    LinearSystem,
     MatrixGain,
     Multiplexer,
     PassThrough,
@@ -43,6 +46,14 @@ class ModelBasedFeedforward(Diagram):
       the difference has no kicks; it lags the true acceleration by T.
     * ``base_angular_acceleration``: a ``DiscreteDerivative`` of the rate
       gyros' base angular velocity w (base coordinates).
+    * ``gyro_filter`` (only with ``gyro_filter_s`` tau > 0): a first-order
+      discrete low-pass on the gyro reading, w_f[k] = a w_f[k-1] + (1 - a)
+      w[k] with a = exp(-T / tau) (a Drake ``LinearSystem`` with period T),
+      feeding both w and its derivative. White gyro noise of sigma per
+      sample reaches the differentiated alpha as sqrt(2) sigma / T without
+      it, and as (1 - a) sigma sqrt(2 / (1 + a)) / T, about sigma / tau,
+      with it. Its state starts at the first reading
+      (:meth:`set_initial_state`), so the deck's rate at t = 0 is no step.
     * ``inverse_dynamics``: Drake's ``InverseDynamics`` (kInverseDynamics) on
       :func:`~shipcrane_drake.model.controller_model.rotating_base_plant`
       of the controller's payload, at the state [0, q_d; w, q-dot_d] and the
@@ -76,11 +87,14 @@ class ModelBasedFeedforward(Diagram):
         period_s: the controller period T, s.
         velocity_gains: KD2 - KD1 per joint (Tables B.1/B.2), or None.
         model_error: a ``ModelError`` the inverse dynamics believes, or None.
+        gyro_filter_s: tau of ``gyro_filter``, s; 0: no filter.
     """
 
-    def __init__(self, payload, period_s: float, velocity_gains=None, model_error=None):
+    def __init__(self, payload, period_s: float, velocity_gains=None, model_error=None, gyro_filter_s: float = 0.0):
         super().__init__()
         period_s = positive_scalar_argument("period_s", period_s)
+        if not (math.isfinite(gyro_filter_s) and gyro_filter_s >= 0.0):
+            raise ValueError(f"ModelBasedFeedforward: gyro_filter_s = {gyro_filter_s} must be >= 0 (s)")
         n, b = NUM_JOINTS, _BASE_DOFS
         self._plant = rotating_base_plant(payload)  # outlives the InverseDynamics (held here)
         plant_context = None  # the plant's default context: the exact model
@@ -91,7 +105,17 @@ class ModelBasedFeedforward(Diagram):
         q_d = builder.AddNamedSystem("q_desired", PassThrough(n))
         v_d = builder.AddNamedSystem("v_desired", PassThrough(n))
         joint_acceleration = builder.AddNamedSystem("joint_acceleration", DiscreteDerivative(n, period_s))
-        gyros = builder.AddNamedSystem("base_angular_velocity", PassThrough(b))
+        gyro_input = builder.AddNamedSystem("base_angular_velocity", PassThrough(b))
+        gyros = gyro_input
+        self._gyro_filter = None
+        if gyro_filter_s > 0.0:
+            a = math.exp(-period_s / gyro_filter_s)
+            eye = np.eye(b)
+            # y[k] = a y[k-1] + (1 - a) u[k]: state x[k] = y[k-1], y = C x + D u
+            self._gyro_filter = builder.AddNamedSystem(
+                "gyro_filter", LinearSystem(a * eye, (1.0 - a) * eye, a * eye, (1.0 - a) * eye, period_s))
+            builder.Connect(gyro_input.get_output_port(), self._gyro_filter.get_input_port())
+            gyros = self._gyro_filter
         base_acceleration = builder.AddNamedSystem("base_angular_acceleration", DiscreteDerivative(b, period_s))
         base_angles = builder.AddNamedSystem("base_angles", ConstantVectorSource(np.zeros(b)))
         state = builder.AddNamedSystem("estimated_state", Multiplexer([b, n, b, n]))
@@ -128,10 +152,21 @@ class ModelBasedFeedforward(Diagram):
             builder.Connect(velocity.get_output_port(), total.get_input_port(1))
             builder.ExportInput(velocity.get_input_port(), "v_desired_filtered")
             builder.ExportOutput(total.get_output_port(), "tau_feedforward")
-        builder.ExportInput(gyros.get_input_port(), "base_angular_velocity")
+        builder.ExportInput(gyro_input.get_input_port(), "base_angular_velocity")
         builder.ExportOutput(joint_acceleration.get_output_port(), "q_ddot_desired")
         builder.ExportOutput(base_acceleration.get_output_port(), "base_angular_acceleration")
         builder.BuildInto(self)
+
+    def set_initial_state(self, root_context) -> None:
+        """Starts ``gyro_filter`` (if any) at the gyros' reading now; ``root_context``: the whole diagram's.
+
+        Call after the deck's initial state and the sensor lags are set
+        (``DiagramHandles.initialize``)."""
+        if self._gyro_filter is None:
+            return
+        filter_context = self._gyro_filter.GetMyMutableContextFromRoot(root_context)
+        reading = self._gyro_filter.get_input_port().Eval(filter_context)
+        filter_context.SetDiscreteState(reading)
 
     @property
     def plant(self):
