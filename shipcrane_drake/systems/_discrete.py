@@ -44,6 +44,9 @@ class DiscreteJointController(LeafSystem):
             slices.append(slice(start, start + size))
             start += size
         self._internal_index = self.DeclareDiscreteState(start)
+        # The indices the per-period code passes to pydrake, as plain ints:
+        # pybind11 converts a DiscreteStateIndex object on every call (~0.3 us).
+        self._output_slot, self._internal_slot = int(self._output_index), int(self._internal_index)
         return slices
 
     def _declare_contact_mode_inputs(self) -> None:
@@ -64,16 +67,16 @@ class DiscreteJointController(LeafSystem):
 
     def _declare_internal_output(self, name: str, part: slice) -> None:
         """An output port of n values: the slice ``part`` of the internal state."""
-        internal = self._internal_index
+        internal = self._internal_slot
 
         def calc(context, output):
             output.set_value(context.get_discrete_state(internal).value()[part])
 
-        self.DeclareVectorOutputPort(name, self._n, calc, {self.discrete_state_ticket(internal)})
+        self.DeclareVectorOutputPort(name, self._n, calc, {self.discrete_state_ticket(self._internal_index)})
 
     def _internal_state(self, context):
         """The internal state group's values (a read-only view, no copy)."""
-        return context.get_discrete_state(self._internal_index).get_value()
+        return context.get_discrete_state(self._internal_slot).get_value()
 
     def _update_buffers(self, discrete_state):
         """(main output, internal state) of the update buffer, writable views: a kernel fills them in place.
@@ -86,8 +89,8 @@ class DiscreteJointController(LeafSystem):
         context's state view, a pybind11 call per update
         (tests/test_fast_paths.py checks the pre-filled buffer).
         """
-        return (discrete_state.get_mutable_value(self._output_index),
-                discrete_state.get_mutable_value(self._internal_index))
+        return (discrete_state.get_mutable_value(self._output_slot),
+                discrete_state.get_mutable_value(self._internal_slot))
 
     def _declare_update(self) -> None:
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)

@@ -239,7 +239,7 @@ class FriedlandParkEstimator(DiscreteJointController):
         if has_ff:
             if not contact_prev:
                 if started:
-                    estimate_prev = context.get_discrete_state(self._output_index).value().tolist()
+                    estimate_prev = context.get_discrete_state(self._output_slot).value().tolist()
                 else:
                     estimate_prev = self._zeros
                 offset = [e - f for e, f in zip(estimate_prev, ff)]
@@ -249,8 +249,8 @@ class FriedlandParkEstimator(DiscreteJointController):
         else:
             estimate = [a * s for a, s in zip(a_hat, sign)]
 
-        discrete_state.set_value(self._output_index, np.array(estimate))
-        discrete_state.set_value(self._internal_index, np.array(
+        discrete_state.set_value(self._output_slot, np.array(estimate))
+        discrete_state.set_value(self._internal_slot, np.array(
             a_hat + z + v + tau + offset + [1.0, float(contact)]))
 
 

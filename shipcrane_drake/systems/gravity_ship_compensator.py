@@ -55,6 +55,7 @@ class GravityShipCompensator(LeafSystem):
         self._state = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self.DeclareStateOutputPort("tau_gravity", self._state)
+        self._state_slot = int(self._state)  # a plain int for the update: no index conversion per call
         self._minus_g = float(self.g_world[2])
         # Memos of pure functions, keyed by their whole input, so valid for
         # any context (not state): the field of the last sensor reading
@@ -121,7 +122,7 @@ class GravityShipCompensator(LeafSystem):
         else:
             tau = -self._gravity_matrix(q) @ field
             self._tau_memo = (key, tau)
-        discrete_state.set_value(self._state, tau)
+        discrete_state.set_value(self._state_slot, tau)
 
 
 class FixedPoseHolding(LeafSystem):

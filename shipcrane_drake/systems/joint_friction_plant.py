@@ -324,6 +324,8 @@ class _FrictionElements(LeafSystem):
         # value is the expression at the zero state, -0.0).
         self._friction_index = self.DeclareDiscreteState(neg_s0 * 0.0 + neg_s1 * 0.0)
         self.DeclareStateOutputPort("friction", self._friction_index)
+        # plain ints for the update: pybind11 converts an index object on every call
+        self._state_slot, self._friction_slot = int(self.state_index), int(self._friction_index)
         self.DeclareVectorOutputPort(
             "bristle_deflection",
             NUM_JOINTS,
@@ -344,7 +346,7 @@ class _FrictionElements(LeafSystem):
         with the current state before the update, and overwrites it in place
         (it reads each joint's slots before writing them).
         """
-        state = discrete_state.get_mutable_value(self.state_index)
+        state = discrete_state.get_mutable_value(self._state_slot)
         _friction_step(
             self._tau_port.Eval(context),
             self._state_port.Eval(context),
@@ -356,7 +358,7 @@ class _FrictionElements(LeafSystem):
             self.elastic_ratio,
             1.0 if self._drift is None else self._drift.scale(context.get_time()),
             state,
-            discrete_state.get_mutable_value(self._friction_index),
+            discrete_state.get_mutable_value(self._friction_slot),
         )
 
 

@@ -112,15 +112,16 @@ class ResolvedRateIK(LeafSystem):
         self._groups = {
             name: self.DeclareDiscreteState(sl.stop - sl.start) for name, sl in self._slices.items()
         }
-        self._q_group = self._groups["q_desired"]
-        self._v_group = self._groups["v_desired"]
-        self._x_group = self._groups["x_reference"]
-        self._status_group = self._groups["status"]
+        # plain ints for the per-period code: pybind11 converts an index object on every call (~0.3 us)
+        self._q_group = int(self._groups["q_desired"])
+        self._v_group = int(self._groups["v_desired"])
+        self._x_group = int(self._groups["x_reference"])
+        self._status_group = int(self._groups["status"])
         # The singular-value bounds of the last Jacobian whose SVD or bound was
         # computed (see _condition_below_limit): [upper bound of sigma_max,
         # lower bound of sigma_min, the positions q (6) they hold at]. Run
         # history, so it is state; zero (no bound known) in a new context.
-        self._bounds_group = self.DeclareDiscreteState(8)
+        self._bounds_group = int(self.DeclareDiscreteState(8))
         self.DeclarePeriodicDiscreteUpdateEvent(self.h, 0.0, self._update)
         for name, group in self._groups.items():
             self.DeclareStateOutputPort(name, group)

@@ -257,7 +257,7 @@ class TorqueController(DiscreteJointController):
         # Contact mode (Sec. 3.7): plain floats, the same operations in the
         # same order as the class docstring's equations.
         n, d = self._n, self._delay
-        x = context.get_discrete_state(self._internal_index).value().tolist()
+        x = context.get_discrete_state(self._internal_slot).value().tolist()
         history = x[self._history_slice]
         tau_dm_prev = x[self._tau_dm_prev_slice]
         offset = x[self._offset_slice]
@@ -280,7 +280,7 @@ class TorqueController(DiscreteJointController):
         else:
             if not contact_prev:
                 if started:
-                    tau_prev = context.get_discrete_state(self._output_index).value().tolist()
+                    tau_prev = context.get_discrete_state(self._output_slot).value().tolist()
                     offset = [(a - b) - f for a, b, f in zip(tau_prev, tau_dm_prev, ff)]
                 else:
                     offset = self._zeros
@@ -293,8 +293,8 @@ class TorqueController(DiscreteJointController):
                 for t, kp, r, f, positive in zip(tau, self._kp_list, tau_dm, friction, self._ki_positive)
             ]
 
-        discrete_state.set_value(self._output_index, np.array(tau))
-        discrete_state.set_value(self._internal_index, np.array(
+        discrete_state.set_value(self._output_slot, np.array(tau))
+        discrete_state.set_value(self._internal_slot, np.array(
             friction + integral + tau + history[: (d - 1) * n] + tau_dm + offset
             + [min(valid + 1.0, float(d)), float(contact), 1.0]))
 
