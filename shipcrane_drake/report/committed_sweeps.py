@@ -34,12 +34,13 @@ def not_committed_sentence(name: str) -> str:
             f"(`shipcrane sweep {name}` runs it; docs/sweeps.md).")
 
 
-def copy_and_analyse(out_dir: Path, name: str, figures: bool = True):
+def copy_and_analyse(out_dir: Path, name: str, figures: bool = True, pairs=()):
     """Copies the committed sweep ``name`` into ``OUT/NAME/``, writes its sweep.md and figures there.
 
     Returns (its ``SweepAnalysis``, the sweep.md path), or None if this
     installation holds no committed result of it. ``figures=False``: the
-    sweep.md without its figures (:func:`write_sweep_report`).
+    sweep.md without its figures (:func:`write_sweep_report`); ``pairs``: its
+    paired comparisons, (A, B) run labels (``--pair A:B``).
     """
     source = committed_sweep_dir(name)
     if not (source / MANIFEST_FILE).is_file() or not (source / RESULTS_CSV).is_file():
@@ -50,7 +51,7 @@ def copy_and_analyse(out_dir: Path, name: str, figures: bool = True):
         if (source / file).is_file():
             shutil.copyfile(source / file, target / file)
     analysis = analyse_sweep(target)
-    return analysis, write_sweep_report(target, figures=figures, analysis=analysis)
+    return analysis, write_sweep_report(target, pairs, figures=figures, analysis=analysis)
 
 
 def _percent(value: float) -> str:

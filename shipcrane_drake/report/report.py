@@ -56,6 +56,7 @@ from shipcrane_drake.engine.cluster import check_scheduler_address
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.report.committed_sweeps import write_committed_sweep_section
+from shipcrane_drake.report.model_based_section import write_model_based_section
 from shipcrane_drake.report.sea_state_sweeps import write_sea_state_section
 from shipcrane_drake.report.unknowns_section import (FINDING_QUANTITIES, SUMMARY_QUANTITIES, calibrated_text,
                                                      load_committed_calibration, write_unknowns_section)
@@ -296,6 +297,7 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         summary["committed_sweeps"] = []
         committed_sections = ((write_committed_sweep_section, "the Sec. 5.2 sensitivity sweep"),
                               (write_sea_state_section, "the sea-state sweeps"),
+                              (write_model_based_section, "the model-based variant's robustness sweeps"),
                               (write_unknowns_section, "the unknowns' sweeps and the calibration"))
         # Read, not run, but their ~130 figures took ~2 min on one core of a slow machine: say so, section by section.
         display.message("report: the committed sweeps' sections (their analyses and figures) ...")
