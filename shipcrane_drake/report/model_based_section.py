@@ -120,7 +120,7 @@ def write_model_based_section(doc: Document, out_dir: Path, figures: bool = True
         "Sec. 1.3 weighs model-based control (\"potentially ... far superior ... considerably more complexity\") "
         "and keeps the decentralized PID with Eq. 3.4. The model-based variant adds M(q_d) q-ddot_d + C q-dot_d, "
         "the deck's rotation terms and (KD2 - KD1) F(s) q_d (docs/model.md, \"The model-based variant\"); with the "
-        "exact model it halves the heavy A-E peak (above). Here both architectures run on the same "
+        "exact model it halves the heavy A-E peak (the heavy task's model-based run). Here both architectures run on the same "
         f"{samples} Monte Carlo draws of the errors a real controller has: its payload (mass +-10 %, COM +-5 cm) "
         "and links (+-10 %) wrong in both controller models, the plant's friction x 0.7-1.3, the deck sensors' "
         "errors and a 20-50 ms lag (`shipcrane_drake/data/sweeps/model-based-robustness.yaml`). A runaway stop "
