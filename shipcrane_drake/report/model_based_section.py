@@ -79,13 +79,13 @@ def robustness_comparisons(analysis) -> list:
 
 def _comparison_sentence(c) -> str:
     target = c.metric.split("[", 1)[1].split("]", 1)[0]
-    crossing = ("no crossing within the fit" if not math.isfinite(c.common_crossing)
-                else f"{c.common_crossing:.2f} of the sweep's worst"
+    crossing = ("it stays better at every magnitude the fit reaches" if not math.isfinite(c.common_crossing)
+                else f"it stops being better with every error at {c.common_crossing:.2f} of the sweep's worst"
                 + (" (beyond its bounds, extrapolated)" if c.common_crossing > 1 else ""))
     return (f"{c.a} vs {c.b}, `{target}`: the model-based variant is better on {c.b_wins} of {c.decided} draws "
             f"({100 * c.win_low:.0f}-{100 * c.win_high:.0f} %), by a median {100 * c.median_difference:+.2f} cm "
             f"[{100 * c.p5_difference:+.2f}, {100 * c.p95_difference:+.2f}]; runaway stops {c.a_stopped} / "
-            f"{c.b_stopped} (both {c.both_stopped}); it stops being better with every error at {crossing}")
+            f"{c.b_stopped} (both {c.both_stopped}); {crossing}")
 
 
 def gyro_rows(analysis) -> list:
