@@ -28,7 +28,7 @@ import pandas as pd
 
 from shipcrane_drake.report.committed_sweeps import copy_and_analyse, not_committed_sentence
 from shipcrane_drake.report.document import Document
-from shipcrane_drake.sweeps.paired import paired_comparison
+from shipcrane_drake.report.sweep_report import paired_comparisons
 
 ROBUSTNESS_SWEEP = "model-based-robustness"
 GYRO_SWEEP = "gyro-noise"
@@ -66,15 +66,9 @@ def robustness_rows(analysis) -> list:
 
 def robustness_comparisons(analysis) -> list:
     """The paired comparisons of each ROBUSTNESS_PAIRS entry on its targets' translational peaks."""
-    out = []
-    for a, b in ROBUSTNESS_PAIRS:
-        for metric in analysis.metrics:
-            if a in analysis.run_labels and b in analysis.run_labels and metric.startswith("targets_judged[") \
-                    and metric.endswith("peak_translational_error_m"):
-                comparison = paired_comparison(analysis, a, b, metric)
-                if comparison.n:
-                    out.append(comparison)
-    return out
+    pairs = [pair for pair in ROBUSTNESS_PAIRS if set(pair) <= set(analysis.run_labels)]
+    return [c for c in paired_comparisons(analysis, pairs)
+            if c.metric.startswith("targets_judged[") and c.metric.endswith("peak_translational_error_m")]
 
 
 def _comparison_sentence(c) -> str:
