@@ -514,7 +514,7 @@ def calibration_markdown(result: dict) -> str:
              f"Fit set: {', '.join(p['fit_set'])}. Held out (not seen by the fit): {', '.join(p['held_out_set'])}.",
              f"Objective: {p['objective']}. Design {p['design']['kind']} of {p['design']['samples']} points "
              f"(seed {p['seed']}), {p['refine']} refinement run(s); {p['points_evaluated']} points evaluated, "
-             f"{p['runs']} runs ({p.get('runs_this_session', p['runs'])} this session). "
+             f"{p['runs']} runs ({p.get('runs_this_session', p['runs'])} of them by the latest `shipcrane calibrate`). "
              f"Best point: {result['best_stage']}.", "",
              "## Unknowns", "", "| unknown | bounds | default | calibrated |", "|---|---|---|---|"]
     for u in result["unknowns"]:
