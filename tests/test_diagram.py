@@ -181,12 +181,16 @@ def test_contact_mode_switches_without_a_torque_jump():
     )
     result = simulate(config)
     t, tau_motor = result.signals["tau_motor"]
-    steps = np.abs(np.diff(tau_motor[:, 3:6], axis=0))
-    typical = np.percentile(steps, 99, axis=0)
+    steps = np.abs(np.diff(tau_motor[:, 3:6], axis=0))  # per 1 ms sample, joints 4-6
     for switch in (1.0, 2.0):
         i = np.searchsorted(t, switch)
         around = steps[i - 3 : i + 3].max(axis=0)
-        assert np.all(around <= 3 * typical + 1.0), (switch, around, typical)
+        # No jump: around each switch the motor torque moves per sample at most twice as much as the same
+        # motion made it move in the 100 ms before (measured: at most half of that). The handover is
+        # bumpless (friedland_park.py: the offset b keeps the output continuous); one that kept only 90 %
+        # of b steps 1-4 N m at 1.0 s, about 4x the steps before it on joints 5 and 6, and fails here.
+        before = steps[i - 103 : i - 3].max(axis=0)
+        assert np.all(around <= 2.0 * before), (switch, around, before)
     # Frozen during contact: the estimator's a-hat does not adapt.
     _, magnitude = result.signals["friction_magnitude"]
     inside = (t > 1.05) & (t < 1.95)

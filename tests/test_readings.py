@@ -78,6 +78,7 @@ def test_a_run_with_a_reading_records_it_and_its_values(tmp_path):
     path = _overlay(tmp_path, "provenance: {spec: test}\nplant_assumptions: {ramp_fraction: 0.4}\n")
     out = tmp_path / "run"
     code = main(["run", "light-payload", "--reading", str(path), "--duration", "0.3", "--no-plots", "--out", str(out)])
-    assert code in (0, 1)  # a shortened run is not complete
+    assert code == 1  # 0.3 s of the task: not complete, so its targets are missed (exit 1), not stopped (3)
     metrics = json.loads((out / "metrics.json").read_text())
+    assert (metrics["complete"], metrics["stop"], metrics["meets_targets"]) == (False, None, False)
     assert metrics["reading"] == str(path) and metrics["plant_assumptions"] == {"ramp_fraction": 0.4}

@@ -60,4 +60,41 @@ def test_the_committed_sea_state_results_give_the_reports_limits(name, sea_state
         column = f"m:targets_judged[{row['target']}].meets_target"
         assert (row["holds"], row["n"]) == (int(ran[column].sum()), len(ran))
         assert math.isclose(row["max_peak_m"], ran[f"m:targets_judged[{row['target']}].peak_translational_error_m"].max())
-    assert "operating limit" in doc.markdown() or "no operating limit" in doc.markdown()
+    # Each operating-limit sentence, recomputed from the committed table: per task, variant and target,
+    # the last sea state before the first one where a seed misses (the heavy A-E target, missed on the
+    # fixed base too, gets none).
+    heading = 90 if name.endswith("beam") else 150
+    md = doc.markdown()
+    labels = table["run"].str.extract(r"sea-state-(?P<code>\d+)-(?P<task>light|heavy)-(?P<arm>\w+)$")
+    table = table.join(labels.astype({"code": int}))
+    sentences = []
+    for (task, variant), group in table.groupby(["task", "arm"]):
+        for target in ("light_all",) if task == "light" else ("heavy_a_to_e", "heavy_insertion"):
+            held = group.groupby("code")[f"m:targets_judged[{target}].meets_target"].agg(["sum", "count"])
+            codes = list(held.index)
+            rate = {c: f"{int(held.loc[c, 'sum'])}/{int(held.loc[c, 'count'])}" for c in codes}
+            misses = [c for c in codes if held.loc[c, "sum"] < held.loc[c, "count"]]
+            what = f"{task} task, {variant}, `{target}`, waves at {heading} deg: "
+            if not misses:
+                sentence = (f"every seed holds up to sea state {codes[-1]}, the highest run: no operating limit "
+                            f"within states {codes[0]}-{codes[-1]}.")
+            elif misses[0] == codes[0]:
+                sentence = f"misses already at sea state {codes[0]} (the lowest run), {rate[codes[0]]} seeds hold."
+            else:
+                last = codes[codes.index(misses[0]) - 1]
+                sentence = (f"every seed holds up to sea state {last}; at {misses[0]} {rate[misses[0]]} hold: "
+                            f"**the operating limit is sea state {last}**.")
+            if target == "heavy_a_to_e":
+                assert f"- {what}" not in md
+            else:
+                assert f"- {what}{sentence}" in md
+                sentences.append(what + sentence)
+    assert len(sentences) == 3  # light compensated and uncompensated, heavy insertion
+    # The committed results themselves: in beam seas the uncompensated light task holds up to sea state 4
+    # (3 of 5 seeds at 5); in head seas (150 deg) every seed of every task holds up to state 8.
+    limited = [s for s in sentences if "**the operating limit is" in s]
+    if name.endswith("beam"):
+        assert limited == ["light task, uncompensated, `light_all`, waves at 90 deg: every seed holds up to sea "
+                           "state 4; at 5 3/5 hold: **the operating limit is sea state 4**."]
+    else:
+        assert limited == []

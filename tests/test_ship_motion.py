@@ -164,9 +164,25 @@ def test_validate_names_the_bad_field(field, value, named):
 
 
 def test_validate_accepts_zero_and_off_components():
-    frames.ShipMotionSpec().validate()
-    frames.ShipMotionSpec(roll_amplitude_deg=0.0, roll_period_s=0.0).validate()
-    frames.ShipMotionSpec(heave_amplitude_g=0.1, heave_period_s=8.0, heave_phase_deg=-90).validate()
+    """A component of amplitude 0 needs no period and is off: the deck does not move on its axis."""
+    t = np.linspace(0.0, 16.0, 65)
+    for still in (frames.ShipMotionSpec(), frames.ShipMotionSpec(roll_amplitude_deg=0.0, roll_period_s=0.0)):
+        assert still.validate() is still and still.is_zero()
+        np.testing.assert_array_equal(frames.deck_positions(still, t), np.zeros((5, len(t))))
+        np.testing.assert_array_equal(frames.deck_accelerations(still, t), np.zeros((5, len(t))))
+    heave = frames.ShipMotionSpec(heave_amplitude_g=0.1, heave_period_s=8.0, heave_phase_deg=-90)
+    assert heave.validate() is heave and not heave.is_zero()
+    # Eq. 4.1's field term 0.1 g sin(w t - 90 deg) is the deck's acceleration -0.1 g sin(w t - 90 deg)
+    # = 0.1 g cos(w t): heave alone, every other axis still.
+    a = frames.deck_accelerations(heave, t)
+    np.testing.assert_allclose(a[2], 0.1 * g() * np.cos(2.0 * math.pi * t / 8.0), rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(a[[0, 1, 3, 4]], np.zeros((4, len(t))))
+    assert ShipMotionDriver(heave, TIME_STEP).spec == heave
+    # the tilt bound is strict: just below 60 deg is accepted (75 deg is refused in BAD_SPECS)
+    steep = frames.ShipMotionSpec(roll_amplitude_deg=59.9, roll_period_s=10.0)
+    assert steep.validate() is steep
+    with pytest.raises(ShipMotionError, match="roll_amplitude_deg: 60.0 must be below 60 deg"):
+        frames.ShipMotionSpec(roll_amplitude_deg=60.0, roll_period_s=10.0).validate()
 
 
 # --------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 Short runs only: a 2 s replay, two teleop sessions of at most 3 s.
 """
 
+import json
 import os
 import types
 
@@ -137,7 +138,11 @@ def test_run_replay_alone_does_not_announce_a_meshcat_server(tmp_path):
             capture_output=True, text=True, timeout=300, cwd=tmp_path, stdin=subprocess.DEVNULL,
             env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")]))},
         )
-        assert done.returncode in (0, 1), done.stderr
+        # 0.2 s of the heavy task: the run ends inside A-B (2 s), is not complete, and misses (exit 1; a runaway
+        # stop would be 3)
+        assert done.returncode == 1, done.stderr
+        metrics = json.loads((tmp_path / out / "metrics.json").read_text())
+        assert (metrics["complete"], metrics["stop"], metrics["truncated_segments"]) == (False, None, ["A-B"])
         return done.stdout + done.stderr
 
     replay = tmp_path / "replay.html"
@@ -244,7 +249,9 @@ def test_cli_run_with_live_view_and_replay(tmp_path, capsys):
     code = main(["run", "heavy-payload", "--set", "duration_s=0.5", "--meshcat", "--replay", str(replay),
                  "--no-plots", "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
-    assert code in (0, 1)  # ran (targets are judged on the full run)
+    assert code == 1  # ran 0.5 s of the task, not complete: its targets are missed (exit 1), not stopped (3)
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert (metrics["complete"], metrics["stop"], metrics["sim_time_s"]) == (False, None, pytest.approx(0.5))
     assert "http://localhost:" in err  # the live view's URL, bound to localhost
     assert replay.stat().st_size > 1e6 and f"replay: wrote {replay}" in err
 
