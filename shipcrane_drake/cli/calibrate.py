@@ -1,43 +1,122 @@
 """``shipcrane calibrate SPEC``: the unknowns fitted to a fit set of thesis numbers, tested on held-out ones.
 
-    shipcrane calibrate SPEC [--out DIR] [--workers N] [--scheduler ADDRESS] [--resume]
+    shipcrane calibrate SPEC [--out DIR] [--workers N] [--scheduler ADDRESS] [--resume | --overwrite]
 
 Every run goes through the sweep engine (``sweeps.calibration``); the
 result is DIR/calibration.md, calibration.json and reading.yaml, a reading
-overlay the user may select with ``--reading DIR/reading.yaml``: never the default. Exit codes:
-0 done, 2 a problem of the spec or the options, 130 interrupted
-(``--resume`` finishes it).
+overlay the user may select with ``--reading DIR/reading.yaml``: never the
+default. Each stage is a sweep folder DIR/STAGE (design, refine-N, default,
+calibrated). Exit codes: :data:`CALIBRATE_EXIT_CODES`.
+
+``--overwrite`` removes an earlier calibration's outputs from DIR once the
+inputs are checked, and only those (:func:`remove_calibration_outputs`);
+the folder's other files are kept.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
-from shipcrane_drake.cli.arguments import add_cluster_arguments, local_workers
+from shipcrane_drake.cli.arguments import (
+    add_cluster_arguments,
+    add_command,
+    add_overwrite_argument,
+    exit_codes,
+    local_workers,
+)
 from shipcrane_drake.engine.cluster import open_client
+from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.files import check_out_dir
+from shipcrane_drake.report.outputs import SWEEP_FIGURES, SWEEP_FILES, remove_files
 from shipcrane_drake.sweeps.calibration import READING_FILE, load_calibration_spec, run_calibration
+from shipcrane_drake.sweeps.results import MANIFEST_FILE, POINTS_DIR, RESULTS_CSV, RESULTS_PARQUET, SESSIONS_FILE
 
 EXIT_INTERRUPTED = 130
 
+# What a calibration writes (sweeps/calibration.py): its three files in DIR, and one
+# sweep folder per stage, DIR/<stage>/ (the manifest, the tables, points/NNNNN.json;
+# sweep.md and figures/*.png if `shipcrane sweep analyse` was run on it).
+CALIBRATION_OUTPUTS = ("calibration.json", "calibration.md", READING_FILE)
+STAGE_FOLDER = re.compile(r"(design|default|calibrated|refine-[0-9]+)")
+STAGE_FILES = (MANIFEST_FILE, RESULTS_CSV, RESULTS_PARQUET, SESSIONS_FILE) + SWEEP_FILES
+POINT_RECORDS = ("[0-9][0-9][0-9][0-9][0-9]*.json",)
+
+CALIBRATE_EXIT_CODES = exit_codes(
+    (0, "done: DIR/calibration.md, calibration.json and reading.yaml written (a stage's failed point is "
+        "recorded in its results.csv)"),
+    (2, "bad input: a problem of the spec (its field and line named) or of the options, a --out that holds "
+        "files (without --resume or --overwrite), or no run measured every fit quantity"),
+    (130, "interrupted (Ctrl-C): every finished run is kept; --resume finishes the calibration"),
+)
+
 
 def add_calibrate_command(commands) -> None:
-    calibrate = commands.add_parser("calibrate", help="fit the unknowns to thesis numbers (through the sweep engine); "
-                                                      "test on held-out ones; DIR/calibration.md")
+    calibrate = add_command(commands, "calibrate", "fit the unknowns to thesis numbers (through the sweep engine); "
+                                                   "test on held-out ones; DIR/calibration.md", CALIBRATE_EXIT_CODES)
     calibrate.add_argument("spec", metavar="SPEC", help="a calibration spec (.yaml) or a bundled one's name (thesis-fit)")
-    calibrate.add_argument("--out", help="output folder (default: out/calibrations/NAME)")
+    calibrate.add_argument("--out", metavar="DIR", help="output folder (default: out/calibrations/NAME)")
     add_cluster_arguments(calibrate)
     calibrate.add_argument("--resume", action="store_true", help="finish the calibration in --out")
+    add_overwrite_argument(calibrate, "an earlier calibration's outputs there (its three files and stage folders) "
+                                      "are removed first, and only those (other files are kept)")
     calibrate.set_defaults(func=run_calibrate_command)
+
+
+def _remove_if_empty(folder: Path) -> None:
+    try:
+        folder.rmdir()
+    except OSError:  # not empty (a user's file), or gone: keep it
+        pass
+
+
+def remove_calibration_outputs(out_dir: Path) -> list[Path]:
+    """An earlier calibration's outputs in ``out_dir``, and only those: :data:`CALIBRATION_OUTPUTS`, and in
+    each stage folder (:data:`STAGE_FOLDER`) its sweep files, point records and analysis figures. Folders left
+    empty are removed; a user's file keeps its folder. Returns the removed files."""
+    out_dir = Path(out_dir)
+    if not out_dir.is_dir():
+        return []
+    removed = remove_files(out_dir, CALIBRATION_OUTPUTS)
+    for folder in sorted(out_dir.iterdir()):
+        if not folder.is_dir() or folder.is_symlink() or not STAGE_FOLDER.fullmatch(folder.name):
+            continue
+        removed += remove_files(folder, STAGE_FILES)
+        for sub, patterns in ((POINTS_DIR, POINT_RECORDS), ("figures", SWEEP_FIGURES)):
+            if (folder / sub).is_dir() and not (folder / sub).is_symlink():
+                removed += remove_files(folder / sub, patterns)
+                _remove_if_empty(folder / sub)
+        _remove_if_empty(folder)
+    return removed
+
+
+def check_calibration_out(out_dir: Path, resume: bool, overwrite: bool) -> None:
+    """``--out`` of a calibration: refused (UserInputError) if it holds files, unless ``--resume`` or ``--overwrite``."""
+    if resume and overwrite:
+        raise UserInputError("--resume and --overwrite: --resume finishes the calibration in --out, --overwrite "
+                             "starts it again; give one")
+    try:
+        check_out_dir(out_dir, overwrite or resume)
+    except UserInputError:
+        if not out_dir.is_dir():
+            raise  # a file, or inside one: check_out_dir's own message
+        raise UserInputError(f"--out {out_dir}: the folder holds files already; pass --resume to finish that "
+                             "calibration, --overwrite to start again, or choose another --out") from None
 
 
 def run_calibrate_command(args) -> int:
     workers = local_workers(args)
     spec, path, data = load_calibration_spec(args.spec)
     out_dir = Path(args.out or Path("out") / "calibrations" / spec.name)
+    check_calibration_out(out_dir, args.resume, args.overwrite)
+    if args.overwrite:  # the inputs are checked: no output of an earlier calibration stays beside the new one
+        remove_calibration_outputs(out_dir)
     print(f"calibrate {spec.name}: {len(spec.fitted_unknowns())} unknowns, fit set {spec.fit}; results in {out_dir}")
     try:
         with open_client(workers, args.scheduler) as client:
-            result = run_calibration(spec, path, data, out_dir, client, resume=args.resume)
+            # After --overwrite the folder holds at most the user's own files: run_calibration refuses a
+            # non-empty folder unless resuming, and resuming a folder without stage manifests starts every stage.
+            result = run_calibration(spec, path, data, out_dir, client, resume=args.resume or args.overwrite)
     except KeyboardInterrupt:
         print(f"shipcrane: interrupted; `shipcrane calibrate {args.spec} --out {out_dir} --resume` finishes it")
         return EXIT_INTERRUPTED

@@ -1,6 +1,6 @@
 """``shipcrane gains analyse`` and ``shipcrane gains design`` (Sec. 2.4.3-2.4.4, 3.5.2).
 
-analyse [--payload P] [--pose NAME|q...] [--gains auto|heavy|light|FILE] [--out DIR] [--no-plots]
+analyse [--payload P] [--pose NAME|q...] [--gains auto|heavy|light|FILE] [--out DIR [--overwrite]] [--no-plots]
         [--speeds-from SCENARIO] [--model-error EPS]
     the loop analysis table of every joint (gains/loop_analysis.py), then
     the tracking table: each joint's ramp lag at the peak speeds of a
@@ -9,7 +9,7 @@ analyse [--payload P] [--pose NAME|q...] [--gains auto|heavy|light|FILE] [--out 
     off by EPS); then the Friedland-Park estimators' velocity feed-through
     loop (gains/estimator_loop.py) at the pose and those speeds; with --out, the Bode, step and root-locus PNGs
     (viz/plots/loop_plots.py).
-design --payload P [--pose NAME|q...] [--resonance-hz F ...] [--zeta 0.7] [--out FILE] ...
+design --payload P [--pose NAME|q...] [--resonance-hz F ...] [--zeta 0.7] [--out FILE [--overwrite]] ...
     gains by the design rule of gains/design.py, written as a gain file that
     a scenario names with ``gains: file`` and ``gain_file: FILE``.
 
@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from shipcrane_drake.cli.arguments import add_command, add_overwrite_argument, exit_codes
 from shipcrane_drake.errors import PayloadError, UserInputError
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.gains.design import design_gains, design_payload
@@ -41,7 +42,7 @@ from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
-from shipcrane_drake.files import check_file_path, check_folder_path
+from shipcrane_drake.files import check_file_path, check_folder_path, check_out_dir
 from shipcrane_drake.scenarios.scenario import load_scenario
 
 
@@ -108,6 +109,8 @@ def _resolve_gains(choice: str, payload) -> JointGains:
 def cmd_analyse(args) -> int:
     if args.out:
         check_folder_path(args.out, "--out")
+        if not args.no_plots:  # the four figures have fixed names: --overwrite replaces them, and only them
+            check_out_dir(Path(args.out), args.overwrite)
     try:
         payload = design_payload(parse_payload(args.payload))
         q, pose_label = parse_pose(args.pose)
@@ -142,9 +145,17 @@ def _argument_name(message: str) -> str:
     return message
 
 
+def check_new_file(path, overwrite: bool, flag: str = "--out") -> Path:
+    """``flag FILE``: a file that can be written (files.check_file_path) and, unless ``overwrite``, does not exist."""
+    path = check_file_path(path, flag)
+    if path.exists() and not overwrite:
+        raise UserInputError(f"{flag} {path}: the file exists; pass --overwrite to replace it or choose another")
+    return path
+
+
 def cmd_design(args) -> int:
     if args.out:
-        check_file_path(args.out, "--out")
+        check_new_file(args.out, args.overwrite)
     try:
         payload_arg = parse_payload(args.payload)
         q, pose_label = parse_pose(args.pose)
@@ -215,21 +226,36 @@ def task_peak_speeds(name: str):
     return speeds, ramps
 
 
+ANALYSE_EXIT_CODES = exit_codes(
+    (0, "the tables printed (and with --out the figures written)"),
+    (2, "bad input: an unknown payload, pose, gain set or --speeds-from task, a pose outside Table A.1's "
+        "range, a --out that holds files without --overwrite, ..."),
+)
+DESIGN_EXIT_CODES = exit_codes(
+    (0, "the gains printed (and with --out the gain file written)"),
+    (2, "bad input: an unknown payload or pose, a design parameter out of its range (e.g. --zeta), a --out "
+        "that exists without --overwrite, ..."),
+)
+
+
 def add_gains_commands(commands) -> None:
     """Registers ``gains analyse`` and ``gains design`` on the CLI's subparsers."""
-    gains = commands.add_parser("gains", help="loop analysis and gain design of the joint PIDs (Sec. 2.4.3)")
+    gains = add_command(commands, "gains", "loop analysis and gain design of the joint PIDs (Sec. 2.4.3)",
+                        exit_codes((0, "done (`shipcrane gains analyse --help` and `gains design --help` list their own codes)"),
+                                   (2, "bad input, or no subcommand given (this help is printed)")))
     sub = gains.add_subparsers(dest="gains_command", metavar="analyse|design")
     gains.set_defaults(func=lambda args: (gains.print_help(), 2)[1])
 
-    analyse = sub.add_parser("analyse", aliases=["analyze"],
-                             help="poles, damping, bandwidth and margins of every joint loop; Bode/step/root-locus PNGs")
+    analyse = add_command(sub, "analyse", "poles, damping, bandwidth and margins of every joint loop; "
+                                          "Bode/step/root-locus PNGs", ANALYSE_EXIT_CODES, aliases=["analyze"])
     analyse.add_argument("--payload", default="heavy",
                          help="heavy, light, none, a mass in kg, or a payload/scenario YAML (default: heavy)")
     analyse.add_argument("--pose", nargs="+", metavar="NAME|q",
                          help="a named pose or 6 joint values, deg (m for joint 3) (default: A)")
     analyse.add_argument("--gains", default="auto",
                          help="auto (the gain schedule), heavy (Table B.1), light (Table B.2) or a gain file")
-    analyse.add_argument("--out", help="folder for the PNG figures (default: none written)")
+    analyse.add_argument("--out", metavar="DIR", help="folder for the PNG figures (default: none written)")
+    add_overwrite_argument(analyse, "its figures there are replaced (other files are kept)")
     analyse.add_argument("--no-plots", action="store_true", help="skip the figures even with --out")
     analyse.add_argument("--speeds-from", metavar="SCENARIO",
                          help="the task whose peak joint speeds the tracking table uses "
@@ -238,7 +264,8 @@ def add_gains_commands(commands) -> None:
                          help="the feed-forward model's error in the tracking table's second row per joint (0.1)")
     analyse.set_defaults(func=cmd_analyse)
 
-    design = sub.add_parser("design", help="gains for a payload: damping target, bandwidth a decade below resonance")
+    design = add_command(sub, "design", "gains for a payload: damping target, bandwidth a decade below resonance",
+                         DESIGN_EXIT_CODES)
     design.add_argument("--payload", required=True,
                         help="heavy, light, a mass in kg, or a payload/scenario YAML")
     design.add_argument("--pose", nargs="+", metavar="NAME|q", help="design pose (default: A, the thesis's)")
@@ -253,4 +280,5 @@ def add_gains_commands(commands) -> None:
                         help="place the poles of the loop with the Eq. 2.10 filter (default: F = s, as the thesis)")
     design.add_argument("--name", help="name recorded in the gain file (default: the file's stem)")
     design.add_argument("--out", metavar="FILE", help="write the gain file here (default: print it)")
+    design.add_argument("--overwrite", action="store_true", help="allow replacing an existing --out FILE")
     design.set_defaults(func=cmd_design)

@@ -100,7 +100,7 @@ def metrics_table(metrics: dict) -> str:
         to = "-" if seg["target_orientation_deg"] is None else f"{seg['target_orientation_deg']:.1f} deg"
         ok = "-" if seg["meets_target"] is None else ("yes" if seg["meets_target"] else "NO")
         if seg.get("truncated"):
-            ok = "TRUNCATED" + ("" if seg["meets_target"] is None else f" (so far: {ok})")
+            ok = "TRUNCATED" + ("" if seg["meets_target"] is None else f" (over what ran: {ok})")
         lines.append(
             f"{seg['name']:<16}{100 * seg['peak_translational_error_m']:>10.2f} cm{tt:>9}"
             f"{seg['peak_orientation_error_deg']:>10.2f} deg{to:>9}  {ok}"
@@ -149,7 +149,7 @@ def check_duration(value) -> float:
 
 
 def run_scenario_command(args) -> int:
-    """``shipcrane run``: the exit code: 0 ran, 1 ran but missed targets (or was
+    """``shipcrane run``: the exit code (cli/main.py RUN_EXIT_CODES): 0 ran, 1 ran but missed targets (or was
     not complete: ``--duration`` or ``--set duration_s`` ended it before its
     commands), 3 stopped by a runaway check (runaway.py), 130 interrupted
     (partial results written).
@@ -206,7 +206,8 @@ def run_scenario_command(args) -> int:
     print_warnings(run.run_warnings)  # a shortened run: what it cut (also in metrics.json's input_warnings)
     if not run.result.completed:
 
-        print(f"run stopped early: {run.result.stop_reason}; results so far were written", file=sys.stderr)
+        print(f"run stopped early: {run.result.stop_reason}; what was computed was written, marked incomplete",
+              file=sys.stderr)
         stop = run.result.stop
         return EXIT_INTERRUPTED if stop is None or stop.reason == "interrupted" else EXIT_RUNAWAY
     return 0 if run.metrics["meets_targets"] else 1
