@@ -8,8 +8,11 @@ thesis's captions do:
 * Fig. 4.16 :func:`plot_filtered_estimates` - + the filtered estimates the
   fit uses (kept samples in blue; those removed near zero velocity and in the
   learning transient in grey; the end of the learning transient dashed);
-* Fig. 4.17 :func:`plot_curve_fit` - + the curve fit (the extracted Eq. 4.3
-  as curves over the recorded range and over the kept samples in time);
+* Fig. 4.17 :func:`plot_curve_fit` - + the curve fit: the extracted Eq. 4.3
+  at each kept sample's own (qdot, tau_motor), as slices at three levels of
+  the other variable drawn only where kept samples have that level
+  (:func:`slice_curves`; a slice over the whole axis would pass where the
+  record never was), and over the kept samples in time;
 * Fig. 4.18 :func:`plot_predicted_profile` - + the friction the extracted
   model predicts for every sample, with Eq. 4.4's mean error.
 
@@ -80,26 +83,82 @@ def _scatter(axes, qdot, tau, values, index, **style):
     axes[1].scatter(tau[index], values[index], **kwargs)
 
 
-def _fit_curves(axes, result, qdot, tau):
-    kept = result.kept
-    speed_k = np.abs(qdot[kept])
-    tau_k = tau[kept]
+SLICE_BAND = 0.05
+"""A slice curve of Fig. 4.17 at |qdot| = v (or tau = T) is drawn where kept
+samples have |qdot| within v +/- this share of the kept |qdot| span (tau: of
+the kept tau span)..."""
+SLICE_GAP = 0.02
+"""... and only along the axis within this share of its span of such a sample."""
+
+
+def _slice_support(level, slice_values, axis_values, grid, band_share=SLICE_BAND, gap_share=SLICE_GAP):
+    """Where along ``grid`` a slice of the fit at ``level`` is backed by kept samples.
+
+    ``slice_values``/``axis_values``: the kept samples' value of the held
+    variable and of the plotted one. True at the grid points within
+    ``gap_share`` of the axis span of a sample whose held value lies within
+    ``band_share`` of its span of ``level``. The fit is a surface over
+    (|qdot|, tau); a slice drawn over the whole axis passes where the record
+    never was (the light task's joint 6 moves at 0.17 rad/s wherever
+    tau_motor > 0; its slice at 0.07 rad/s lies 340 N m below those samples).
+    """
+    slice_values = np.asarray(slice_values, dtype=float)
+    axis_values = np.asarray(axis_values, dtype=float)
+    band = band_share * max(float(np.ptp(slice_values)), 1e-12)
+    near = axis_values[np.abs(slice_values - level) <= band]
+    if near.size == 0:
+        return np.zeros(np.shape(grid), dtype=bool)
+    gap = gap_share * max(float(np.ptp(axis_values)), 1e-12)
+    near = np.sort(near)
+    grid = np.asarray(grid, dtype=float)
+    k = np.clip(np.searchsorted(near, grid), 1, max(near.size - 1, 1))
+    nearest = np.minimum(np.abs(grid - near[k - 1]), np.abs(grid - near[np.minimum(k, near.size - 1)]))
+    return nearest <= gap
+
+
+def slice_curves(result, qdot, tau, points=200):
+    """The slices of the fitted Eq. 4.3 that Figs. 4.17-4.18 draw, NaN where no kept sample backs them.
+
+    Returns ``{"qdot": [(tau level, signed speeds, magnitude)], "tau": [(|qdot| level, torques,
+    magnitude)]}``: three torque levels (the kept samples' 10th, 50th, 90th percentiles) against the
+    signed joint speed, three speed levels against the torque (:func:`_slice_support`).
+    """
+    kept = np.asarray(result.kept, dtype=bool)
+    qdot_k, tau_k = np.asarray(qdot, dtype=float)[kept], np.asarray(tau, dtype=float)[kept]
+    speed_k = np.abs(qdot_k)
     v_max = float(np.max(speed_k))
-    v = np.linspace(result.min_speed, v_max, 100)
-    v_signed = np.concatenate([-v[::-1], [np.nan], v])
-    for i, level in enumerate(np.percentile(tau_k, [10, 50, 90])):
+    v = np.linspace(result.min_speed, v_max, points // 2)
+    v_signed = np.concatenate([-v[::-1], v])
+    tau_line = np.linspace(float(np.min(tau_k)), float(np.max(tau_k)), points)
+    curves = {"qdot": [], "tau": []}
+    for level in np.percentile(tau_k, [10, 50, 90]):
         f = torque_dependent_magnitude(v_signed, level, *result.fitted_sigma)
-        axes[0].plot(
-            v_signed, f, color=_FIT, lw=1.4, ls=("-", "--", ":")[i],
-            label=f"curve fit, tau = {level:.0f} N m",
-        )
-    tau_line = np.linspace(float(np.min(tau_k)), float(np.max(tau_k)), 100)
-    for i, level in enumerate(np.percentile(speed_k, [10, 50, 90])):
+        backed = _slice_support(level, tau_k, qdot_k, v_signed)
+        curves["qdot"].append((float(level), v_signed, np.where(backed, f, np.nan)))
+    for level in np.percentile(speed_k, [10, 50, 90]):
         f = torque_dependent_magnitude(level, tau_line, *result.fitted_sigma)
-        axes[1].plot(
-            tau_line, f, color=_FIT, lw=1.4, ls=("-", "--", ":")[i],
-            label=f"curve fit, |qdot| = {level:.3f} rad/s",
-        )
+        backed = _slice_support(level, speed_k, tau_k, tau_line)
+        curves["tau"].append((float(level), tau_line, np.where(backed, f, np.nan)))
+    return curves
+
+
+def _fit_curves(axes, result, qdot, tau):
+    """The fit in the two projections: at each kept sample's own (|qdot|, tau), and as slices
+    at three levels of the other variable, drawn only where kept samples have that level."""
+    kept = np.nonzero(result.kept)[0]
+    _scatter(axes, qdot, tau, result.predicted_friction, kept, color=_FIT, s=1.0, alpha=0.5,
+             label="curve fit at each kept sample's (qdot, tau)")
+    curves = slice_curves(result, qdot, tau)
+    for i, (level, x, f) in enumerate(curves["qdot"]):
+        axes[0].plot(x, f, color=_FIT, lw=1.4, ls=("-", "--", ":")[i],
+                     label=f"curve fit, tau = {level:.0f} N m")
+    for i, (level, x, f) in enumerate(curves["tau"]):
+        axes[1].plot(x, f, color=_FIT, lw=1.4, ls=("-", "--", ":")[i],
+                     label=f"curve fit, |qdot| = {level:.3f} rad/s")
+    for ax, held in zip(axes[:2], ("tau", "|qdot|")):
+        ax.text(0.98, 0.30, f"fit slices at fixed {held}, drawn where kept\nsamples have that {held} "
+                f"(+/- {100 * SLICE_BAND:.0f} % of its range)", transform=ax.transAxes, ha="right", va="bottom",
+                fontsize=7, color=_FIT)
 
 
 def _sigma_text(result):
@@ -174,7 +233,7 @@ def _figure(stage, result, t, qdot, tau_motor, a_hat, true_friction):
         handles, labels = ax.get_legend_handles_labels()
         curves = [(h, lab) for h, lab in zip(handles, labels) if lab.startswith("curve fit")]
         if curves:
-            ax.legend(*zip(*curves), loc="lower right", fontsize=7)
+            ax.legend(*zip(*curves), loc="lower right", fontsize=7, markerscale=3)
     handles, labels = axes[2].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=4, fontsize=8)
     return fig

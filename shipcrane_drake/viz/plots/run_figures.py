@@ -3,8 +3,12 @@
 ``save_run_figures(run, out_dir)`` writes the PNGs a reviewer of the thesis
 looks for, for one :class:`~shipcrane_drake.studies.run.StudyRun`:
 
-* ``path_3d.png``: the end-effector path in base coordinates, actual and
-  commanded, the segment end points labelled (Figs. 4.2, 4.6, 4.10);
+* ``path_3d.png``: the end-effector path in base coordinates, commanded and
+  actual, the segment end points labelled (Figs. 4.2, 4.6, 4.10). The
+  centimetre errors would not show on the metres of the path, so the actual
+  path is drawn with its error vector (actual - commanded) magnified by a
+  stated factor (:func:`error_magnification`) and coloured by the run's
+  translational error in cm (:func:`path_error`), its peak marked;
 * ``translational_error.png``: the translational error against time, each
   segment's target as a step line, the segments shaded and named
   (Figs. 4.3, 4.7);
@@ -126,13 +130,65 @@ def path_point_labels(t, commanded, segments) -> list:
     return [tuple(entry) for entry in points]
 
 
-def figure_path_3d(view: RunView) -> Figure:
+MAX_PATH_POINTS = 4000
+"""The coloured path of ``path_3d.png`` is drawn at most at this many samples (a stride; the peak kept)."""
+MAGNIFIED_SHARE = 0.25
+"""The magnified peak error is about this share of the path's extent."""
+
+
+def error_magnification(extent_m: float, peak_error_m: float, share: float = MAGNIFIED_SHARE) -> float:
+    """The factor the path's error is drawn magnified by: the largest of 1, 2, 5 x 10^k (>= 1) that
+    makes the peak error at most ``share`` of the path's extent; 1 when the error needs none."""
+    if not (peak_error_m > 0 and np.isfinite(peak_error_m)) or share * extent_m <= peak_error_m:
+        return 1.0
+    wanted = share * extent_m / peak_error_m
+    decade = 10.0 ** np.floor(np.log10(wanted))
+    return float(max(step * decade for step in (1.0, 2.0, 5.0) if step * decade <= wanted * (1 + 1e-12)))
+
+
+def path_error(view: RunView):
+    """(t, commanded (n, 3), actual (n, 3), translational error (n,), m) of the 3D path.
+
+    The error is the run's translational error series (``view.errors``, the
+    one the error figure and the metrics use), on the path's samples; the
+    distance between the two paths where a view has none.
+    """
     t, commanded, actual = commanded_and_actual(view)
-    fig = new_figure(7.5, 6.5)
+    if "translational_m" in view.errors and "t" in view.errors:
+        t_e, e = np.asarray(view.errors["t"], dtype=float), np.asarray(view.errors["translational_m"], dtype=float)
+        same = t_e.size >= t.size and np.array_equal(t_e[: t.size], t)
+        error = e[: t.size] if same else np.interp(t, t_e, e)
+    else:
+        error = np.linalg.norm(actual - commanded, axis=1)
+    return t, commanded, actual, error
+
+
+def path_samples(n: int, peak: int, max_points: int = MAX_PATH_POINTS) -> np.ndarray:
+    """The sample indices the coloured path is drawn at: every one up to ``max_points``, else a stride,
+    with the last sample and the ``peak`` one always in."""
+    if n <= max_points:
+        return np.arange(n)
+    index = np.arange(0, n, int(np.ceil(n / max_points)))
+    return np.union1d(index, [peak, n - 1])
+
+
+def figure_path_3d(view: RunView) -> Figure:
+    t, commanded, actual, error = path_error(view)
+    fig = new_figure(7.5, 7.0)
     axes = fig.add_subplot(projection="3d")
-    axes.plot(*commanded.T, color="0.3", ls="--", lw=1.2, label="commanded")
-    axes.plot(*actual.T, color="tab:blue", lw=1.0, label="actual")
     extent = max(float(np.ptp(commanded, axis=0).max()), 1e-6)
+    peak = int(np.argmax(error)) if error.size else 0
+    factor = error_magnification(extent, float(error[peak]) if error.size else 0.0)
+    shown = commanded + factor * (actual - commanded)
+    times = "" if factor == 1 else f", error x {factor:g}"
+    axes.plot(*commanded.T, color="0.3", ls="--", lw=1.2, label="commanded")
+    axes.plot(*shown.T, color="0.55", lw=0.5)
+    index = path_samples(len(t), peak)
+    points = axes.scatter(*shown[index].T, c=100.0 * error[index], cmap="plasma", s=4, lw=0, depthshade=False,
+                          vmin=0.0, label=f"actual{times}, coloured by the error (cm)")
+    axes.scatter(*shown[peak], s=60, facecolors="none", edgecolors="crimson", lw=1.2,
+                 label=f"peak error {100 * float(error[peak]):.2f} cm at {t[peak]:.1f} s")
+    fig.colorbar(points, ax=axes, shrink=0.6, pad=0.08, label="translational error (cm)")
     placed = []
     for k, (p, labels, small) in enumerate(path_point_labels(t, commanded, view.segments())):
         axes.scatter(*p, color="k", s=25 if k == 0 else (8 if small else 20))
@@ -142,13 +198,16 @@ def figure_path_3d(view: RunView) -> Figure:
         axes.text(*p, f"{text}  " if crowded else f" {text}", ha="right" if crowded else "left",
                   fontsize=6 if small else 9, weight="normal" if small else "bold")
         placed.append(p)
-    _set_equal_3d(axes, np.vstack([commanded, actual]))
+    _set_equal_3d(axes, np.vstack([commanded, shown]))
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
     axes.set_zlabel("z (m)")
-    fig.legend(loc="outside lower center", ncols=2, fontsize=8)  # outside: a legend in the 3D box hides the path
-    axes.set_title(
-        f"End-effector path in base coordinates: {view.label}\n{thesis_figure(view.scenario, 'path')}",
+    # outside: a legend in the 3D box hides the path
+    fig.legend(loc="outside lower center", ncols=3, fontsize=8, markerscale=2)
+    scale = f"error (actual - commanded) drawn x {factor:g}" if factor != 1 else "error to scale"
+    fig.suptitle(
+        f"End-effector path in base coordinates: {view.label} {thesis_figure(view.scenario, 'path')}\n"
+        f"{scale}, coloured by the translational error",
         fontsize=10,
     )
     return fig

@@ -2,7 +2,12 @@
 
 ``save_sweep_figures(analysis, out_dir)`` writes, for every metric of the sweep:
 
-* ``hist_<metric>.png``: its distribution over the points that ran, one
+* ``hist_<metric>.png``: its distribution over the points that ran. A metric
+  of a few values (:func:`discrete_levels`: a target's 0/1, booleans, up to
+  :data:`MAX_LEVELS` integers) is a bar chart of the count of each value per
+  run label, each bar labelled with its value ("holds"/"misses" for a 0/1),
+  count and percentage (:func:`figure_counts`; a target counts a stopped
+  point as a miss, as sweep.md's P(holds) does); any other metric is one
   histogram per run label on shared bins, the p5/p50/p95 marked;
 * ``sensitivity_<metric>.png``: its sensitivity to each parameter, one panel
   per run label that has one (no figure if none has): Sobol' S1 and ST with
@@ -29,9 +34,13 @@ from matplotlib.figure import Figure
 from shipcrane_drake.sweeps.statistics import RAN, SweepAnalysis, metric_label, slug
 from shipcrane_drake.viz.plots.figure_parts import VARIANT_COLORS, legend_outside, new_figure, save
 
-__all__ = ["save_sweep_figures", "figure_names"]
+__all__ = ["save_sweep_figures", "figure_names", "discrete_levels", "distribution_kind", "figure_counts",
+           "figure_distribution"]
 
 _BINS = 30
+MAX_LEVELS = 8
+"""A metric whose values are at most this many integers is drawn as bars of counts, not a histogram."""
+_LEVEL_COLORS = {1.0: "tab:green", 0.0: "tab:red"}
 
 
 def figure_names(metric: str) -> dict:
@@ -50,6 +59,124 @@ def _ran(analysis: SweepAnalysis, run: str):
 
 def _label(analysis: SweepAnalysis, metric: str) -> str:
     return metric_label(metric, boolean=metric in analysis.targets)
+
+
+def discrete_levels(values, max_levels: int = MAX_LEVELS):
+    """The values a metric takes, sorted, if it is drawn as bars of counts; else None.
+
+    Bars for booleans and for at most ``max_levels`` distinct integers (a
+    histogram of a 0/1 variable is two spikes at the ends of 30 empty bins).
+    A 0/1 subset ({0}, {1}) gives both levels 0 and 1, so a target that every
+    point meets still shows its 0 misses. NaN values are ignored; None when
+    no value is left or any value is not an integer.
+    """
+    v = np.asarray(values, dtype=float).reshape(-1)
+    v = v[np.isfinite(v)]
+    if not v.size or np.any(v != np.round(v)):
+        return None
+    levels = np.unique(v)
+    if levels.size > max_levels:
+        return None
+    if set(levels.tolist()) <= {0.0, 1.0}:
+        return [0.0, 1.0]
+    return [float(level) for level in levels]
+
+
+def distribution_kind(values, boolean: bool = False) -> str:
+    """"bars" (counts of each value, :func:`figure_counts`) or "histogram" for a metric's values;
+    ``boolean`` (a target, 1 = holds) is always "bars"."""
+    return "bars" if boolean or discrete_levels(values) is not None else "histogram"
+
+
+def level_name(value: float, boolean: bool) -> str:
+    """A bar's name: "holds"/"misses" for a target's 1/0, else the integer."""
+    if boolean and value in (0.0, 1.0):
+        return "holds" if value == 1.0 else "misses"
+    return f"{value:g}"
+
+
+def level_counts(analysis: SweepAnalysis, run: str, metric: str, levels) -> tuple[list, int, int]:
+    """(count per level, points counted, stopped points counted as misses) of ``metric`` on ``run``.
+
+    A target counts as sweep.md's P(holds) does
+    (:func:`~shipcrane_drake.sweeps.statistics.target_probability`): the points
+    judged, a stopped one as a miss. Any other metric counts its finite values.
+    """
+    probability = analysis.target_probabilities.get(run, {}).get(metric)
+    levels = [float(level) for level in levels]
+    if probability is not None and sorted(levels) == [0.0, 1.0]:
+        counts = {1.0: probability.holds, 0.0: probability.n - probability.holds}
+        return [counts[level] for level in levels], probability.n, probability.stopped
+    v = _ran(analysis, run)[f"m:{metric}"].to_numpy(dtype=float)
+    v = v[np.isfinite(v)]
+    return [int(np.sum(v == level)) for level in levels], int(v.size), 0
+
+
+def figure_counts(analysis: SweepAnalysis, metric: str, levels=None) -> Figure:
+    """A metric of a few values as bars of counts: one horizontal bar per run label that has a value
+    (a target: that it judges), split into one segment per value, labelled on its right
+    "holds 51 (25.5 %) | misses 149 (74.5 %)" of the points counted (:func:`level_counts`);
+    ``levels`` default :func:`discrete_levels` of every run's values (a target's: holds, misses)."""
+    boolean = _is_boolean(analysis, metric)
+    column = f"m:{metric}"
+    if levels is None:
+        every = np.concatenate([_ran(analysis, run)[column].to_numpy(dtype=float) for run in analysis.run_labels]
+                               or [np.zeros(0)])
+        levels = discrete_levels(every) or ([0.0, 1.0] if boolean else [])
+    levels = [float(level) for level in levels]
+    if set(levels) <= {0.0, 1.0}:
+        levels = sorted(levels, reverse=True)  # holds (1) first
+    rows = []
+    for run in analysis.run_labels:
+        counts, n, stopped = level_counts(analysis, run, metric, levels)
+        if n:
+            rows.append((run, counts, n, stopped))
+    fig = new_figure(10, 1.5 + 0.42 * max(len(rows), 1))
+    axes = fig.add_subplot()
+    names = [level_name(level, boolean) for level in levels]
+    colors = [_LEVEL_COLORS.get(level, _color(k)) if set(levels) <= {0.0, 1.0} else _color(k)
+              for k, level in enumerate(levels)]
+    for r, (run, counts, n, stopped) in enumerate(rows):
+        left = 0
+        for k, count in enumerate(counts):
+            axes.barh(r, count, left=left, height=0.7, color=colors[k], edgecolor="white", lw=0.5,
+                      label=names[k] if r == 0 else None)
+            left += count
+        text = " | ".join(f"{name} {count} ({100 * count / n:.1f} %"
+                          + (f", {stopped} stopped" if stopped and name == "misses" else "") + ")"
+                          for name, count in zip(names, counts))
+        axes.text(n, r, f"  {text}", va="center", ha="left", fontsize=8)
+    if rows:
+        axes.set_yticks(range(len(rows)), [row[0] for row in rows], fontsize=8)
+        axes.set_ylim(len(rows) - 0.5, -0.5)
+        axes.set_xlim(0, max(row[2] for row in rows) * 2.0)  # room for the labels right of the bars
+        fig.legend(loc="outside lower center", ncols=len(levels), fontsize=8)
+    else:
+        axes.text(0.5, 0.5, "no point has a value", ha="center", va="center", transform=axes.transAxes)
+        axes.set_yticks([])
+    axes.set_xlabel("points")
+    judged = len(rows) < len(analysis.run_labels)
+    note = (" (run labels it does not judge left out)" if boolean else " (run labels without a value left out)") \
+        if judged else ""
+    if boolean and any(row[3] for row in rows):
+        note += "; a stopped point counts as a miss"
+    fig.suptitle(f"{_label(analysis, metric)}: points per value{note}", fontsize=10)
+    return fig
+
+
+def _is_boolean(analysis: SweepAnalysis, metric: str) -> bool:
+    """A target of the sweep, or a metric named like one (``meets_targets``, ``...meets_target``): 1 = holds."""
+    return metric in analysis.targets or metric.split(".")[-1].startswith("meets")
+
+
+def figure_distribution(analysis: SweepAnalysis, metric: str) -> Figure:
+    """``metric``'s distribution figure: bars of counts for a few values (:func:`distribution_kind`), else
+    the histogram."""
+    values = np.concatenate([_ran(analysis, run)[f"m:{metric}"].to_numpy(dtype=float)
+                             for run in analysis.run_labels] or [np.zeros(0)])
+    if distribution_kind(values, boolean=_is_boolean(analysis, metric)) == "bars":
+        return figure_counts(analysis, metric)
+    return figure_histogram(analysis, metric)
 
 
 def figure_histogram(analysis: SweepAnalysis, metric: str) -> Figure:
@@ -213,7 +340,7 @@ def save_sweep_figures(analysis: SweepAnalysis, out_dir: Path) -> dict:
     written = {}
     for metric in analysis.metrics:
         names = figure_names(metric)
-        written[metric] = {"hist": save(figure_histogram(analysis, metric), out_dir, names["hist"])}
+        written[metric] = {"hist": save(figure_distribution(analysis, metric), out_dir, names["hist"])}
         figures = {"sensitivity": figure_sensitivity(analysis, metric),
                    "scatter": figure_scatter(analysis, metric) if analysis.parameters else None}
         for kind, fig in figures.items():
