@@ -1,4 +1,4 @@
-"""The figure of a run on an irregular deck (issue 16): the sea, and what it does to the error.
+"""The figure of a run on an irregular deck: the sea, and what it does to the error.
 
 :func:`figure_sea_state` takes a finished run's timeseries (the mapping of
 ``timeseries.npz``: ``base_tilt``, ``base_tilt__t``, ``error__t``,

@@ -1,4 +1,4 @@
-"""Figures of a finished sweep (issue 13, item 5), from a :class:`~shipcrane_drake.sweeps.statistics.SweepAnalysis`.
+"""Figures of a finished sweep, from a :class:`~shipcrane_drake.sweeps.statistics.SweepAnalysis`.
 
 ``save_sweep_figures(analysis, out_dir)`` writes, for every metric of the sweep:
 
