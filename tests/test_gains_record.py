@@ -25,7 +25,7 @@ from shipcrane_drake.model.manipulator import resolve_payload
 from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.report.document import Document
 from shipcrane_drake.report.findings import gains_summary
-from shipcrane_drake.report.report import _write_gains
+from shipcrane_drake.report.gains_page import gain_sets, write_gain_set
 from shipcrane_drake.scenarios.scenario import load_scenario
 
 MEDIUM = load_scenario("medium-payload").diagram.custom_payload  # 700 kg, heavy shape
@@ -140,9 +140,12 @@ def test_the_report_shows_the_gains_and_their_loop_analysis_at_the_start_pose():
     assert all(math.isinf(j["models"]["design"]["gain_margin_upper"]) for j in summary["joints"])
 
     doc = Document()
-    _write_gains(doc, summary, None)
+    (gain_set,) = gain_sets({"heavy-payload": summary, "repeat": summary})  # the same gains: one set
+    assert gain_set.scenarios == ["heavy-payload", "repeat"]
+    write_gain_set(doc, gain_set, {"heavy-payload": "Sec. 4.3.1 heavy-payload"})
     markdown = doc.markdown()
-    assert "Gains (compensated): **Table B.1** (`diagram.gains: auto`; Table B.1 (heavy))" in markdown
+    assert "## Gain set 1: Table B.1, heavy" in markdown
+    assert "**Table B.1** (`diagram.gains: auto`; Table B.1 (heavy)). Used by: [Sec. 4.3.1 heavy-payload]" in markdown
     assert "| joint | Kp | KI | KD1 | KD2 | S (Eq. 2.12) |" in markdown and "| 1 | 210000 | 200000 | 40000 | 110000 | 3000 |" in markdown
     assert "| joint | J (kg m^2; joint 3: kg) | loop model | damping zeta | -3 dB bandwidth (rad/s) | GM+ | GM- | phase margin |" in markdown
     first = summary["joints"][0]["models"]["design"]

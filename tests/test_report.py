@@ -66,10 +66,13 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     assert {f["finding"] for f in summary["findings"]} >= {
         "resolution with compensation", "resolution without compensation"}
 
-    markdown = (out / "report.md").read_text()
-    assert "QUICK MODE" in markdown.splitlines()[0]
-    assert "| study | measure | target | thesis result | ours | calibrated reading | pass | real-time factor |" in markdown
-    for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown):
+    main = (out / "report.md").read_text()
+    assert "QUICK MODE" in main.splitlines()[0]
+    assert "| study | measure | target | thesis result | ours | calibrated reading | pass | real-time factor |" in main
+    markdown = (out / "study-resolution.md").read_text()  # the study's detail: its own page
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown)
+    assert images
+    for image in images:
         assert not Path(image).is_absolute()
         assert_png(out / image)
     assert "(resolution/compensated/replay.html)" in markdown
@@ -77,7 +80,7 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     loop = summary["jobs"][0]["metrics"]["friedland_park_loop_gain"]["peak"]
     rows = [line for line in markdown.splitlines() if line.startswith(("| compensated |", "| no-friction-compensation |"))]
     assert f"| {loop:.2f} |" in rows[0] and "| - |" in rows[1]
-    page = (out / "report.html").read_text()
+    page = (out / "study-resolution.html").read_text()
     assert page.startswith("<!DOCTYPE html>") and "<table>" in page
     sources = re.findall(r'<img src="([^"]+)"', page)
     assert sources and all((out / s).is_file() for s in sources)
@@ -109,9 +112,10 @@ def test_quick_report_shows_the_segments_its_runs_cut_as_truncated(quick_report)
     markdown = (out / "report.md").read_text()
     row = next(line for line in markdown.splitlines() if "| square-wave edges |" in line)
     assert row.split("|")[-3].strip() == "truncated"
-    segment_row = next(line for line in markdown.splitlines() if line.startswith(f"| {cut[0]['name']} |"))
+    study = (out / "study-resolution.md").read_text()
+    segment_row = next(line for line in study.splitlines() if line.startswith(f"| {cut[0]['name']} |"))
     assert "(cut; of " in segment_row and segment_row.split("|")[-2].strip() == "truncated"
-    assert "truncated at 8.0 s" in markdown
+    assert "truncated at 8.0 s" in study
     assert '<td class="truncated">truncated</td>' in (out / "report.html").read_text()  # neither pass nor fail colour
 
 
@@ -162,9 +166,12 @@ def test_quick_report_names_each_studys_gains_and_their_loop_analysis(quick_repo
     assert all(0.69 <= j["models"]["design"]["zeta"] <= 0.71 for j in gains["joints"])
     for job in summary["jobs"]:
         assert job["metrics"]["gains"]["source"] == "Table B.2"
-    markdown = (out / "report.md").read_text()
-    assert "Gains (compensated): **Table B.2** (`diagram.gains: auto`; Table B.2 (light))" in markdown
-    assert "| joint | J (kg m^2; joint 3: kg) | loop model | damping zeta | -3 dB bandwidth (rad/s) | GM+ | GM- | phase margin |" in markdown
+    study = (out / "study-resolution.md").read_text()
+    assert "Gains: [gain set 1](gains.md#gain-set-1-table-b2-light" in study
+    assert "(**Table B.2**, `diagram.gains: auto`; Table B.2 (light))" in study
+    gains_page = (out / "gains.md").read_text()
+    assert "## Gain set 1: Table B.2, light" in gains_page and "Used by: [Sec. 4.3.3 resolution" in gains_page
+    assert "| joint | J (kg m^2; joint 3: kg) | loop model | damping zeta | -3 dB bandwidth (rad/s) | GM+ | GM- | phase margin |" in gains_page
 
 
 def test_non_empty_out_dir_is_refused_without_overwrite(tmp_path):
@@ -330,25 +337,25 @@ THESIS_ORDER = ["heavy-payload", "light-payload", "resolution", "repeatability",
 
 def test_studies_follow_the_thesis_order_with_the_medium_payload_after_chapter_4(tmp_path):
     """Sec. 4.3.1 ... 4.3.6, then the medium payload (Sec. 2.4.2: ours, after Chapter 4), in
-    the job plan and so in the document's sections and its contents."""
+    the job plan and so in the main page's list of study pages, each page written."""
     from shipcrane_drake.report.jobs import plan
-    from shipcrane_drake.report.report import _write_document
+    from shipcrane_drake.report.report import write_pages
 
     jobs = plan(tmp_path, None)
     names = list(dict.fromkeys(job.scenario for job in jobs))
     assert names == THESIS_ORDER
     assert [load_scenario(n).study for n in names] == [
         "Sec. 4.3.1", "Sec. 4.3.2", "Sec. 4.3.3", "Sec. 4.3.4", "Sec. 4.3.5", "Sec. 4.3.6", "Sec. 2.4.2"]
-    doc = Document()
     summary = {"generated": "now", "software": "-", "jobs": [], "workers": 1, "wall_time_s": 0.0,
                "interrupted": False, "summary_table": [], "findings": []}
     sections = [(load_scenario(n), [], {}, {}, [], None, [], None) for n in names]  # as run_report, in plan order
-    _write_document(doc, summary, sections, tmp_path, quick=False)
-    studies = [text for text, _ in doc.contents() if text.startswith("Sec. ")]
-    assert [text.split()[2].rstrip(":") for text in studies] == THESIS_ORDER
-    markdown = doc.markdown()
-    positions = [markdown.index(f"\n## {load_scenario(n).study} {n}:") for n in names]
+    markdown = write_pages(summary, sections, [], tmp_path, quick=False).markdown()
+    positions = [markdown.index(f"- [{load_scenario(n).study} {n}:") for n in names]
     assert positions == sorted(positions)
+    for n in names:
+        page = (tmp_path / f"study-{n}.md").read_text()
+        assert page.startswith(f"# {load_scenario(n).study} {n}:")
+        assert f"(study-{n}.md)" in markdown
 
 
 def test_the_report_has_contents_linked_to_every_study_section(quick_report):
@@ -359,8 +366,9 @@ def test_the_report_has_contents_linked_to_every_study_section(quick_report):
     links = re.findall(r'<a href="#([^"]+)">', nav.group(1))
     sections = [a for a in re.findall(r'<h2 id="([^"]+)">', page) if a != "contents"]  # not the nav's own
     assert sections and links == sections
-    assert any(anchor.startswith("sec-4-3-3-resolution") for anchor in links)
-    assert page.index("<nav") < page.index('<h2 id="summary">')
+    assert page.index('<h2 id="verdict">') < page.index("<nav") < page.index('<h2 id="summary">')
+    study = (out / "study-resolution.html").read_text()
+    assert '<a href="study-resolution.html">' in page and re.search(r'<nav class="toc"', study)
     markdown = (out / "report.md").read_text()
     assert "## Contents" in markdown
     headings = re.findall(r"^## (.+)$", markdown, re.M)

@@ -10,6 +10,14 @@ reproduced"), so they read in print and in Markdown; the HTML colours them
 too (classes ``pass`` and ``fail``: a table cell holding one verdict, or a
 bold verdict in the text; ``truncated``, in amber, for a target a shortened
 run did not finish: neither pass nor FAIL).
+
+A report is several pages (``report.md`` and one page per study, the gains
+and each committed sweep: :mod:`shipcrane_drake.report.pages`). A link to
+another page is written ``[text](page:STEM)`` or ``[text](page:STEM#Heading
+text)``; it renders as ``STEM.md#<the heading's Markdown anchor>`` in
+Markdown and ``STEM.html#<its HTML id>`` in HTML, so both renderings link
+within themselves. :meth:`Document.details` is a block shown folded in
+HTML (``<details>``) and as a plain table in Markdown.
 """
 
 import html
@@ -42,6 +50,11 @@ class Document:
 
     def code(self, text: str):
         self.blocks.append(("pre", text))
+
+    def details(self, summary: str, header: list[str], rows: list[list[str]]):
+        """A long table folded under ``summary`` (HTML ``<details>``; Markdown: the summary, then the table)."""
+        if rows:
+            self.blocks.append(("details", summary, header, rows))
 
     def toc(self, title: str = "Contents", level: int = 2):
         """A table of contents here: a heading ``title`` and a link to every heading of ``level``."""
@@ -82,23 +95,23 @@ class Document:
                 out.append(block[1])
             elif kind == "ul":
                 out.append("\n".join(f"- {item}" for item in block[1]))
-            elif kind == "table":
-                header, rows = block[1], block[2]
+            elif kind in ("table", "details"):
+                header, rows = block[-2], block[-1]
                 cell = lambda s: str(s).replace("|", "\\|").replace("\n", " ")  # noqa: E731
                 lines = ["| " + " | ".join(cell(h) for h in header) + " |", "|" + "---|" * len(header)]
                 lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows]
-                out.append("\n".join(lines))
+                out.append(("" if kind == "table" else block[1] + ":\n\n") + "\n".join(lines))
             elif kind == "img":
                 alt = block[2].replace("[", "(").replace("]", ")")
                 out.append(f"![{alt}]({block[1]})\n\n*{block[2]}*")
             elif kind == "pre":
                 out.append("```\n" + block[1] + "\n```")
-        return "\n\n".join(out) + "\n"
+        return page_links("\n\n".join(out) + "\n", "md")
 
     # ---- HTML -----------------------------------------------------------
     @staticmethod
     def _inline(text: str) -> str:
-        text = html.escape(str(text), quote=False)
+        text = html.escape(page_links(str(text), "html"), quote=False)
         text = re.sub(r"`([^`]+)`", r"<code>\1</code>", text)
         text = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", text)
         text = re.sub(r"(?<![\w*])\*([^*]+)\*(?![\w*])", r"<em>\1</em>", text)
@@ -130,11 +143,13 @@ class Document:
                 body.append(f"<p>{self._inline(block[1])}</p>")
             elif kind == "ul":
                 body.append("<ul>" + "".join(f"<li>{self._inline(i)}</li>" for i in block[1]) + "</ul>")
-            elif kind == "table":
-                header, rows = block[1], block[2]
+            elif kind in ("table", "details"):
+                header, rows = block[-2], block[-1]
                 head = "".join(f"<th>{self._inline(h)}</th>" for h in header)
                 lines = "".join("<tr>" + "".join(f"{self._cell(c)}{self._inline(c)}</td>" for c in row) + "</tr>" for row in rows)
-                body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{lines}</tbody></table>")
+                table = f"<table><thead><tr>{head}</tr></thead><tbody>{lines}</tbody></table>"
+                body.append(table if kind == "table" else
+                            f"<details><summary>{self._inline(block[1])}</summary>{table}</details>")
             elif kind == "img":
                 src = html.escape(block[1], quote=True)
                 body.append(
@@ -168,6 +183,20 @@ class Document:
 # The verdict words and their HTML class (colour); the words stay, for print.
 VERDICT_CLASSES = {"pass": "pass", "FAIL": "fail", "yes": "pass", "no": "fail",
                    "reproduced": "pass", "NOT reproduced": "fail", "truncated": "truncated"}
+
+
+# The heading may hold balanced parentheses ("... (1361 kg) at pose A").
+_PAGE_LINK = re.compile(r"\]\(page:([\w.-]+)(?:#((?:[^()]|\([^()]*\))*))?\)")
+
+
+def page_links(text: str, kind: str) -> str:
+    """Resolves ``[text](page:STEM#Heading)`` links for a rendering (``kind``: "md" or "html")."""
+    def resolve(match):
+        stem, heading = match.group(1), match.group(2)
+        anchor = "" if not heading else "#" + (github_anchor(heading) if kind == "md" else html_anchor(heading))
+        return f"]({stem}.{kind}{anchor})"
+
+    return _PAGE_LINK.sub(resolve, text)
 
 
 def html_anchor(text: str) -> str:

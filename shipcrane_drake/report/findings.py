@@ -103,7 +103,7 @@ def _segment_means(record, segments) -> dict:
 
 
 def model_based_comparison(scenario, results_by_variant: dict, records: dict) -> Optional[dict]:
-    """Per segment, the thesis design (the main variant) beside the model-based variant (issue 15).
+    """Per segment, the thesis design (the main variant) beside the model-based variant.
 
     Returns None without both results; else {"base", "model_based", "rows"},
     each row {name, peak_m: (base, model-based), mean_m: (...), orientation_deg:
@@ -163,8 +163,20 @@ def misses_a_target(metrics: dict) -> bool:
 
 def _finding(study, name, thesis, ours, criterion, reproduced, numbers=None) -> dict:
     verdict = {True: "reproduced", False: "NOT reproduced", None: "not judged"}[reproduced]
+    numbers = numbers or {}
+    values = [value(key, number, _unit_of(key)) for key, number in numbers.items()
+              if isinstance(number, (int, float)) and not isinstance(number, bool)]
     return {"study": study, "finding": name, "thesis": thesis, "ours": ours, "criterion": criterion,
-            "reproduced": reproduced, "verdict": verdict, "numbers": numbers or {}}
+            "reproduced": reproduced, "verdict": verdict, "numbers": numbers, "values": values}
+
+
+def _unit_of(key: str) -> str:
+    """The unit of a finding's number, from its name: *_m metres, *_deg degrees, *percent* %, else 1."""
+    if key.endswith("_m"):
+        return "m"
+    if key.endswith("_deg"):
+        return "deg"
+    return "%" if "percent" in key else "1"
 
 
 def _segment_ratio(base, other):
@@ -356,8 +368,22 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
     return findings
 
 
+def value(quantity: str, number, unit: str, target=None, meets=None) -> dict:
+    """One result as numbers (summary.json, schema 2): lengths in m, angles in deg, errors of
+    Eq. 4.4 in %; ``target`` the bound it is judged against (None: not judged), ``meets`` the
+    verdict (None: not judged, e.g. a shortened run)."""
+    finite = number is not None and is_finite(number)
+    return {"quantity": quantity, "value": float(number) if finite else None, "unit": unit,
+            "target": None if target is None else float(target), "meets": meets}
+
+
 def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]:
-    """Rows of the summary table for one study (its main variant)."""
+    """Rows of the summary table for one study (its main variant).
+
+    Each row has the text the report prints ("target", "thesis", "ours", "pass")
+    and its numbers, ``values`` (:func:`value`: {quantity, value, unit,
+    target, meets}); ``target_key`` names the target a judged row is judged on
+    (data/thesis_results.yaml ``targets``, or the scenario's own)."""
     data = thesis_results()
     thesis = data.results.get(scenario.thesis_result)
     base_name = scenario.variants[0].name
@@ -365,12 +391,13 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
     rows = []
     source = thesis.source if thesis else "-"
 
-    def row(measure, target, thesis_text, ours, passed, truncated=False):
+    def row(measure, target, thesis_text, ours, passed, truncated=False, key=None, values=()):
         rtf = None if base is None else base["metrics"]["realtime_factor"]
         rows.append({"study": f"{scenario.study} {scenario.name}", "scenario": scenario.name, "measure": measure,
                      "target": target,
                      "thesis": thesis_text, "ours": ours, "pass": None if truncated else passed,
-                     "truncated": truncated, "realtime_factor": rtf})
+                     "truncated": truncated, "realtime_factor": rtf, "target_key": key,
+                     "values": [dict(v) for v in values]})
 
     if base is None:
         row("(all)", "-", "-", f"FAILED: {errors.get(base_name, 'not run')}", None)
@@ -390,12 +417,14 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
             " ..." if len(group.segments) > 3 else "")
         if scenario.analysis == "resolution":
             label = "square-wave edges"
-        thesis_text = "-"
+        thesis_text, thesis_peak = "-", None
         if thesis is not None:
             if span and span in thesis.segment_peaks_m:
-                thesis_text = f"{fmt_cm(thesis.segment_peaks_m[span])} peak ({thesis.source})"
+                thesis_peak = thesis.segment_peaks_m[span]
+                thesis_text = f"{fmt_cm(thesis_peak)} peak ({thesis.source})"
             elif single and thesis.peak_translational_m is not None:
-                thesis_text = f"{fmt_cm(thesis.peak_translational_m)} peak ({thesis.source})"
+                thesis_peak = thesis.peak_translational_m
+                thesis_text = f"{fmt_cm(thesis_peak)} peak ({thesis.source})"
                 if scenario.analysis == "resolution":
                     thesis_text = f"< {fmt_mm(thesis.peak_translational_m)} ({thesis.source})"
         if not present:
@@ -412,32 +441,49 @@ def summary_rows(scenario, results_by_variant: dict, errors: dict) -> list[dict]
             partial += f" ({', '.join(cut[:3])}{' ...' if len(cut) > 3 else ''} cut at {m['sim_time_s']:.1f} s)"
         row(label, f"{fmt_cm(target.translational_m)}, {target.orientation_deg:g} deg "
             f"({target_label(target.name, target.source)})", thesis_text,
-            f"{fmt_cm(peak_t)}, {fmt_deg(peak_o)}{partial}", passed, truncated)
+            f"{fmt_cm(peak_t)}, {fmt_deg(peak_o)}{partial}", passed, truncated, key=group.target,
+            values=(value("peak_translational_error", peak_t, "m", target.translational_m,
+                          None if truncated else all(s["peak_translational_error_m"] <= target.translational_m
+                                                     for s in present) and not stopped),
+                    value("peak_orientation_error", peak_o, "deg", target.orientation_deg,
+                          None if truncated else all(s["peak_orientation_error_deg"] <= target.orientation_deg
+                                                     for s in present) and not stopped),
+                    value("thesis_peak_translational_error", thesis_peak, "m")))
     if thesis is not None and thesis.mean_translational_m is not None:
         row("all motions: peak / mean", "-",
             f"{fmt_cm(thesis.peak_translational_m)} / {fmt_cm(thesis.mean_translational_m)} ({source})",
-            f"{fmt_cm(m['peak_translational_error_m'])} / {fmt_cm(m['mean_translational_error_m'])}", None)
+            f"{fmt_cm(m['peak_translational_error_m'])} / {fmt_cm(m['mean_translational_error_m'])}", None,
+            values=(value("peak_translational_error", m["peak_translational_error_m"], "m"),
+                    value("mean_translational_error", m["mean_translational_error_m"], "m"),
+                    value("thesis_peak_translational_error", thesis.peak_translational_m, "m"),
+                    value("thesis_mean_translational_error", thesis.mean_translational_m, "m")))
     if scenario.analysis == "repeatability":
         target = data.targets["repeatability_mean"]
+        meets = bool(m.get("meets_repeatability_target"))
         row("final error after each move: max / mean", f"mean < {fmt_mm(target.translational_m)} ({target.source})",
             f"{fmt_mm(thesis.max_final_error_m)} / {fmt_mm(thesis.mean_final_error_m)} ({source})" if thesis else "-",
             f"{fmt_mm(m.get('max_final_error_m'))} / {fmt_mm(m.get('mean_final_error_m'))} "
-            f"({len(m.get('final_errors_m', []))} moves)", bool(m.get("meets_repeatability_target")), shortened)
+            f"({len(m.get('final_errors_m', []))} moves)", meets, shortened, key="repeatability_mean",
+            values=(value("max_final_error", m.get("max_final_error_m"), "m"),
+                    value("mean_final_error", m.get("mean_final_error_m"), "m", target.translational_m,
+                          None if shortened else meets)))
     if scenario.analysis == "resolution" and "peak_axis_error_m" in m:
-        row("peak error along the axis", "-", "-", fmt_mm(m["peak_axis_error_m"]), None)
+        row("peak error along the axis", "-", "-", fmt_mm(m["peak_axis_error_m"]), None,
+            values=(value("peak_axis_error", m["peak_axis_error_m"], "m"),))
     if scenario.analysis == "friction_extraction":
-        value, target = m.get("mean_percent_error"), m.get("target_percent_error")
+        error, target = m.get("mean_percent_error"), m.get("target_percent_error")
+        meets = None if error is None or not target else error < target
         row("Eq. 4.4 mean error of the extracted model", f"< {target:g} % (Sec. 4.3.6)" if target else "-",
             f"{thesis.mean_percent_error:g} % ({source})" if thesis and thesis.mean_percent_error is not None else "-",
-            "-" if value is None else f"{value:.3g} %", None if value is None or not target else value < target,
-            shortened)
+            "-" if error is None else f"{error:.3g} %", meets, shortened, key="friction_extraction",
+            values=(value("eq_4_4_mean_error", error, "%", target, None if shortened else meets),))
     if scenario.analysis == "tracking" and m.get("ship_motion") and thesis is not None and thesis.note:
         row("vs no ship motion", "-", f"{thesis.note} ({source})", "see the findings below", None)
     return rows
 
 
 # --------------------------------------------------------------------------
-# The gains that ran and their loop analysis (issue 18, item 8)
+# The gains that ran and their loop analysis
 # --------------------------------------------------------------------------
 LOOP_MODELS = {"no filter": "design: F(s) = s", "filter": "as simulated: Eq. 2.10 filter",
                "filter + torque loop": "as simulated: Eq. 2.10 filter, Eq. 3.14 torque loop"}

@@ -2,7 +2,7 @@
 
 A :class:`Job` names a scenario (bundled, or a scenario file) and a variant.
 :func:`run_jobs` runs jobs through the one engine for many runs
-(:mod:`shipcrane_drake.engine`: a local Dask cluster of ``--jobs`` workers,
+(:mod:`shipcrane_drake.engine`: a local Dask cluster of ``--workers`` workers,
 or the cluster at ``--scheduler``), longest first, each worker replaced
 after every job (a fresh process per run, as the report always had); a job
 gets only the NAMES, and :func:`run_job` (in the worker) loads the scenario,
@@ -147,8 +147,8 @@ def _write_replay(view, directory: Path, out: dict, metrics: dict) -> None:
 # Running the jobs (parent)
 # --------------------------------------------------------------------------
 def worker_count(jobs: Optional[int]) -> int:
-    """``--jobs``: the local worker processes (default ``os.cpu_count()``); UserInputError below 1."""
-    return engine_worker_count(jobs, "--jobs")
+    """``--workers``: the local worker processes (default ``os.cpu_count()``); UserInputError below 1."""
+    return engine_worker_count(jobs, "--workers")
 
 
 def plan(out_dir: Path, studies: Optional[list[str]], quick: bool = False) -> list[Job]:

@@ -1,4 +1,4 @@
-"""The report's section on the model-based variant under model error (issue 15): the committed sweeps, read.
+"""The report's section on the model-based variant under model error: the committed sweeps, read.
 
 Sec. 1.3 of the thesis weighs model-based control ("potentially far superior
 ... considerably more complexity") and keeps the decentralized PID. Two
@@ -39,6 +39,18 @@ ROBUSTNESS_ROWS = (
     ("thesis-deck", "model-based-deck", "light_all", "light task on the deck: Table 4.3"),
 )
 ROBUSTNESS_PAIRS = (("thesis", "model-based"), ("thesis-deck", "model-based-deck"))
+
+# Why a little gyro noise gives a SMALLER peak than none: measured on single runs (docs/model.md,
+# "The rate gyros' noise"), not by the grid.
+GYRO_NOISE_EXPLAINED = (
+    "Why a little noise gives a smaller error than none: the light task's peak is the learning transient of joint 6's "
+    "Friedland-Park estimate at the start of B-C's 180 deg roll, and the estimators learn only while their joint "
+    "moves (Eq. 3.22's rate k mu |v|^(mu-1)). Gyro noise becomes torque noise that jiggles the joints: with "
+    "0.01 deg/s rms (one run, noise seed 16), over the 2 s before B-C joint 6 moves at 23 mrad/s rms instead of "
+    "1.3, and its estimate has learnt 69.6 N m when the roll starts instead of 0.2 N m, so the peak falls from "
+    "1.26 to 0.75 cm (docs/model.md, \"The rate gyros' noise\"). The benefit comes from noise, so it is no design; "
+    "at 0.1 deg/s rms the same noise drives the estimators' feed-through loop past its limit and the run stops, "
+    "unless the gyro filter is on.")
 
 
 def _share(p) -> str:
@@ -102,7 +114,7 @@ def gyro_rows(analysis) -> list:
 def write_model_based_section(doc: Document, out_dir: Path, figures: bool = True) -> dict:
     """Adds the section; returns its summary for summary.json. ``figures=False``: the sweeps' sweep.md
     without figures (:func:`~shipcrane_drake.report.committed_sweeps.copy_and_analyse`)."""
-    doc.heading(2, "Beyond the thesis: the model-based feed-forward under model error (issue 15)")
+    doc.heading(2, "Beyond the thesis: the model-based feed-forward under model error")
     summary = {"name": ROBUSTNESS_SWEEP}
     copied = copy_and_analyse(out_dir, ROBUSTNESS_SWEEP, figures, pairs=ROBUSTNESS_PAIRS)
     if copied is None:
@@ -143,5 +155,6 @@ def write_model_based_section(doc: Document, out_dir: Path, figures: bool = True
     grid = gyro_rows(gyro_analysis)
     doc.table(["gyro noise (deg/s rms)", "filter tau (s)", "runs", "stopped", "Table 4.3 holds",
                "largest peak of the finished runs (cm)"], grid)
+    doc.para(GYRO_NOISE_EXPLAINED)
     summary["gyro_noise"] = grid
     return summary

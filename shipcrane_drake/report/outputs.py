@@ -47,12 +47,14 @@ RUN_OUTPUTS = (METRICS_FILE, TIMESERIES_FILE, RUN_LOG, REPLAY_FILE) + RUN_FIGURE
 
 # A report's own files (report/report.py) and each study's comparison figures
 # (viz/plots/comparison_figures.py), in OUT/<scenario>/.
-REPORT_FILES = ("report.md", "report.html", "summary.json")
+# Its pages other than report.md (report/pages.py): study-<scenario>, gains, beyond-<topic>, each .md and .html.
+REPORT_FILES = ("report.md", "report.html", "summary.json", "study-*.md", "study-*.html", "gains.md", "gains.html",
+                "beyond-*.md", "beyond-*.html")
 COMPARISON_FIGURES = ("comparison_*.png",)
 # The committed sweep results a report analyses (report/committed_sweeps.py):
 # OUT/<sweep>/ with the copied manifest and table, sweep.md and figures/*.png.
 REPORT_SWEEPS = ("chapter5-sensitivity", "sea-states", "sea-states-beam", "unknowns-sensitivity-quick",
-                 "unknowns-sensitivity-repeatability")
+                 "unknowns-sensitivity-repeatability", "model-based-robustness", "gyro-noise", "repeatability-draws")
 SWEEP_FILES = ("sweep.json", "results.csv", "sessions.json", "sweep.md")
 SWEEP_FIGURES = ("*.png",)
 # The committed calibration a report copies (report/unknowns_section.py): OUT/calibration/<name>/.

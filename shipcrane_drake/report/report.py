@@ -1,92 +1,78 @@
 """``shipcrane report``: every study of Chapter 4, run in parallel, in one report.
 
-``run_report(out_dir)`` runs every (bundled scenario, variant) as a job in
-its own fresh process (``ProcessPoolExecutor`` with the "spawn" start method
-and one task per worker process; default workers: ``os.cpu_count()``). A job
-gets only the scenario and variant NAMES; it loads the scenario, simulates it
-(``run_study``), writes ``OUT/<scenario>/<variant>/`` (``metrics.json``,
-``timeseries.npz``, the figures of ``save_run_figures`` and ``run.log``, the
-process's own output) and returns its metrics. Jobs report simulated-time
-progress through a ``multiprocessing`` queue; the parent shows ONE status
-line (jobs done/total, elapsed time, each running job's simulated time) and
-one line per finished job (its wall time, real-time factor, peak error). A
-job that fails (an exception, or its process dying) is recorded and the
-others go on.
+``run_report(out_dir)`` runs every (bundled scenario, variant) as a job on the
+engine (``report.jobs``: a local Dask cluster of one worker per core, or
+``--scheduler``). A job gets only the scenario and variant NAMES; it loads
+the scenario, simulates it (``run_study``), writes ``OUT/<scenario>/<variant>/``
+(``metrics.json``, ``timeseries.npz``, the figures of ``save_run_figures`` and
+``run.log``, the process's own output) and returns its metrics. The parent
+shows ONE status line (runs done/total, elapsed time, ETA, each running run's
+simulated time) and one line per finished run. A run that fails is recorded
+and the others go on.
 
-Then the parent draws the comparison figures of each study
-(``save_comparison_figures``), measures the thesis's qualitative findings
-(friction compensation vs none and vs a frictionless plant, ship motion
-compensated and not vs none, repeatability with and without compensation,
-the square-wave response) and writes
+Then the parent draws each study's comparison figures, measures the thesis's
+findings (``report.findings``) and writes the report as pages
+(``report.pages``):
 
-* ``OUT/report.md`` and ``OUT/report.html`` (the same content, self-contained
-  HTML with the PNGs referenced relatively);
-* ``OUT/summary.json``: every job's status and metrics, the summary table and
-  the findings.
-
-The parts: the job pool (:mod:`shipcrane_drake.report.jobs`), the progress
-display (:mod:`~shipcrane_drake.report.progress`), the document
-(:mod:`~shipcrane_drake.report.document`), the findings and summary table
-(:mod:`~shipcrane_drake.report.findings`) and the run files
-(:mod:`~shipcrane_drake.report.run_files`); this module assembles them.
+* ``OUT/report.md`` / ``report.html``: the main page. Its first screen is the
+  verdict (``report.verdict``: how many targets hold and findings reproduce,
+  one measured line per miss), then the summary and findings tables, the
+  pages, and "How to read this";
+* ``OUT/study-<scenario>.md`` / ``.html``: one per study
+  (``report.study_page``); ``OUT/gains.md``: each gain set and its loop
+  analysis, once (``report.gains_page``); ``OUT/beyond-<topic>.md``: the
+  committed sweeps, read, not run (a whole report only);
+* ``OUT/summary.json``: every run's status and metrics, the summary table and
+  the findings with their numbers (``{quantity, value, unit, target,
+  meets}``), the verdict; ``schema_version`` (docs/report.md).
 
 ``quick=True`` shortens every run for a smoke test (see
-:data:`shipcrane_drake.studies.quick.QUICK_RULES`);
-the report says so in its heading. Return value: 0 if every job ran (whether
-the targets are met is reported, not an error), 1 if any failed.
+:data:`shipcrane_drake.studies.quick.QUICK_RULES`); the report says so in its
+heading. Return value: 0 if every run ran (whether the targets are met is
+reported, not an error: ``shipcrane report --fail-on-miss`` turns a miss into
+exit 1), 1 if any failed, 130 if interrupted.
 """
 
 from __future__ import annotations
 
 import datetime
 import json
-import math
 import os
-import re
 import sys
 import time
 import traceback
+from dataclasses import dataclass
 from importlib.metadata import version as dist_version
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 import pydrake
 
 from shipcrane_drake.engine.cluster import check_scheduler_address
 from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.files import check_out_dir, write_json
 from shipcrane_drake.report.committed_sweeps import write_committed_sweep_section
+from shipcrane_drake.report.document import Document, fmt_pass
+from shipcrane_drake.report.findings import gains_summary, measure_findings, model_based_comparison, summary_rows
+from shipcrane_drake.report.gains_page import gain_sets, write_gains_page
+from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
 from shipcrane_drake.report.model_based_section import write_model_based_section
+from shipcrane_drake.report.outputs import remove_report_outputs
+from shipcrane_drake.report.pages import GAINS_PAGE, MAIN_PAGE, new_page, study_page, write_page
+from shipcrane_drake.report.progress import ReportProgress
+from shipcrane_drake.report.run_files import load_run
 from shipcrane_drake.report.sea_state_sweeps import write_sea_state_section
+from shipcrane_drake.report.study_page import ESTIMATOR_NOTE_HEADING, study_title, write_study_page
 from shipcrane_drake.report.unknowns_section import (FINDING_QUANTITIES, SUMMARY_QUANTITIES, calibrated_text,
                                                      load_committed_calibration, write_unknowns_section)
-from shipcrane_drake.report.document import (
-    Document,
-    fmt_cm,
-    fmt_deg,
-    fmt_gain_margin,
-    fmt_list,
-    fmt_mm,
-    fmt_number,
-    fmt_pass,
-)
-from shipcrane_drake.report.findings import (
-    gains_summary,
-    is_truncated,
-    measure_findings,
-    model_based_comparison,
-    summary_rows,
-    target_label,
-    truncation_note,
-)
-from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
-from shipcrane_drake.report.outputs import RUN_LOG, remove_report_outputs
-from shipcrane_drake.report.progress import ReportProgress
-from shipcrane_drake.files import check_out_dir, write_json, write_text
-from shipcrane_drake.report.run_files import load_run
+from shipcrane_drake.report.verdict import UNKNOWNS_PAGE, compute_verdict, write_verdict
 from shipcrane_drake.scenarios.scenario import bundled_scenarios, load_scenario
 from shipcrane_drake.studies.quick import QUICK_RULES
 from shipcrane_drake.version import __version__
+
+# summary.json's layout (docs/report.md): 2 added the numbers beside the text and the verdict.
+SUMMARY_SCHEMA_VERSION = 2
+REPORT_TITLE = "shipcrane_drake: reproduction of Garretson (2005), Chapter 4"
 
 
 def _rel(path: Path, out_dir: Path) -> str:
@@ -104,66 +90,8 @@ def _software() -> str:
     return ", ".join(parts + [f"shipcrane_drake {__version__}"])
 
 
-# The caption of each figure (file stem); the thesis figure it stands for is
-# appended (``thesis_figure``, kind = the stem, "path" for path_3d).
-FIGURE_CAPTIONS = {
-    "path_3d": "End-effector path in base coordinates, actual vs commanded",
-    "translational_error": "Translational tracking error, per-segment targets dashed",
-    "orientation_error": "Orientation tracking error",
-    "joint_positions": "Joint positions, desired vs actual",
-    "joint_errors": "Joint tracking errors",
-    "ship_motion": "Ship motion measured by the base sensors",
-    "square_wave": "Square-wave response along the axis and the error along it",
-    "repeatability_scatter": "Position after each return and settling, relative to the start",
-    "repeatability_final_errors": "Final error after each move",
-    "comparison_translational_error": "Translational error of all variants",
-    "comparison_orientation_error": "Orientation error of all variants",
-    "comparison_square_wave": "Square-wave response with and without friction compensation",
-    "comparison_repeatability_scatter": "Positions after each return, with and without friction compensation",
-    "comparison_repeatability_final_errors": "Final errors per move, with and without friction compensation",
-}
-
-
-def _write_model_based(doc, comparison: dict) -> None:
-    """The thesis design beside the model-based variant, per segment (issue 15; not a thesis result)."""
-    def pair(values, fmt):
-        return [fmt(v) if v is not None else "-" for v in values]
-
-    def ratio(values):
-        return "-" if not values[0] or values[1] is None else f"{values[1] / values[0]:.2f}"
-
-    base, other = comparison["base"], comparison["model_based"]
-    doc.para(f"Per segment, the thesis design (**{base}**) beside the model-based feed-forward (**{other}**; "
-             "beyond the thesis, docs/model.md \"The model-based variant\"): peak and mean translational error, "
-             "peak orientation error, and the ratio model-based / thesis of the peaks:")
-    doc.table(
-        ["segment", f"peak ({base})", f"peak ({other})", "ratio", f"mean ({base})", f"mean ({other})",
-         f"orientation ({base})", f"orientation ({other})"],
-        [[r["name"]] + pair(r["peak_m"], fmt_cm) + [ratio(r["peak_m"])] + pair(r["mean_m"], fmt_cm)
-         + pair(r["orientation_deg"], fmt_deg) for r in comparison["rows"]],
-    )
-
-
-def _figure_caption(name: str, scenario: str, variant: Optional[str]) -> str:
-    # deferred: matplotlib loads only when a report is written (the CLI imports this module at start)
-    from shipcrane_drake.viz.plots.figure_parts import thesis_figure
-
-    stem = Path(name).stem
-    match = re.match(r"fig_4_(\d+)_", stem)
-    if match:
-        text = f"Thesis Fig. 4.{match.group(1)}: friction model extraction, " + stem.split("_", 3)[-1].replace("_", " ")
-    elif stem in FIGURE_CAPTIONS:
-        kind = "path" if stem == "path_3d" else stem
-        text = f"{FIGURE_CAPTIONS[stem]} {thesis_figure(scenario, kind)}".strip()
-    else:
-        text = stem.replace("_", " ")
-    return f"{scenario}" + (f" [{variant}]" if variant else "") + f": {text}"
-
-
-# Figures of the main variant shown inline in the report, in this order (the
-# others are linked).
-_INLINE_FIGURES = ("path_3d", "translational_error", "orientation_error", "joint_positions", "square_wave",
-                   "repeatability_scatter", "ship_motion")
+def _pngs(directory: Path) -> list[str]:
+    return sorted(p.name for p in Path(directory).glob("*.png"))
 
 
 def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwrite: bool = False,
@@ -219,8 +147,8 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     wall = time.monotonic() - t0
     display.message(f"report: runs finished in {wall:.0f} s; comparisons and report ...")
 
-    doc = Document()
     summary = {
+        "schema_version": SUMMARY_SCHEMA_VERSION,
         "generated": started_at.isoformat(timespec="seconds"),
         "quick": quick,
         "quick_rules": QUICK_RULES if quick else None,
@@ -292,29 +220,16 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings, model_based))
 
     failed = [j for j in summary["jobs"] if j["status"] != "ok"]
-    _write_document(doc, summary, sections, out_dir, quick)
+    committed = []
     if not studies:  # the whole report: the committed sweeps too (read, not run)
-        summary["committed_sweeps"] = []
-        committed_sections = ((write_committed_sweep_section, "the Sec. 5.2 sensitivity sweep"),
-                              (write_sea_state_section, "the sea-state sweeps"),
-                              (write_model_based_section, "the model-based variant's robustness sweeps"),
-                              (write_unknowns_section, "the unknowns' sweeps and the calibration"))
-        # Read, not run, but their ~130 figures took ~2 min on one core of a slow machine: say so, section by section.
-        display.message("report: the committed sweeps' sections (their analyses and figures) ...")
-        for section, label in committed_sections:
-            start = time.monotonic()
-            try:
-                summary["committed_sweeps"].append(section(doc, out_dir))
-                display.message(f"report: {label}: done in {time.monotonic() - start:.0f} s")
-            except Exception as error:  # the report's own runs stay good
-                summary["committed_sweeps"].append({"error": f"{type(error).__name__}: {error}"})
-                doc.para(f"**A committed sweep's section failed:** {type(error).__name__}: {error}")
-                traceback.print_exc()
-    write_json(out_dir / "summary.json", summary)
-    write_text(out_dir / "report.md", doc.markdown())
-    write_text(out_dir / "report.html", doc.html("shipcrane_drake: reproduction of Garretson (2005), Chapter 4"))
+        # Read, not run, but their ~130 figures took ~2 min on one core of a slow machine: say so, page by page.
+        display.message("report: the committed sweeps' pages (their analyses and figures) ...")
+        committed = write_committed_pages(out_dir, display.message)
+    summary["committed_sweeps"] = [page.summary for page in committed]
+    write_pages(summary, sections, committed, out_dir, quick)
     display.message(
-        f"wrote {out_dir / 'report.md'}, report.html and summary.json: {len(jobs_plan) - len(failed)}/{len(jobs_plan)} runs ok"
+        f"wrote {out_dir / 'report.md'}, report.html, the study pages and summary.json: "
+        f"{len(jobs_plan) - len(failed)}/{len(jobs_plan)} runs ok"
         + (f", {len(failed)} FAILED: " + ", ".join(f"{j['scenario']} [{j['variant']}]" for j in failed) if failed else "")
     )
     if interrupted:
@@ -322,64 +237,91 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
     return 1 if failed else 0
 
 
-def _write_gains(doc: Document, gains: Optional[dict], error: Optional[str]) -> None:
-    """A study's gains (source, table, design) and their loop analysis at the start pose."""
-    if error:
-        doc.para(f"**Gains and loop analysis failed:** {error}")
-    if gains is None:
-        return
-    text = (f"Gains ({gains['variant']}): **{gains['source']}** (`diagram.gains: {gains['choice']}`; "
-            f"{gains['description']}); integral limits of Eq. 2.12: "
-            + ("the file's" if gains["integral_limits_source"] == gains["source"] else gains["integral_limits_source"])
-            + ".")
-    design = gains["design"] or {}
-    if gains["choice"] == "auto" and design.get("tuned_table"):
-        text += (f" The gain schedule's table for this payload ({design['payload']}, "
-                 f"{design['payload_mass_kg']:g} kg), used as printed.")
-    elif gains["choice"] == "auto":
-        text += (f" Designed by the gain schedule (Sec. 2.4.2) for {design['payload']} "
-                 f"({design['payload_mass_kg']:g} kg) at pose {design['pose']}: the tables' design parameters "
-                 f"interpolated at weight {design['weight']:.3f} ({design['weight_meaning']}); per joint "
-                 f"zeta {fmt_list(design['zeta'])}, wn {fmt_list(design['natural_frequency_rad_s'])} rad/s, "
-                 f"pole ratio {fmt_list(design['pole_ratio'])}, KD1/Kp {fmt_list(design['kd1_time_s'])} s.")
-    elif gains["choice"] == "file" and design:
-        text += (f" The file's design: payload {design.get('payload') or '-'} "
-                 f"({design.get('payload_mass_kg', 0):g} kg) at pose {design.get('pose') or '-'}"
-                 + (f", zeta {design['zeta']:g}, resonance {fmt_list(design.get('resonance_hz'))} Hz, "
-                    f"bandwidth {fmt_list(design.get('bandwidth_rad_s'))} rad/s" if "zeta" in design else "")
-                 + ".")
-    if gains["others"]:
-        text += f" **Other gains ran in:** {', '.join(gains['others'])} (see their metrics.json)."
-    doc.para(text)
-    table, units = gains["table"], gains["units"]
-    doc.table(
-        ["joint", "Kp", "KI", "KD1", "KD2", "S (Eq. 2.12)"],
-        [[str(j + 1)] + [fmt_number(table[k][j]) for k in ("kp", "ki", "kd1", "kd2", "integral_limits")]
-         for j in range(len(table["kp"]))],
-    )
-    doc.para("Units: Kp " + units["kp"] + "; KI " + units["ki"] + "; KD1, KD2 " + units["kd1"] + "; S "
-             + units["integral_limits"].split(";")[0] + ".")
-    prismatic = manipulator_parameters().is_prismatic()
-    q_text = ", ".join(f"{v:.3f} m" if prismatic[j] else f"{math.degrees(v):.1f} deg" for j, v in enumerate(gains["q"]))
-    doc.para(f"Loop analysis of these gains at the start pose ({gains['pose']}: {q_text}) with the payload "
-             f"{gains['payload']} ({gains['payload_mass_kg']:g} kg), as `shipcrane gains analyse` computes it:")
-    rows = []
-    for joint in gains["joints"]:
-        for key, label in (("design", "design: F(s) = s"), ("implemented", joint["implemented_model"])):
-            m = joint["models"][key]
-            rows.append([str(joint["joint"]) if key == "design" else "", fmt_number(joint["inertia"]) if key == "design"
-                         else "", label, f"{m['zeta']:.3f}", f"{m['bandwidth_rad_s']:.2f}",
-                         fmt_gain_margin(m["gain_margin_upper"]), fmt_gain_margin(m["gain_margin_lower"]),
-                         f"{m['phase_margin_deg']:.1f} deg"])
-    doc.table(["joint", "J (kg m^2; joint 3: kg)", "loop model", "damping zeta", "-3 dB bandwidth (rad/s)",
-               "GM+", "GM-", "phase margin"], rows)
+# --------------------------------------------------------------------------
+# The committed sweeps' pages (read, not run)
+# --------------------------------------------------------------------------
+@dataclass
+class CommittedPage:
+    stem: str  # beyond-<topic>
+    title: str
+    line: str  # what the page answers, for the main page's list
+    summary: dict  # the section's summary (summary.json "committed_sweeps")
 
 
-def _pngs(directory: Path) -> list[str]:
-    return sorted(p.name for p in Path(directory).glob("*.png"))
+# (page stem, page title, what it answers, the section writer)
+COMMITTED_PAGES = (
+    ("beyond-sec-5-2-sensitivity", "Beyond the thesis: Sec. 5.2's sensitivity",
+     "Sec. 5.2's factors drawn together (sensor errors, payload model, friction drift, wind, deck motion): "
+     "P(target holds) and the factors that decide it", write_committed_sweep_section),
+    ("beyond-sea-states", "Beyond the thesis: irregular seas",
+     "the design in WMO sea states 3-8, head and beam seas: the operating limit", write_sea_state_section),
+    ("beyond-model-based", "Beyond the thesis: the model-based variant",
+     "the model-based feed-forward against the thesis's design on the same 200 draws of model error, and its "
+     "rate gyros' noise", write_model_based_section),
+    (UNKNOWNS_PAGE, "Which assumptions decide the numbers",
+     "every value the thesis leaves unstated, within its plausible bounds, and a calibration to Tables 4.2 and 4.4",
+     write_unknowns_section),
+)
 
 
-def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick: bool) -> None:
+def write_committed_pages(out_dir: Path, message: Callable[[str], None] = lambda text: None) -> list[CommittedPage]:
+    """Each committed sweep section on its own page; a failed section keeps the others and the runs."""
+    pages = []
+    for stem, title, line, writer in COMMITTED_PAGES:
+        start = time.monotonic()
+        doc = new_page(title)
+        try:
+            summary = writer(doc, out_dir)
+            message(f"report: {title}: done in {time.monotonic() - start:.0f} s")
+        except Exception as error:  # the report's own runs stay good
+            summary = {"error": f"{type(error).__name__}: {error}"}
+            doc.para(f"**This committed sweep's section failed:** {type(error).__name__}: {error}")
+            traceback.print_exc()
+        summary = {**summary, "page": f"{stem}.md"} if isinstance(summary, dict) else {"summary": summary,
+                                                                                      "page": f"{stem}.md"}
+        write_page(out_dir, stem, doc, title)
+        pages.append(CommittedPage(stem, title, line, summary))
+    return pages
+
+
+# --------------------------------------------------------------------------
+# The pages
+# --------------------------------------------------------------------------
+def _context(sections, committed: list[CommittedPage]) -> dict:
+    """What the verdict's lines read: the committed sensitivity, this report's model-based runs."""
+    sensitivity = {}
+    for page in committed:
+        if isinstance(page.summary.get("sensitivity"), dict):
+            sensitivity.update(page.summary["sensitivity"])
+    model_based = {section[0].name: section[7] for section in sections if section[7]}
+    return {"sensitivity": sensitivity, "model_based": model_based}
+
+
+def write_pages(summary: dict, sections, committed: list[CommittedPage], out_dir: Path, quick: bool) -> Document:
+    """The study pages, the gains page, the main page and summary.json; returns the main page."""
+    titles = {section[0].name: study_title(section[0]) for section in sections}
+    sets = gain_sets(summary.get("gains", {}))
+    for section in sections:
+        title = titles[section[0].name]
+        doc = new_page(title)
+        write_study_page(doc, section, sets, summary.get("gains_errors", {}), out_dir)
+        write_page(out_dir, study_page(section[0].name), doc, title)
+    if sets or summary.get("gains_errors"):
+        doc = new_page("The gains and their loop analysis")
+        write_gains_page(doc, sets, titles, summary.get("gains_errors", {}))
+        write_page(out_dir, GAINS_PAGE, doc, "The gains and their loop analysis")
+    verdict = compute_verdict(summary["summary_table"], summary["findings"], _context(sections, committed))
+    summary["verdict"] = verdict.as_dict()
+    main = Document()
+    write_main_page(main, summary, sections, committed, verdict, quick, gains=bool(sets))
+    write_json(out_dir / "summary.json", summary)
+    write_page(out_dir, MAIN_PAGE, main, REPORT_TITLE)
+    return main
+
+
+def write_main_page(doc: Document, summary: dict, sections, committed: list[CommittedPage], verdict,
+                    quick: bool, gains: bool = True) -> None:
+    """The main page: the verdict first, then the tables, the pages, and how to read them."""
     doc.heading(1, "Reproduction of Garretson (2005), Chapter 4: simulation studies" + (" (QUICK MODE)" if quick else ""))
     if quick:
         doc.para(
@@ -394,165 +336,66 @@ def _write_document(doc: Document, summary: dict, sections, out_dir: Path, quick
         + f", on {summary['workers']} worker processes in {summary['wall_time_s']:.0f} s."
         + (" **Interrupted (Ctrl-C): the report covers what finished.**" if summary["interrupted"] else "")
     )
-    doc.para(
-        "Errors as in the thesis: translational error = distance between the end-effector and the commanded "
-        "Cartesian path; orientation error = angle of the rotation between the commanded and the actual "
-        "end-effector orientation. Each segment's peak is taken over its motion and settling time."
-    )
-    doc.para(
-        "Each study names the gains that ran (metrics.json, `gains`: the Eq. 2.11 table and Eq. 2.12 limits, their "
-        "source and design) and their loop analysis at the start pose, the figures of `shipcrane gains analyse` "
-        "(Sec. 2.4.3, Eq. 2.13; `gains/loop_analysis.py`): J = diag M(q); L = T_torque (Kp + KI/s + KD2 F) / (J s^2), "
-        "broken at the plant input; the design model has F(s) = s (the model of the thesis's margins), the loop as "
-        "simulated has the Eq. 2.10 filter and, on joints 1-3, the Eq. 3.14 torque loop. Bandwidth: -3 dB of "
-        "q_measured / q_desired. GM+: the factor the loop gain may grow by; GM-: the factor it may shrink to (the loop "
-        "is conditionally stable)."
-    )
+    write_verdict(doc, verdict)
     doc.toc()
     if failed:
         doc.heading(2, "Failed runs")
-        doc.bullets([f"{j['scenario']} [{j['variant']}]: {j['error']} (see `{j['directory']}/{RUN_LOG}`)" for j in failed])
+        doc.bullets([f"{j['scenario']} [{j['variant']}]: {j['error']} ([its page](page:{study_page(j['scenario'])}))"
+                     for j in failed])
 
-    calibration = load_committed_calibration()  # issue 14: the calibrated reading's column, when committed
+    calibration = load_committed_calibration()  # the calibrated reading's column, when committed
     calibrated = ["calibrated reading"] if calibration else []
     doc.heading(2, "Summary")
     doc.table(
         ["study", "measure", "target", "thesis result", "ours"] + calibrated + ["pass", "real-time factor"],
-        [[r["study"], r["measure"], r["target"], r["thesis"], r["ours"]]
+        [[f"[{r['study']}](page:{study_page(r['scenario'])})", r["measure"], r["target"], r["thesis"], r["ours"]]
          + ([calibrated_text(SUMMARY_QUANTITIES.get((r.get("scenario"), r["measure"])), calibration)] if calibration else [])
          + [fmt_pass(r["pass"], r.get("truncated")),
             "-" if r["realtime_factor"] is None else f"{r['realtime_factor']:.2f}x"] for r in summary["summary_table"]],
     )
-    if calibration:
-        doc.para("\"Calibrated reading\": the same result with the unknowns fitted to Tables 4.2 and 4.4 "
-                 "(`--reading calibrated`; from the committed calibration, not run by this report; see \"Which "
-                 "assumptions decide the numbers\"). \"Ours\" is the documented default reading.")
     findings = summary["findings"]
     if findings:
         doc.heading(2, "The thesis's findings, measured")
         doc.table(
-            ["study", "finding", "thesis", "ours"] + calibrated + ["criterion", "verdict"],
-            [[f["study"], f["finding"], f["thesis"], f["ours"]]
+            ["study", "finding", "thesis", "ours"] + calibrated + ["verdict"],
+            [[f"[{f['study']}](page:{study_page(f['study'])}#Findings)", f["finding"], f["thesis"],
+              f["ours"].split("; ")[0]]
              + ([calibrated_text([FINDING_QUANTITIES[(f["study"], f["finding"])]]
                                  if (f["study"], f["finding"]) in FINDING_QUANTITIES else None, calibration)]
                 if calibration else [])
-             + [f["criterion"], f["verdict"] if f["reproduced"] is not False else f"**{f['verdict']}**"]
+             + [f["verdict"] if f["reproduced"] is not False else f"**{f['verdict']}**"]
              for f in findings],
         )
-        not_reproduced = [f for f in findings if f["reproduced"] is False]
-        if not_reproduced:
-            doc.para("**Not reproduced:** " + " ".join(
-                f"{f['study']}, {f['finding']}: thesis {f['thesis']}; ours {f['ours']}." for f in not_reproduced))
-        else:
-            doc.para("Every judged finding reproduced (criteria in the table).")
+        doc.para("Each finding's criterion and its full measurement are on its study's page.")
 
-    for scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings, model_based in sections:
-        doc.heading(2, f"{scenario.study} {scenario.name}: {scenario.description}")
-        what = []
-        for job, result in scenario_jobs:
-            variant = scenario.variant(job.variant)
-            m = result.get("metrics")
-            if m:
-                text = (f"**{job.variant}**: {variant.description or '-'}; payload {m['payload']} "
-                        f"({m['payload_kg']:.0f} kg, {m['payload_lb']:.0f} lb); {m['sim_time_s']:.1f} s simulated in "
-                        f"{m['wall_time_s']:.1f} s ({m['realtime_factor']:.2f}x real time)"
-                        + (f"; stopped early: {m['stop_reason']}" if m.get("stop") else "")
-                        + (f"; **{truncation_note(m)}**" if is_truncated(m) else ""))
-            else:
-                text = f"**{job.variant}**: {variant.description or '-'}; **FAILED**: {result.get('error', 'no result')}"
-            if result.get("quick_changes"):
-                text += "; quick: " + ", ".join(result["quick_changes"])
-            text += f" ([folder]({_rel(job.directory, out_dir)}/))"
-            what.append(text)
-        doc.para("What was run:")
-        doc.bullets(what)
-        _write_gains(doc, summary.get("gains", {}).get(scenario.name), summary.get("gains_errors", {}).get(scenario.name))
+    doc.heading(2, "The studies")
+    doc.bullets([f"[{study_title(section[0])}](page:{study_page(section[0].name)})" for section in sections]
+                + ([f"[The gains and their loop analysis](page:{GAINS_PAGE}): each gain set once"] if gains else []))
+    if committed:
+        doc.heading(2, "Beyond the thesis")
+        doc.para("Committed sweeps, read by this report, not run again (docs/sweeps.md says how to run them):")
+        doc.bullets([f"[{page.title}](page:{page.stem}): {page.line}"
+                     + (" (**failed**: see the page)" if "error" in page.summary else "") for page in committed])
 
-        base = ok.get(scenario.variants[0].name)
-        if base is not None:
-            m = base["metrics"]
-            doc.para(f"Per segment ({scenario.variants[0].name}):")
-            doc.table(
-                ["segment", "time (s)", "peak translational", "target", "peak orientation", "target", "pass"],
-                [[s["name"], f"{s['start_s']:.1f}-{s['end_s']:.1f}"
-                  + (f" (cut; of {s['scheduled_end_s']:.1f})" if s.get("truncated") else ""),
-                  fmt_cm(s["peak_translational_error_m"]),
-                  fmt_cm(s["target_translational_m"])
-                  + (f" ({target_label(s.get('target'), s['target_source'])})" if s.get("target_source") else ""),
-                  fmt_deg(s["peak_orientation_error_deg"]), fmt_deg(s["target_orientation_deg"]),
-                  fmt_pass(s["meets_target"], s.get("truncated") and s["meets_target"] is not None)]
-                 for s in m["segments"]],
-            )
-        if ok:
-            header = ["variant", "peak translational", "mean translational", "peak orientation"]
-            analysis = scenario.analysis
-            if analysis == "repeatability":
-                header += ["moves", "max final error", "mean final error"]
-            if analysis == "resolution":
-                header += ["peak error along the axis"]
-            if analysis == "friction_extraction":
-                header += ["Eq. 4.4 mean error", "fitted sigma", "true sigma"]
-            header += ["estimator loop gain", "meets targets", "real-time factor"]
-            rows = []
-            for job, result in scenario_jobs:
-                m = (result or {}).get("metrics")
-                if not m:
-                    rows.append([job.variant, "FAILED"] + ["-"] * (len(header) - 2))
-                    continue
-                row = [job.variant, fmt_cm(m["peak_translational_error_m"]), fmt_cm(m["mean_translational_error_m"]),
-                       fmt_deg(m["peak_orientation_error_deg"])]
-                if analysis == "repeatability":
-                    row += [str(len(m.get("final_errors_m", []))), fmt_mm(m.get("max_final_error_m")),
-                            fmt_mm(m.get("mean_final_error_m"))]
-                if analysis == "resolution":
-                    row += [fmt_mm(m.get("peak_axis_error_m"))]
-                if analysis == "friction_extraction":
-                    value = m.get("mean_percent_error")
-                    row += ["-" if value is None else f"{value:.3g} %", fmt_list(m.get("fitted_sigma")),
-                            fmt_list(m.get("true_sigma"))]
-                loop = m.get("friedland_park_loop_gain")  # absent without the estimators
-                row += ["-" if loop is None else f"{loop['peak']:.2f}",
-                        "truncated" if is_truncated(m) else ("yes" if m["meets_targets"] else "**no**"),
-                        f"{m['realtime_factor']:.2f}x"]
-                rows.append(row)
-            doc.para("Variants compared:")
-            doc.table(header, rows)
-            doc.para("Estimator loop gain: the peak over the run of the Friedland-Park estimators' velocity "
-                     "feed-through loop gain (Eq. 3.18); that loop grows above 1 (docs/model.md, "
-                     "\"The Friedland-Park estimators' velocity feed-through\"); - : estimators off.")
-        if model_based:
-            _write_model_based(doc, model_based)
-        if study_findings:
-            doc.para("Findings measured:")
-            doc.bullets([f"{f['finding']}: thesis {f['thesis']}; ours {f['ours']} -> "
-                         + (f"**{f['verdict']}**" if f["reproduced"] is False else f["verdict"])
-                         + f" (criterion: {f['criterion']})" for f in study_findings])
-        if comparison_error:
-            doc.para(f"**Comparison figures/findings failed:** {comparison_error}")
-        for path in comparison:
-            doc.image(_rel(path, out_dir), _figure_caption(Path(path).name, scenario.name, None))
-        if base is not None:
-            job = next(j for j, _ in scenario_jobs if j.variant == scenario.variants[0].name)
-            figures = base.get("figures", [])
-            stems = {Path(f).stem: f for f in figures}
-            inline = [stems[s] for s in _INLINE_FIGURES if s in stems]
-            inline += [f for f in figures if Path(f).stem.startswith("fig_4_")]
-            for f in inline:
-                doc.image(_rel(job.directory / f, out_dir), _figure_caption(f, scenario.name, job.variant))
-            if base.get("figure_error"):
-                doc.para(f"**Figures of {job.variant} failed:** {base['figure_error']}")
-            if base.get("replay"):
-                doc.para(f"3D replay of {job.variant}: [{base['replay']}]({_rel(job.directory / base['replay'], out_dir)}) "
-                         f"({base.get('replay_bytes', 0) / 1e6:.1f} MB, self-contained: opens offline in a browser; "
-                         "blue: commanded path, red: end-effector trace)")
-            if base.get("replay_error"):
-                doc.para(f"**3D replay of {job.variant} failed:** {base['replay_error']}")
-        others = []
-        for job, result in scenario_jobs:
-            for f in result.get("figures", []) if result else []:
-                shown = job.variant == scenario.variants[0].name and (
-                    Path(f).stem in _INLINE_FIGURES or Path(f).stem.startswith("fig_4_"))
-                if not shown:
-                    others.append(f"[{job.variant}/{f}]({_rel(job.directory / f, out_dir)})")
-        if others:
-            doc.para("More figures: " + ", ".join(others))
+    doc.heading(2, ESTIMATOR_NOTE_HEADING)
+    notes = [
+        "Errors as in the thesis: translational error = the distance between the end-effector and the commanded "
+        "Cartesian path; orientation error = the angle of the rotation between the commanded and the actual "
+        "end-effector orientation. Each segment's peak is taken over its motion and settling time.",
+        "A target (Tables 4.1, 4.3; Sec. 4.3.3-4.3.4; Sec. 4.3.6) holds when every segment it judges is within it; a "
+        "finding is a statement of the thesis with a number or a comparison, judged by the criterion on its study's "
+        "page. \"Reproduced\" compares with the thesis's own result; \"pass\" with its target: one number can miss "
+        "the target and still be near the thesis's result (the heavy task's peak).",
+        "\"Estimator loop gain\" (study pages): the peak over the run of the Friedland-Park estimators' velocity "
+        "feed-through loop gain (Eq. 3.18); above 1 that loop amplifies (docs/model.md, \"The Friedland-Park "
+        "estimators' velocity feed-through\").",
+        "\"Truncated\": a shortened run ended inside a segment; its target is neither passed nor failed.",
+        "Every reading and assumption where the thesis is silent or damaged: docs/model.md. The lost trajectories, "
+        "rebuilt from the text: docs/studies.md.",
+    ]
+    if calibration:
+        notes.append("\"Calibrated reading\": the same result with the unknowns fitted to Tables 4.2 and 4.4 "
+                     "(`--reading calibrated`; from the committed calibration, not run by this report; see "
+                     f"[Which assumptions decide the numbers](page:{UNKNOWNS_PAGE})). \"Ours\" is the documented "
+                     "default reading.")
+    doc.bullets(notes)

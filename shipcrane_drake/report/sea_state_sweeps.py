@@ -1,4 +1,4 @@
-"""The report's section on the committed sea-state sweeps (issue 16): the design in irregular seas.
+"""The report's section on the committed sea-state sweeps: the design in irregular seas.
 
 ``sea-states`` (waves 30 deg off the bow) and ``sea-states-beam`` (beam seas,
 the heading that rolls the vessel most) run the light-payload task
@@ -143,7 +143,7 @@ def _limit_sentence(limit: dict) -> str:
 def write_sea_state_section(doc: Document, out_dir: Path, figures: bool = True) -> dict:
     """Adds the section; returns its summary for summary.json. ``figures=False``: the sweeps' sweep.md
     without figures (:func:`~shipcrane_drake.report.committed_sweeps.copy_and_analyse`)."""
-    doc.heading(2, "Beyond the thesis: irregular seas (WMO sea states, issue 16)")
+    doc.heading(2, "Beyond the thesis: irregular seas (WMO sea states)")
     rows, missing, links = [], [], []
     for name in SEA_STATE_SWEEPS:
         copied = copy_and_analyse(out_dir, name, figures)

@@ -1,4 +1,4 @@
-"""The report's section "Which assumptions decide the numbers" (issue 14), read from committed results.
+"""The report's section "Which assumptions decide the numbers", read from committed results.
 
 Two committed results, never run again by ``shipcrane report``:
 
@@ -188,9 +188,9 @@ def _write_calibration(doc: Document, out_dir: Path, calibration: dict) -> dict:
 def write_unknowns_section(doc: Document, out_dir: Path, figures: bool = True) -> dict:
     """Adds the section; returns its summary for summary.json. ``figures=False``: the sweeps' sweep.md
     without figures (:func:`~shipcrane_drake.report.committed_sweeps.copy_and_analyse`)."""
-    doc.heading(2, "Which assumptions decide the numbers (issue 14)")
+    doc.heading(2, "Which assumptions decide the numbers")
     doc.para(
-        "Several of the thesis's numbers are missed (the summary and findings above). Each rests on values the thesis "
+        "Several of the thesis's numbers are missed (the [report's verdict](page:report#Verdict)). Each rests on values the thesis "
         "leaves to us: the transmission of joints 1-3, the Table C.2 reading, the operator's velocity profile, the "
         "square wave's edge time, the repeatability moves, pose A's q3. Their plausible bounds and the reasons are "
         "in docs/model.md, \"Unknowns and their bounds\" (`data/unknowns.yaml`); nothing the thesis fixes (gains, "

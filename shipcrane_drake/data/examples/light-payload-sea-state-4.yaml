@@ -1,4 +1,4 @@
-# Issue 16: the light-payload task (Sec. 4.3.2) on a deck in sea state 4
+# Beyond the thesis (docs/model.md, "Irregular seas"): the light-payload task (Sec. 4.3.2) on a deck in sea state 4
 # (WMO code 4: Hs 1.875 m, Tp 8.8 s; data/rao/generic-100m-vessel.csv, an
 # analytic approximation of a generic 100 m vessel, waves from 30 deg off
 # the bow). An example, not one of the report's studies: it lives outside
@@ -7,7 +7,7 @@
 name: light-payload-sea-state-4
 description: "light-payload task on a sea-state-4 deck (irregular sea), compensated and not"
 commands_from: light-payload
-study: "issue 16"
+study: "Irregular seas"
 analysis: tracking
 ship_motion: sea_state
 sea_state:
