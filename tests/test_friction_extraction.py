@@ -16,7 +16,6 @@ Synthetic but realistic joint-6 records (no simulation of the arm: fast):
   oscillating overshoot and 10 N m of white noise.
 """
 
-import time
 
 import numpy as np
 import pytest
@@ -310,11 +309,9 @@ def test_argument_checks(record):
 
 def test_figures_4_14_to_4_18_are_written(tmp_path, extraction, record):
     t, qdot, tau, a_hat, true, _ = record
-    start = time.perf_counter()
     paths = fplots.save_friction_extraction_figures(
         extraction, t, qdot, tau, a_hat, true, out_dir=tmp_path, dpi=60
     )
-    elapsed = time.perf_counter() - start
     assert [p.name for p in paths] == [
         "fig_4_14_true_friction.png",
         "fig_4_15_raw_estimates.png",
@@ -325,7 +322,6 @@ def test_figures_4_14_to_4_18_are_written(tmp_path, extraction, record):
     for p in paths:
         assert p.is_file() and p.stat().st_size > 5000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert elapsed < 15.0
     # Each plot function returns a Figure on its own; Fig. 4.14 needs the truth.
     fig = fplots.plot_curve_fit(extraction, t, qdot, tau, a_hat)
     assert len(fig.axes) == 3

@@ -24,7 +24,7 @@ FOLD_ROWS = 20
 # The caption of each figure (file stem); the thesis figure it stands for is
 # appended (``thesis_figure``, kind = the stem, "path" for path_3d).
 FIGURE_CAPTIONS = {
-    "path_3d": "End-effector path in base coordinates, actual vs commanded",
+    "path_3d": "End-effector path in base coordinates: commanded, and the error magnified and coloured by its size",
     "translational_error": "Translational tracking error, per-segment targets dashed",
     "orientation_error": "Orientation tracking error",
     "joint_positions": "Joint positions, desired vs actual",
