@@ -11,6 +11,7 @@ through a ``.pth`` line, so nothing is downloaded again but the build
 backend; ``shipcrane_drake`` itself comes only from the wheel (checked).
 """
 
+import json
 import os
 import shutil
 import subprocess
@@ -100,8 +101,12 @@ def test_validate_a_bundled_file_of_the_installed_package(installed):
 def test_a_shortened_run_from_the_wheel(installed):
     python, work = installed
     result = _shipcrane(installed, "run", "light-payload", "--no-plots", "--set", "duration_s=1.0", "--out", "run")
-    assert result.returncode in (0, 1), result.stderr
+    # 1 s of the 56 s light task: the run ends inside A-B (7 s), not complete, so its targets are missed: exit 1 (a
+    # runaway stop would be 3, an input error 2)
+    assert result.returncode == 1, result.stderr
     assert (work / "run" / "metrics.json").is_file() and (work / "run" / "timeseries.npz").is_file()
+    metrics = json.loads((work / "run" / "metrics.json").read_text())
+    assert (metrics["complete"], metrics["stop"], metrics["truncated_segments"]) == (False, None, ["A-B"])
 
 
 def test_the_source_folders_need_out_when_installed(installed):
