@@ -54,7 +54,7 @@ def test_atomic_write_gives_the_mode_of_a_plain_open(tmp_path, mask):
 def test_every_file_of_a_run_is_readable_by_others_with_umask_022(tmp_path, capsys):
     out = tmp_path / "run"
     with umask(0o022):
-        assert main(["run", "resolution", "--set", "duration_s=0.5", "--out", str(out)]) in (0, 1)
+        assert main(["run", "resolution", "--set", "duration_s=0.5", "--out", str(out)]) == 1  # shortened: incomplete
     written = files_under(out)
     assert {"metrics.json", "timeseries.npz", "path_3d.png"} <= {p.name for p in written}
     for path in written:
@@ -126,7 +126,7 @@ def assert_user_files_kept(folder: Path) -> None:
 
 def test_run_overwrite_removes_the_earlier_runs_outputs_and_keeps_the_users_files(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", "resolution", "--set", "duration_s=0.5", "--out", str(out)]) in (0, 1)
+    assert main(["run", "resolution", "--set", "duration_s=0.5", "--out", str(out)]) == 1  # shortened: incomplete
     pngs = sorted(p.name for p in out.glob("*.png"))
     assert "path_3d.png" in pngs and "square_wave.png" in pngs
     add_user_files(out)
@@ -134,7 +134,7 @@ def test_run_overwrite_removes_the_earlier_runs_outputs_and_keeps_the_users_file
     old = json.loads((out / "metrics.json").read_text())
     assert main(["run", "resolution", "--set", "duration_s=0.6", "--out", str(out), "--no-plots"]) == 2  # no --overwrite
     capsys.readouterr()
-    assert main(["run", "resolution", "--set", "duration_s=0.6", "--out", str(out), "--no-plots", "--overwrite"]) in (0, 1)
+    assert main(["run", "resolution", "--set", "duration_s=0.6", "--out", str(out), "--no-plots", "--overwrite"]) == 1  # shortened: incomplete
     new = json.loads((out / "metrics.json").read_text())
     assert old["sim_time_s"] == pytest.approx(0.5) and new["sim_time_s"] == pytest.approx(0.6)
     assert not [p.name for p in out.glob("*.png") if p.name in pngs]  # the earlier run's figures are gone
@@ -220,7 +220,9 @@ def test_report_overwrite_removes_an_earlier_reports_files(tmp_path, monkeypatch
     assert report_module.run_report(out, overwrite=True, studies=["resolution"], replays=False) == 1
     assert not (out / "light-payload").exists()
     names = {p.relative_to(out).as_posix() for p in files_under(out)}
-    assert names == {*USER_FILES, "report.md", "report.html", "summary.json"}  # the new report's own
+    # the new report's own: its main page, the study's page and summary.json (no gains page: no run ran)
+    assert names == {*USER_FILES, "report.md", "report.html", "summary.json", "study-resolution.md",
+                     "study-resolution.html"}
     assert "STALE" not in (out / "report.md").read_text()
     assert_user_files_kept(out)
 

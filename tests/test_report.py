@@ -435,3 +435,62 @@ def test_error_figure_legends_sit_outside_the_axes():
     FigureCanvasAgg(fig).draw()
     legend_box = axes.get_legend().get_window_extent()
     assert legend_box.x0 >= axes.get_window_extent().x1
+
+
+# --------------------------------------------------------------------------
+# The pages (tests/test_report_pages.py has the rest), on the same quick report
+# --------------------------------------------------------------------------
+def _local_links(markdown: str) -> list[str]:
+    return [link for link in re.findall(r"\]\(([^)\s]+)\)", markdown) if "://" not in link]
+
+
+def test_quick_report_pages(quick_report):
+    out, _ = quick_report
+    main = (out / "report.md").read_text()
+    assert main.index("## Verdict") < main.index("## Summary") < main.index("## How to read this")
+    assert len(main.splitlines()) < 250
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["schema_version"] == 2
+    judged = [r for r in summary["summary_table"] if r["pass"] is not None]
+    verdict = summary["verdict"]
+    assert verdict["targets_judged"] == len(judged)
+    assert verdict["targets_held"] == sum(bool(r["pass"]) for r in judged)
+    assert f"**{verdict['targets_held']} of {verdict['targets_judged']} targets hold" in main
+    for page in ["report.md", "study-resolution.md", "gains.md"]:
+        text = (out / page).read_text()
+        for link in _local_links(text):
+            target = link.split("#")[0]
+            assert (out / target).exists(), f"{page}: {link}"
+    # each gain set and its loop analysis once, on the gains page
+    pages = {p.name: p.read_text() for p in out.glob("*.md")}
+    assert sum(text.count("| joint | J (kg m^2; joint 3: kg) |") for text in pages.values()) == 1
+    assert "Gain set 1" in pages["study-resolution.md"] and "| joint | Kp |" not in pages["study-resolution.md"]
+    html = (out / "study-resolution.html").read_text()
+    assert '<nav class="toc"' in html and 'href="report.html"' in html
+
+
+def test_summary_values_equal_the_runs_metrics(quick_report):
+    """Each judged row's numbers, recomputed from the run's own segments: the peak over the
+    segments the target judges, and meets = every one of them within it."""
+    summary = json.loads((quick_report[0] / "summary.json").read_text())
+    metrics = {(j["scenario"], j["variant"]): j["metrics"] for j in summary["jobs"]}
+    from shipcrane_drake.scenarios.scenario import load_scenario
+
+    checked = 0
+    for row in summary["summary_table"]:
+        if not row["target_key"] or row["target_key"] in ("repeatability_mean", "friction_extraction"):
+            continue
+        scenario = load_scenario(row["scenario"])
+        m = metrics[(row["scenario"], scenario.variants[0].name)]
+        group = next(g for g in scenario.segment_targets if g.target == row["target_key"])
+        segments = [s for s in m["segments"] if s["name"] in group.segments]
+        value = {v["quantity"]: v for v in row["values"]}
+        translational = value["peak_translational_error"]
+        assert translational["value"] == max(s["peak_translational_error_m"] for s in segments)
+        assert translational["unit"] == "m"
+        assert value["peak_orientation_error"]["value"] == max(s["peak_orientation_error_deg"] for s in segments)
+        if row["pass"] is not None:
+            assert translational["meets"] == all(s["peak_translational_error_m"] <= translational["target"]
+                                                 for s in segments)
+        checked += 1
+    assert checked

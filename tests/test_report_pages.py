@@ -1,10 +1,6 @@
 """The report as pages: the verdict first, each gain set once, links that resolve, numbers beside the text."""
 
-import json
-import re
 from pathlib import Path
-
-import pytest
 
 from shipcrane_drake.report.document import Document, github_anchor, html_anchor
 from shipcrane_drake.report.verdict import compute_verdict
@@ -66,71 +62,6 @@ def test_the_verdict_counts_and_explains_each_miss():
     assert "peaks at 0.92 deg" in orientation.why and "1.93 deg-3.78 deg (0 of 24" in orientation.why
     assert orientation.what == "heavy-payload, orientation error: ours peak 2.34 deg"
     assert "(page:study-heavy-payload#Findings)" in orientation.link
-
-
-@pytest.fixture(scope="module")
-def quick_pages(tmp_path_factory):
-    from shipcrane_drake.report.report import run_report
-
-    out = tmp_path_factory.mktemp("pages")
-    assert run_report(out, jobs=2, quick=True, studies=["resolution"], replays=False) == 0
-    return out
-
-
-def _local_links(markdown: str) -> list[str]:
-    return [link for link in re.findall(r"\]\(([^)\s]+)\)", markdown) if "://" not in link]
-
-
-def test_quick_report_pages(quick_pages):
-    out = quick_pages
-    main = (out / "report.md").read_text()
-    assert main.index("## Verdict") < main.index("## Summary") < main.index("## How to read this")
-    assert len(main.splitlines()) < 250
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["schema_version"] == 2
-    judged = [r for r in summary["summary_table"] if r["pass"] is not None]
-    verdict = summary["verdict"]
-    assert verdict["targets_judged"] == len(judged)
-    assert verdict["targets_held"] == sum(bool(r["pass"]) for r in judged)
-    assert f"**{verdict['targets_held']} of {verdict['targets_judged']} targets hold" in main
-    for page in ["report.md", "study-resolution.md", "gains.md"]:
-        text = (out / page).read_text()
-        for link in _local_links(text):
-            target = link.split("#")[0]
-            assert (out / target).exists(), f"{page}: {link}"
-    # each gain set and its loop analysis once, on the gains page
-    pages = {p.name: p.read_text() for p in out.glob("*.md")}
-    assert sum(text.count("| joint | J (kg m^2; joint 3: kg) |") for text in pages.values()) == 1
-    assert "Gain set 1" in pages["study-resolution.md"] and "| joint | Kp |" not in pages["study-resolution.md"]
-    html = (out / "study-resolution.html").read_text()
-    assert '<nav class="toc"' in html and 'href="report.html"' in html
-
-
-def test_summary_values_equal_the_runs_metrics(quick_pages):
-    """Each judged row's numbers, recomputed from the run's own segments: the peak over the
-    segments the target judges, and meets = every one of them within it."""
-    summary = json.loads((quick_pages / "summary.json").read_text())
-    metrics = {(j["scenario"], j["variant"]): j["metrics"] for j in summary["jobs"]}
-    from shipcrane_drake.scenarios.scenario import load_scenario
-
-    checked = 0
-    for row in summary["summary_table"]:
-        if not row["target_key"] or row["target_key"] in ("repeatability_mean", "friction_extraction"):
-            continue
-        scenario = load_scenario(row["scenario"])
-        m = metrics[(row["scenario"], scenario.variants[0].name)]
-        group = next(g for g in scenario.segment_targets if g.target == row["target_key"])
-        segments = [s for s in m["segments"] if s["name"] in group.segments]
-        value = {v["quantity"]: v for v in row["values"]}
-        translational = value["peak_translational_error"]
-        assert translational["value"] == max(s["peak_translational_error_m"] for s in segments)
-        assert translational["unit"] == "m"
-        assert value["peak_orientation_error"]["value"] == max(s["peak_orientation_error_deg"] for s in segments)
-        if row["pass"] is not None:
-            assert translational["meets"] == all(s["peak_translational_error_m"] <= translational["target"]
-                                                 for s in segments)
-        checked += 1
-    assert checked
 
 
 def test_overwrite_removes_the_pages_it_wrote_and_keeps_a_users_file(tmp_path):

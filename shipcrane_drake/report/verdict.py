@@ -13,7 +13,7 @@ much, and why, measured. The "why" comes from two places, both measured:
   over every plausible reading of what the thesis leaves unstated, and how
   many of those readings reproduce it.
 
-The closing sentence (:data:`PLAIN_CONCLUSION`) is what that evidence
+The closing sentence (:func:`plain_conclusion`) is what that evidence
 supports about the thesis's numbers, as docs/model.md states it.
 """
 
@@ -54,12 +54,17 @@ class Verdict:
                 "misses": [asdict(m) for m in self.misses]}
 
 
-PLAIN_CONCLUSION = (
-    "No plausible reading of what the thesis leaves unstated (joints 1-3's transmission, the damaged Table C.2, the "
-    "operator's velocity profile, the square wave's edge time, pose A's q3) reproduces all of its numbers at once: "
-    "the heavy orientation peak stays above 1 deg, the arm never becomes \"virtually unresponsive\" without friction "
-    "compensation, and the extracted friction model never reaches Table 4.8's 0.44 % (the committed sweeps on the "
-    f"[unknowns' page](page:{UNKNOWNS_PAGE}#{UNKNOWNS_HEADING}); docs/model.md, \"Unknowns and their bounds\").")
+def plain_conclusion(unknowns_page: bool) -> str:
+    """What the committed sensitivity sweeps say about the thesis's numbers (docs/model.md states it too);
+    ``unknowns_page``: the report has the page of those sweeps to link."""
+    where = (f"the committed sweeps on the [unknowns' page](page:{UNKNOWNS_PAGE}#{UNKNOWNS_HEADING}); "
+             if unknowns_page else "")
+    return (
+        "No plausible reading of what the thesis leaves unstated (joints 1-3's transmission, the damaged Table C.2, "
+        "the operator's velocity profile, the square wave's edge time, pose A's q3) reproduces all of its numbers at "
+        "once: the heavy orientation peak stays above 1 deg, the arm never becomes \"virtually unresponsive\" without "
+        "friction compensation, and the extracted friction model never reaches Table 4.8's 0.44 % ("
+        + where + "docs/model.md, \"Which assumptions decide the numbers: the sensitivity\").")
 
 
 def _range(sensitivity: dict, quantity: str, fmt) -> str:
@@ -101,8 +106,8 @@ def _why_target(row: dict, context: dict) -> Optional[str]:
         text += " (docs/model.md, \"The model-based variant\")."
         if None not in (peak, thesis, target):
             text += (f" The two verdicts on this number differ by criterion, not by measurement: against the thesis's "
-                     f"own {fmt_cm(thesis)} (Table 4.2) it is within 20 %, so the unknowns' page counts it as "
-                     f"reproduced; the thesis cleared the {fmt_cm(target)} target by {fmt_cm(target - thesis)}, "
+                     f"own {fmt_cm(thesis)} (Table 4.2) it is within 20 %, so \"Which assumptions decide the "
+                     f"numbers\" counts it as reproduced; the thesis cleared the {fmt_cm(target)} target by {fmt_cm(target - thesis)}, "
                      f"we miss it by {fmt_cm(peak - target)}.")
         return text + _range(sens, "heavy_peak", fmt_cm)
     if key == "repeatability_mean":
@@ -169,7 +174,7 @@ def compute_verdict(summary_table: list, findings: list, context: dict) -> Verdi
                    len(findings) - len(judged_findings), misses, reproduced)
 
 
-def write_verdict(doc, verdict: Verdict) -> None:
+def write_verdict(doc, verdict: Verdict, unknowns_page: bool = True) -> None:
     """The verdict block: the counts, one line per miss, the plain conclusion."""
     doc.heading(2, "Verdict")
     doc.para(f"**{verdict.targets_held} of {verdict.targets_judged} targets hold; {verdict.findings_reproduced} of "
@@ -180,4 +185,4 @@ def write_verdict(doc, verdict: Verdict) -> None:
     if verdict.misses:
         doc.para("What is missed, and why (measured):")
         doc.bullets([f"**{m.what}.** {m.why} ({m.link})" for m in verdict.misses])
-    doc.para(PLAIN_CONCLUSION)
+    doc.para(plain_conclusion(unknowns_page))
