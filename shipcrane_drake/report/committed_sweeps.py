@@ -2,7 +2,7 @@
 
 A sweep of hundreds of runs (``chapter5-sensitivity``: the thesis's Sec. 5.2
 factors) is too long for ``shipcrane report``. Its result, the manifest
-and the results table of ``shipcrane sweep`` (and its sessions' log), is committed in
+and the results table of ``shipcrane sweep`` (and its invocations' log), is committed in
 ``shipcrane_drake/data/sweeps/results/NAME/``. The report copies those
 files into ``OUT/NAME/``, writes their ``sweep.md`` and figures there
 (``report.sweep_report``), and summarises P(target holds) and the leading
@@ -17,7 +17,7 @@ from pathlib import Path
 
 from shipcrane_drake.model.parameters import DATA_DIR
 from shipcrane_drake.report.document import Document
-from shipcrane_drake.report.sweep_report import ranking_sentence, write_sweep_report
+from shipcrane_drake.report.sweep_report import inert_groups, ranking_sentence, write_sweep_report
 from shipcrane_drake.sweeps.results import MANIFEST_FILE, RESULTS_CSV, SESSIONS_FILE
 from shipcrane_drake.sweeps.statistics import analyse_sweep
 
@@ -97,4 +97,11 @@ def write_committed_sweep_section(doc: Document, out_dir: Path, name: str = SENS
     if bullets:
         doc.para("Which factor matters most (the peak error of each target):")
         doc.bullets(bullets)
+    inert = [f"`{run}`: {', '.join(f'`{n}`' for n in names)} ({why})"
+             for run in analysis.run_labels for why, names in inert_groups(analysis, run)]
+    if inert:
+        doc.para("Not ranked where they cannot act (moving them changes nothing the run simulates): "
+                 + "; ".join(inert) + ".")
+        summary["not_ranked"] = {run: sorted(analysis.inert_parameters(run)) for run in analysis.run_labels
+                                 if analysis.inert_parameters(run)}
     return summary

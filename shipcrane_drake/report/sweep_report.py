@@ -8,7 +8,8 @@ into ``DIR/figures/`` (:mod:`shipcrane_drake.viz.plots.sweep`) and
 * what was swept: the spec, the design (kind, seed, rows), each parameter
   (scenario paths, distribution, bounds or values, unit, departs from the
   thesis), the run labels, the points by status and the runs per hour from
-  the points' wall times;
+  the points' wall times, and the factors that cannot act on a run, with why
+  (``SweepAnalysis.inert_parameters``: they are ranked for no such run);
 * per run label: P(target holds) of each target with its Wilson 95 %
   interval (stopped points count as misses; failed ones are excluded and
   counted), and the distribution of every metric (n, mean, std, min, p5, p50,
@@ -200,11 +201,37 @@ def _what_was_swept(doc: Document, analysis: SweepAnalysis) -> None:
                 f"{int(s.get('points_ran', 0))} points in {float(s.get('elapsed_s', 0.0)):.0f} s on "
                 f"{int(s.get('worker_threads', 0))} worker thread(s)" + (" (interrupted)" if s.get("interrupted") else "")
                 for s in rate.sessions)
-            text += (f" The sweep itself ({len(rate.sessions)} session(s): {sessions}): "
+            text += (f" The sweep itself ({len(rate.sessions)} invocation(s) of `shipcrane sweep`: {sessions}): "
                      f"**{rate.runs_per_hour:.0f} runs per hour**, scheduling and idle workers included.")
         else:
             text += " (No `sessions.json`: the sweep's own elapsed time was not recorded.)"
         doc.para(text + " `missing`: planned points with no row (an interrupted sweep; `--resume` runs them).")
+    _cannot_act(doc, analysis)
+
+
+def inert_groups(analysis: SweepAnalysis, run: str) -> list[tuple[str, list]]:
+    """(why, [parameter names]) of the parameters that cannot act on ``run``, one entry per reason."""
+    groups: dict = {}
+    for name, why in analysis.inert_parameters(run).items():
+        groups.setdefault(why, []).append(name)
+    return list(groups.items())
+
+
+def _cannot_act(doc: Document, analysis: SweepAnalysis) -> None:
+    """The parameters that cannot act on a run, once, with the reason (they are ranked for no run they cannot act on)."""
+    rows = [[run, ", ".join(f"`{name}`" for name in names), why]
+            for run in analysis.run_labels for why, names in inert_groups(analysis, run)]
+    if rows:
+        doc.para("Factors that cannot act on a run: moving one from its low to its high bound changes nothing "
+                 "that run simulates (its scenario loaded with the points' `--set` overrides and resolved into the "
+                 "configuration its diagram is built from; no simulation). They are not ranked for that run: its "
+                 "regression, indices and rankings below leave them out.")
+        doc.table(["run label", "cannot act on it", "why"], rows)
+    unchecked = [(run, check.error) for run, check in analysis.acting.items()
+                 if check.error and analysis.parameters and run in analysis.run_labels]
+    if unchecked:
+        doc.para("Not checked for which factors can act (every factor is ranked): "
+                 + "; ".join(f"`{run}`, {error}" for run, error in unchecked) + ".")
 
 
 def _targets(doc: Document, analysis: SweepAnalysis, run: str) -> None:
@@ -274,6 +301,8 @@ def _sensitivities(doc: Document, analysis: SweepAnalysis, figures: dict) -> Non
              + (f", the categorical ones ({', '.join(f'`{n}`' for n in categorical)}) one-hot: one coefficient "
                 "per level against the first listed value" if categorical else "")
              + ". SRCs rank factors only when the fit's R^2 is near 1. "
+             + ("Each run label ranks only the factors that can act on it (What was swept). "
+                if any(analysis.inert_parameters(run) for run in analysis.run_labels) else "")
              + ("Sobol' S1/ST (95 % intervals) from SALib, on the design's own sample order. "
                 if analysis.design.get("kind") == "sobol" else "")
              + ("Morris mu*/sigma from SALib, on the design's trajectories. "
@@ -329,4 +358,4 @@ def sweep_document(analysis: SweepAnalysis, figures: dict, comparisons=(), basel
     return doc
 
 
-__all__ = ["write_sweep_report", "sweep_document", "ranking_sentence", "SWEEP_MD", "FIGURES_DIR"]
+__all__ = ["write_sweep_report", "sweep_document", "ranking_sentence", "inert_groups", "SWEEP_MD", "FIGURES_DIR"]

@@ -105,28 +105,57 @@ def _integer_paths(spec: SweepSpec) -> set:
     return {path for p in spec.parameters for path in p.all_paths() if field_type_at(Scenario, path)[0] is int}
 
 
+def _path_overrides(paths, value, integer_paths) -> list[str]:
+    return [f"{path}={format_value(int(round(value)) if path in integer_paths else value)}" for path in paths]
+
+
 def parameter_overrides(spec: SweepSpec, row: dict, integer_paths: set = frozenset(), label: str = "") -> list[str]:
     """The ``--set`` overrides of one design row (on the run ``label``: the parameters that apply to it)."""
     out = []
     for name, parameter in zip(spec.parameter_names(), spec.parameters):
         if label and not parameter.applies_to(label):
             continue
-        for path in parameter.all_paths():
-            value = row[name]
-            if path in integer_paths:
-                value = int(round(value))
-            out.append(f"{path}={format_value(value)}")
+        out += _path_overrides(parameter.all_paths(), row[name], integer_paths)
     return out
+
+
+def manifest_integer_paths(parameters: list) -> set:
+    """The paths of sweep.json's ``parameters`` whose scenario field is an int (their values are rounded)."""
+    return {path for p in parameters for path in p.get("paths") or [] if field_type_at(Scenario, path)[0] is int}
+
+
+def manifest_point_overrides(run: dict, parameters: list, values: dict, integer_paths: set = frozenset(),
+                             labels=()) -> list[str]:
+    """The ``--set`` overrides of a point rebuilt from sweep.json, as :func:`plan_sweep` wrote them.
+
+    ``run``: an entry of its ``runs`` (its ``set``: the spec's then the run's);
+    ``parameters``: its ``parameters``; ``values``: parameter name -> value;
+    ``labels``: the names the run goes by (a parameter with ``runs`` applies
+    only to the runs it names).
+    """
+    out = list(run.get("set") or [])
+    for parameter in parameters:
+        applies_to = parameter.get("runs") or []
+        if applies_to and not any(label in applies_to for label in labels):
+            continue
+        out += _path_overrides(parameter.get("paths") or [], values[parameter["name"]], integer_paths)
+    return out
+
+
+def scenario_name_in(name: str, spec_dir: Optional[Path]) -> str:
+    """A run's ``scenario`` as ``resolve_scenario_path`` takes it: a .yaml file relative to the spec's folder
+    when it is one there, else as given (a bundled name or a path)."""
+    if spec_dir is not None and name.endswith((".yaml", ".yml")) and not Path(name).is_absolute() \
+            and (Path(spec_dir) / name).is_file():
+        return str(Path(spec_dir) / name)
+    return name
 
 
 def resolve_runs(spec: SweepSpec, spec_dir: Path) -> list[ResolvedRun]:
     """Reads each run's scenario; SweepSpecError naming ``runs[i]`` for a missing scenario or variant."""
     problems, runs = [], []
     for i, run in enumerate(spec.runs):
-        name = run.scenario
-        candidate = spec_dir / name
-        if name.endswith((".yaml", ".yml")) and not Path(name).is_absolute() and candidate.is_file():
-            name = str(candidate)
+        name = scenario_name_in(run.scenario, spec_dir)
         try:
             path = resolve_scenario_path(name)
             scenario = load_scenario(name)

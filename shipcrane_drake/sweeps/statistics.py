@@ -24,6 +24,13 @@ statistic is computed per run label (one design row runs once per label):
   ``salib_problem`` and the points in sample order; when a point of the
   design failed, is missing or has no value, the indices are not computed
   and ``error`` says why;
+* :func:`acting_factors`: which parameters can act on each run label: a
+  parameter acts on a run when moving it across its range changes what that
+  run simulates (its scenario loaded with the point's ``--set`` overrides,
+  exactly as the points were, then resolved into the configuration the
+  diagram is built from); no simulation. A parameter that cannot act on a run
+  (a deck-motion amplitude on a fixed-base run) is left out of that run's
+  regression, indices and rankings, and listed with the reason;
 * :func:`analyse_sweep`: all of the above for every run label and metric, in
   one :class:`SweepAnalysis`.
 
@@ -33,6 +40,7 @@ A folder that is not a sweep folder, or has no results, is a
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -215,6 +223,19 @@ class Throughput:
 
 
 @dataclasses.dataclass
+class ActingFactors:
+    """Which parameters can act on one run label (:func:`acting_factors`)."""
+
+    run: str
+    acting: list  # parameter names, in the manifest's order
+    inert: dict  # parameter name -> why it cannot act on this run
+    error: str = ""  # why the check could not be made; then every parameter counts as acting
+
+    def acts(self, name: str) -> bool:
+        return name not in self.inert
+
+
+@dataclasses.dataclass
 class SweepAnalysis:
     """Everything :func:`analyse_sweep` computes for one sweep folder; dicts keyed by run label, then metric."""
 
@@ -232,6 +253,7 @@ class SweepAnalysis:
     regressions: dict  # run -> metric -> Regression
     indices: dict  # run -> metric -> Indices (Sobol'/Morris designs only; else empty)
     failed: pd.DataFrame  # the failed and stopped rows: point, sample, run, status, error
+    acting: dict = dataclasses.field(default_factory=dict)  # run -> ActingFactors (none: every parameter acts)
 
     @property
     def design(self) -> dict:
@@ -241,20 +263,34 @@ class SweepAnalysis:
     def parameters(self) -> list:
         return self.manifest.get("parameters") or []
 
+    def inert_parameters(self, run: str) -> dict:
+        """parameter name -> why it cannot act on ``run`` (none when every parameter can)."""
+        check = self.acting.get(run)
+        return dict(check.inert) if check is not None else {}
+
+    def acting_parameters(self, run: str) -> list:
+        """The parameters (manifest entries) that can act on ``run``: the ones its rankings rank."""
+        inert = self.inert_parameters(run)
+        return [p for p in self.parameters if p["name"] not in inert]
+
     def sensitivity(self, run: str, metric: str) -> tuple[str, dict]:
         """(measure, parameter -> importance) of ``metric`` on ``run``: ST or mu* when
-        SALib's indices were computed, else |SRC|. Sorted, largest first."""
+        SALib's indices were computed, else |SRC|. Sorted, largest first; only the
+        parameters that can act on ``run``."""
         indices = self.indices.get(run, {}).get(metric)
         if indices is not None and not indices.error:
             measure, scores = indices.measure, indices.importance()
         else:
             regression = self.regressions[run][metric]
             measure, scores = "|SRC|", regression.importance()
+        inert = self.inert_parameters(run)
+        scores = {name: score for name, score in scores.items() if name not in inert}
         ordered = sorted(scores.items(), key=lambda item: -item[1] if np.isfinite(item[1]) else math.inf)
         return measure, dict(ordered)
 
     def strongest_parameters(self, metric: str, count: int = 2) -> list:
-        """The ``count`` parameters that matter most for ``metric``: the largest importance on any run label."""
+        """The ``count`` parameters that matter most for ``metric``: the largest importance on any run label
+        (each run label's importance of the parameters that can act on it)."""
         best = {}
         for run in self.run_labels:
             for name, score in self.sensitivity(run, metric)[1].items():
@@ -559,6 +595,258 @@ def _parameter_values(parameters: list, rows: pd.DataFrame) -> pd.DataFrame:
                         index=rows.index)
 
 
+# --------------------------------------------------------------------------
+# Which parameters can act on a run
+# --------------------------------------------------------------------------
+# The Scenario fields that reach a run only through ``Scenario.diagram_config`` (the DiagramConfig that
+# ``build_diagram`` receives): the rule compares that resolved configuration in their place, so a field
+# the resolution does not read (``ship_motion_spec`` when the base is fixed) changes nothing. Every other
+# field of the scenario (duration, analysis, targets, ...) is compared as it is.
+CONFIG_SOURCE_FIELDS = frozenset({"diagram", "ship_motion", "ship_motion_spec", "sea_state", "variants", "faults",
+                                  "plant_assumptions", "start_from", "square_wave", "repeatability", "commands_from",
+                                  "reading"})
+DECK_MOTION_FIELDS = ("ship_motion_spec", "sea_state")  # read only by the deck motions that use them
+_ACTING_CACHE: dict = {}
+
+
+class _Unresolved(Exception):
+    """A point's scenario that cannot be loaded and resolved (its problems)."""
+
+
+def _plain(value):
+    """``value`` as JSON-able data: dataclasses as dicts, arrays as lists, descriptive ``source`` texts dropped."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items() if k != "source"}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.integer, np.floating, np.bool_)):
+        return value.item()
+    return value
+
+
+def simulated_configuration(scenario, variant) -> str:
+    """What one variant of a loaded scenario simulates and measures, as canonical JSON text.
+
+    The DiagramConfig of ``Scenario.diagram_config`` (the deck motion as the
+    ship driver gets it: none for a fixed base, whatever ``ship_motion_spec``
+    says; the commands as generated; the faults that replace the diagram's),
+    with ``plant_assumptions`` replaced by what they resolve to (the start
+    configuration and the friction tables and transmission; ``effective_config``
+    has put the rest into the configuration's own fields), and the scenario's
+    other fields (:data:`CONFIG_SOURCE_FIELDS` aside). A start taken from
+    another scenario's end (``start_from``: a kinematic replay of its commands)
+    is named by what the replay is given (that scenario, its last segment,
+    pose A's q3) instead of being replayed. Two points simulate the same run
+    exactly when their texts are equal.
+    """
+    start_from = scenario.start_from
+    if start_from is not None:  # its start is a kinematic replay of another scenario: named by its inputs, not run
+        scenario = copy.copy(scenario)
+        scenario.start_from = None
+    config = scenario.diagram_config(variant)
+    simulated = _plain(config)
+    simulated.pop("plant_assumptions", None)
+    simulated["start_configuration"] = _plain(config.start_configuration())
+    simulated["friction_parameters"] = _plain(config.friction_parameters())
+    if start_from is not None:
+        simulated["start_q"] = {"replay_of": _plain(start_from), "pose_a_q3_m": scenario.assumptions().pose_a_q3_m}
+    measured = {f.name: _plain(getattr(scenario, f.name)) for f in dataclasses.fields(scenario)
+                if f.name not in CONFIG_SOURCE_FIELDS}
+    return json.dumps({"simulated": simulated, "measured": measured}, sort_keys=True, default=repr)
+
+
+def _spec_labels(manifest: dict) -> list:
+    """The name each run had in its spec (``parameters[].runs`` names runs by it), in the manifest's order."""
+    from shipcrane_drake.sweeps.spec import SweepRun, run_label
+
+    spec_runs = (manifest.get("spec") or {}).get("runs") or []
+    out = []
+    for index, run in enumerate(manifest.get("runs") or []):
+        spec_run = spec_runs[index] if index < len(spec_runs) and isinstance(spec_runs[index], dict) else {}
+        out.append(spec_run.get("label") or run_label(SweepRun(scenario=str(spec_run.get("scenario", "")),
+                                                               variant=str(spec_run.get("variant", ""))))
+                   if spec_run else run.get("label", ""))
+    return out
+
+
+def _scenario_of(manifest: dict, run: dict):
+    """(YAML text, file name, base_dir) of a run's scenario as ``plan.resolve_runs`` reads it; a file named
+    relative to the spec's folder is looked for beside the spec the manifest names (a bundled spec's folder,
+    or its path) and then as given. FileNotFoundError or UserInputError when it is not there."""
+    from shipcrane_drake.scenarios.scenario import SCENARIO_DIR, resolve_scenario_path
+    from shipcrane_drake.sweeps.plan import scenario_name_in
+    from shipcrane_drake.sweeps.spec import SWEEP_DIR, bundled_sweeps
+
+    source = Path(str(manifest.get("spec_source") or ""))
+    spec_dirs = []
+    bundled = bundled_sweeps().get(str(manifest.get("spec_name") or ""))
+    if bundled is not None and bundled.name == source.name:
+        spec_dirs.append(SWEEP_DIR)
+    if str(source) and source.parent != Path("."):
+        spec_dirs.append(source.parent)
+    name = str(run.get("scenario") or "")
+    for spec_dir in spec_dirs:
+        if scenario_name_in(name, spec_dir) != name:
+            name = scenario_name_in(name, spec_dir)
+            break
+    path = resolve_scenario_path(name)
+    bundled_scenario = path.parent.resolve() == SCENARIO_DIR.resolve()
+    return path.read_text(), path.name, None if bundled_scenario else str(path.resolve().parent)
+
+
+def _settings(parameter: dict, values: list) -> list:
+    """The values a parameter is moved to: each level of a categorical or grid one, else its low and its high
+    bound (the smallest and largest value the run drew when the spec gives no bound, e.g. an untruncated normal)."""
+    if is_categorical(parameter) or parameter.get("distribution") in ("choice", "values"):
+        levels = list(parameter.get("values") or [])
+        return levels or list(dict.fromkeys(values))
+    numbers = [v for v in values if _is_number(v)]
+    low = parameter.get("low") if _is_number(parameter.get("low")) else (min(numbers) if numbers else None)
+    high = parameter.get("high") if _is_number(parameter.get("high")) else (max(numbers) if numbers else None)
+    return [v for v in (low, high) if v is not None]
+
+
+def _inert_reason(parameter: dict, applies: bool, scenario, variant, labels: list) -> str:
+    """Why a parameter whose every setting leaves ``scenario``'s run unchanged cannot act on it, in words."""
+    if not applies:
+        return f"the spec applies it only to {', '.join(f'`{r}`' for r in parameter.get('runs') or [])}"
+    paths = parameter.get("paths") or []
+    roots = {path.split(".")[0].split("[")[0] for path in paths}
+    if roots and roots <= set(DECK_MOTION_FIELDS):
+        choice = (getattr(variant, "ship_motion", None) or getattr(scenario, "ship_motion", "none")) or "none"
+        if choice == "none":
+            return "fixed base (`ship_motion: none`): the run simulates no deck motion, so it never reads " \
+                   + ", ".join(f"`{root}`" for root in sorted(roots))
+        return f"the run's deck motion is `ship_motion: {choice}`, which does not read " \
+               + ", ".join(f"`{root}`" for root in sorted(roots))
+    return "the configuration the run simulates is the same whatever its value (" \
+           + ", ".join(f"`{path}`" for path in paths) + " not used by this run)"
+
+
+def acting_factors(manifest: dict) -> dict:
+    """run label -> :class:`ActingFactors`: which parameters can act on each run of a sweep manifest.
+
+    The rule: a parameter acts on a run when changing it changes what that run
+    simulates. For each run, its scenario is loaded with the overrides of a
+    point (``plan.manifest_point_overrides``: the run's ``set``, then every
+    parameter that applies to the run, through the one load path,
+    ``parse_scenario``) and resolved (:func:`simulated_configuration`). The
+    reference point is the run's first design point; each parameter in turn is
+    moved to its low and to its high bound (each level, for a categorical one),
+    the others kept at the reference's values. When no setting changes the
+    resolved configuration, the parameter cannot act on the run. A categorical
+    parameter may decide what another one reaches (a deck motion choice and its
+    amplitudes), so the check is repeated from the first point with each of its
+    levels before a parameter is called inert. A run whose scenario cannot be
+    read or resolved today has every parameter acting, and ``error`` says why.
+    No simulation: a few dozen scenario loads per run (about 15 ms each).
+    """
+    from shipcrane_drake.scenarios.scenario import parse_scenario
+    from shipcrane_drake.sweeps.plan import manifest_integer_paths, manifest_point_overrides
+
+    parameters = list(manifest.get("parameters") or [])
+    names = [p["name"] for p in parameters]
+    out = {}
+    try:
+        integer_paths = manifest_integer_paths(parameters)
+    except Exception:  # noqa: BLE001 - a manifest whose paths the schema cannot walk: checked per point below
+        integer_paths = set()
+    for run, spec_label in zip(manifest.get("runs") or [], _spec_labels(manifest)):
+        label = run.get("label", "")
+        points = sorted(manifest_points(manifest, label), key=lambda p: p.get("sample", 0))
+        labels = [label, spec_label]
+        try:
+            text, source, base_dir = _scenario_of(manifest, run)
+        except (OSError, UserInputError) as error:
+            out[label] = ActingFactors(label, names, {}, f"its scenario cannot be read today: {error}")
+            continue
+        if not points or not parameters:
+            out[label] = ActingFactors(label, names, {}, "" if parameters else "no parameters")
+            continue
+        key = json.dumps([run, parameters, points[0].get("values"), text, source, base_dir,
+                          [p.get("values") for p in points]], sort_keys=True, default=repr)
+        if key not in _ACTING_CACHE:
+            _ACTING_CACHE[key] = _acting_on_run(label, labels, run, parameters, points, text, source, base_dir,
+                                                integer_paths, parse_scenario, manifest_point_overrides)
+        out[label] = _ACTING_CACHE[key]
+    return out
+
+
+def _acting_on_run(label, labels, run, parameters, points, text, source, base_dir, integer_paths,
+                   parse_scenario, point_overrides) -> ActingFactors:
+    names = [p["name"] for p in parameters]
+    resolved: dict = {}
+    loaded = {}
+
+    def configuration(values: dict) -> str:
+        key = json.dumps(values, sort_keys=True, default=repr)
+        if key not in resolved:
+            overrides = point_overrides(run, parameters, values, integer_paths, labels)
+            scenario, _, problems = parse_scenario(text, source, overrides, base_dir)
+            if problems or scenario is None:
+                raise _Unresolved("; ".join(problems[:3]) or "it cannot be read")
+            try:
+                variant = scenario.variant(run.get("variant") or scenario.variants[0].name)
+                resolved[key] = simulated_configuration(scenario, variant)
+            except Exception as error:  # noqa: BLE001 - any problem resolving it: this point cannot be compared
+                raise _Unresolved(f"{type(error).__name__}: {error}") from error
+            loaded.setdefault("first", (scenario, variant))
+        return resolved[key]
+
+    first = dict(points[0].get("values") or {})
+    try:
+        configuration(first)
+    except (_Unresolved, KeyError) as error:
+        return ActingFactors(label, names, {}, f"its first point cannot be resolved today: {error}")
+    references = [first]
+    for parameter in parameters:  # one reference per level of a categorical parameter (the first point with it)
+        if is_categorical(parameter) or parameter.get("distribution") == "choice":
+            for level in _settings(parameter, [p["values"].get(parameter["name"]) for p in points]):
+                here = next((p["values"] for p in points if str(p["values"].get(parameter["name"])) == str(level)),
+                            None)
+                if here is not None and here not in references:
+                    references.append(dict(here))
+    inert = {}
+    for parameter in parameters:
+        name = parameter["name"]
+        settings = _settings(parameter, [p["values"].get(name) for p in points])
+        acts = False
+        for reference in references:
+            try:
+                base = configuration(reference)
+            except (_Unresolved, KeyError):
+                continue
+            for value in settings:
+                try:
+                    moved = configuration({**reference, name: value})
+                except (_Unresolved, KeyError):
+                    acts = True  # a setting that cannot be resolved is not shown to leave the run unchanged
+                    break
+                if moved != base:
+                    acts = True
+                    break
+            if acts:
+                break
+        if not acts:
+            applies = not parameter.get("runs") or any(x in (parameter.get("runs") or []) for x in labels)
+            scenario, variant = loaded["first"]
+            inert[name] = _inert_reason(parameter, applies, scenario, variant, labels)
+    return ActingFactors(label, [n for n in names if n not in inert], inert)
+
+
+def _without(indices: Indices, inert: dict) -> Indices:
+    """``indices`` without the parameters in ``inert`` (SALib computes them over the whole design)."""
+    if indices.error or not inert:
+        return indices
+    keep = [j for j, name in enumerate(indices.names) if name not in inert]
+    return Indices(indices.metric, indices.method, [indices.names[j] for j in keep],
+                   {k: [v[j] for j in keep] for k, v in indices.values.items()})
+
+
 def analyse_sweep(directory) -> SweepAnalysis:
     """Reads ``DIR/sweep.json`` and its results and computes every statistic, per run label."""
     directory = Path(directory)
@@ -574,8 +862,11 @@ def analyse_sweep(directory) -> SweepAnalysis:
     labels += [r for r in table["run"].unique() if r not in labels]
     kind = (manifest.get("design") or {}).get("kind")
     seed = (manifest.get("design") or {}).get("seed")
+    acting = acting_factors(manifest)
     counts, distributions, probabilities, regressions, indices = {}, {}, {}, {}, {}
     for run in labels:
+        inert = acting[run].inert if run in acting else {}
+        run_parameters = [p for p in parameters if p["name"] not in inert]
         rows = table[table["run"] == run]
         ran = rows[rows["status"].isin(RAN)]
         planned = len(manifest_points(manifest, run))
@@ -583,12 +874,12 @@ def analyse_sweep(directory) -> SweepAnalysis:
         counts[run]["missing"] = max(planned - rows["sample"].nunique(), 0)
         distributions[run] = {m: summarize_metric(m, ran[f"m:{m}"]) for m in metrics}
         probabilities[run] = {t: target_probability(t, rows[f"m:{t}"], rows["status"]) for t in targets}
-        values = _parameter_values(parameters, ran)
-        regressions[run] = {m: standardized_regression(m, parameters, values, ran[f"m:{m}"]) for m in metrics}
+        values = _parameter_values(run_parameters, ran)
+        regressions[run] = {m: standardized_regression(m, run_parameters, values, ran[f"m:{m}"]) for m in metrics}
         if kind in SALIB_DESIGNS and len(rows):
             compute = sobol_indices if kind == "sobol" else morris_indices
-            indices[run] = {m: compute(m, manifest, rows, seed=seed) for m in metrics}
+            indices[run] = {m: _without(compute(m, manifest, rows, seed=seed), inert) for m in metrics}
     failed = table[table["status"].isin(("failed", "stopped"))][["point", "sample", "run", "status", "error"]]
     return SweepAnalysis(directory, manifest, table, results_file, labels, metrics, targets, counts,
                          _throughput(table, read_sessions(directory)), distributions, probabilities, regressions, indices,
-                         failed.reset_index(drop=True))
+                         failed.reset_index(drop=True), acting)
