@@ -71,6 +71,20 @@ def test_the_document_lists_them_once_for_the_run_they_cannot_act_on(chapter5):
     assert not any(line.startswith("| light-deck |") and "cannot" in line for line in text.splitlines())
 
 
+def test_the_reports_section_names_them_once_and_ranks_them_nowhere_on_the_fixed_base(tmp_path):
+    from shipcrane_drake.report.committed_sweeps import write_committed_sweep_section
+    from shipcrane_drake.report.document import Document
+
+    doc = Document()
+    summary = write_committed_sweep_section(doc, tmp_path, figures=False)
+    assert summary["not_ranked"] == {"heavy-fixed": sorted(DECK_FACTORS)}
+    lines = doc.markdown().splitlines()
+    ranked = [line for line in lines if line.startswith("- heavy-fixed,")]
+    assert len(ranked) == 2 and not any(f"`{name}`" in line for line in ranked for name in DECK_FACTORS)
+    named = [line for line in lines if "`heave_phase_deg`" in line]
+    assert len(named) == 1 and "on `heavy-fixed`" in named[0] and "fixed base" in named[0]
+
+
 def test_the_regression_without_the_inert_factors_is_an_independent_fit_on_the_acting_ones(chapter5):
     """SRCs = the least-squares coefficients of the standardized metric on the standardized acting columns."""
     acting = [p["name"] for p in chapter5.acting_parameters("heavy-fixed")]

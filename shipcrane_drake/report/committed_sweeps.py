@@ -97,7 +97,7 @@ def write_committed_sweep_section(doc: Document, out_dir: Path, name: str = SENS
     if bullets:
         doc.para("Which factor matters most (the peak error of each target):")
         doc.bullets(bullets)
-    inert = [f"`{run}`: {', '.join(f'`{n}`' for n in names)} ({why})"
+    inert = [f"on `{run}`, {', '.join(f'`{n}`' for n in names)}: {why}"
              for run in analysis.run_labels for why, names in inert_groups(analysis, run)]
     if inert:
         doc.para("Not ranked where they cannot act (moving them changes nothing the run simulates): "

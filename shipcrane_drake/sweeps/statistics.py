@@ -719,7 +719,7 @@ def _inert_reason(parameter: dict, applies: bool, scenario, variant, labels: lis
     if roots and roots <= set(DECK_MOTION_FIELDS):
         choice = (getattr(variant, "ship_motion", None) or getattr(scenario, "ship_motion", "none")) or "none"
         if choice == "none":
-            return "fixed base (`ship_motion: none`): the run simulates no deck motion, so it never reads " \
+            return "fixed base: `ship_motion` is `none`, so the run simulates no deck motion and never reads " \
                    + ", ".join(f"`{root}`" for root in sorted(roots))
         return f"the run's deck motion is `ship_motion: {choice}`, which does not read " \
                + ", ".join(f"`{root}`" for root in sorted(roots))
