@@ -336,7 +336,7 @@ def write_main_page(doc: Document, summary: dict, sections, committed: list[Comm
         + f", on {summary['workers']} worker processes in {summary['wall_time_s']:.0f} s."
         + (" **Interrupted (Ctrl-C): the report covers what finished.**" if summary["interrupted"] else "")
     )
-    write_verdict(doc, verdict, unknowns_page=any(page.stem == UNKNOWNS_PAGE for page in committed))
+    write_verdict(doc, verdict, conclusion=any(page.stem == UNKNOWNS_PAGE for page in committed))
     doc.toc()
     if failed:
         doc.heading(2, "Failed runs")

@@ -54,17 +54,15 @@ class Verdict:
                 "misses": [asdict(m) for m in self.misses]}
 
 
-def plain_conclusion(unknowns_page: bool) -> str:
-    """What the committed sensitivity sweeps say about the thesis's numbers (docs/model.md states it too);
-    ``unknowns_page``: the report has the page of those sweeps to link."""
-    where = (f"the committed sweeps on the [unknowns' page](page:{UNKNOWNS_PAGE}#{UNKNOWNS_HEADING}); "
-             if unknowns_page else "")
+def plain_conclusion() -> str:
+    """What the committed sensitivity sweeps say about the thesis's numbers, as docs/model.md states it."""
     return (
         "No plausible reading of what the thesis leaves unstated (joints 1-3's transmission, the damaged Table C.2, "
         "the operator's velocity profile, the square wave's edge time, pose A's q3) reproduces all of its numbers at "
         "once: the heavy orientation peak stays above 1 deg, the arm never becomes \"virtually unresponsive\" without "
-        "friction compensation, and the extracted friction model never reaches Table 4.8's 0.44 % ("
-        + where + "docs/model.md, \"Which assumptions decide the numbers: the sensitivity\").")
+        "friction compensation, and the extracted friction model never reaches Table 4.8's 0.44 % (the committed "
+        f"sweeps on the [unknowns' page](page:{UNKNOWNS_PAGE}#{UNKNOWNS_HEADING}); docs/model.md, \"Which "
+        "assumptions decide the numbers: the sensitivity\").")
 
 
 def _range(sensitivity: dict, quantity: str, fmt) -> str:
@@ -174,8 +172,9 @@ def compute_verdict(summary_table: list, findings: list, context: dict) -> Verdi
                    len(findings) - len(judged_findings), misses, reproduced)
 
 
-def write_verdict(doc, verdict: Verdict, unknowns_page: bool = True) -> None:
-    """The verdict block: the counts, one line per miss, the plain conclusion."""
+def write_verdict(doc, verdict: Verdict, conclusion: bool = True) -> None:
+    """The verdict block: the counts, one line per miss, and (``conclusion``: a whole report, with the
+    unknowns' page) what the committed sweeps say about the thesis's numbers."""
     doc.heading(2, "Verdict")
     doc.para(f"**{verdict.targets_held} of {verdict.targets_judged} targets hold; {verdict.findings_reproduced} of "
              f"{verdict.findings_judged} judged findings of the thesis reproduce** ({verdict.findings_not_judged} "
@@ -185,4 +184,5 @@ def write_verdict(doc, verdict: Verdict, unknowns_page: bool = True) -> None:
     if verdict.misses:
         doc.para("What is missed, and why (measured):")
         doc.bullets([f"**{m.what}.** {m.why} ({m.link})" for m in verdict.misses])
-    doc.para(plain_conclusion(unknowns_page))
+    if conclusion:
+        doc.para(plain_conclusion())
