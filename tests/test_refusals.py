@@ -495,6 +495,7 @@ def contact_run():
     return simulate(config, duration_s=1.3), sigma
 
 
+@pytest.mark.xdist_group("test_refusals.contact_run")  # one run of the fixture
 def test_contact_mode_freezes_the_estimates_exactly_over_the_interval(contact_run):
     """The updates at t in [0.6, 1.2) are in contact (ContactModeSchedule's [start, end)):
     the samples 601-1200 (sample k: after the updates before k h) hold a-hat; before and after it adapts."""
@@ -507,6 +508,7 @@ def test_contact_mode_freezes_the_estimates_exactly_over_the_interval(contact_ru
     assert np.all(a_hat[k_off + 1] != a_hat[k_off]) and np.all(a_hat[k_off + 2] != a_hat[k_off + 1])  # and after
 
 
+@pytest.mark.xdist_group("test_refusals.contact_run")  # one run of the fixture
 def test_contact_mode_hands_the_estimate_over_to_the_fitted_model(contact_run):
     """In contact the compensation is ff + b, ff the fitted Eq. 4.3 model of (q-dot, tau), b set on
     entry so that the estimate does not jump, then decaying as exp(-t / 0.1 s) (FriedlandParkEstimator)."""
@@ -528,6 +530,7 @@ def test_contact_mode_hands_the_estimate_over_to_the_fitted_model(contact_run):
     assert np.all(np.abs(estimate[k_end + 1] - ff[k_end]) < 0.01 * np.abs(b0))  # handed over
 
 
+@pytest.mark.xdist_group("test_refusals.contact_run")  # one run of the fixture
 def test_contact_mode_holds_the_torque_loops_compensation(contact_run):
     """include_torque_loops: joints 1-3's command is tau_d/N plus the compensation of the last
     sample before contact, held (no feed-forward to those loops); out of contact the loops move it."""

@@ -24,6 +24,17 @@ SEGMENT_KEYS = {
 }
 
 
+def logged_translational_error(run):
+    """(peak, mean) over the logged samples of |FK(q) - p_ref|, from the run's joint_state and x_reference."""
+    import numpy as np
+
+    t, state = run.result.signals["joint_state"]
+    _, x_ref = run.result.signals["x_reference"]
+    model = run.result.handles.controller_model
+    error = [np.linalg.norm(model.end_effector_pose(q).translation() - x[:3]) for q, x in zip(state[:, :6], x_ref)]
+    return float(np.max(error)), float(np.mean(error))
+
+
 @pytest.fixture(scope="module")
 def heavy():
     scenario = load_scenario("heavy-payload")
@@ -72,19 +83,76 @@ def test_heavy_payload_against_table_4_1(heavy):
     assert metrics["mean_translational_error_m"] < 0.01
 
 
+# Fig. 4.5's comparisons and the tolerances that tell a right wiring from a wrong one.
+# Measured on the full heavy task (41 s): frictionless / compensated peak 1.064, mean 1.015;
+# uncompensated / compensated peak 2.27, largest per-segment ratio 6.8 (E-F). The same ratios
+# with the compensation miswired: the torque loops of joints 1-3 off (estimators on) 0.636 /
+# 0.497, peak 1.67, per segment 4.9; the estimators not adapting (k = 0, torque loops on)
+# 0.563 / 0.417, peak 1.89, per segment 4.0. Over the first 4 s (A-B and the B-C peak at
+# ~3.9 s): frictionless / compensated 1.064 / 1.184, torque loops off 0.636 / 0.587.
+FRICTIONLESS_PEAK_RATIO = (0.9, 1.2)
+FRICTIONLESS_MEAN_RATIO = (0.9, 1.25)
+UNCOMPENSATED_PEAK_RATIO_ABOVE = 2.05
+UNCOMPENSATED_SEGMENT_RATIO_ABOVE = 5.5
+
+
+def compensated_vs_frictionless(compensated, frictionless) -> list[str]:
+    """'compensation ... very nearly like a frictionless system' (Fig. 4.5): the ratios frictionless /
+    compensated of the peak and mean translational errors; the comparisons that fail, as text."""
+    failures = []
+    for key, (low, high) in (("peak_translational_error_m", FRICTIONLESS_PEAK_RATIO),
+                             ("mean_translational_error_m", FRICTIONLESS_MEAN_RATIO)):
+        ratio = frictionless[key] / compensated[key]
+        if not low <= ratio <= high:
+            failures.append(f"frictionless / compensated {key}: {ratio:.3f} outside [{low}, {high}]")
+    return failures
+
+
+def window(run, t_end_s) -> dict:
+    """The run's peak and mean translational errors over its logged samples up to ``t_end_s``."""
+    t, error = run.errors["t"], run.errors["translational_m"]
+    inside = t <= t_end_s + 1e-9
+    return {"peak_translational_error_m": float(error[inside].max()),
+            "mean_translational_error_m": float(error[inside].mean())}
+
+
 def test_heavy_payload_friction_findings(heavy):
-    """Fig. 4.5: compensated ~ frictionless; without compensation several-fold worse."""
+    """Fig. 4.5: compensated ~ frictionless; without compensation several-fold worse (nearly 10x in parts)."""
     compensated = heavy["compensated"].metrics
     frictionless = heavy["frictionless"].metrics
     uncompensated = heavy["no-friction-compensation"].metrics
-    ratio = frictionless["peak_translational_error_m"] / compensated["peak_translational_error_m"]
-    assert 0.8 < ratio < 1.25, ratio
+    failures = compensated_vs_frictionless(compensated, frictionless)
+    assert not failures, "; ".join(failures)
     assert not uncompensated["meets_targets"]
+    peak_ratio = uncompensated["peak_translational_error_m"] / compensated["peak_translational_error_m"]
+    assert peak_ratio > UNCOMPENSATED_PEAK_RATIO_ABOVE, peak_ratio
     per_segment = [
         u["peak_translational_error_m"] / c["peak_translational_error_m"]
         for u, c in zip(uncompensated["segments"], compensated["segments"])
     ]
-    assert max(per_segment) > 3.0, per_segment
+    assert max(per_segment) > UNCOMPENSATED_SEGMENT_RATIO_ABOVE, per_segment
+
+
+def test_the_frictionless_comparison_fails_with_the_torque_loops_miswired(heavy, monkeypatch):
+    """The guard shown at work: the heavy task's first 4 s with the load-cell torque loops of
+    joints 1-3 open (TorqueController enabled=False, the estimators on) fails the comparison
+    that the same 4 s of the right wiring pass."""
+    import shipcrane_drake.diagram.builder as builder
+    from shipcrane_drake.systems.torque_controller import TorqueController
+
+    def open_loops(*args, **kwargs):
+        return TorqueController(*args, **{**kwargs, "enabled": False})
+
+    first_4_s = {name: window(run, 4.0) for name, run in heavy.items()}
+    assert compensated_vs_frictionless(first_4_s["compensated"], first_4_s["frictionless"]) == []
+    monkeypatch.setattr(builder, "TorqueController", open_loops)
+    scenario = load_scenario("heavy-payload")
+    scenario.duration_s = 4.0
+    miswired = run_study(scenario, scenario.variants[0])
+    assert miswired.result.completed and miswired.metrics["sim_time_s"] == pytest.approx(4.0)
+    failures = compensated_vs_frictionless(window(miswired, 4.0), first_4_s["frictionless"])
+    assert [f.split(":")[0] for f in failures] == ["frictionless / compensated peak_translational_error_m",
+                                                   "frictionless / compensated mean_translational_error_m"]
 
 
 def test_heavy_payload_model_based_variant_halves_the_a_to_e_peak(heavy):
@@ -152,25 +220,98 @@ def test_a_friction_extraction_cut_short_keeps_its_run_and_says_why(tmp_path):
     assert "joint 6 not fitted, the run ended at 1 s" in error and "too few samples" in error
     assert error in run.run_warnings and error in run.metrics["input_warnings"]
     assert run.metrics["meets_targets"] is False
-    assert run.metrics["peak_translational_error_m"] > 0
+    # The tracking numbers kept are those of the 1 s that ran: recomputed from the logged state
+    # and path with the controller model, they equal the run's, and the cut A-B segment's.
+    peak, mean = logged_translational_error(run)
+    assert run.metrics["peak_translational_error_m"] == pytest.approx(peak, rel=1e-12)
+    assert run.metrics["mean_translational_error_m"] == pytest.approx(mean, rel=1e-12)
+    (a_to_b,) = run.metrics["segments"]
+    assert (a_to_b["name"], a_to_b["truncated"], a_to_b["end_s"]) == ("A-B", True, 1.0)
+    assert a_to_b["peak_translational_error_m"] == pytest.approx(peak, rel=1e-12)
+    assert 0.002 < peak < 0.025  # the PID's lag 1 s into the 0.75 m raise: millimetres, within Table 4.3
     write_run(run, tmp_path)
     assert json.loads((tmp_path / "metrics.json").read_text())["friction_extraction_error"] == error
 
 
-def test_ship_motion_findings_shortened():
-    """Sec. 4.3.5: uncompensated ~doubles the peak; compensated ~ no ship motion."""
+# Sec. 4.3.5's comparisons on the first 8 s of the ship-motion task (A-B, its settling, 1 s of
+# B-C). Measured, as ratios to the fixed base's peak / mean translational error: compensated
+# 1.0017 / 1.0014, uncompensated 1.619 / 1.247. With the compensation (Eq. 3.4) miswired:
+# pitch and roll swapped 1.044 / 1.240; both tilt signs flipped 1.480 / 2.094; the pitch sign
+# alone 1.024 / 1.055; the roll sign alone 1.517 / 2.090; the acceleration's sign 3.22 / 3.54.
+# "Uncompensated" that still compensated the tilt (accelerations only dropped) 1.496, or still
+# the accelerations (tilt only dropped) 1.024. The tolerances sit between.
+SHIP_DURATION_S = 8.0
+SHIP_COMPENSATED_TOLERANCE = {"peak_translational_error_m": 0.01, "mean_translational_error_m": 0.02}
+SHIP_UNCOMPENSATED_PEAK_RATIO = (1.55, 2.5)
+
+
+def ship_motion_comparisons(compensated, uncompensated, none) -> list[str]:
+    """'virtually identical to ... no ship motion' (compensated) and 'nearly doubled' (uncompensated),
+    Fig. 4.13, on the metrics of the three runs; the comparisons that fail, as text."""
+    failures = []
+    for key, tolerance in SHIP_COMPENSATED_TOLERANCE.items():
+        ratio = compensated[key] / none[key]
+        if not abs(ratio - 1.0) <= tolerance:
+            failures.append(f"compensated / no ship motion {key}: {ratio:.4f}, not within {tolerance:.0%} of 1")
+    low, high = SHIP_UNCOMPENSATED_PEAK_RATIO
+    ratio = uncompensated["peak_translational_error_m"] / none["peak_translational_error_m"]
+    if not low < ratio < high:
+        failures.append(f"uncompensated / no ship motion peak_translational_error_m: {ratio:.3f} outside ({low}, {high})")
+    return failures
+
+
+def shortened_ship_motion():
     scenario = load_scenario("ship-motion")
-    scenario.duration_s = 16.0  # A-B, its settling and the first 9 s of B-C
-    runs = {v.name: run_study(scenario, v).metrics for v in scenario.variants if v.controller is None}
-    none = runs["no-ship-motion"]["peak_translational_error_m"]
-    assert runs["compensated"]["peak_translational_error_m"] == pytest.approx(none, rel=0.1)
-    assert runs["uncompensated"]["peak_translational_error_m"] > 1.4 * none
-    # 16 s cuts B-C: judged over what ran (the run is not complete, so meets_targets is false)
-    for metrics in runs.values():
+    scenario.duration_s = SHIP_DURATION_S
+    return scenario, {v.name: v for v in scenario.variants if v.controller is None}
+
+
+@pytest.fixture(scope="module")
+def ship():
+    scenario, variants = shortened_ship_motion()
+    return {name: run_study(scenario, variant).metrics for name, variant in variants.items()}
+
+
+@pytest.mark.xdist_group("test_studies.ship")
+def test_ship_motion_findings_shortened(ship):
+    """Sec. 4.3.5: uncompensated ~doubles the peak (ours 1.6x); compensated ~ no ship motion."""
+    failures = ship_motion_comparisons(ship["compensated"], ship["uncompensated"], ship["no-ship-motion"])
+    assert not failures, "; ".join(failures)
+    # 8 s cuts B-C: judged over what ran (the run is not complete, so meets_targets is false)
+    for metrics in ship.values():
         assert metrics["complete"] is False and not metrics["meets_targets"]
         assert metrics["truncated_segments"] == ["B-C"]
-    assert all(s["meets_target"] for s in runs["compensated"]["segments"])
-    assert not all(s["meets_target"] for s in runs["uncompensated"]["segments"])
+    assert all(s["meets_target"] for s in ship["compensated"]["segments"])
+    assert not all(s["meets_target"] for s in ship["uncompensated"]["segments"])
+
+
+def miswired_tilt(kind):
+    """GravityShipCompensator's field of the inclinometers' [pitch, roll] read wrongly: ``kind``
+    "swapped" (pitch taken for roll and roll for pitch) or "signs flipped" (both negated)."""
+    from shipcrane_drake.systems.gravity_ship_compensator import GravityShipCompensator
+
+    field = GravityShipCompensator._field
+
+    def wrong_field(self, tilt, acceleration):
+        return field(self, tilt[::-1].copy() if kind == "swapped" else -tilt, acceleration)
+
+    return wrong_field
+
+
+@pytest.mark.xdist_group("test_studies.ship")
+@pytest.mark.parametrize("kind", ["swapped", "signs flipped"])
+def test_ship_motion_comparison_fails_with_the_tilt_miswired(ship, monkeypatch, kind):
+    """The guard shown at work: the compensated run with the inclinometers' pitch and roll
+    swapped, or their signs flipped, in Eq. 3.4's field fails the compensated-vs-no-ship-motion
+    comparison on both its peak and its mean, which the right wiring passes."""
+    from shipcrane_drake.systems.gravity_ship_compensator import GravityShipCompensator
+
+    monkeypatch.setattr(GravityShipCompensator, "_field", miswired_tilt(kind))
+    scenario, variants = shortened_ship_motion()
+    miswired = run_study(scenario, variants["compensated"]).metrics
+    failures = ship_motion_comparisons(miswired, ship["uncompensated"], ship["no-ship-motion"])
+    assert [f.split(":")[0] for f in failures] == ["compensated / no ship motion peak_translational_error_m",
+                                                   "compensated / no ship motion mean_translational_error_m"]
 
 
 def test_a_shortened_run_marks_the_segment_it_cut(tmp_path):
