@@ -1,4 +1,4 @@
-"""The statistics of a finished sweep folder (issue 13, item 5): numbers only, no plotting.
+"""The statistics of a finished sweep folder (`shipcrane sweep analyse`, docs/sweeps.md): numbers only, no plotting.
 
 A sweep folder (``shipcrane sweep SPEC --out DIR``) holds ``sweep.json`` (the
 manifest: parameters, design, runs, metrics, targets, points) and one row per
