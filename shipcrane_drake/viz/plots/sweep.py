@@ -306,7 +306,10 @@ def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure | None:
     panels = fig.subplots(1, max(len(names), 1), squeeze=False)[0]
     for axes, name in zip(panels, names):
         parameter = next((p for p in analysis.parameters if p["name"] == name), {})
+        levels, log = None, False
         for k, run in enumerate(analysis.run_labels):
+            if name in analysis.inert_parameters(run):  # it cannot act on this run: no dots against it
+                continue
             rows = _ran(analysis, run)
             x, levels, log = _parameter_axis(analysis, name, rows[f"p:{name}"].tolist())
             y = rows[f"m:{metric}"].to_numpy(dtype=float)
