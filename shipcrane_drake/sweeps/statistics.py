@@ -661,6 +661,7 @@ def simulated_configuration(scenario, variant) -> str:
 
 def _spec_labels(manifest: dict) -> list:
     """The name each run had in its spec (``parameters[].runs`` names runs by it), in the manifest's order."""
+    # deferred: the spec and scenario modules load pydrake (seconds); reading a sweep's tables needs neither
     from shipcrane_drake.sweeps.spec import SweepRun, run_label
 
     spec_runs = (manifest.get("spec") or {}).get("runs") or []
@@ -677,6 +678,7 @@ def _scenario_of(manifest: dict, run: dict):
     """(YAML text, file name, base_dir) of a run's scenario as ``plan.resolve_runs`` reads it; a file named
     relative to the spec's folder is looked for beside the spec the manifest names (a bundled spec's folder,
     or its path) and then as given. FileNotFoundError or UserInputError when it is not there."""
+    # deferred: the scenario and spec modules load pydrake (seconds); reading a sweep's tables needs neither
     from shipcrane_drake.scenarios.scenario import SCENARIO_DIR, resolve_scenario_path
     from shipcrane_drake.sweeps.plan import scenario_name_in
     from shipcrane_drake.sweeps.spec import SWEEP_DIR, bundled_sweeps
@@ -745,6 +747,7 @@ def acting_factors(manifest: dict) -> dict:
     read or resolved today has every parameter acting, and ``error`` says why.
     No simulation: a few dozen scenario loads per run (about 15 ms each).
     """
+    # deferred: the scenario loaders load pydrake (seconds), which only this check of an analysis needs
     from shipcrane_drake.scenarios.scenario import parse_scenario
     from shipcrane_drake.sweeps.plan import manifest_integer_paths, manifest_point_overrides
 

@@ -327,8 +327,13 @@ def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure | None:
         axes.set_ylabel(_label(analysis, metric))
     if not plotted:
         return None
-    if len(panels) and panels[-1].get_legend_handles_labels()[0]:
-        legend_outside(panels[-1])
+    # one legend for every panel: a run left out of the last panel (a factor that cannot act on it) is still named
+    entries = {}
+    for axes in panels:
+        for handle, label in zip(*axes.get_legend_handles_labels()):
+            entries.setdefault(label, handle)
+    if entries:
+        legend_outside(panels[-1], handles=list(entries.values()), labels=list(entries))
     fig.suptitle(f"{_label(analysis, metric)} against its strongest parameters", fontsize=10)
     return fig
 
