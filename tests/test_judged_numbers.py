@@ -407,11 +407,14 @@ def test_compensated_vs_frictionless_ratios(frictionless_peak, frictionless_mean
     assert finding["reproduced"] is (0.8 <= peak_ratio <= 1.25 and 0.8 <= mean_ratio <= 1.25)
 
 
-@pytest.mark.parametrize("uncompensated_peak, compensated_mean", [(0.05, 0.0075), (0.07, 0.0075), (0.05, 0.0080)])
-def test_ship_motion_ratios(uncompensated_peak, compensated_mean):
+@pytest.mark.parametrize("uncompensated_peak, compensated_peak, compensated_mean", [
+    (0.05, 0.027, 0.0075), (0.07, 0.027, 0.0075), (0.05, 0.027, 0.0080),
+    (0.05, 0.0262, 0.0071), (0.05, 0.0266, 0.0071), (0.05, 0.0262, 0.0074)])  # each band's both sides
+def test_ship_motion_ratios(uncompensated_peak, compensated_peak, compensated_mean):
     scenario = load_scenario("ship-motion")
     segments = {"A-B": 0.01, "B-C": 0.026}
-    runs = {"compensated": _metrics(0.027, compensated_mean, {"A-B": 0.012, "B-C": 0.027}, ship=True),
+    runs = {"compensated": _metrics(compensated_peak, compensated_mean, {"A-B": 0.012, "B-C": compensated_peak},
+                                    ship=True),
             "uncompensated": _metrics(uncompensated_peak, 0.012, {"A-B": 0.03, "B-C": uncompensated_peak},
                                       ship=True, ship_compensation=False),
             "no-ship-motion": _metrics(0.026, 0.007, segments)}
@@ -424,10 +427,11 @@ def test_ship_motion_ratios(uncompensated_peak, compensated_mean):
     assert findings["uncompensated ship motion vs no ship motion"]["reproduced"] is (
         1.5 <= uncompensated_peak / 0.026 <= 2.5)
     comp = findings["compensated ship motion vs no ship motion"]
-    peak_ratio, mean_ratio = 0.027 / 0.026, compensated_mean / 0.007
+    peak_ratio, mean_ratio = compensated_peak / 0.026, compensated_mean / 0.007
     np.testing.assert_allclose(comp["numbers"]["peak_ratio"], peak_ratio, **EXACT)
     np.testing.assert_allclose(comp["numbers"]["mean_ratio"], mean_ratio, **EXACT)
-    assert comp["reproduced"] is (0.9 <= peak_ratio <= 1.1 and 0.9 <= mean_ratio <= 1.1)
+    # "virtually identical" (Fig. 4.13): 2 % on the peak, 5 % on the mean
+    assert comp["reproduced"] is (0.98 <= peak_ratio <= 1.02 and 0.95 <= mean_ratio <= 1.05)
 
 
 @pytest.mark.parametrize("uncompensated_mean, reproduced", [(0.030, True), (0.010, False), (0.0029, False)])

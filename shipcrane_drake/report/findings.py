@@ -276,15 +276,18 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
                 {"peak_ratio": ratio, "max_segment_ratio": seg_ratio, "max_segment": seg_name}))
         peak_ratio = _ratio(base["peak_translational_error_m"], none["peak_translational_error_m"])
         mean_ratio = _ratio(base["mean_translational_error_m"], none["mean_translational_error_m"])
+        # "virtually identical": within 2 % on the peak and 5 % on the mean. A 10 % band passed the deck's
+        # pitch and roll swapped in the compensation (1.080 / 1.485 on the full run; tests/test_studies.py).
         ok = None if peak_ratio is None or mean_ratio is None else (
-            0.9 <= peak_ratio <= 1.1 and 0.9 <= mean_ratio <= 1.1)
+            0.98 <= peak_ratio <= 1.02 and 0.95 <= mean_ratio <= 1.05)
         findings.append(_finding(
             study, "compensated ship motion vs no ship motion",
             "'the peak and average tracking errors ... are virtually identical to those in the case with no ship "
             "motion' (Fig. 4.13): ratio ~1",
             f"peak {fmt_cm(base['peak_translational_error_m'])} vs {fmt_cm(none['peak_translational_error_m'])}: "
             f"{fmt_ratio(peak_ratio)}, mean ratio {fmt_ratio(mean_ratio)}",
-            "peak and mean ratios within 0.9-1.1", ok, {"peak_ratio": peak_ratio, "mean_ratio": mean_ratio}))
+            "peak ratio within 0.98-1.02 and mean ratio within 0.95-1.05", ok,
+            {"peak_ratio": peak_ratio, "mean_ratio": mean_ratio}))
 
     if scenario.analysis == "repeatability":
         findings.append(_finding(
