@@ -19,6 +19,14 @@ def test_page_links_point_within_each_rendering():
     assert f'gains.html#{html_anchor(heading)}"' in doc.html("t")
 
 
+def test_a_finding_missed_for_a_targets_reason_shares_its_line():
+    rows = [_row("repeatability", "repeatability_mean", False)]
+    findings = [_finding("repeatability", "repeatability with compensation", False)]
+    verdict = compute_verdict(rows, findings, {})
+    (miss,) = verdict.misses
+    assert miss.kind == "target" and 'so is the finding "repeatability with compensation"' in miss.what
+
+
 def test_details_fold_a_long_table_in_html_only():
     doc = Document()
     doc.details("Per move: 3 moves", ["move", "error"], [["1", "a"], ["2", "b"], ["3", "c"]])
@@ -56,10 +64,10 @@ def test_the_verdict_counts_and_explains_each_miss():
     assert [m.kind for m in verdict.misses] == ["target", "target", "finding"]
     heavy, unknown, orientation = verdict.misses
     # the heavy peak's two verdicts, explained with its own numbers: 2.50 - 2.28 and 2.64 - 2.50
-    assert "cleared the 2.50 cm target by 0.22 cm, we miss it by 0.14 cm" in heavy.why
-    assert "peaks at 1.29 cm" in heavy.why and "2.41 cm-2.63 cm (24 of 24 readings" in heavy.why
+    assert "cleared the target by 0.22 cm, we miss it by 0.14 cm" in heavy.why
+    assert "peaks at 1.29 cm" in heavy.why and "give 2.41-2.63 cm (24 of 24 reproduce" in heavy.why
     assert "No measured cause" in unknown.why  # never a made-up reason
-    assert "peaks at 0.92 deg" in orientation.why and "1.93 deg-3.78 deg (0 of 24" in orientation.why
+    assert "peaks at 0.92 deg" in orientation.why and "give 1.93-3.78 deg (0 of 24" in orientation.why
     assert orientation.what == "heavy-payload, orientation error: ours peak 2.34 deg"
     assert "(page:study-heavy-payload#Findings)" in orientation.link
 

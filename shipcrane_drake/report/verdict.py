@@ -73,8 +73,11 @@ def _range(sensitivity: dict, quantity: str, fmt) -> str:
     low, high = row.get("low"), row.get("high")
     if low is None or high is None or not (math.isfinite(low) and math.isfinite(high)):
         return ""
-    return (f" Over the plausible readings of the unknowns it ranges {fmt(low)}-{fmt(high)} "
-            f"({row['reproducing']} of {row['n']} readings reproduce the thesis).")
+    low_text, high_text = fmt(low), fmt(high)
+    if low_text.split(" ")[1:] == high_text.split(" ")[1:]:  # one unit: "2.41-2.63 cm"
+        low_text = low_text.split(" ")[0]
+    return (f" The plausible readings of the unknowns give {low_text}-{high_text} "
+            f"({row['reproducing']} of {row['n']} reproduce the thesis).")
 
 
 def _value(entry: dict, quantity: str):
@@ -96,17 +99,15 @@ def _why_target(row: dict, context: dict) -> Optional[str]:
         thesis = _value(row, "thesis_peak_translational_error")
         target = next((v["target"] for v in row["values"] if v["quantity"] == "peak_translational_error"), None)
         mb = _model_based_peak(context, row["scenario"])
-        text = ("The tracking lag of Eq. 2.11's set-point weighting of the derivative term (KD1 < KD2, with the "
-                "Eq. 2.12 integral limit binding) while joints 4-5 move in B-C and C-D")
+        text = ("Eq. 2.11's set-point weighting of the derivative term (KD1 < KD2, the Eq. 2.12 integral limit "
+                "binding) lags the ramps of joints 4-5 in B-C and C-D")
         if mb is not None and mb["peak_m"][1] is not None:
-            text += (f": the model-based variant, whose (KD2 - KD1) F(s) q_d term cancels that lag, peaks at "
-                     f"{fmt_cm(mb['peak_m'][1])} on the same task")
-        text += " (docs/model.md, \"The model-based variant\")."
+            text += f"; the model-based variant, which cancels that lag, peaks at {fmt_cm(mb['peak_m'][1])}"
+        text += " (docs/model.md, \"Where the thesis design's tracking error comes from\")."
         if None not in (peak, thesis, target):
-            text += (f" The two verdicts on this number differ by criterion, not by measurement: against the thesis's "
-                     f"own {fmt_cm(thesis)} (Table 4.2) it is within 20 %, so \"Which assumptions decide the "
-                     f"numbers\" counts it as reproduced; the thesis cleared the {fmt_cm(target)} target by {fmt_cm(target - thesis)}, "
-                     f"we miss it by {fmt_cm(peak - target)}.")
+            text += (f" Against the thesis's own {fmt_cm(thesis)} (Table 4.2) the number is within 20 %, which is why "
+                     f"\"Which assumptions decide the numbers\" calls it reproduced: the thesis cleared the target by "
+                     f"{fmt_cm(target - thesis)}, we miss it by {fmt_cm(peak - target)}.")
         return text + _range(sens, "heavy_peak", fmt_cm)
     if key == "repeatability_mean":
         draws = context.get("repeatability_draws") or {}
@@ -165,6 +166,10 @@ def compute_verdict(summary_table: list, findings: list, context: dict) -> Verdi
         if f["reproduced"] is False:
             why = _why_finding(f, context) or "No measured cause is recorded for this miss."
             ours = f["ours"].split("; ")[0]
+            same = next((m for m in misses if m.why == why and m.scenario == f["study"]), None)
+            if same is not None:  # a finding missed for the same measured reason as a target: one line
+                same.what += f"; so is the finding \"{f['finding']}\""
+                continue
             misses.append(Miss("finding", f["study"], f"{f['study']}, {f['finding']}: ours {ours}", why,
                                f"[the study's page](page:{study_page(f['study'])}#Findings)"))
     reproduced = [f"{f['study']}: {f['finding']}" for f in judged_findings if f["reproduced"]]
