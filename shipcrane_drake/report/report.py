@@ -52,7 +52,7 @@ from shipcrane_drake.engine.cluster import check_scheduler_address
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.files import check_out_dir, write_json
 from shipcrane_drake.report.committed_sweeps import write_committed_sweep_section
-from shipcrane_drake.report.document import Document, fmt_pass
+from shipcrane_drake.report.document import Document, fmt_mm, fmt_pass
 from shipcrane_drake.report.findings import gains_summary, measure_findings, model_based_comparison, summary_rows
 from shipcrane_drake.report.gains_page import gain_sets, write_gains_page
 from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
@@ -60,6 +60,7 @@ from shipcrane_drake.report.model_based_section import write_model_based_section
 from shipcrane_drake.report.outputs import remove_report_outputs
 from shipcrane_drake.report.pages import GAINS_PAGE, MAIN_PAGE, new_page, study_page, write_page
 from shipcrane_drake.report.progress import ReportProgress
+from shipcrane_drake.report.repeatability_section import write_repeatability_draws_section
 from shipcrane_drake.report.run_files import load_run
 from shipcrane_drake.report.sea_state_sweeps import write_sea_state_section
 from shipcrane_drake.report.study_page import ESTIMATOR_NOTE_HEADING, study_title, write_study_page
@@ -297,26 +298,69 @@ def _context(sections, committed: list[CommittedPage]) -> dict:
     return {"sensitivity": sensitivity, "model_based": model_based}
 
 
+def _draws_extra(out_dir: Path, found: dict):
+    """The repeatability page's section on the committed draws of its 25 moves; its summary lands in ``found``."""
+    def extra(doc: Document) -> None:
+        try:
+            found.update(write_repeatability_draws_section(doc, out_dir))
+        except Exception as error:  # the report's own runs stay good
+            found["error"] = f"{type(error).__name__}: {error}"
+            doc.para(f"**The repeatability draws' section failed:** {found['error']}")
+            traceback.print_exc()
+    return extra
+
+
 def write_pages(summary: dict, sections, committed: list[CommittedPage], out_dir: Path, quick: bool) -> Document:
-    """The study pages, the gains page, the main page and summary.json; returns the main page."""
+    """The study pages, the gains page, the main page and summary.json; returns the main page.
+
+    A whole report (``committed`` pages) also reads the committed draws of the repeatability test's
+    moves: its study page shows their distribution, and the summary judges Table 4.5's target on it."""
     titles = {section[0].name: study_title(section[0]) for section in sections}
     sets = gain_sets(summary.get("gains", {}))
+    draws: dict = {}
     for section in sections:
         title = titles[section[0].name]
         doc = new_page(title)
-        write_study_page(doc, section, sets, summary.get("gains_errors", {}), out_dir)
+        extra = (_draws_extra(out_dir, draws) if committed and section[0].analysis == "repeatability"
+                 and not draws else None)
+        write_study_page(doc, section, sets, summary.get("gains_errors", {}), out_dir, extra=extra)
         write_page(out_dir, study_page(section[0].name), doc, title)
+    if draws.get("compensated"):
+        summary["repeatability_draws"] = draws
+        judge_repeatability_on_draws(summary["summary_table"], draws)
     if sets or summary.get("gains_errors"):
         doc = new_page("The gains and their loop analysis")
         write_gains_page(doc, sets, titles, summary.get("gains_errors", {}))
         write_page(out_dir, GAINS_PAGE, doc, "The gains and their loop analysis")
-    verdict = compute_verdict(summary["summary_table"], summary["findings"], _context(sections, committed))
+    context = _context(sections, committed)
+    context["repeatability_draws"] = draws
+    verdict = compute_verdict(summary["summary_table"], summary["findings"], context)
     summary["verdict"] = verdict.as_dict()
     main = Document()
     write_main_page(main, summary, sections, committed, verdict, quick, gains=bool(sets))
     write_json(out_dir / "summary.json", summary)
     write_page(out_dir, MAIN_PAGE, main, REPORT_TITLE)
     return main
+
+
+def judge_repeatability_on_draws(summary_table: list, draws: dict) -> None:
+    """Table 4.5's target judged on the distribution over draws of the 25 moves (the median of the per-draw
+    means), not on the one arbitrary draw the report ran; the row says both."""
+    comp = draws["compensated"]
+    for row in summary_table:
+        if row.get("target_key") != "repeatability_mean" or not comp.get("n"):
+            continue
+        target = draws["target_m"]
+        median = comp["median_m"]
+        row["ours"] += (f"; over {comp['n']} draws of the moves: median {fmt_mm(median)}, "
+                        f"{comp['holds']} of {comp['n']} under {fmt_mm(target)}")
+        row["measure"] = "mean final error after each move, over draws of the moves"
+        if row["pass"] is not None:
+            row["pass"] = bool(median < target)
+        row["values"].append({"quantity": "median_over_draws_of_mean_final_error", "value": median, "unit": "m",
+                              "target": target, "meets": row["pass"]})
+        row["values"].append({"quantity": "share_of_draws_meeting_the_target", "value": comp["probability"],
+                              "unit": "1", "target": None, "meets": None})
 
 
 def write_main_page(doc: Document, summary: dict, sections, committed: list[CommittedPage], verdict,

@@ -110,16 +110,33 @@ def _why_target(row: dict, context: dict) -> Optional[str]:
                      f"{fmt_cm(target - thesis)}, we miss it by {fmt_cm(peak - target)}.")
         return text + _range(sens, "heavy_peak", fmt_cm)
     if key == "repeatability_mean":
-        draws = context.get("repeatability_draws") or {}
-        if draws.get("why"):
-            return draws["why"]
-        return ("The result depends on the draw of the 25 moves (Sec. 4.3.4 gives their statistics, not the "
-                "moves)." + _range(sens, "repeatability_mean", fmt_mm))
+        return _why_repeatability(context.get("repeatability_draws") or {}, sens)
     if key == "friction_extraction":
         return ("Joint 6 rings at 32 Hz during the record (the Friedland-Park estimator's velocity feed-through "
                 "is most of its damping), and the fit is made on that record (docs/model.md, \"The Friedland-Park "
                 "estimators' velocity feed-through\")." + _range(sens, "extraction_error", lambda v: f"{v:.2f} %"))
     return None
+
+
+def _why_repeatability(draws: dict, sens: dict) -> str:
+    """Is the repeatability miss the draw of the 25 moves, or the arm? The committed draws say."""
+    comp = draws.get("compensated") or {}
+    sweep = _range(sens, "repeatability_mean", fmt_mm)
+    if not comp.get("n"):
+        return ("Sec. 4.3.4 gives the 25 moves' statistics, not the moves, so one run is one draw of them." + sweep)
+    spread = (f"Over {comp['n']} draws of the 25 moves with the default reading the mean is "
+              f"{fmt_mm(comp['min_m']).split(' ')[0]}-{fmt_mm(comp['max_m'])} (median {fmt_mm(comp['median_m'])}), "
+              f"{comp['holds']} of {comp['n']} under {fmt_mm(draws['target_m'])}")
+    default = draws.get("default_draw")
+    if default:
+        spread += f"; the default draw gives {fmt_mm(default['mean_m'])}"
+    if comp["holds"] <= comp["n"] / 2:
+        text = spread + (". So the miss is not the draw: with this reading the arm misses on "
+                         + ("every draw" if comp["holds"] == 0 else "most draws") + ". The unknowns' sweep reaches "
+                         "lower means by reading the other unknowns differently, not by its draws of the moves.")
+    else:
+        text = spread + ". So the target holds over the draws; the default draw is the exception."
+    return text + sweep
 
 
 def _why_finding(finding: dict, context: dict) -> Optional[str]:
