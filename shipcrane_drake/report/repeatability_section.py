@@ -43,11 +43,17 @@ MEETS = "m:meets_repeatability_target"
 FIGURE = "draws_mean_final_error.png"
 # Measured on the default draw's run (``shipcrane run repeatability``; its metrics.json and timeseries.npz):
 # why its mean final error sits where it does in the distribution. Kept as one sentence.
-DEFAULT_DRAW_CAUSE = ""
+DEFAULT_DRAW_CAUSE = (
+    "No single move makes it (its worst, move 20, the shortest at 4.6 cm, ends 4.44 mm off; without it the mean is "
+    "3.31 mm): in every move the return overshoots the start by 7-11 mm and joints 1-3 are still moving (the "
+    "end effector at 3-10 mm/s) when the 2 s of settling end; how far off they end is decided by the operator's ramp fraction, an "
+    "unknown (docs/model.md): the same draw with `--set plant_assumptions.ramp_fraction=0.5` instead of the default 0.25 "
+    "gives 1.43 mm.")
 
 
 def default_seed() -> int:
     """The bundled repeatability scenario's seed: the draw that ``shipcrane run repeatability`` and the report run."""
+    # deferred: loading a scenario loads pydrake (seconds); reading the committed tables does not need it
     from shipcrane_drake.scenarios.scenario import load_scenario
 
     return int(load_scenario("repeatability").repeatability.seed)
@@ -185,8 +191,8 @@ def write_repeatability_draws_section(doc: Document, out_dir: Path, figures: boo
         summary["default_draw"] = {"mean_m": value, "larger_draws": above, "of": n,
                                    "others_median_m": float(np.median(others)) if others.size else math.nan}
         doc.para(
-            f"The default draw (seed {seed}) gives {_mm(value)}, {_ordinal(above)} of the {n} draws (the others' "
-            f"median {_mm(summary['default_draw']['others_median_m'])})"
+            f"The default draw (seed {seed}) gives {_mm(value)}, {_ordinal(above)} of the {n} draws (the median of "
+            f"the others: {_mm(summary['default_draw']['others_median_m'])})"
             + (f". {DEFAULT_DRAW_CAUSE}" if DEFAULT_DRAW_CAUSE else "."))
     if figures:
         path = save(figure_draws(table, seed, target_m, {"comp": thesis.mean_final_error_m,
