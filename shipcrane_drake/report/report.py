@@ -60,7 +60,7 @@ from shipcrane_drake.report.model_based_section import write_model_based_section
 from shipcrane_drake.report.outputs import remove_report_outputs
 from shipcrane_drake.report.pages import GAINS_PAGE, MAIN_PAGE, new_page, study_page, write_page
 from shipcrane_drake.report.progress import ReportProgress
-from shipcrane_drake.report.repeatability_section import write_repeatability_draws_section
+from shipcrane_drake.report.repeatability_section import DEFAULT_DRAW_CAUSE, write_repeatability_draws_section
 from shipcrane_drake.report.run_files import load_run
 from shipcrane_drake.report.sea_state_sweeps import write_sea_state_section
 from shipcrane_drake.report.study_page import ESTIMATOR_NOTE_HEADING, study_title, write_study_page
@@ -303,6 +303,7 @@ def _draws_extra(out_dir: Path, found: dict):
     def extra(doc: Document) -> None:
         try:
             found.update(write_repeatability_draws_section(doc, out_dir))
+            found["cause"] = DEFAULT_DRAW_CAUSE
         except Exception as error:  # the report's own runs stay good
             found["error"] = f"{type(error).__name__}: {error}"
             doc.para(f"**The repeatability draws' section failed:** {found['error']}")

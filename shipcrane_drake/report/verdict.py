@@ -134,6 +134,8 @@ def _why_repeatability(draws: dict, sens: dict) -> str:
         text = spread + (". So the miss is not the draw: with this reading the arm misses on "
                          + ("every draw" if comp["holds"] == 0 else "most draws") + ". The unknowns' sweep reaches "
                          "lower means by reading the other unknowns differently, not by its draws of the moves.")
+        if draws.get("cause"):
+            text += " On the default draw: " + draws["cause"][0].lower() + draws["cause"][1:]
     else:
         text = spread + ". So the target holds over the draws; the default draw is the exception."
     return text + sweep
