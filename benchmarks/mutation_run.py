@@ -56,6 +56,7 @@ Usage (from the repository root; on demand, not part of CI)::
     .venv/bin/python benchmarks/mutation_run.py                      # every module, every mutant
     .venv/bin/python benchmarks/mutation_run.py --module metrics --module sweeps
     .venv/bin/python benchmarks/mutation_run.py --max-mutants 40     # a deterministic sample per module
+    .venv/bin/python benchmarks/mutation_run.py --max-mutants 40 --max-mutants metrics=12
     .venv/bin/python benchmarks/mutation_run.py --list               # the mutants, nothing run
     .venv/bin/python benchmarks/mutation_run.py --rev 90ca5ea        # a commit's files instead of the working tree
     .venv/bin/python benchmarks/mutation_run.py --json out/mutation.json
@@ -101,9 +102,11 @@ MODULES = {
         "files": ["shipcrane_drake/scenarios/checks.py", "shipcrane_drake/checks/config_checks.py",
                   "shipcrane_drake/checks/motion.py", "shipcrane_drake/checks/replay.py"],
         "tests": ["test_input_checks.py", "test_scenarios.py", "test_fuzz_scenarios.py", "test_targets.py",
-                  "test_faults.py", "test_gains.py", "test_model_based.py", "test_diagram.py", "test_cli.py",
-                  "test_plant_assumptions.py", "test_sea_state.py"],
+                  "test_faults.py", "test_cli.py", "test_plant_assumptions.py", "test_sea_state.py"],
         "keywords": ["scenarios.checks", "scenarios import checks", "shipcrane_drake.checks"],
+        # They pass through validate_config on every build but test other things: with them a survivor
+        # of config_checks.py costs ~120 diagram tests (minutes each on one core).
+        "exclude": ["test_gains.py", "test_model_based.py", "test_diagram.py"],
     },
     "sweeps": {
         "files": ["shipcrane_drake/sweeps/statistics.py", "shipcrane_drake/sweeps/paired.py"],
@@ -184,7 +187,7 @@ class Mutant:
     before: str  # the changed text, unmutated
     after: str  # and mutated
     source: str = field(repr=False, default="")  # the whole mutated file (unpadded)
-    first_line: int = 0  # the mutated node's first line (coverage looks at first_line..end_line)
+    first_line: int = 0  # its statement's first line (coverage looks at first_line..end_line)
 
     @property
     def where(self) -> str:
@@ -277,6 +280,7 @@ class _Collector(ast.NodeVisitor):
         self.qual: list[str] = []
         self.returns: list[str | None] = []  # the enclosing function's return annotation
         self.edits: list[tuple[str, int, int, str, int, int]] = []  # kind, a, b, text, line, end_line
+        self.statement = (10 ** 9, 0)  # (first, last) line of the statement being visited
 
     # -- scope -------------------------------------------------------------
     def _in_scope(self) -> bool:
@@ -287,7 +291,24 @@ class _Collector(ast.NodeVisitor):
 
     def _edit(self, kind, a, b, text, node):
         if self._in_scope():
-            self.edits.append((kind, a, b, text, node.lineno, node.end_lineno))
+            first, last = self.statement
+            self.edits.append((kind, a, b, text, min(first, node.lineno), max(last, node.end_lineno)))
+
+    def visit(self, node):
+        # The lines of the statement being visited (of its header, for a compound one): the tracer's
+        # line events of an expression fall on its statement's lines, not always on the expression's own.
+        if not isinstance(node, ast.stmt):
+            return super().visit(node)
+        saved = self.statement
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.stmt):
+            self.statement = (node.lineno, max(node.lineno, body[0].lineno - 1))
+        else:
+            self.statement = (node.lineno, node.end_lineno)
+        try:
+            return super().visit(node)
+        finally:
+            self.statement = saved
 
     def visit_ClassDef(self, node):
         for d in node.decorator_list:
@@ -897,7 +918,7 @@ def candidate_tests(tree: Path, module: str) -> list[str]:
     spec = MODULES[module]
     names = [t for t in spec["tests"] if (tree / "tests" / t).exists()]
     for path in sorted((tree / "tests").glob("test_*.py")):
-        if path.name in names:
+        if path.name in names or path.name in spec.get("exclude", ()):
             continue
         if any(fnmatch.fnmatch(path.name, p) for p in TEST_FILE_PATTERNS):
             names.append(path.name)
@@ -1008,9 +1029,13 @@ def main(argv=None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--module", action="append", choices=sorted(MODULES),
                         help="a module group to mutate (repeatable; default every one)")
-    parser.add_argument("--max-mutants", type=int, default=None,
-                        help="at most N mutants per module, a deterministic sample (--seed)")
+    parser.add_argument("--max-mutants", action="append", default=[], metavar="[MODULE=]N",
+                        help="at most N mutants per module, a deterministic sample (--seed); MODULE=N for one "
+                             "module (repeatable, e.g. --max-mutants 40 --max-mutants metrics=12)")
     parser.add_argument("--seed", type=int, default=2005, help="the sample's seed (default 2005)")
+    parser.add_argument("--only", action="append", default=[], metavar="FILE:LINE",
+                        help="only the mutants of this line (repeatable; FILE as printed, e.g. "
+                             "shipcrane_drake/studies/metrics.py:60); applied after --max-mutants")
     parser.add_argument("--list", action="store_true", help="print the mutants and stop")
     parser.add_argument("--source", type=Path, default=REPO, help="the repository to copy (default this one)")
     parser.add_argument("--rev", default=None,
@@ -1026,7 +1051,14 @@ def main(argv=None) -> int:
     parser.add_argument("--cpu", type=int, default=None, help="the CPU to run on (default the last one)")
     parser.add_argument("--json", type=Path, default=None, help="write every mutant's result here")
     args = parser.parse_args(argv)
+    sys.stdout.reconfigure(line_buffering=True)  # progress lines as they come, also into a file
     modules = args.module or list(MODULES)
+    limits = {}
+    for item in args.max_mutants:
+        name, _, value = item.rpartition("=")
+        if name and name not in MODULES:
+            parser.error(f"--max-mutants {item}: no module {name!r} (one of {', '.join(MODULES)})")
+        limits[name or "*"] = int(value)
     t_start = time.perf_counter()
 
     source = args.source.resolve()
@@ -1048,17 +1080,20 @@ def main(argv=None) -> int:
         chosen: dict[str, list[Mutant]] = {}
         for module in modules:
             pool = mutants[module]
-            if args.max_mutants is not None and len(pool) > args.max_mutants:
+            limit = limits.get(module, limits.get("*"))
+            if limit is not None and len(pool) > limit:
                 # Ranked by a hash of what the mutant is (not where): an edit elsewhere in the file keeps the
                 # sample of the unchanged lines.
                 def rank(m):
                     ident = f"{args.seed}|{m.file}|{m.kind}|{m.before}|{m.after}"
                     return hashlib.sha256(ident.encode()).hexdigest()
 
-                keep = set(map(id, sorted(pool, key=rank)[: args.max_mutants]))
+                keep = set(map(id, sorted(pool, key=rank)[:limit]))
                 chosen[module] = [m for m in pool if id(m) in keep]
             else:
                 chosen[module] = pool
+            if args.only:
+                chosen[module] = [m for m in chosen[module] if m.where in args.only]
         if args.list:
             for module in modules:
                 print(f"== {module}: {len(chosen[module])} of {len(mutants[module])} mutants")
@@ -1139,6 +1174,10 @@ def main(argv=None) -> int:
             summary[module] = {**counts, "mutants": total, "generated": len(mutants[module]),
                                "score": killed / scored if scored else float("nan"),
                                "seconds": time.perf_counter() - t_module}
+            if args.json:  # after each module, so that a stopped run keeps what it measured
+                args.json.parent.mkdir(parents=True, exist_ok=True)
+                args.json.write_text(json.dumps({"summary": summary, "mutants": results,
+                                                 "candidates": candidates}, indent=1))
 
         print("\n" + "=" * 78)
         print(f"{'module':<10} {'mutants':>9} {'killed':>7} {'timeout':>7} {'survived':>8} {'uncovered':>9} "
