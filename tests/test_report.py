@@ -464,7 +464,8 @@ def test_quick_report_pages(quick_report):
     # each gain set and its loop analysis once, on the gains page
     pages = {p.name: p.read_text() for p in out.glob("*.md")}
     assert sum(text.count("| joint | J (kg m^2; joint 3: kg) |") for text in pages.values()) == 1
-    assert "Gain set 1" in pages["study-resolution.md"] and "| joint | Kp |" not in pages["study-resolution.md"]
+    assert "[gain set 1](gains.md#gain-set-1" in pages["study-resolution.md"]
+    assert "| joint | Kp |" not in pages["study-resolution.md"]
     html = (out / "study-resolution.html").read_text()
     assert '<nav class="toc"' in html and 'href="report.html"' in html
 

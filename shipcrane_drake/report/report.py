@@ -441,6 +441,8 @@ def write_main_page(doc: Document, summary: dict, sections, committed: list[Comm
     if calibration:
         notes.append("\"Calibrated reading\": the same result with the unknowns fitted to Tables 4.2 and 4.4 "
                      "(`--reading calibrated`; from the committed calibration, not run by this report; see "
-                     f"[Which assumptions decide the numbers](page:{UNKNOWNS_PAGE})). \"Ours\" is the documented "
-                     "default reading.")
+                     + (f"[Which assumptions decide the numbers](page:{UNKNOWNS_PAGE})" if any(
+                         page.stem == UNKNOWNS_PAGE for page in committed) else
+                        "docs/model.md, \"Which assumptions decide the numbers: the calibration\"")
+                     + "). \"Ours\" is the documented default reading.")
     doc.bullets(notes)
