@@ -46,9 +46,9 @@ FIGURE = "draws_mean_final_error.png"
 DEFAULT_DRAW_CAUSE = (
     "No single move makes it (its worst, move 20, the shortest at 4.6 cm, ends 4.44 mm off; without it the mean is "
     "3.31 mm): in every move the return overshoots the start by 7-11 mm and joints 1-3 are still moving (the "
-    "end effector at 3-10 mm/s) when the 2 s of settling end; how far off they end is decided by the operator's ramp fraction, an "
-    "unknown (docs/model.md): the same draw with `--set plant_assumptions.ramp_fraction=0.5` instead of the default 0.25 "
-    "gives 1.43 mm.")
+    "end effector at 3-10 mm/s) when the 2 s of settling end; how far off they end is decided by the operator's "
+    "ramp fraction, an unknown (docs/model.md): the same draw with `--set plant_assumptions.ramp_fraction=0.5` "
+    "instead of the default 0.25 gives 1.43 mm.")
 
 
 def default_seed() -> int:
