@@ -316,6 +316,21 @@ def test_a_choice_parameter_is_plotted_at_its_level_whatever_the_number_format()
     np.testing.assert_array_equal(x, [1.0, 0.0])
 
 
+def test_an_integer_choice_stays_in_the_regression_when_its_levels_are_listed_as_floats():
+    """The manifest lists the seeds as 4304.0, 17.0, 99.0 (a JSON round trip); the points' table reads
+    4304, 17, 99. The seed must still be a regressor: before, no dummy matched a point and the seed was
+    dropped as "one value only", so a metric decided by the draw was reported as unexplained."""
+    seed = _parameter("seed", distribution="choice", values=[4304.0, 17.0, 99.0])
+    rng = np.random.default_rng(3)
+    seeds = np.tile([4304, 17, 99], 10)
+    values = pd.DataFrame({"seed": seeds})
+    y = np.where(seeds == 17, 1.0, 0.0) + np.where(seeds == 99, 2.0, 0.0) + 0.01 * rng.standard_normal(seeds.size)
+    regression = standardized_regression("final_mm", [seed], values, y)
+    assert set(regression.coefficients) == {"seed=17", "seed=99"}
+    assert not regression.skipped
+    assert regression.r2 > 0.99
+
+
 def test_a_figure_that_would_show_nothing_is_not_drawn():
     """No run label with indices or a regression: no sensitivity figure (sweep.md says why per label)."""
     from types import SimpleNamespace

@@ -344,6 +344,27 @@ def is_categorical(parameter: dict) -> bool:
     return False
 
 
+def level_text(value) -> str:
+    """A categorical level as text, the same for 4304, 4304.0 and "4304".
+
+    The manifest stores a choice's values as YAML numbers (floats after a round
+    trip through JSON) and the points' CSV as written (ints), so comparing
+    ``str(v)`` would match no point and drop the parameter from the regression.
+    """
+    if isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            return value
+    elif _is_number(value):
+        number = float(value)
+    else:
+        return str(value)
+    if math.isfinite(number) and number == int(number):
+        return str(int(number))
+    return repr(number)
+
+
 def _is_number(value) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
@@ -360,8 +381,8 @@ def design_columns(parameters: list, values: pd.DataFrame) -> tuple[pd.DataFrame
         name = parameter["name"]
         column = values[name]
         if is_categorical(parameter):
-            levels = [str(v) for v in parameter.get("values") or []] or sorted(column.astype(str).unique())
-            text = column.astype(str)
+            text = column.map(level_text)
+            levels = list(dict.fromkeys(level_text(v) for v in parameter.get("values") or [])) or sorted(text.unique())
             for level in levels[1:]:
                 dummy = (text == level).astype(float)
                 if dummy.nunique() > 1:

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from shipcrane_drake.sweeps.statistics import RAN, SweepAnalysis, metric_label, slug
+from shipcrane_drake.sweeps.statistics import RAN, SweepAnalysis, level_text, metric_label, slug
 from shipcrane_drake.viz.plots.figure_parts import VARIANT_COLORS, legend_outside, new_figure, save
 
 __all__ = ["save_sweep_figures", "figure_names", "discrete_levels", "distribution_kind", "figure_counts",
@@ -280,15 +280,10 @@ def _parameter_axis(analysis: SweepAnalysis, name: str, values):
     if parameter.get("distribution") == "choice" or not np.all(np.isfinite(numbers)):
         listed = parameter.get("values") or sorted({str(v) for v in values})
         # a level is matched by value: the table reads 1 where the spec's list says 1.0
-        index = {_level_key(level): k for k, level in enumerate(listed)}
-        x = np.asarray([index.get(_level_key(v), np.nan) for v in values], dtype=float)
+        index = {level_text(level): k for k, level in enumerate(listed)}
+        x = np.asarray([index.get(level_text(v), np.nan) for v in values], dtype=float)
         return x, [str(level) for level in listed], False
     return numbers, None, parameter.get("distribution") == "log_uniform"
-
-
-def _level_key(value):
-    number = _number(value)
-    return number if np.isfinite(number) else str(value)
 
 
 def _number(value) -> float:
