@@ -634,3 +634,39 @@ def test_the_paired_comparisons_every_number():
     np.testing.assert_allclose([c.crossings["mass_error"], c.crossings["friction_scale"]], -beta[0] / beta[1:],
                                rtol=1e-9)
     np.testing.assert_allclose(c.common_crossing, -beta[0] / (beta[1] + beta[2]), rtol=1e-9)
+
+
+def test_where_the_model_based_peak_is_higher_the_joint_and_its_numbers_come_from_the_logs():
+    """findings._where_worse: the joint with the largest error at the model-based peak, its error there, what
+    it carried into the segment, and its velocity's sign changes per second, each equal to a hand count."""
+    from types import SimpleNamespace
+
+    from shipcrane_drake.report.findings import _where_worse
+
+    t = np.round(np.arange(0.0, 10.0 + 1e-9, 0.01), 10)
+    n = 6
+
+    def record(error_j4, flips_per_s, peak_t, peak_m):
+        q_desired = np.zeros((t.size, n))
+        state = np.zeros((t.size, 2 * n))
+        state[:, 3] = -error_j4(t)  # q = q_desired - error
+        state[:, 1] = -0.5 * error_j4(t)  # joint 2 smaller: not the one named
+        period = 1.0 / flips_per_s  # one sign change per period
+        state[:, n + 3] = np.where(np.floor(t / period) % 2 == 0, 1.0, -1.0)
+        e = np.where(np.isclose(t, peak_t), peak_m, 1e-4)
+        return SimpleNamespace(series={"joint_state": state, "joint_state__t": t, "q_desired": q_desired,
+                                       "error__t": t, "error__translational_m": e})
+
+    base = record(lambda s: np.where(s < 5.0, np.radians(0.3), np.radians(0.05)), 10.0, 6.0, 0.002)
+    mb = record(lambda s: np.where(s < 5.0, np.radians(0.1), np.where(s < 7.5, np.radians(0.5), 0.0)), 40.0,
+                7.0, 0.005)
+    row = {"name": "E-F", "window": (5.0, 10.0), "peak_m": (0.002, 0.005)}
+    w = _where_worse(row, base, mb)
+    assert w["segment"] == "E-F" and w["joint"] == 4 and w["t_s"] == pytest.approx(7.0)
+    assert w["error_at_peak_deg"] == pytest.approx((0.05, 0.5))
+    assert w["error_before_deg"] == pytest.approx((0.3, 0.1))
+    # sign changes inside [5, 10]: every 1/10 s -> 50 in 5 s; every 1/40 s -> 200 in 5 s
+    assert w["sign_changes_per_s"] == pytest.approx((10.0, 40.0), rel=0.03)
+    # a model-based peak under 1.5x the thesis design's, or within 1 mm of it, is not explained
+    assert _where_worse({**row, "peak_m": (0.002, 0.0029)}, base, mb) is None
+    assert _where_worse({**row, "peak_m": (0.0005, 0.0014)}, base, mb) is None

@@ -21,8 +21,11 @@ metrics): a target over them is shown truncated (``"pass": None``,
 ``"truncated": True``), neither passed nor failed (:func:`truncation_note`).
 """
 
+import math
 import re
 from typing import Optional
+
+import numpy as np
 
 from shipcrane_drake.gains.loop_analysis import analyse_gains
 from shipcrane_drake.gains.selection import joint_gains_of_record
@@ -122,15 +125,68 @@ def model_based_comparison(scenario, results_by_variant: dict, records: dict) ->
         t = mb_segments.get(s["name"])
         if t is None:
             continue
-        rows.append({"name": s["name"],
+        rows.append({"name": s["name"], "window": (s["start_s"], s["end_s"]),
                      "peak_m": (s["peak_translational_error_m"], t["peak_translational_error_m"]),
                      "mean_m": (means[0].get(s["name"]), means[1].get(s["name"])),
                      "orientation_deg": (s["peak_orientation_error_deg"], t["peak_orientation_error_deg"])})
+    worse = [w for w in (_where_worse(s, records.get(base_name), records.get(other)) for s in rows) if w]
     rows.append({"name": "all",
                  "peak_m": (base["peak_translational_error_m"], mb["peak_translational_error_m"]),
                  "mean_m": (base["mean_translational_error_m"], mb["mean_translational_error_m"]),
                  "orientation_deg": (base["peak_orientation_error_deg"], mb["peak_orientation_error_deg"])})
-    return {"base": base_name, "model_based": other, "rows": rows}
+    return {"base": base_name, "model_based": other, "rows": rows, "worse": worse}
+
+
+# A segment is explained when the model-based peak exceeds the thesis design's by this factor and by
+# more than 1 mm: smaller differences are within the run-to-run spread of the estimators' hunting.
+WORSE_RATIO, WORSE_MIN_M = 1.5, 1e-3
+
+
+def _where_worse(row: dict, base_record, mb_record) -> Optional[dict]:
+    """Where the model-based peak is clearly the higher, the joint that carries it, measured from both logs.
+
+    Returns None unless the peak ratio is over WORSE_RATIO and the difference over WORSE_MIN_M; else
+    {segment, peak_m: (base, mb), t_s (the model-based peak's time), joint (1-based), and per run
+    (base, mb): error_at_peak_deg (q_desired - q at the model-based peak's time), error_before_deg
+    (the mean of q_desired - q over the second before the segment starts: what the joint carries
+    into it), sign_changes_per_s (of the joint's velocity over the segment: hunting between stick
+    and slip)}. The joint is the revolute joint with the largest |q_desired - q| at that peak.
+    """
+    base_peak, mb_peak = row["peak_m"]
+    if not base_peak or mb_peak is None or mb_peak < WORSE_RATIO * base_peak or mb_peak - base_peak < WORSE_MIN_M:
+        return None
+    series = [getattr(r, "series", None) for r in (base_record, mb_record)]
+    if row.get("window") is None or any(
+            s is None or not {"joint_state", "q_desired", "error__t"} <= set(s) for s in series):
+        return None
+    start, end = row["window"]
+    te, et = series[1]["error__t"], series[1]["error__translational_m"]
+    inside = (te >= start) & (te <= end + 1e-9)
+    if not inside.any():
+        return None
+    t_peak = float(te[inside][np.argmax(et[inside])])
+    revolute = np.flatnonzero(~np.asarray(manipulator_parameters().is_prismatic()))
+
+    def joint_error(s):  # rad, one column per joint
+        return s["q_desired"] - s["joint_state"][:, :s["q_desired"].shape[1]]
+
+    def at(s, t):
+        return int(np.argmin(np.abs(s["joint_state__t"] - t)))
+
+    joint = int(revolute[np.argmax(np.abs(joint_error(series[1])[at(series[1], t_peak), revolute]))])
+    n = series[1]["q_desired"].shape[1]
+    per_run = {"error_at_peak_deg": [], "error_before_deg": [], "sign_changes_per_s": []}
+    for s in series:
+        t, e = s["joint_state__t"], np.degrees(joint_error(s)[:, joint])
+        before = (t >= start - 1.0) & (t < start)
+        during = (t >= start) & (t <= end + 1e-9)
+        velocity = s["joint_state"][during, n + joint]
+        per_run["error_at_peak_deg"].append(float(e[at(s, t_peak)]))
+        per_run["error_before_deg"].append(float(e[before].mean()) if before.any() else math.nan)
+        per_run["sign_changes_per_s"].append(
+            float(np.count_nonzero(np.diff(np.sign(velocity)) != 0) / max(end - start, 1e-9)))
+    return {"segment": row["name"], "peak_m": (base_peak, mb_peak), "t_s": t_peak, "joint": joint + 1,
+            **{k: tuple(v) for k, v in per_run.items()}}
 
 
 def is_truncated(metrics: dict) -> bool:

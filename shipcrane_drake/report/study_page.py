@@ -163,6 +163,10 @@ def _variants_table(doc: Document, scenario, scenario_jobs) -> None:
                  "- : estimators off.")
 
 
+# A joint whose velocity changes sign this many times as often as the thesis design's hunts.
+HUNTING_RATIO = 1.5
+
+
 def _model_based_table(doc: Document, comparison: dict) -> None:
     """The thesis design beside the model-based variant, per segment (beyond the thesis)."""
     def pair(values, fmt):
@@ -181,6 +185,19 @@ def _model_based_table(doc: Document, comparison: dict) -> None:
         [[r["name"]] + pair(r["peak_m"], fmt_cm) + [ratio(r["peak_m"])] + pair(r["mean_m"], fmt_cm)
          + pair(r["orientation_deg"], fmt_deg) for r in comparison["rows"]],
     )
+    for w in comparison.get("worse") or []:
+        base_value, mb_value = w["peak_m"]
+        doc.para(
+            f"**Where the model-based peak is the higher: {w['segment']}, {fmt_cm(mb_value)} against "
+            f"{fmt_cm(base_value)}** (measured from both runs' logs). At that peak ({w['t_s']:.2f} s) joint "
+            f"{w['joint']} is {w['error_at_peak_deg'][1]:+.2f} deg from its desired position ({base}: "
+            f"{w['error_at_peak_deg'][0]:+.2f} deg). Over the second before the segment it carried "
+            f"{w['error_before_deg'][1]:+.2f} deg into it ({base}: {w['error_before_deg'][0]:+.2f} deg), and "
+            f"over the segment its velocity changes sign {w['sign_changes_per_s'][1]:.0f} times a second "
+            f"({base}: {w['sign_changes_per_s'][0]:.0f})"
+            + (": the joint hunts between stick and slip instead of following"
+               if w["sign_changes_per_s"][1] > HUNTING_RATIO * w["sign_changes_per_s"][0] else "")
+            + ". docs/model.md (\"The model-based variant\") gives the mechanism.")
 
 
 def write_study_page(doc: Document, section: tuple, gain_sets: list, gains_errors: dict, out_dir: Path,
