@@ -8,6 +8,7 @@ argument rather than on doing the same arithmetic.)
 import math
 
 import numpy as np
+import scipy.linalg.lapack
 import pytest
 
 from shipcrane_drake.model.controller_model import ControllerModel
@@ -60,7 +61,7 @@ def test_the_resolved_rate_kernel_solves_eq_2_6_and_refuses_a_singular_jacobian(
         x_ref = np.concatenate([X[:3, 3], np.eye(3).reshape(9)])  # on the path: no correction
         qdot, q_new = np.empty(6), np.empty(6)
         step = _resolved_rate_step(V, x_ref, X, J, q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot, q_new)
-        assert np.array_equal(qdot, np.linalg.solve(J, V))  # the same LAPACK routine on the same data
+        assert np.array_equal(qdot, scipy.linalg.lapack.dgesv(J, V)[2])  # the same LAPACK routine, same data
         assert np.allclose(J @ qdot, V, rtol=1e-10, atol=1e-10) and np.array_equal(q_new, q + 1e-3 * qdot)
         assert step == (STEP_INSIDE if np.all(np.abs(1e-3 * qdot) <= 1.0) else STEP_OUTSIDE_LIMITS)
     assert _resolved_rate_step(V, x_ref, X, np.zeros((6, 6)), q, 1e-3, 10.0, q - 1.0, q + 1.0, qdot,
@@ -70,11 +71,15 @@ def test_the_resolved_rate_kernel_solves_eq_2_6_and_refuses_a_singular_jacobian(
 
 
 def test_the_compiled_solve_is_numpys_bit_for_bit(rng):
-    """_lapack.solve_into calls np.linalg.solve's dgesv directly (issue 17: 1 s to compile, not 5-14 s)."""
+    """_lapack.solve_into calls scipy's dgesv directly (1 s to compile, not numba's 5-14 s): bit for bit what
+    scipy.linalg.lapack.dgesv gives. numpy's np.linalg.solve links another LAPACK build (numpy's own OpenBLAS),
+    which on CPUs with AVX-512 differs from scipy's in the last bits (seen on an AMD EPYC: 18 of 200 solves),
+    so against it the solve is checked to round-off only."""
     x = np.empty(6)
     for _ in range(200):
         A, b = rng.standard_normal((6, 6)), rng.standard_normal(6)
-        assert solve_into(A, b, x) == 0 and np.array_equal(x, np.linalg.solve(A, b))
+        assert solve_into(A, b, x) == 0 and np.array_equal(x, scipy.linalg.lapack.dgesv(A, b)[2])
+        np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-12, atol=1e-12 * np.abs(x).max())
     assert solve_into(np.zeros((6, 6)), b, x) == 1
 
 

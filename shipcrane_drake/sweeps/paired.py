@@ -104,6 +104,7 @@ def _fit(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
 
 FINISHED = ("ok", "targets_missed")
 SAME_DRAW_RTOL = 1e-12  # the two folders' CSV/parquet round trips of one draw agree far closer than this
+ROUND_OFF = 1e-9  # relative to the differences' size: a fitted slope below it across the bounds is zero
 
 
 @dataclasses.dataclass
@@ -202,9 +203,12 @@ def paired_comparison(analysis: SweepAnalysis, a: str, b: str, metric: str) -> P
         coef, r2 = _fit(mags.to_numpy(dtype=float), y)
         d0 = float(coef[0])
         slopes = {name: float(c) for name, c in zip(mags.columns, coef[1:])}
-        crossings = {name: (-d0 / s if s < 0 < d0 else math.nan) for name, s in slopes.items()}
+        # a slope that moves d by less than round-off across the whole bounds is no slope: its
+        # "crossing" would be -d0 / 1e-18, a number that only says the fit's last bit was not zero
+        eats = -ROUND_OFF * max(float(np.abs(y).max()), abs(d0))
+        crossings = {name: (-d0 / s if s < eats and 0 < d0 else math.nan) for name, s in slopes.items()}
         total = sum(slopes.values())
-        common_crossing = -d0 / total if total < 0 < d0 else math.nan
+        common_crossing = -d0 / total if total < eats and 0 < d0 else math.nan
     return PairedComparison(
         a, b, metric, len(common), only_a, only_b, int((a_stop & b_stop).sum()), n, wins, decided, low, high,
         float(np.median(y)) if n else math.nan, float(np.percentile(y, 5)) if n else math.nan,

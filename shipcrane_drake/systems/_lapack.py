@@ -3,9 +3,11 @@
 ``np.linalg.solve`` inside a numba kernel calls scipy's ``dgesv``
 (``scipy.linalg.cython_lapack``) through numba's own wrapper, whose shape
 checks and formatted error messages took 5-14 s to compile: most of a fresh
-install's first-run JIT cost (issue 17, benchmarks/README.md). This module
-calls the same routine on the same data, so the result is bit for bit that of
-``np.linalg.solve`` (tests/test_fast_paths.py), and compiles in ~1 s.
+install's first-run JIT cost (benchmarks/README.md). This module calls the same
+routine on the same data, so the result is bit for bit that of
+``scipy.linalg.lapack.dgesv`` (tests/test_fast_paths.py), and compiles in
+~1 s. ``np.linalg.solve`` outside numba uses numpy's own LAPACK build, which
+can differ from scipy's in the last bits (on CPUs with AVX-512).
 
 The symbol is registered with LLVM by name at import, so a kernel that calls
 it can be cached (``cache=True``): numba cannot cache a kernel holding a raw
