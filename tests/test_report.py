@@ -49,6 +49,7 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     assert [(j["scenario"], j["variant"], j["status"]) for j in summary["jobs"]] == [
         ("resolution", "compensated", "ok"),
         ("resolution", "no-friction-compensation", "ok"),
+        ("resolution", "setpoint-weight-1", "ok"),  # beyond the thesis: KD1 = KD2, beside the thesis design
     ]
     for job in summary["jobs"]:
         assert job["metrics"]["sim_time_s"] == pytest.approx(8.0)  # quick: cut to 8 s
@@ -58,7 +59,7 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     assert_png(out / "resolution" / "compensated" / "square_wave.png")
     # One 3D replay per study: the main variant's, linked from the report.
     replays = [job["replay"] for job in summary["jobs"]]
-    assert replays == ["resolution/compensated/replay.html", None]
+    assert replays == ["resolution/compensated/replay.html", None, None]
     assert (out / replays[0]).stat().st_size > 1e6
     for name in ("comparison_translational_error.png", "comparison_square_wave.png"):
         assert_png(out / "resolution" / name)
@@ -80,6 +81,11 @@ def test_quick_report_writes_report_summary_and_figures(quick_report):
     loop = summary["jobs"][0]["metrics"]["friedland_park_loop_gain"]["peak"]
     rows = [line for line in markdown.splitlines() if line.startswith(("| compensated |", "| no-friction-compensation |"))]
     assert f"| {loop:.2f} |" in rows[0] and "| - |" in rows[1]
+    # what each design costs: the thesis design first, then KD1 = KD2; not the run without compensation
+    costs = markdown[markdown.index("What each design costs"):]
+    table = [line.split("|")[1].strip() for line in costs.splitlines()[2:6] if line.startswith("| ")]
+    assert table[:3] == ["design", "compensated", "setpoint-weight-1"] or table[1:3] == [
+        "compensated", "setpoint-weight-1"], table
     page = (out / "study-resolution.html").read_text()
     assert page.startswith("<!DOCTYPE html>") and "<table>" in page
     sources = re.findall(r'<img src="([^"]+)"', page)
@@ -165,7 +171,11 @@ def test_quick_report_names_each_studys_gains_and_their_loop_analysis(quick_repo
     assert gains["table"]["kp"][0] == 215000.0 and len(gains["joints"]) == 6
     assert all(0.69 <= j["models"]["design"]["zeta"] <= 0.71 for j in gains["joints"])
     for job in summary["jobs"]:
-        assert job["metrics"]["gains"]["source"] == "Table B.2"
+        weight_one = job["variant"] == "setpoint-weight-1"
+        assert job["metrics"]["gains"]["source"] == (
+            "Table B.2, KD1 = KD2 (set-point weight 1; not the thesis)" if weight_one else "Table B.2")
+        table = job["metrics"]["gains"]
+        assert (table["kd1"] == table["kd2"]) is weight_one  # Table B.2's KD1 < KD2 on every joint
     study = (out / "study-resolution.md").read_text()
     assert "Gains: [gain set 1](gains.md#gain-set-1-table-b2-light" in study
     assert "(**Table B.2**, `diagram.gains: auto`; Table B.2 (light))" in study
@@ -348,7 +358,7 @@ def test_studies_follow_the_thesis_order_with_the_medium_payload_after_chapter_4
         "Sec. 4.3.1", "Sec. 4.3.2", "Sec. 4.3.3", "Sec. 4.3.4", "Sec. 4.3.5", "Sec. 4.3.6", "Sec. 2.4.2"]
     summary = {"generated": "now", "software": "-", "jobs": [], "workers": 1, "wall_time_s": 0.0,
                "interrupted": False, "summary_table": [], "findings": []}
-    sections = [(load_scenario(n), [], {}, {}, [], None, [], None) for n in names]  # as run_report, in plan order
+    sections = [(load_scenario(n), [], {}, {}, [], None, [], None, None) for n in names]  # as run_report, in order
     markdown = write_pages(summary, sections, [], tmp_path, quick=False).markdown()
     positions = [markdown.index(f"- [{load_scenario(n).study} {n}:") for n in names]
     assert positions == sorted(positions)

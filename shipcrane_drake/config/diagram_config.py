@@ -33,6 +33,10 @@ GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
 # friction compensation); "model_based": the same plus the commanded motion's
 # dynamics fed forward (systems/model_based_feedforward.py; docs/model.md).
 CONTROLLER_CHOICES = ("thesis", "model_based")
+# Eq. 2.11's set-point weight of the derivative term, b = KD1 / KD2 per joint: "thesis" keeps the
+# gain tables' KD1 < KD2; "one" sets KD1 = KD2 (beyond the thesis: docs/model.md, "Where the thesis
+# design's tracking error comes from").
+SETPOINT_WEIGHT_CHOICES = ("thesis", "one")
 # The Friedland-Park estimator's J_i, "the effective joint inertia" of Eq. 3.18
 # (gains/estimator_loop.py; docs/model.md): "diagonal", diag M(q0), is the
 # documented reading; "apparent", 1/diag(M^-1(q0)), the inertia the joint's
@@ -147,6 +151,13 @@ class DiagramConfig:
             rate gyros' noise"): the derivative multiplies white gyro noise by
             sqrt(2)/T, the filter brings that to about 1/tau. Ignored by
             "thesis". In [0, 1] s.
+        setpoint_weight: Eq. 2.11's derivative set-point weight: "thesis"
+            (default) runs the selected gains as they are (Tables B.1/B.2:
+            KD1 < KD2); "one" sets KD1 = KD2 on every joint after the gains
+            are selected, so the derivative term acts on the error's
+            derivative alone and a ramp is followed without the
+            (KD2 - KD1) v lag. Beyond the thesis. No feedback loop changes:
+            KD1 multiplies only the desired velocity.
         friedland_park_inertia: the Friedland-Park estimators' J_i (Eq. 3.18):
             "diagonal" (default, the documented reading), diag M at the
             start pose; "apparent", 1/diag(M^-1) there, the inertia each
@@ -186,6 +197,7 @@ class DiagramConfig:
     velocity_feedforward: bool = True
     gyro_filter_s: float = 0.0
     friedland_park_inertia: str = "diagonal"
+    setpoint_weight: str = "thesis"
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
     faults: Optional[FaultConfig] = None
     plant_assumptions: PlantAssumptions = field(default_factory=PlantAssumptions)
@@ -256,6 +268,8 @@ class DiagramConfig:
         if self.friedland_park_inertia not in ESTIMATOR_INERTIA_CHOICES:
             problems.append(f"friedland_park_inertia: {self.friedland_park_inertia!r} is not one of "
                             f"{list(ESTIMATOR_INERTIA_CHOICES)}")
+        if self.setpoint_weight not in SETPOINT_WEIGHT_CHOICES:
+            problems.append(f"setpoint_weight: {self.setpoint_weight!r} is not one of {list(SETPOINT_WEIGHT_CHOICES)}")
         if self.gains not in GAIN_CHOICES:
             problems.append(f"gains: {self.gains!r} is not one of {list(GAIN_CHOICES)}")
         if self.gains == "custom":

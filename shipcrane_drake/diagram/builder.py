@@ -40,7 +40,7 @@ from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.gains.estimator_loop import estimator_inertia
 from shipcrane_drake.gains.files import load_gain_file
-from shipcrane_drake.gains.joint_gains import JointGains, table_gains
+from shipcrane_drake.gains.joint_gains import JointGains, table_gains, with_setpoint_weight
 from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.friction import apparent_inertia
 from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload
@@ -69,14 +69,16 @@ def _named(builder, system, name):
 
 
 def _gains(config: DiagramConfig, payload_spec) -> JointGains:
-    """The joint PID's gains and Eq. 2.12 limits that ``config.gains`` selects."""
+    """The joint PID's gains and Eq. 2.12 limits that ``config.gains`` selects, with ``config.setpoint_weight``."""
     if config.gains == "custom":
-        return config.custom_gains.joint_gains()
-    if config.gains == "file":
-        return load_gain_file(config.gain_file)
-    if config.gains == "auto":
-        return scheduled_gains(payload_spec)
-    return table_gains(config.gains)
+        gains = config.custom_gains.joint_gains()
+    elif config.gains == "file":
+        gains = load_gain_file(config.gain_file)
+    elif config.gains == "auto":
+        gains = scheduled_gains(payload_spec)
+    else:
+        gains = table_gains(config.gains)
+    return with_setpoint_weight(gains, config.setpoint_weight)
 
 
 def build_diagram(

@@ -93,3 +93,18 @@ def table_gains(name: str) -> JointGains:
     """Table B.1 ("heavy") or B.2 ("light") with Table B.3's limits."""
     gain_set = controller_parameters().gain_set(name)
     return JointGains.from_values(gain_set, source=f"{gain_set.source} ({gain_set.name})")
+
+
+def with_setpoint_weight(gains: JointGains, weight: str) -> JointGains:
+    """``gains`` with Eq. 2.11's derivative set-point weight ``weight`` ("thesis": as they are; "one": KD1 = KD2).
+
+    With KD1 = KD2 the derivative term is KD2 F(s) (q_desired - q_measured): the
+    (KD2 - KD1) F(s) q_desired damping against a ramp (the thesis design's lag)
+    is gone, and no loop gain changes (KD1 multiplies only q_desired).
+    """
+    if weight == "thesis":
+        return gains
+    if weight != "one":
+        raise ValueError(f"setpoint_weight: {weight!r} is not one of ['thesis', 'one']")
+    return dataclasses.replace(gains, kd1=np.array(gains.kd2), source=f"{gains.source}, KD1 = KD2 (set-point weight 1)")
+

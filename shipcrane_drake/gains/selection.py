@@ -21,7 +21,7 @@ from typing import Optional
 import numpy as np
 
 from shipcrane_drake.gains.files import GAIN_FILE_DIR, read_gain_file, resolve_gain_file
-from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, JointGains, table_gains
+from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, JointGains, table_gains, with_setpoint_weight
 from shipcrane_drake.gains.schedule import schedule_design, scheduled_gains, tuned_designs
 from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters
 
@@ -136,14 +136,24 @@ def _file_record(path) -> tuple:
     return data.joint_gains(), label, label if data.integral_limits else "Table B.3", record
 
 
-def select_gains(choice: str, payload=None, custom_gains=None, gain_file: str = "") -> GainSelection:
+def select_gains(choice: str, payload=None, custom_gains=None, gain_file: str = "",
+                 setpoint_weight: str = "thesis") -> GainSelection:
     """The gains ``choice`` selects (those ``build_diagram`` gives the PID), with their source.
 
     ``payload``: the payload (``gains: auto``; what ``design.design_payload``
     takes); ``custom_gains``: PidGainValues (``gains: custom``); ``gain_file``:
-    a path or a bundled file's name (``gains: file``). Raises ValueError for
-    an unknown table or a gain file that does not read.
+    a path or a bundled file's name (``gains: file``); ``setpoint_weight``:
+    ``diagram.setpoint_weight`` ("one": KD1 = KD2, said in the source). Raises
+    ValueError for an unknown table or a gain file that does not read.
     """
+    selection = _select(choice, payload, custom_gains, gain_file)
+    if setpoint_weight == "thesis":
+        return selection
+    return dataclasses.replace(selection, gains=with_setpoint_weight(selection.gains, setpoint_weight),
+                               source=f"{selection.source}, KD1 = KD2 (set-point weight 1; not the thesis)")
+
+
+def _select(choice: str, payload, custom_gains, gain_file: str) -> GainSelection:
     if choice == "custom":
         return GainSelection(JointGains.from_values(custom_gains, source="custom gains"), choice, CUSTOM)
     if choice == "file":

@@ -53,6 +53,7 @@ from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.files import check_out_dir, write_json
 from shipcrane_drake.report.committed_sweeps import write_committed_sweep_section
 from shipcrane_drake.report.document import Document, fmt_mm, fmt_pass
+from shipcrane_drake.report.design_costs import design_costs
 from shipcrane_drake.report.findings import gains_summary, measure_findings, model_based_comparison, summary_rows
 from shipcrane_drake.report.gains_page import gain_sets, write_gains_page
 from shipcrane_drake.report.jobs import plan, run_jobs, worker_count
@@ -200,6 +201,12 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
             comparison_error = (comparison_error or "") + f" model-based comparison: {type(error).__name__}: {error}"
             traceback.print_exc()
         try:
+            costs = design_costs(scenario, ok, records)
+        except Exception as error:
+            costs = None
+            comparison_error = (comparison_error + "; " if comparison_error else "") + f"design costs: {type(error).__name__}: {error}"
+            traceback.print_exc()
+        try:
             findings = measure_findings(scenario, ok, records)
         except Exception as error:
             findings = []
@@ -218,7 +225,8 @@ def run_report(out_dir, jobs: Optional[int] = None, quick: bool = False, overwri
         summary["comparison_figures"][name] = [_rel(p, out_dir) for p in comparison]
         if comparison_error:
             summary["comparison_errors"][name] = comparison_error
-        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings, model_based))
+        sections.append((scenario, scenario_jobs, ok, errors, comparison, comparison_error, findings, model_based,
+                         costs))
 
     failed = [j for j in summary["jobs"] if j["status"] != "ok"]
     committed = []
@@ -289,13 +297,19 @@ def write_committed_pages(out_dir: Path, message: Callable[[str], None] = lambda
 # The pages
 # --------------------------------------------------------------------------
 def _context(sections, committed: list[CommittedPage]) -> dict:
-    """What the verdict's lines read: the committed sensitivity, this report's model-based runs."""
+    """What the verdict's lines read: the committed sensitivity, this report's model-based and KD1 = KD2 runs."""
     sensitivity = {}
     for page in committed:
         if isinstance(page.summary.get("sensitivity"), dict):
             sensitivity.update(page.summary["sensitivity"])
     model_based = {section[0].name: section[7] for section in sections if section[7]}
-    return {"sensitivity": sensitivity, "model_based": model_based}
+    setpoint_weight = {}
+    for section in sections:
+        scenario, ok = section[0], section[2]
+        name = next((v.name for v in scenario.variants if v.setpoint_weight == "one" and v.name in ok), None)
+        if name is not None:
+            setpoint_weight[scenario.name] = ok[name]["metrics"]
+    return {"sensitivity": sensitivity, "model_based": model_based, "setpoint_weight": setpoint_weight}
 
 
 def _draws_extra(out_dir: Path, found: dict):

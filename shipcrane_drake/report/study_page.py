@@ -200,10 +200,36 @@ def _model_based_table(doc: Document, comparison: dict) -> None:
             + ". docs/model.md (\"The model-based variant\") gives the mechanism.")
 
 
+def _design_costs_table(doc: Document, costs: dict) -> None:
+    """What each design costs (report/design_costs.py), the thesis design first."""
+    def where(value, joint, segment, fmt):
+        return "-" if joint is None else f"{fmt(value)} (joint {joint}, {segment})"
+
+    rows = []
+    for name, c in costs["designs"]:
+        rows.append([
+            name,
+            where(*c["overshoot_deg"], lambda v: f"{v:.2f} deg"),
+            where(*c["overshoot_mm"], lambda v: f"{v:.2f} mm"),
+            f"{100 * c['actuator_peak'][0]:.0f} % (joint {c['actuator_peak'][1]})"
+            + (" **over the limit**" if c["actuator_peak"][0] > 1.0 else ""),
+            f"{c['actuator_rate_per_s'][0]:.1f} /s (joint {c['actuator_rate_per_s'][1]})",
+            "-" if c["loop_gain_peak"] is None else f"{c['loop_gain_peak']:.2f}",
+        ])
+    doc.para("What each design costs, from its run's logs (report/design_costs.py; the variants other than the "
+             "first depart from the thesis): the largest overshoot of a joint past where its desired position "
+             "stops at a segment's end; the largest actuator command as a share of its limit "
+             "(data/actuator_limits.yaml); the largest rate of an actuator command in full scales per second, "
+             f"from samples {1000 * costs['designs'][0][1]['log_period_s']:.0f} ms apart (a lower bound of the "
+             "1 ms servo's own rate); the estimators' peak feed-through loop gain (Eq. 3.18).")
+    doc.table(["design", "overshoot, revolute", "overshoot, joint 3", "peak actuator command / limit",
+               "peak actuator rate / limit", "estimator loop gain"], rows)
+
+
 def write_study_page(doc: Document, section: tuple, gain_sets: list, gains_errors: dict, out_dir: Path,
                      extra: Optional[Callable[[Document], None]] = None) -> None:
     """The body of one study's page (after its title and contents)."""
-    scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings, model_based = section
+    scenario, scenario_jobs, ok, errors, comparison, comparison_error, study_findings, model_based, costs = section
     doc.heading(2, "What was run")
     doc.bullets(_what_ran(scenario, scenario_jobs, out_dir))
     gain_set = set_of(gain_sets, scenario.name)
@@ -220,6 +246,8 @@ def write_study_page(doc: Document, section: tuple, gain_sets: list, gains_error
         _variants_table(doc, scenario, scenario_jobs)
     if model_based:
         _model_based_table(doc, model_based)
+    if costs:
+        _design_costs_table(doc, costs)
     if study_findings:
         doc.heading(2, "Findings")
         doc.bullets([f"{f['finding']}: thesis {f['thesis']}; ours {f['ours']} -> "

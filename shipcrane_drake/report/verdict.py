@@ -23,7 +23,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Optional
 
-from shipcrane_drake.report.document import fmt_cm, fmt_deg, fmt_mm
+from shipcrane_drake.report.document import fmt_cm, fmt_deg, fmt_mm, is_finite
 from shipcrane_drake.report.pages import study_page
 
 UNKNOWNS_PAGE = "beyond-unknowns"
@@ -92,6 +92,12 @@ def _model_based_peak(context: dict, scenario: str, name: str = "all"):
     return None if row is None else row
 
 
+def _setpoint_weight_one(context: dict, scenario: str, quantity: str):
+    """The KD1 = KD2 run's ``quantity`` (metrics.json key) in ``scenario``, or None without that run."""
+    value = ((context.get("setpoint_weight") or {}).get(scenario) or {}).get(quantity)
+    return value if is_finite(value) else None
+
+
 def _why_target(row: dict, context: dict) -> Optional[str]:
     key, sens = row.get("target_key"), context.get("sensitivity")
     if key == "heavy_a_to_e":
@@ -103,6 +109,10 @@ def _why_target(row: dict, context: dict) -> Optional[str]:
                 "binding) lags the ramps of joints 4-5 in B-C and C-D")
         if mb is not None and mb["peak_m"][1] is not None:
             text += f"; the model-based variant, which cancels that lag, peaks at {fmt_cm(mb['peak_m'][1])}"
+        weight_one = _setpoint_weight_one(context, row["scenario"], "peak_translational_error_m")
+        if weight_one is not None:
+            text += (f", and the same gains with KD1 = KD2 (the `setpoint-weight-1` variant, not the thesis) at "
+                     f"{fmt_cm(weight_one)}")
         text += " (docs/model.md, \"Where the thesis design's tracking error comes from\")."
         if None not in (peak, thesis, target):
             text += (f" Against the thesis's own {fmt_cm(thesis)} (Table 4.2) the number is within 20 %, which is why "
@@ -110,7 +120,12 @@ def _why_target(row: dict, context: dict) -> Optional[str]:
                      f"{fmt_cm(target - thesis)}, we miss it by {fmt_cm(peak - target)}.")
         return text + _range(sens, "heavy_peak", fmt_cm)
     if key == "repeatability_mean":
-        return _why_repeatability(context.get("repeatability_draws") or {}, sens)
+        text = _why_repeatability(context.get("repeatability_draws") or {}, sens)
+        weight_one = _setpoint_weight_one(context, row.get("scenario", "repeatability"), "mean_final_error_m")
+        if weight_one is not None:
+            text += (f" On the default draw, the same gains with KD1 = KD2 (the `setpoint-weight-1` variant, not "
+                     f"the thesis) give {fmt_mm(weight_one)}.")
+        return text
     if key == "friction_extraction":
         return ("Joint 6 rings at 32 Hz during the record (the Friedland-Park estimator's velocity feed-through "
                 "is most of its damping), and the fit is made on that record (docs/model.md, \"The Friedland-Park "
@@ -149,6 +164,9 @@ def _why_finding(finding: dict, context: dict) -> Optional[str]:
                 "is 2.33 deg (`shipcrane gains analyse`'s tracking table)")
         if mb is not None and mb["orientation_deg"][1] is not None:
             text += f"; the model-based variant, which cancels it, peaks at {fmt_deg(mb['orientation_deg'][1])}"
+        weight_one = _setpoint_weight_one(context, finding["study"], "peak_orientation_error_deg")
+        if weight_one is not None:
+            text += f", and with KD1 = KD2 (`setpoint-weight-1`) at {fmt_deg(weight_one)}"
         return text + "." + _range(sens, "heavy_orientation", fmt_deg)
     if name == "resolution without compensation":
         return ("Our joints 1-3 lose too little to friction for a 1 cm step to stick: the thesis gives no "

@@ -26,7 +26,7 @@ from pathlib import Path
 from shipcrane_drake.checks.config_checks import MAX_SIMULATED_S, config_problems, ship_motion_checks, validate_config
 from shipcrane_drake.errors import ConfigError, ScenarioError
 from shipcrane_drake.model.parameters import thesis_results
-from shipcrane_drake.config.diagram_config import CONTROLLER_CHOICES
+from shipcrane_drake.config.diagram_config import CONTROLLER_CHOICES, SETPOINT_WEIGHT_CHOICES
 from shipcrane_drake.scenarios.generators import generator_problems
 from shipcrane_drake.scenarios.scenario import (
     ANALYSES,
@@ -68,6 +68,9 @@ def scenario_problems(scenario) -> list[str]:
             out.append(f"variants[{i}].ship_motion: {variant.ship_motion!r} is not one of {list(SHIP_MOTIONS)}")
         if variant.controller is not None and variant.controller not in CONTROLLER_CHOICES:
             out.append(f"variants[{i}].controller: {variant.controller!r} is not one of {list(CONTROLLER_CHOICES)}")
+        if variant.setpoint_weight is not None and variant.setpoint_weight not in SETPOINT_WEIGHT_CHOICES:
+            out.append(f"variants[{i}].setpoint_weight: {variant.setpoint_weight!r} is not one of "
+                       f"{list(SETPOINT_WEIGHT_CHOICES)}")
         if variant.max_segments is not None and variant.max_segments < 1:
             out.append(f"variants[{i}].max_segments: {variant.max_segments} must be >= 1")
     if scenario.square_wave is not None:

@@ -125,6 +125,7 @@ class Variant:
     ship_motion: Optional[str] = None
     ship_compensation: Optional[bool] = None
     controller: Optional[str] = None  # "thesis" or "model_based" (DiagramConfig.controller)
+    setpoint_weight: Optional[str] = None  # "thesis" or "one": KD1 = KD2 (DiagramConfig.setpoint_weight)
     max_segments: Optional[int] = None  # run only the first N command segments
 
 
@@ -312,7 +313,7 @@ class Scenario:
                 variant.max_segments, generated=self.repeatability is not None, base=len(self.diagram.commands)
             )
             config.commands = config.commands[:keep]
-        for name in ("friction_compensation", "plant_friction", "ship_compensation", "controller"):
+        for name in ("friction_compensation", "plant_friction", "ship_compensation", "controller", "setpoint_weight"):
             value = getattr(variant, name)
             if value is not None:
                 setattr(config, name, value)

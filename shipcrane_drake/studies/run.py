@@ -209,7 +209,8 @@ def gains_record(config: DiagramConfig, payload_spec, gains) -> dict:
     the choice ``build_diagram`` made); a selection that differs from the
     gains that ran is an internal error, never a wrong record.
     """
-    selection = select_gains(config.gains, payload_spec, config.custom_gains, config.gain_file)
+    selection = select_gains(config.gains, payload_spec, config.custom_gains, config.gain_file,
+                             config.setpoint_weight)
     if not same_gains(selection.gains, gains):
         raise RuntimeError(f"internal: the gains recorded as {selection.source!r} are not the gains that ran "
                            f"({gains.source!r})")

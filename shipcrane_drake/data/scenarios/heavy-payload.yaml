@@ -40,3 +40,4 @@ variants:
   - {name: model-based, description: "the thesis design plus the model-based feed-forward (M q-ddot_d + C q-dot_d, deck rotation, (KD2 - KD1) velocity; not the thesis)", controller: model_based}
   - {name: no-friction-compensation, description: "torque loops and estimators off", friction_compensation: false}
   - {name: frictionless, description: "plant without joint friction", plant_friction: false}
+  - {name: setpoint-weight-1, description: "the thesis design with KD1 = KD2 (Eq. 2.11's derivative set-point weight 1; Tables B.1/B.2 otherwise; not the thesis)", setpoint_weight: one}

@@ -22,3 +22,4 @@ segment_targets:
 variants:
   - {name: compensated, description: "friction compensation on"}
   - {name: no-friction-compensation, description: "torque loops and estimators off", friction_compensation: false}
+  - {name: setpoint-weight-1, description: "the thesis design with KD1 = KD2 (Eq. 2.11's derivative set-point weight 1; Tables B.1/B.2 otherwise; not the thesis)", setpoint_weight: one}
