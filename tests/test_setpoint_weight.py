@@ -120,3 +120,25 @@ def test_overshoot_counts_only_past_the_stop_in_the_direction_of_motion():
     assert c["overshoot_deg"][0] == pytest.approx(0.4, rel=1e-9) and c["overshoot_deg"][1] == 5
     assert math.isfinite(c["log_period_s"])
     assert run_costs({}, None) is None and run_costs({}, {"joint_state": q}) is None
+
+
+def test_the_robustness_sweep_runs_model_based_robustness_draws():
+    """setpoint-weight-robustness's sample k is model-based-robustness's sample k (its baseline rows), with
+    the KD1 = KD2 variant of the same two tasks."""
+    from shipcrane_drake.sweeps.plan import plan_sweep
+    from shipcrane_drake.sweeps.spec import load_sweep_spec
+
+    plans = {}
+    for name in ("model-based-robustness", "setpoint-weight-robustness"):
+        spec, path, data = load_sweep_spec(name)
+        plans[name] = plan_sweep(spec, path.name, data, path.parent)
+    base, weight = plans["model-based-robustness"], plans["setpoint-weight-robustness"]
+    assert [(r.label, r.scenario, r.variant) for r in weight.runs] == [
+        ("setpoint-weight-1", "heavy-payload", "setpoint-weight-1"),
+        ("setpoint-weight-1-deck", "ship-motion", "setpoint-weight-1")]
+    twins = {(p["sample"], p["run"]): p for p in base.points}
+    assert len(weight.points) == 400
+    for point in weight.points:
+        twin = twins[(point["sample"], "thesis" if point["run"] == "setpoint-weight-1" else "thesis-deck")]
+        assert point["values"] == twin["values"]
+        assert point["overrides"] == twin["overrides"]
