@@ -54,6 +54,12 @@ def test_the_bundled_studies_run_it_beside_the_thesis_design_which_stays_first()
         assert design_variants(scenario)[0] == scenario.variants[0].name
         assert "setpoint-weight-1" in design_variants(scenario)
         assert "no-friction-compensation" not in design_variants(scenario)
+    heavy = load_scenario("heavy-payload")
+    for name, weight in (("joystick-noise", "thesis"), ("setpoint-weight-1-joystick-noise", "one")):
+        config = heavy.diagram_config(heavy.variant(name))
+        assert config.setpoint_weight == weight and config.joystick_noise.rms_m_s == 0.01
+        assert (config.joystick_noise.bandwidth_hz, config.joystick_noise.seed) == (2.0, 1)
+        assert name in design_variants(heavy)
 
 
 def test_weight_one_removes_the_ramp_lag_of_a_joint_5_turn():
@@ -101,6 +107,9 @@ def test_costs_are_the_hand_computed_overshoot_actuator_share_and_rate():
     assert c["overshoot_mm"][1:] == (3, "move") and c["overshoot_mm"][0] == pytest.approx(1.0, rel=1e-6)
     assert c["actuator_peak"] == (pytest.approx(0.6), 5)
     assert c["actuator_rate_per_s"] == (pytest.approx(0.5 / 0.01), 5)  # 0.1 -> 0.6 of full scale in one 10 ms step
+    # rms over the 300 steps: one step up and one down of 50 /s on joint 5, none elsewhere
+    np.testing.assert_allclose(c["actuator_rms_rate_per_s"], [0, 0, 0, 0, math.sqrt(2 * 50.0 ** 2 / 300), 0],
+                               atol=1e-9)
     assert c["loop_gain_peak"] == 0.8 and c["log_period_s"] == pytest.approx(0.01)
 
 
@@ -142,3 +151,52 @@ def test_the_robustness_sweep_runs_model_based_robustness_draws():
         twin = twins[(point["sample"], "thesis" if point["run"] == "setpoint-weight-1" else "thesis-deck")]
         assert point["values"] == twin["values"]
         assert point["overrides"] == twin["overrides"]
+
+
+def test_joystick_noise_has_its_stated_rms_and_bandwidth():
+    """The first-order filtered white noise: stationary rms = rms_m_s, lag-one correlation exp(-2 pi f_c h)."""
+    from shipcrane_drake.config.commands import JoystickNoise
+
+    noise = JoystickNoise(rms_m_s=0.01, bandwidth_hz=2.0, seed=3)
+    y = noise.samples(400_000, 1e-3)
+    assert np.std(y, axis=0) == pytest.approx([0.01] * 3, rel=0.05)
+    a = math.exp(-2 * math.pi * 2.0 * 1e-3)
+    for axis in range(3):
+        assert np.corrcoef(y[:-1, axis], y[1:, axis])[0, 1] == pytest.approx(a, abs=2e-3)
+    np.testing.assert_array_equal(y, noise.samples(400_000, 1e-3))  # the seed decides the draw
+    assert not np.array_equal(y[:100], JoystickNoise(rms_m_s=0.01, seed=4).samples(100, 1e-3))
+
+
+def test_joystick_noise_is_on_the_translational_command_only_while_a_cartesian_segment_moves():
+
+    from shipcrane_drake.config.commands import CommandSegment, JoystickNoise
+    from shipcrane_drake.systems.joystick import JoystickRateSource
+
+    segments = [CommandSegment(name="move", mode="cartesian", duration_s=1.0, settle_s=1.0,
+                               translation_m=[0.1, 0.0, 0.0]),
+                CommandSegment(name="turn", mode="joint", duration_s=1.0, joint_delta_deg=[0, 0, 0, 0, 10.0, 0])]
+    noise = JoystickNoise(rms_m_s=0.02, bandwidth_hz=5.0, seed=9)
+    quiet, noisy = JoystickRateSource(segments), JoystickRateSource(segments, noise, 1e-3)
+    table = noise.samples(int(math.ceil(3.0 / 1e-3)) + 2, 1e-3)
+
+    def at(block, t, port="cartesian_velocity"):
+        context = block.CreateDefaultContext()
+        context.SetTime(t)
+        return block.GetOutputPort(port).Eval(context)
+
+    for t in (0.1234, 0.5, 0.9991):
+        difference = at(noisy, t) - at(quiet, t)
+        np.testing.assert_array_equal(difference[:3], 0.0)  # the angular command stays smooth
+        np.testing.assert_allclose(difference[3:], table[int(t / 1e-3 + 1e-9)], rtol=0, atol=1e-15)
+    for t in (1.5, 2.5, 3.5):  # settling, a joint segment, after the last: the stick is centred
+        np.testing.assert_array_equal(at(noisy, t), at(quiet, t))
+        np.testing.assert_array_equal(at(noisy, t, "joint_velocity"), at(quiet, t, "joint_velocity"))
+
+
+def test_bad_joystick_noise_is_refused_naming_each_field_and_its_range():
+    from shipcrane_drake.config.commands import JoystickNoise
+
+    problems = DiagramConfig(joystick_noise=JoystickNoise(rms_m_s=-1.0, bandwidth_hz=0.0, seed=-2)).problems()
+    assert "joystick_noise.rms_m_s: -1.0 must be in [0, 1] m/s" in problems
+    assert "joystick_noise.bandwidth_hz: 0.0 must be in (0, 500] Hz" in problems
+    assert "joystick_noise.seed: -2 must be an integer >= 0" in problems

@@ -133,6 +133,51 @@ class CommandSegment:
         return self.duration_s + self.settle_s
 
 
+@dataclasses.dataclass
+class JoystickNoise:
+    """The operator's hand noise on the Cartesian rate command (beyond the thesis: Sec. 4.2, assumption 3,
+    takes the commands smooth).
+
+    Added to the translational velocity command while a Cartesian segment moves (the stick is deflected;
+    at rest it is centred and sends zero). Each axis is white noise through a first-order low-pass of
+    cut-off ``bandwidth_hz``, sampled every controller period, scaled so that its stationary rms is
+    ``rms_m_s``; ``seed`` draws it. The commanded path the errors are measured against is the integral
+    of the noisy command, as an operator's is.
+
+    Attributes:
+        rms_m_s: rms per axis, m/s; 0: no noise. In [0, 1] m/s.
+        bandwidth_hz: the low-pass cut-off, Hz, in (0, 500] (half the 1 ms controller's rate).
+        seed: the random draw, an integer >= 0.
+    """
+
+    rms_m_s: float = 0.0
+    bandwidth_hz: float = 2.0
+    seed: int = 0
+
+    def validate(self, where: str = "joystick_noise") -> list[str]:
+        out = []
+        if not isinstance(self.rms_m_s, (int, float)) or not math.isfinite(self.rms_m_s) or not 0 <= self.rms_m_s <= 1:
+            out.append(f"{where}.rms_m_s: {self.rms_m_s} must be in [0, 1] m/s")
+        if (not isinstance(self.bandwidth_hz, (int, float)) or not math.isfinite(self.bandwidth_hz)
+                or not 0 < self.bandwidth_hz <= 500):
+            out.append(f"{where}.bandwidth_hz: {self.bandwidth_hz} must be in (0, 500] Hz")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            out.append(f"{where}.seed: {self.seed!r} must be an integer >= 0")
+        return out
+
+    def samples(self, count: int, period_s: float) -> np.ndarray:
+        """(count, 3) noise samples, m/s, one per period: y[k+1] = a y[k] + rms sqrt(1 - a^2) w[k], y[0] stationary."""
+        rng = np.random.default_rng(self.seed)
+        a = math.exp(-2.0 * math.pi * self.bandwidth_hz * period_s)
+        w = rng.standard_normal((count, 3))
+        y = np.empty((count, 3))
+        y[0] = self.rms_m_s * w[0]
+        gain = self.rms_m_s * math.sqrt(1.0 - a * a)
+        for k in range(1, count):
+            y[k] = a * y[k - 1] + gain * w[k]
+        return y
+
+
 PROFILES = ("trapezoid", "cosine")
 RADIAN_LOOK_STEP = math.pi / 36  # 5 deg: the angles people command are multiples of it
 

@@ -25,7 +25,7 @@ from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, PidGainValues, manipulator_parameters
 from shipcrane_drake.config.runaway import RunawayLimits
 from shipcrane_drake.model.ship_frames import ShipMotionSpec
-from shipcrane_drake.config.commands import CommandSegment
+from shipcrane_drake.config.commands import CommandSegment, JoystickNoise
 
 
 GAIN_CHOICES = ("auto", "heavy", "light", "custom", "file")
@@ -151,6 +151,9 @@ class DiagramConfig:
             rate gyros' noise"): the derivative multiplies white gyro noise by
             sqrt(2)/T, the filter brings that to about 1/tau. Ignored by
             "thesis". In [0, 1] s.
+        joystick_noise: the operator's hand noise on the Cartesian rate
+            command (``config.commands.JoystickNoise``); None (default): the
+            smooth commands of Sec. 4.2's assumption 3. Beyond the thesis.
         setpoint_weight: Eq. 2.11's derivative set-point weight: "thesis"
             (default) runs the selected gains as they are (Tables B.1/B.2:
             KD1 < KD2); "one" sets KD1 = KD2 on every joint after the gains
@@ -198,6 +201,7 @@ class DiagramConfig:
     gyro_filter_s: float = 0.0
     friedland_park_inertia: str = "diagonal"
     setpoint_weight: str = "thesis"
+    joystick_noise: Optional[JoystickNoise] = None
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
     faults: Optional[FaultConfig] = None
     plant_assumptions: PlantAssumptions = field(default_factory=PlantAssumptions)
@@ -268,6 +272,8 @@ class DiagramConfig:
         if self.friedland_park_inertia not in ESTIMATOR_INERTIA_CHOICES:
             problems.append(f"friedland_park_inertia: {self.friedland_park_inertia!r} is not one of "
                             f"{list(ESTIMATOR_INERTIA_CHOICES)}")
+        if self.joystick_noise is not None:
+            problems += self.joystick_noise.validate()
         if self.setpoint_weight not in SETPOINT_WEIGHT_CHOICES:
             problems.append(f"setpoint_weight: {self.setpoint_weight!r} is not one of {list(SETPOINT_WEIGHT_CHOICES)}")
         if self.gains not in GAIN_CHOICES:

@@ -135,7 +135,7 @@ def build_diagram(
     faults = FaultWiring(builder, config)  # inserts only the enabled faults' blocks
 
     if command_source is None:
-        command_source = JoystickRateSource(config.commands)
+        command_source = JoystickRateSource(config.commands, config.joystick_noise, h_ctrl)
     joystick = _named(builder, command_source, JOYSTICK)
     ik = _named(
         builder,

@@ -16,7 +16,8 @@ shown with what it took:
   joints (``data/actuator_limits.yaml``'s ``motor_torque_limits``: motor-shaft
   N m for joints 1-3, joint N m for 4-6);
 - **actuator rates**: ``max |d tau_motor_j / dt| / limit_j``, in full scales
-  per second, from the logged samples (every ``log_period_s``, 10 ms by
+  per second, and per joint its rms over the run (what a noisy joystick
+  raises), from the logged samples (every ``log_period_s``, 10 ms by
   default: a lower bound of the 1 ms servo's own rate);
 - the Friedland-Park feed-through loop gain's peak (Eq. 3.18; metrics.json).
 """
@@ -37,10 +38,11 @@ MOVE_THRESHOLD = {"revolute": math.radians(0.05), "prismatic": 5e-5}
 
 
 def design_variants(scenario) -> list[str]:
-    """The scenario's main variant (the thesis design) and the variants that change only the controller design."""
+    """The scenario's main variant (the thesis design) and the variants that change only the controller design
+    or add the operator's hand noise (what a design costs under a noisy joystick)."""
     names = [scenario.variants[0].name]
     for variant in scenario.variants[1:]:
-        if variant.controller == "model_based" or variant.setpoint_weight == "one":
+        if variant.controller == "model_based" or variant.setpoint_weight == "one" or variant.joystick_noise is not None:
             names.append(variant.name)
     return names
 
@@ -92,6 +94,7 @@ def run_costs(metrics: dict, series) -> Optional[dict]:
         "overshoot_mm": (1000.0 * overshoot["prismatic"][0],) + overshoot["prismatic"][1:],
         "actuator_peak": (float(share[:, j_peak].max()), j_peak + 1),
         "actuator_rate_per_s": (float(rates[:, j_rate].max()), j_rate + 1),
+        "actuator_rms_rate_per_s": [float(v) for v in np.sqrt((rates ** 2).mean(axis=0))],
         "log_period_s": float(np.median(np.diff(t))) if t.size > 1 else math.nan,
         "loop_gain_peak": None if loop is None else float(loop["peak"]),
     }

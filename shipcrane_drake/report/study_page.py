@@ -214,16 +214,18 @@ def _design_costs_table(doc: Document, costs: dict) -> None:
             f"{100 * c['actuator_peak'][0]:.0f} % (joint {c['actuator_peak'][1]})"
             + (" **over the limit**" if c["actuator_peak"][0] > 1.0 else ""),
             f"{c['actuator_rate_per_s'][0]:.1f} /s (joint {c['actuator_rate_per_s'][1]})",
+            ", ".join(f"{v:.2f}" for v in c["actuator_rms_rate_per_s"]),
             "-" if c["loop_gain_peak"] is None else f"{c['loop_gain_peak']:.2f}",
         ])
     doc.para("What each design costs, from its run's logs (report/design_costs.py; the variants other than the "
              "first depart from the thesis): the largest overshoot of a joint past where its desired position "
              "stops at a segment's end; the largest actuator command as a share of its limit "
-             "(data/actuator_limits.yaml); the largest rate of an actuator command in full scales per second, "
+             "(data/actuator_limits.yaml); the largest rate of an actuator command in full scales per second, and "
+             "each joint's rms rate; "
              f"from samples {1000 * costs['designs'][0][1]['log_period_s']:.0f} ms apart (a lower bound of the "
              "1 ms servo's own rate); the estimators' peak feed-through loop gain (Eq. 3.18).")
     doc.table(["design", "overshoot, revolute", "overshoot, joint 3", "peak actuator command / limit",
-               "peak actuator rate / limit", "estimator loop gain"], rows)
+               "peak actuator rate / limit", "rms actuator rate / limit, joints 1-6 (/s)", "estimator loop gain"], rows)
 
 
 def write_study_page(doc: Document, section: tuple, gain_sets: list, gains_errors: dict, out_dir: Path,

@@ -71,6 +71,8 @@ def scenario_problems(scenario) -> list[str]:
         if variant.setpoint_weight is not None and variant.setpoint_weight not in SETPOINT_WEIGHT_CHOICES:
             out.append(f"variants[{i}].setpoint_weight: {variant.setpoint_weight!r} is not one of "
                        f"{list(SETPOINT_WEIGHT_CHOICES)}")
+        if variant.joystick_noise is not None:
+            out += variant.joystick_noise.validate(f"variants[{i}].joystick_noise")
         if variant.max_segments is not None and variant.max_segments < 1:
             out.append(f"variants[{i}].max_segments: {variant.max_segments} must be >= 1")
     if scenario.square_wave is not None:

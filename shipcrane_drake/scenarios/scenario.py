@@ -35,7 +35,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
 from shipcrane_drake.checks.replay import replay_commands
-from shipcrane_drake.config.commands import CommandSegment
+from shipcrane_drake.config.commands import CommandSegment, JoystickNoise
 from shipcrane_drake.config.diagram_config import DiagramConfig, effective_config
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.config.plant_assumptions import PlantAssumptions
@@ -126,6 +126,7 @@ class Variant:
     ship_compensation: Optional[bool] = None
     controller: Optional[str] = None  # "thesis" or "model_based" (DiagramConfig.controller)
     setpoint_weight: Optional[str] = None  # "thesis" or "one": KD1 = KD2 (DiagramConfig.setpoint_weight)
+    joystick_noise: Optional[JoystickNoise] = None  # the operator's hand noise (DiagramConfig.joystick_noise)
     max_segments: Optional[int] = None  # run only the first N command segments
 
 
@@ -313,7 +314,8 @@ class Scenario:
                 variant.max_segments, generated=self.repeatability is not None, base=len(self.diagram.commands)
             )
             config.commands = config.commands[:keep]
-        for name in ("friction_compensation", "plant_friction", "ship_compensation", "controller", "setpoint_weight"):
+        for name in ("friction_compensation", "plant_friction", "ship_compensation", "controller", "setpoint_weight",
+                     "joystick_noise"):
             value = getattr(variant, name)
             if value is not None:
                 setattr(config, name, value)

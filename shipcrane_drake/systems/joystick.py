@@ -6,17 +6,21 @@ smooth commands).
 """
 
 import bisect
+import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from shipcrane_drake.config.commands import MODE_CARTESIAN, MODES, CommandSegment, profile_scale
+from shipcrane_drake.config.commands import MODE_CARTESIAN, MODES, CommandSegment, JoystickNoise, profile_scale
 
 class JoystickRateSource(LeafSystem):
     """The operator's joystick: velocity commands over time (Sec. 2.3.1, 4.2).
 
     A pure function of time (no inputs, no state): segment k starts when
-    segment k-1's motion and settling time end.
+    segment k-1's motion and settling time end. With ``noise``
+    (``config.commands.JoystickNoise``; beyond the thesis) the operator's hand
+    noise is added to the translational command while a Cartesian segment
+    moves: a table drawn once, one sample per ``period_s``, held between.
 
     Output ports:
         cartesian_velocity (6): commanded end-effector spatial velocity in base
@@ -26,7 +30,8 @@ class JoystickRateSource(LeafSystem):
         segment_index (1): index of the current segment (-1 after the last).
     """
 
-    def __init__(self, segments: list[CommandSegment]):
+    def __init__(self, segments: list[CommandSegment], noise: JoystickNoise | None = None,
+                 period_s: float = 1e-3):
         super().__init__()
         problems = []
         for i, segment in enumerate(segments):
@@ -57,6 +62,13 @@ class JoystickRateSource(LeafSystem):
         self._cartesian_at_rest = [row * 0.0 for row in self._cartesian]
         self._joint_at_rest = [row * 0.0 for row in self._joint]
         self._mode_list = self._mode.tolist()
+        self._noise = None  # (period s, (n, 3) samples m/s), or None: the noiseless fast path
+        if noise is not None and noise.rms_m_s > 0:
+            problems = noise.validate()
+            if problems:
+                raise ValueError("JoystickRateSource: " + "; ".join(problems))
+            count = int(math.ceil(self.end_time_s / period_s)) + 2
+            self._noise = (float(period_s), noise.samples(count, period_s))
         self._memo = (None, (self._num_segments, 0.0))  # (t, located), replaced whole
         # The outputs depend on time only; one that is the same at every time
         # (no segment of its kind, a single mode, no segment at all) depends
@@ -107,8 +119,18 @@ class JoystickRateSource(LeafSystem):
         return self._cartesian[k] * scale, self._joint[k] * scale, self._mode[k]
 
     def _calc_cartesian(self, context, output: BasicVector):
-        k, scale = self._locate(context.get_time())
-        output.set_value(self._cartesian[k] * scale if scale else self._cartesian_at_rest[k])
+        t = context.get_time()
+        k, scale = self._locate(t)
+        if self._noise is None or not scale or self._mode_list[k] != MODE_CARTESIAN:
+            output.set_value(self._cartesian[k] * scale if scale else self._cartesian_at_rest[k])
+            return
+        output.set_value(self._cartesian[k] * scale + self._noise_at(t))
+
+    def _noise_at(self, t: float) -> np.ndarray:
+        """[0, 0, 0, noise (3)]: the hand noise at t (m/s), held over each period."""
+        period, table = self._noise
+        index = min(int(t / period + 1e-9), len(table) - 1)
+        return np.concatenate([np.zeros(3), table[index]])
 
     def _calc_joint(self, context, output: BasicVector):
         k, scale = self._locate(context.get_time())

@@ -41,3 +41,8 @@ variants:
   - {name: no-friction-compensation, description: "torque loops and estimators off", friction_compensation: false}
   - {name: frictionless, description: "plant without joint friction", plant_friction: false}
   - {name: setpoint-weight-1, description: "the thesis design with KD1 = KD2 (Eq. 2.11's derivative set-point weight 1; Tables B.1/B.2 otherwise; not the thesis)", setpoint_weight: one}
+  # The operator's hand noise (not the thesis: Sec. 4.2 takes the commands smooth; our choice of spectrum,
+  # docs/model.md "Set-point weight 1"): 1 cm/s rms per axis, white through a 2 Hz first-order low-pass,
+  # on the translational command while a Cartesian segment moves. The same draw (seed) for both designs.
+  - {name: joystick-noise, description: "the thesis design with a noisy joystick (1 cm/s rms, 2 Hz; not the thesis)", joystick_noise: {rms_m_s: 0.01, bandwidth_hz: 2.0, seed: 1}}
+  - {name: setpoint-weight-1-joystick-noise, description: "KD1 = KD2 with the same noisy joystick (not the thesis)", setpoint_weight: one, joystick_noise: {rms_m_s: 0.01, bandwidth_hz: 2.0, seed: 1}}
