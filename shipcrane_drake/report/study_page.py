@@ -221,7 +221,7 @@ def _design_costs_table(doc: Document, costs: dict) -> None:
              "first depart from the thesis): the largest overshoot of a joint past where its desired position "
              "stops at a segment's end; the largest actuator command as a share of its limit "
              "(data/actuator_limits.yaml); the largest rate of an actuator command in full scales per second, and "
-             "each joint's rms rate; "
+             "each joint's rms rate, "
              f"from samples {1000 * costs['designs'][0][1]['log_period_s']:.0f} ms apart (a lower bound of the "
              "1 ms servo's own rate); the estimators' peak feed-through loop gain (Eq. 3.18).")
     doc.table(["design", "overshoot, revolute", "overshoot, joint 3", "peak actuator command / limit",
