@@ -37,7 +37,7 @@ from shipcrane_drake.model.parameters import manipulator_parameters, thesis_resu
 from shipcrane_drake.report.findings import measure_findings, misses_a_target, step_fraction, summary_rows
 from shipcrane_drake.report.run_files import load_run, write_run
 from shipcrane_drake.scenarios.scenario import load_scenario, parse_scenario
-from shipcrane_drake.studies.metrics import mark_truncated, segment_metrics, segments_not_run
+from shipcrane_drake.studies.metrics import mark_truncated, peak_joint_error_deg, segment_metrics, segments_not_run
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.sweeps.paired import paired_comparison
 from shipcrane_drake.sweeps.statistics import analyse_sweep, target_probability, wilson_interval
@@ -265,6 +265,28 @@ def test_a_translational_spike_above_its_target_fails_the_segment():
     assert [rows[n]["meets_target"] for n in ("first", "second", "third")] == [True, False, True]
     assert rows["second"]["peak_translational_error_m"] == 0.0125
     assert rows["second"]["peak_orientation_error_deg"] == 0.2
+
+
+def test_a_peak_exactly_at_its_target_meets_it():
+    """A segment's target is a bound its peak may reach (studies/metrics.py judges peak <= target): a
+    peak equal to its target holds, on either quantity; the next float above it does not."""
+    scenario, config, t, translational, orientation = _spike_case()
+    orientation[np.isclose(t, 0.37)] = 1.0  # "first": exactly its 1 deg
+    translational[np.isclose(t, 1.55)] = 0.01  # "second": exactly its 1 cm
+    rows = {r["name"]: r for r in segment_metrics(scenario, config, t, translational, orientation)}
+    assert rows["first"]["peak_orientation_error_deg"] == 1.0 and rows["first"]["meets_target"] is True
+    assert rows["second"]["peak_translational_error_m"] == 0.01 and rows["second"]["meets_target"] is True
+    orientation[np.isclose(t, 0.37)] = np.nextafter(1.0, 2.0)
+    rows = {r["name"]: r for r in segment_metrics(scenario, config, t, translational, orientation)}
+    assert rows["first"]["meets_target"] is False
+
+
+def test_a_run_stopped_before_its_first_sample_has_nan_joint_errors():
+    class Stopped:  # a run's logs with no sample in them
+        signals = {"q_desired": (np.zeros(0), np.zeros((0, 6))), "joint_state": (np.zeros(0), np.zeros((0, 12)))}
+
+    errors = peak_joint_error_deg(Stopped())
+    assert len(errors) == 6 and all(math.isnan(e) for e in errors)
 
 
 def test_a_truncated_segment_is_judged_over_what_ran_spike_included():
