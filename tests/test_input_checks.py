@@ -458,3 +458,93 @@ def test_a_path_past_a_joint_range_is_an_error_unless_allowed():
     allowed = check_scenario_text(textwrap.dedent(document.format(allow="true")), source="test.yaml")
     assert allowed.errors == []
     assert any("(allowed by allow_joint_limit_stops)" in w for w in allowed.warnings)
+
+
+# The checks' exact lists: a check that stops firing, or a message naming the wrong field or the wrong
+# generated segment, fails here (each was a surviving mutant of benchmarks/mutation_run.py).
+def test_a_square_wave_transition_longer_than_half_a_period_names_each_generated_edge():
+    # 0.5 Hz: half a period is 1 s; 1.5 s is refused, and each edge's settling (1 s - 1.5 s) is named by the
+    # square wave's edge number, counted after the scenario's own segment.
+    assert errors_of("""\
+        name: x
+        square_wave: {axis: [0, 1, 0], amplitude_m: 0.01, frequency_hz: 0.5, cycles: 1, transition_s: 1.5}
+        diagram:
+          commands:
+            - {name: a, duration_s: 1.0, translation_m: [0, 0.01, 0]}
+        """) == [
+        "square_wave.transition_s (line 2): 1.5 must be in (0, 1.000) s (half a period)",
+        "square_wave (generated edge 0, from amplitude_m, frequency_hz and transition_s).settle_s (line 2): "
+        "-0.5 must be a finite number >= 0 (s)",
+        "square_wave (generated edge 1, from amplitude_m, frequency_hz and transition_s).settle_s (line 2): "
+        "-0.5 must be a finite number >= 0 (s)",
+    ]
+
+
+def test_a_repeatability_peak_speed_of_zero_is_refused():
+    assert errors_of("""\
+        name: x
+        repeatability: {count: 2, mean_departure_m: 0.1, peak_speed_m_s: 0.0}
+        """) == [
+        "repeatability.peak_speed_m_s (line 2): 0.0 must be > 0 (m/s; the thesis: 0.05)",
+        "repeatability (line 2): count >= 1, mean_departure_m > 0, peak_speed_m_s > 0, settle_s >= 0",
+    ]
+
+
+@pytest.mark.parametrize("joint, refused", [(3, True), (4, False), (5, False), (6, False), (7, True)])
+def test_friction_extraction_takes_joints_4_to_6_only(joint, refused):
+    errors = errors_of(f"""\
+        name: x
+        analysis: friction_extraction
+        friction_extraction: {{joint: {joint}}}
+        """)
+    assert errors == ([f"friction_extraction.joint (line 3): {joint} must be 4, 5 or 6"] if refused else [])
+
+
+def test_a_sea_state_scenarios_other_problems_keep_their_own_field_names():
+    assert errors_of("""\
+        name: x
+        duration_s: -3
+        ship_motion: sea_state
+        sea_state:
+          source: wave_spectrum
+          seed: 4
+          components: 0
+          wave: {sea_state_code: 4, heading_deg: 150, rao_file: generic-100m-vessel.csv}
+        """) == [
+        "duration_s (line 2): -3.0 must be a finite number > 0 (s)",
+        "sea_state.components (line 7): 0 must be in 1-5000",
+    ]
+
+
+def test_a_segment_of_exactly_the_longest_allowed_time_passes_and_one_longer_does_not():
+    assert errors_of("""\
+        name: x
+        diagram:
+          commands:
+            - {name: a, duration_s: 3600.0, settle_s: 3600.0, translation_m: [0, 0.01, 0]}
+            - {name: b, duration_s: 3600.5, translation_m: [0, 0.01, 0]}
+        """) == ["diagram.commands[1].duration_s (line 5): 3600.5 s is longer than allowed (3600 s per segment)"]
+
+
+def test_a_roll_of_exactly_the_largest_allowed_amplitude_is_checked_for_its_acceleration():
+    report = check_scenario_text(textwrap.dedent("""\
+        name: x
+        ship_motion: custom
+        ship_motion_spec: {roll_amplitude_deg: 45, roll_period_s: 20}
+        """), source="test.yaml")
+    assert report.errors == []
+    assert report.warnings[-1] == (
+        "ship_motion_spec.roll_period_s (line 3): 20 s with 45 deg gives 4.44 deg/s^2 of angular acceleration, "
+        "beyond the design data of Table 4.6 (13 deg at 20.8 s: 1.19 deg/s^2)")
+
+
+def test_a_start_beyond_an_upper_limit_in_the_wrist_singularity_is_reported_once_by_its_range():
+    # q5 = 0 and a Cartesian first segment as well: a start outside Table A.1 is not replayed from, so no
+    # singularity error joins the range error.
+    assert errors_of("""\
+        name: x
+        diagram:
+          start_q: [0, -60, 1.1, 90, 0, 300]
+          commands:
+            - {name: a, duration_s: 1.0, translation_m: [0, 0.01, 0]}
+        """) == ["diagram.start_q[5] (line 3): joint 6 at 300.0 deg is outside Table A.1's range [-45.0, 225.0] deg"]
