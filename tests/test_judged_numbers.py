@@ -34,6 +34,7 @@ from scipy.spatial.transform import Rotation
 
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
+from shipcrane_drake.report.findings import _ratio as findings_ratio
 from shipcrane_drake.report.findings import measure_findings, misses_a_target, step_fraction, summary_rows
 from shipcrane_drake.report.run_files import load_run, write_run
 from shipcrane_drake.scenarios.scenario import load_scenario, parse_scenario
@@ -502,6 +503,19 @@ def test_the_summary_row_shows_the_groups_largest_peaks_and_fails_on_one_miss():
     assert a_to_e["ours"].startswith("2.64 cm, 2.2") and a_to_e["pass"] is False  # B-C's miss; C-D's 2.2 deg
     insertion = [r for m, r in rows.items() if m.startswith("E-F")][0]
     assert insertion["ours"].startswith("0.60 cm, 0.2") and insertion["pass"] is True
+    # summary.json's numbers: each peak with its target and whether every segment of the group is within it
+    for row, peak_m, peak_deg in ((a_to_e, 0.0264, 2.2), (insertion, 0.006, 0.2)):
+        values = {v["quantity"]: v for v in row["values"]}
+        t, o = values["peak_translational_error"], values["peak_orientation_error"]
+        assert (t["value"], o["value"]) == (peak_m, peak_deg)
+        assert t["meets"] is (peak_m <= t["target"]) and o["meets"] is (peak_deg <= o["target"]), row["values"]
+    assert {v["quantity"]: v["meets"] for v in a_to_e["values"]}["peak_translational_error"] is False  # 2.64 > 2.5 cm
+
+
+def test_a_findings_ratio_is_none_only_where_it_cannot_be_formed():
+    assert findings_ratio(2.0, 1.0) == 2.0 and findings_ratio(3.0, 0.5) == 6.0
+    assert findings_ratio(2.0, 0.0) is None and findings_ratio(None, 1.0) is None
+    assert findings_ratio(float("nan"), 1.0) is None and findings_ratio(1.0, float("inf")) is None
 
 
 def test_a_run_misses_a_target_on_any_segment_a_stop_or_its_verdict():
