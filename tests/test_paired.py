@@ -135,3 +135,25 @@ def test_the_cli_pairs_across_folders_and_names_a_bad_baseline(tmp_path, capsys)
     assert "sweep analyse --baseline:" in capsys.readouterr().err
     assert main(["sweep", "analyse", str(here), "--baseline", str(there)]) == 2
     assert "give the labels to compare with --pair A:B" in capsys.readouterr().err
+
+
+def test_a_shared_samples_choice_parameter_must_match_as_text():
+    from shipcrane_drake.sweeps.paired import _same_values
+
+    here = pd.Series(["sea_state", "custom", 0.5, 0.5])
+    there = pd.Series(["sea_state", "thesis", 0.5, 0.6])
+    assert _same_values(here, there).tolist() == [True, False, True, False]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("{not json", r"sweep.json: not a readable sweep manifest"),
+    ('{"design": {}, "parameters": [], "runs": [], "metrics": []}', r"sweep.json: not a sweep manifest \(missing points\)"),
+    ("[1, 2]", r"sweep.json: not a sweep manifest \(missing design, parameters, runs, metrics, points\)"),
+])
+def test_a_folder_without_a_readable_manifest_is_refused_by_name(tmp_path, text, message):
+    from shipcrane_drake.errors import UserInputError
+    from shipcrane_drake.sweeps.statistics import read_manifest
+
+    (tmp_path / "sweep.json").write_text(text)
+    with pytest.raises(UserInputError, match=message):
+        read_manifest(tmp_path)
