@@ -549,6 +549,12 @@ def test_wilson_interval_is_its_defining_quadratics_roots(successes, n):
                                rtol=1e-12, atol=1e-15)
 
 
+@pytest.mark.parametrize("confidence", [0.0, 1.0, 1.5, -0.2])
+def test_a_wilson_confidence_outside_0_to_1_is_refused(confidence):
+    with pytest.raises(ValueError, match=rf"confidence {confidence}: must be between 0 and 1"):
+        wilson_interval(3, 5, confidence)
+
+
 def test_target_probability_counts_each_point_once_by_its_status():
     rng = np.random.default_rng(29)
     statuses = rng.choice(["ok", "targets_missed", "stopped", "failed"], size=120, p=[0.5, 0.25, 0.15, 0.1])

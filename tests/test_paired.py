@@ -157,3 +157,8 @@ def test_a_folder_without_a_readable_manifest_is_refused_by_name(tmp_path, text,
     (tmp_path / "sweep.json").write_text(text)
     with pytest.raises(UserInputError, match=message):
         read_manifest(tmp_path)
+
+
+def test_a_metric_the_sweep_did_not_record_is_named():
+    with pytest.raises(ValueError, match=r"'mean_error_m' is not a metric of this sweep \(they are \['"):
+        paired_comparison(_analysis(), "a", "b", "mean_error_m")
