@@ -113,6 +113,35 @@ def test_condition_check_decides_as_the_svd(model, rng, margin, monkeypatch):
         assert accepted == steps and len(calls) < steps / 2  # the bound did most of the work
 
 
+@pytest.mark.parametrize("moved", ["largest", "smallest"])
+def test_condition_check_decides_as_the_svd_when_the_step_moves_a_singular_value_by_all_of_dj(model, moved):
+    """Weyl's bound is tight: a step J -> J_new that moves one singular value by the whole ||J_new - J||_2
+    reaches the bound's edge. The limit is then placed just either side of cond(J_new), inside the width
+    of the bound (2 ||dJ|| / sigma_min in the condition number); a bound that is not rigorous (e.g. the
+    largest singular value widened the wrong way) would accept the step the SVD refuses."""
+    params = manipulator_parameters()
+    lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
+    q_new = params.pose("A").copy()
+    q_new[4] = np.deg2rad(3.0)  # near the wrist singularity: sigma_min small, the bound's width large
+    J_new = ResolvedRateIK(model, lower, upper)._kinematics_at(q_new, q_new.tobytes())[1]
+    U, s, Vt = np.linalg.svd(J_new)
+    true_condition = s[0] / s[-1]
+    change = 1e-2 * s[-1]  # small beside every gap between singular values
+    if moved == "largest":  # J's largest singular value is s0 + change: the step lowers it by all of ||dJ||
+        J = J_new + change * np.outer(U[:, 0], Vt[0])
+    else:  # J's smallest is s_min + change: the step lowers it by all of ||dJ||
+        J = J_new + change * np.outer(U[:, -1], Vt[-1])
+    s_before = np.linalg.svd(J, compute_uv=False)
+    q = q_new + 1e-3  # any key: the bounds below are J's, recorded for it
+    for factor in (1.0 - 1e-6, 1.0 - 1e-8, 1.0 + 1e-8, 1.0 + 1e-6, 1.5):  # 1.5: the bound alone decides
+        ik = ResolvedRateIK(model, lower, upper, condition_limit=true_condition * factor)
+        context = ik.CreateDefaultContext()
+        margin = 1e-12 * s_before[0]
+        context.SetDiscreteState(ik._bounds_group, np.array([s_before[0] + margin, s_before[-1] - margin] + q.tolist()))
+        update = context.get_discrete_state().Clone()
+        decided = ik._condition_below_limit(J, q.tobytes(), q_new, context.get_discrete_state(), update)
+        assert decided == (factor > 1.0), (moved, factor)
+
 def test_mean_slope_scalar_equals_vectorised(rng):
     mu = np.array([2.0, 1.5, 2.0])
     exponents = np.concatenate([mu, mu, mu - 1.0])

@@ -353,6 +353,24 @@ def test_the_replay_follows_the_ik():
     assert ours[2] == pytest.approx(ik[2], abs=1e-4)
 
 
+def test_the_replay_takes_every_step_of_the_commands():
+    """The replay ends after the IK's step at the joystick's last instant: a longer rest after the motion adds
+    nothing (a joint-mode step at rest is q + h * 0, bit for bit), and the move is the commanded one to the
+    profile's discretisation. One period short, the replay misses the last steps of the motion (~1e-8 rad)."""
+    from shipcrane_drake.checks.replay import replay_commands
+    from shipcrane_drake.config.commands import CommandSegment
+    from shipcrane_drake.scenarios.scenario import load_scenario
+
+    scenario = load_scenario("light-payload")
+    config = scenario.diagram_config(scenario.variants[0])
+    delta = np.array([0.3, 0.2, 0.05, 0.2, 0.25, -0.5])  # inside Table A.1 from the start pose
+    move = CommandSegment(mode="joint", duration_s=1.0, joint_delta=delta.tolist())
+    rested = CommandSegment(mode="joint", duration_s=1.0, settle_s=0.5, joint_delta=delta.tolist())
+    q_end = replay_commands(config, [move])
+    np.testing.assert_array_equal(q_end, replay_commands(config, [rested]))
+    np.testing.assert_allclose(q_end - config.start_configuration(), delta, rtol=1e-11, atol=0)
+
+
 def test_payload_api_arguments_name_the_field():
     from pydrake.multibody.plant import MultibodyPlant
 

@@ -126,6 +126,25 @@ def test_a_baseline_of_other_draws_or_the_same_labels_is_refused(tmp_path):
         with_baseline(here, analyse_sweep(_folder(tmp_path / "same", ["b"])))
 
 
+def test_a_baseline_that_drew_other_parameters_is_refused_by_name(tmp_path):
+    """Same samples, same values, but one parameter named otherwise: not the same draws."""
+    import json
+
+    from shipcrane_drake.sweeps.paired import with_baseline
+    from shipcrane_drake.sweeps.statistics import analyse_sweep
+
+    here = analyse_sweep(_folder(tmp_path / "here", ["b"]))
+    folder = _folder(tmp_path / "there", ["a"])
+    manifest = json.loads((folder / "sweep.json").read_text())
+    manifest["parameters"][2] = dict(manifest["parameters"][2], name="delay_s")
+    (folder / "sweep.json").write_text(json.dumps(manifest))
+    table = pd.read_csv(folder / "results.csv").rename(columns={"p:lag_s": "p:delay_s"})
+    table.to_csv(folder / "results.csv", index=False)
+    with pytest.raises(ValueError, match=r"its parameters differ from this sweep's \(only here: \['lag_s'\], "
+                                         r"only there: \['delay_s'\]\)"):
+        with_baseline(here, analyse_sweep(folder))
+
+
 def test_the_cli_pairs_across_folders_and_names_a_bad_baseline(tmp_path, capsys):
     here, there = _folder(tmp_path / "here", ["b"]), _folder(tmp_path / "there", ["a"])
     assert main(["sweep", "analyse", str(here), "--baseline", str(there), "--pair", "a:b"]) == 0

@@ -346,3 +346,56 @@ def test_a_figure_that_would_show_nothing_is_not_drawn():
     analysis.regressions["b"]["y_m"] = fitted
     fig = figure_sensitivity(analysis, "y_m")
     assert fig is not None and len(fig.axes) == 1 and fig.axes[0].get_title().startswith("b:")
+
+
+def test_a_salib_design_without_its_problem_is_named_not_ranked(tmp_path):
+    """A Morris folder whose sweep.json lost its ``salib_problem``: its indices say why they are missing and
+    rank nothing; asking for the problem itself names the design."""
+    from shipcrane_drake.errors import UserInputError
+    from shipcrane_drake.sweeps.statistics import salib_problem
+
+    rows = [{"gain": g} for g in np.linspace(0.0, 1.0, 8)]
+    folder = write_sweep(tmp_path / "morris", [_parameter("gain")], rows,
+                         lambda values, _run: {"peak_error_m": values["gain"]}, kind="morris")
+    indices = analyse_sweep(folder).indices["light-deck"]["peak_error_m"]
+    assert indices.error == "Morris indices cannot be computed: sweep.json has no salib_problem"
+    assert (indices.measure, indices.importance()) == ("mu_star", {})
+    with pytest.raises(UserInputError, match=r"^sweep.json: design 'morris' has no salib_problem$"):
+        salib_problem(json.loads((folder / "sweep.json").read_text()))
+
+
+def test_a_spec_run_without_a_label_is_named_by_its_scenario_and_variant():
+    """``parameters[].runs`` names runs as the spec did: its label, else ``scenario/variant`` (a file's stem)."""
+    from shipcrane_drake.sweeps.statistics import _spec_labels
+
+    manifest = {"spec": {"runs": [{"scenario": "heavy-payload", "variant": "thesis"},
+                                  {"scenario": "my/light.yaml", "variant": ""},
+                                  {"label": "deck", "scenario": "ship-motion", "variant": "compensated"}]},
+                "runs": [{"label": "r0"}, {"label": "r1"}, {"label": "r2"}, {"label": "r3"}]}
+    assert _spec_labels(manifest) == ["heavy-payload/thesis", "light", "deck", "r3"]
+
+
+def test_the_resolved_configuration_is_plain_data_without_descriptive_texts():
+    """Two points simulate the same run exactly when their resolved configurations' texts are equal, so the
+    text holds the values only: nested dataclasses as mappings, no ``source`` text (a table's provenance),
+    no Python repr of an object standing in for its fields."""
+    from shipcrane_drake.scenarios.scenario import load_scenario
+    from shipcrane_drake.sweeps.statistics import simulated_configuration
+
+    scenario = load_scenario("ship-motion")
+    data = json.loads(simulated_configuration(scenario, scenario.variants[0]))
+
+    def walk(value, where):
+        if isinstance(value, dict):
+            assert "source" not in value, where
+            for key, item in value.items():
+                walk(item, f"{where}.{key}")
+        elif isinstance(value, list):
+            for index, item in enumerate(value):
+                walk(item, f"{where}[{index}]")
+        else:
+            assert not (isinstance(value, str) and "source=" in value), where
+
+    walk(data, "configuration")
+    friction = data["simulated"]["friction_parameters"]
+    assert isinstance(friction, dict) and friction  # a table of values, read field by field
