@@ -3,6 +3,7 @@
 import subprocess
 import sys
 import textwrap
+import types
 
 import pytest
 
@@ -15,7 +16,19 @@ STUDIES = ["heavy-payload", "light-payload", "resolution", "repeatability", "shi
 
 
 def shipcrane(*args):
+    """The command in its own process (its exit status as the shell sees it)."""
     return subprocess.run([sys.executable, "-m", "shipcrane_drake", *args], capture_output=True, text=True, timeout=600)
+
+
+def shipcrane_here(capsys, *args):
+    """The command's ``main`` in this process: the same exit code and texts, without a process's start-up
+    (seconds on a slow machine); the real process is checked by the tests that call :func:`shipcrane`."""
+    from shipcrane_drake.cli.main import main
+
+    capsys.readouterr()
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return types.SimpleNamespace(returncode=code, stdout=out, stderr=err)
 
 
 def test_every_chapter_4_study_is_bundled_and_valid():
@@ -81,13 +94,13 @@ BROKEN = {
 
 
 @pytest.mark.parametrize("case", sorted(BROKEN))
-def test_validate_names_the_broken_field(tmp_path, case):
+def test_validate_names_the_broken_field(tmp_path, case, capsys):
     text, field = BROKEN[case]
     path = tmp_path / "broken.yaml"
     path.write_text(text)
     problems = validate_file(str(path))
     assert problems and any(field in p for p in problems), problems
-    result = shipcrane("validate", str(path))
+    result = shipcrane_here(capsys, "validate", str(path))
     assert result.returncode == 2
     assert field in result.stderr and "Traceback" not in result.stderr
 
@@ -97,12 +110,12 @@ def test_validate_accepts_a_bundled_scenario():
     assert result.returncode == 0 and "valid" in result.stdout
 
 
-def test_cli_run_rejects_bad_input_with_exit_code_2(tmp_path):
-    result = shipcrane("run", "no-such-study")
+def test_cli_run_rejects_bad_input_with_exit_code_2(tmp_path, capsys):
+    result = shipcrane("run", "no-such-study")  # once in a real process: the status the shell sees
     assert result.returncode == 2 and "no-such-study" in result.stderr and "Traceback" not in result.stderr
-    result = shipcrane("run", "resolution", "--set", "diagram.payload=anvil", "--out", str(tmp_path / "o"))
+    result = shipcrane_here(capsys, "run", "resolution", "--set", "diagram.payload=anvil", "--out", str(tmp_path / "o"))
     assert result.returncode == 2 and "anvil" in result.stderr
-    result = shipcrane("run", "resolution", "--set", "diagram.colour=red", "--out", str(tmp_path / "o"))
+    result = shipcrane_here(capsys, "run", "resolution", "--set", "diagram.colour=red", "--out", str(tmp_path / "o"))
     assert result.returncode == 2 and "colour" in result.stderr
 
 

@@ -37,8 +37,10 @@ def logged_translational_error(run):
 
 @pytest.fixture(scope="module")
 def heavy():
+    """The full heavy task, in the variants these tests judge (the report runs the others: 41 s each)."""
     scenario = load_scenario("heavy-payload")
-    return {v.name: run_study(scenario, v) for v in scenario.variants}
+    judged = ("compensated", "model-based", "no-friction-compensation", "frictionless")
+    return {name: run_study(scenario, scenario.variant(name)) for name in judged}
 
 
 @pytest.fixture(scope="module")

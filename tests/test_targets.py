@@ -160,9 +160,12 @@ def test_a_user_scenario_runs_and_its_metrics_judge_its_own_target(tmp_path):
     assert metrics["meets_targets"] is True
 
 
-def test_the_cli_refuses_an_unknown_target_with_exit_2(tmp_path):
+def test_the_cli_refuses_an_unknown_target_with_exit_2(tmp_path, capsys):
+    from shipcrane_drake.cli.main import main
+
     path = tmp_path / "typo.yaml"
     path.write_text(LIGHT_1CM.replace("{target: my_1cm", "{target: my_1c"))
-    result = shipcrane("validate", str(path))
-    assert result.returncode == 2 and "Traceback" not in result.stderr
-    assert "segment_targets[0].target (line 13): 'my_1c' is not a target (did you mean 'my_1cm'?)" in result.stderr
+    assert main(["validate", str(path)]) == 2
+    stderr = capsys.readouterr().err
+    assert "Traceback" not in stderr
+    assert "segment_targets[0].target (line 13): 'my_1c' is not a target (did you mean 'my_1cm'?)" in stderr
