@@ -1,8 +1,10 @@
 """Small helpers the notebooks share (no study logic lives in a notebook).
 
-``SHIPCRANE_NOTEBOOK_SHORT=1`` in the environment selects quick mode
-(:mod:`shipcrane_drake.studies.quick`: shortened runs), which the test suite
-uses to execute every notebook.
+``SHIPCRANE_NOTEBOOK_SHORT=1`` in the environment selects short mode, which
+the test suite uses to execute every notebook: the runs are cut as in quick
+mode (:mod:`shipcrane_drake.studies.quick`) to :data:`SHORT_DURATION_S` of
+simulated time (repeatability: its first :data:`SHORT_REPEATABILITY_MOVES`
+move), enough to run every cell, not to compare with the thesis.
 """
 
 import io
@@ -17,10 +19,35 @@ from shipcrane_drake.studies.quick import apply_quick
 from shipcrane_drake.studies.run import run_study
 
 NOTEBOOK_FIGURE_WIDTH_PX = 900  # stored outputs stay small enough to read on a code host
+# Short mode checks that a notebook runs, not what it finds: shorter than the report's quick mode.
+SHORT_DURATION_S = 3.0
+SHORT_REPEATABILITY_MOVES = 1
 
 
 def short_mode() -> bool:
     return os.environ.get("SHIPCRANE_NOTEBOOK_SHORT", "") not in ("", "0")
+
+
+# Real-time factors of one run on one core: a fast 2-core machine's, and the slowest seen on a slow one (on a
+# 2-core AMD EPYC VM on 2026-12-25 the notebooks' runs went at 0.8-1.1x, another notebook on the other core).
+FAST_REALTIME_FACTOR = 3.5
+SLOW_REALTIME_FACTOR = 0.7
+
+
+def cost_sentence(name: str) -> str:
+    """The "What it costs" line of the notebook of bundled scenario ``name``: its runs (every variant, as
+    :func:`run_variants` runs them), their simulated seconds, and the wall time that gives at the fast and
+    slow machines' real-time factors. tests/test_notebooks.py holds each notebook's line to it."""
+    from shipcrane_drake.studies.quick import planned_duration_s  # deferred: only the notebooks' texts need it
+
+    scenario = load_scenario(name)
+    simulated = sum(planned_duration_s(scenario, variant) for variant in scenario.variants)
+    fast_min = simulated / FAST_REALTIME_FACTOR / 60.0
+    slow_min = simulated / SLOW_REALTIME_FACTOR / 60.0
+    return (f"**What it costs:** {len(scenario.variants)} run(s), {simulated:.0f} simulated seconds in all: "
+            f"about {fast_min:.1f} min on a fast 2-core machine ({FAST_REALTIME_FACTOR:g}x real time), "
+            f"{slow_min:.0f} min on a slow one ({SLOW_REALTIME_FACTOR:g}x). `SHIPCRANE_NOTEBOOK_SHORT=1` runs the "
+            "shortened versions the test suite uses (seconds).")
 
 
 def load_study(name: str):
@@ -28,7 +55,8 @@ def load_study(name: str):
     scenario = load_scenario(name)
     if short_mode():
         for variant in scenario.variants:
-            apply_quick(scenario, variant)
+            apply_quick(scenario, variant, duration_s=SHORT_DURATION_S,
+                        repeatability_moves=SHORT_REPEATABILITY_MOVES)
     return scenario
 
 

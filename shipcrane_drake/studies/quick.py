@@ -34,21 +34,29 @@ def planned_duration_s(scenario, variant, quick: bool = False) -> float:
         return 0.0
 
 
-def apply_quick(scenario, variant) -> list[str]:
-    """Shortens a scenario's run in place for quick mode; returns what changed."""
+def apply_quick(scenario, variant, duration_s: float = QUICK_DURATION_S,
+                repeatability_moves: int = QUICK_REPEATABILITY_MOVES) -> list[str]:
+    """Shortens a scenario's run in place for quick mode; returns what changed.
+
+    ``duration_s`` and ``repeatability_moves`` are quick mode's caps
+    (:data:`QUICK_RULES`); the notebooks' short mode, which only checks that
+    each notebook runs, passes smaller ones. Friction extraction keeps its
+    :data:`QUICK_EXTRACTION_DURATION_S` whatever ``duration_s`` is.
+    """
     changes = []
     if scenario.repeatability is not None:
-        if scenario.repeatability.count > QUICK_REPEATABILITY_MOVES:
-            changes.append(f"repeatability.count {scenario.repeatability.count} -> {QUICK_REPEATABILITY_MOVES}")
-            scenario.repeatability.count = QUICK_REPEATABILITY_MOVES
-        if variant.max_segments is not None and variant.max_segments > QUICK_REPEATABILITY_MOVES:
-            changes.append(f"max_segments {variant.max_segments} -> {QUICK_REPEATABILITY_MOVES}")
-            variant.max_segments = QUICK_REPEATABILITY_MOVES
+        moves = repeatability_moves
+        if scenario.repeatability.count > moves:
+            changes.append(f"repeatability.count {scenario.repeatability.count} -> {moves}")
+            scenario.repeatability.count = moves
+        if variant.max_segments is not None and variant.max_segments > moves:
+            changes.append(f"max_segments {variant.max_segments} -> {moves}")
+            variant.max_segments = moves
         # a little past the last settling, so that its final sample is logged
         config = scenario.diagram_config(variant)
         scenario.duration_s = scenario.duration_for(config) + 2 * config.log_period_s
         return changes
-    cap = QUICK_EXTRACTION_DURATION_S if scenario.analysis == "friction_extraction" else QUICK_DURATION_S
+    cap = QUICK_EXTRACTION_DURATION_S if scenario.analysis == "friction_extraction" else duration_s
     full = scenario.duration_for(scenario.diagram_config(variant))
     if full > cap:
         changes.append(f"duration_s {full:g} -> {cap:g}")

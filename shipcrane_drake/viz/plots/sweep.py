@@ -333,15 +333,20 @@ def figure_scatter(analysis: SweepAnalysis, metric: str) -> Figure | None:
     return fig
 
 
-def save_sweep_figures(analysis: SweepAnalysis, out_dir: Path) -> dict:
-    """Writes the figures of every metric into ``out_dir``; returns metric -> {kind: path}.
+def save_sweep_figures(analysis: SweepAnalysis, out_dir: Path, metrics=None) -> dict:
+    """Writes the figures of every metric (or only of ``metrics``) into ``out_dir``; returns metric -> {kind: path}.
 
     A figure that would show nothing is not drawn: the sensitivity figure
     when no run label has indices or a regression (sweep.md says why, label
-    by label), the scatter when no point has a value to plot.
+    by label), the scatter when no point has a value to plot. A name in
+    ``metrics`` that the sweep did not record raises ValueError naming it.
     """
+    if metrics is not None:
+        unknown = [m for m in metrics if m not in analysis.metrics]
+        if unknown:
+            raise ValueError(f"metrics: {unknown} not recorded by this sweep (it recorded {analysis.metrics})")
     written = {}
-    for metric in analysis.metrics:
+    for metric in analysis.metrics if metrics is None else list(metrics):
         names = figure_names(metric)
         written[metric] = {"hist": save(figure_distribution(analysis, metric), out_dir, names["hist"])}
         figures = {"sensitivity": figure_sensitivity(analysis, metric),
