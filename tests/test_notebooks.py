@@ -42,3 +42,23 @@ def test_notebook_tells_its_story_and_carries_its_outputs(path):
     assert not any(o.output_type == "error" for c in code for o in c.outputs)
     assert "Short mode" not in str([c.outputs for c in code]), "stored outputs must come from the full runs"
     assert path.stat().st_size < 1_500_000
+
+
+@pytest.mark.parametrize("path", [p for p in NOTEBOOKS if "run_variants(" in p.read_text()], ids=lambda p: p.name)
+def test_notebook_states_what_its_runs_cost(path):
+    """The "What it costs" line counts the runs the notebook makes (every variant of its scenario) and their
+    simulated seconds: a variant added to the scenario makes the old line fail."""
+    import re
+
+    from shipcrane_drake.report.notebook import cost_sentence
+
+    notebook = nbformat.read(path, as_version=4)
+    code = "\n".join(c.source for c in notebook.cells if c.cell_type == "code")
+    (name,) = set(re.findall(r"run_variants\(['\"]([\w-]+)['\"]", code))
+    lines = [line for c in notebook.cells if c.cell_type == "markdown" for line in c.source.splitlines()
+             if line.startswith("**What it costs:**")]
+    assert lines == [cost_sentence(name)]
+    stored = "".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code" for o in c.outputs)
+    runs = re.findall(r"^--- [\w-]+: ([0-9.]+) s simulated", stored, re.M)
+    assert f"{len(runs)} run(s), {sum(map(float, runs)):.0f} simulated seconds" in lines[0]  # as stored
+

@@ -64,13 +64,24 @@ def _notebooks() -> list[Path]:
     return sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 
+def _text(value) -> str:
+    return "".join(value) if isinstance(value, list) else str(value)
+
+
 def _cells(path: Path):
-    """(label, source) of each markdown and code cell."""
+    """(label, text) of each markdown and code cell, and of each text a code cell's stored outputs show
+    (a reader on a code host sees them without running anything)."""
     notebook = json.loads(path.read_text(encoding="utf-8"))
     for index, cell in enumerate(notebook["cells"]):
         if cell["cell_type"] in ("markdown", "code"):
-            source = cell["source"]
-            yield f"{path.relative_to(ROOT)}[cell {index}]", "".join(source) if isinstance(source, list) else source
+            yield f"{path.relative_to(ROOT)}[cell {index}]", _text(cell["source"])
+        for number, output in enumerate(cell.get("outputs", [])):
+            data = output.get("data", {})
+            for kind in ("text/markdown", "text/plain", "text/html"):
+                if kind in data:
+                    yield f"{path.relative_to(ROOT)}[cell {index} output {number}]", _text(data[kind])
+            if "text" in output:
+                yield f"{path.relative_to(ROOT)}[cell {index} output {number}]", _text(output["text"])
 
 
 def _subparsers(parser: argparse.ArgumentParser, prog: str = "shipcrane"):
@@ -283,9 +294,10 @@ def _named_roots() -> set[str]:
 def _texts_with_paths():
     for path in _markdown_files():
         yield str(path.relative_to(ROOT)), path.parent, path.read_text(encoding="utf-8")
-    for path in _notebooks():
+    for path in _notebooks():  # the cells' own text: a stored output's links are relative to the folder it wrote
         for label, source in _cells(path):
-            yield label, path.parent, source
+            if " output " not in label:
+                yield label, path.parent, source
 
 
 def _broken_paths() -> list[str]:
