@@ -17,7 +17,7 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1] / "shipcrane_drake"
 # family, atomic file writing, the dataclass/YAML field checker, the version) are the foundation
 # every layer may use.
 LAYERS = (
-    ("errors", "files", "schema", "version"),
+    ("errors", "files", "schema", "version", "lcmtypes"),  # lcmtypes: generated LCM messages, no imports
     ("model",),  # thesis parameters, kinematics, URDF, plant, friction curves, ship frames
     ("gains",),  # the joint-gains type, Tables B.1-B.3, gain files, design, loop analysis
     ("config",),  # DiagramConfig and its parts: plain data with checks of their own fields
@@ -31,6 +31,7 @@ LAYERS = (
     ("sweeps",),  # sweep specs, designs, one point's run, the results table, the statistics
     ("viz",),  # Meshcat view and replays, teleop, plots
     ("report",),  # run files, the report's jobs, documents, findings, the fault study
+    ("hil",),  # the controller and the arm as two processes over LCM: the messages
     ("cli",),  # the shipcrane command
 )
 # The package facade (``shipcrane_drake/__init__.py``) and ``__main__`` sit
