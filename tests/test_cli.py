@@ -46,13 +46,14 @@ def test_summary_prints_pose_a_numbers(capsys):
     assert "8651.6" in out  # joint-4 holding torque
 
 
-def test_bad_input_exits_2_without_traceback():
-    result = run("summary", "--payload", "anvil")
+def test_bad_input_exits_2_without_traceback(capsys):
+    result = run("summary", "--payload", "anvil")  # once in a real process: the status the shell sees
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
     assert "anvil" in result.stderr and "heavy" in result.stderr
-    result = run("summary", "--pose", "Z")
-    assert result.returncode == 2 and "pose" in result.stderr
+    assert main(["summary", "--pose", "Z"]) == 2
+    err = capsys.readouterr().err
+    assert "pose" in err and "Traceback" not in err
 
 
 # --------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from shipcrane_drake.studies.run import run_study
 
 NOTEBOOK_FIGURE_WIDTH_PX = 900  # stored outputs stay small enough to read on a code host
 # Short mode checks that a notebook runs, not what it finds: shorter than the report's quick mode.
-SHORT_DURATION_S = 3.0
+SHORT_DURATION_S = 1.5
 SHORT_REPEATABILITY_MOVES = 1
 
 
