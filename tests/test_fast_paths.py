@@ -142,6 +142,7 @@ def test_condition_check_decides_as_the_svd_when_the_step_moves_a_singular_value
         decided = ik._condition_below_limit(J, q.tobytes(), q_new, context.get_discrete_state(), update)
         assert decided == (factor > 1.0), (moved, factor)
 
+
 def test_mean_slope_scalar_equals_vectorised(rng):
     mu = np.array([2.0, 1.5, 2.0])
     exponents = np.concatenate([mu, mu, mu - 1.0])

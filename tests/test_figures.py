@@ -128,7 +128,6 @@ def test_save_sweep_figures_writes_the_bars_under_the_histogram_name(analysis, t
     assert written["light_all.meets_target"]["hist"].stat().st_size > 0
 
 
-
 def test_save_sweep_figures_draws_only_the_metrics_asked_for_and_names_an_unknown_one(analysis, tmp_path):
     written = sweep_plots.save_sweep_figures(analysis, tmp_path, metrics=["peak_m"])
     assert list(written) == ["peak_m"]
@@ -136,6 +135,7 @@ def test_save_sweep_figures_draws_only_the_metrics_asked_for_and_names_an_unknow
     with pytest.raises(ValueError, match=r"metrics: \['peak_cm'\] not recorded by this sweep"):
         sweep_plots.save_sweep_figures(analysis, tmp_path / "other", metrics=["peak_m", "peak_cm"])
     assert not (tmp_path / "other").exists()
+
 
 # --------------------------------------------------------------------------
 # 2. The 3D path shows its error

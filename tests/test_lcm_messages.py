@@ -1,6 +1,6 @@
 """The LCM messages of the controller/arm split (shipcrane_drake/lcmtypes, shipcrane_drake/hil/messages.py):
-the committed Python is what lcm-gen makes of the .lcm files today, and the messages carry what the diagram's
-sensor and actuation ports carry, bit for bit, through Drake's LCM systems."""
+the committed Python is what lcm-gen makes of the .lcm files today, the messages round-trip bit for bit for any
+number of joints, and Drake's LCM systems carry them from one diagram to another."""
 
 import struct
 

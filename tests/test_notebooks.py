@@ -61,4 +61,3 @@ def test_notebook_states_what_its_runs_cost(path):
     stored = "".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code" for o in c.outputs)
     runs = re.findall(r"^--- [\w-]+: ([0-9.]+) s simulated", stored, re.M)
     assert f"{len(runs)} run(s), {sum(map(float, runs)):.0f} simulated seconds" in lines[0]  # as stored
-

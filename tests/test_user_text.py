@@ -68,14 +68,14 @@ def _text(value) -> str:
     return "".join(value) if isinstance(value, list) else str(value)
 
 
-def _cells(path: Path):
-    """(label, text) of each markdown and code cell, and of each text a code cell's stored outputs show
-    (a reader on a code host sees them without running anything)."""
+def _cells(path: Path, outputs: bool = True):
+    """(label, text) of each markdown and code cell, and (``outputs``) of each text a code cell's stored
+    outputs show (a reader on a code host sees them without running anything)."""
     notebook = json.loads(path.read_text(encoding="utf-8"))
     for index, cell in enumerate(notebook["cells"]):
         if cell["cell_type"] in ("markdown", "code"):
             yield f"{path.relative_to(ROOT)}[cell {index}]", _text(cell["source"])
-        for number, output in enumerate(cell.get("outputs", [])):
+        for number, output in enumerate(cell.get("outputs", []) if outputs else []):
             data = output.get("data", {})
             for kind in ("text/markdown", "text/plain", "text/html"):
                 if kind in data:
@@ -295,9 +295,8 @@ def _texts_with_paths():
     for path in _markdown_files():
         yield str(path.relative_to(ROOT)), path.parent, path.read_text(encoding="utf-8")
     for path in _notebooks():  # the cells' own text: a stored output's links are relative to the folder it wrote
-        for label, source in _cells(path):
-            if " output " not in label:
-                yield label, path.parent, source
+        for label, source in _cells(path, outputs=False):
+            yield label, path.parent, source
 
 
 def _broken_paths() -> list[str]:

@@ -15,7 +15,7 @@ from pathlib import Path
 from shipcrane_drake.report.findings import measure_findings, summary_rows
 from shipcrane_drake.report.run_files import load_run, write_run
 from shipcrane_drake.scenarios.scenario import load_scenario
-from shipcrane_drake.studies.quick import apply_quick
+from shipcrane_drake.studies.quick import apply_quick, planned_duration_s
 from shipcrane_drake.studies.run import run_study
 
 NOTEBOOK_FIGURE_WIDTH_PX = 900  # stored outputs stay small enough to read on a code host
@@ -38,8 +38,6 @@ def cost_sentence(name: str) -> str:
     """The "What it costs" line of the notebook of bundled scenario ``name``: its runs (every variant, as
     :func:`run_variants` runs them), their simulated seconds, and the wall time that gives at the fast and
     slow machines' real-time factors. tests/test_notebooks.py holds each notebook's line to it."""
-    from shipcrane_drake.studies.quick import planned_duration_s  # deferred: only the notebooks' texts need it
-
     scenario = load_scenario(name)
     simulated = sum(planned_duration_s(scenario, variant) for variant in scenario.variants)
     fast_min = simulated / FAST_REALTIME_FACTOR / 60.0

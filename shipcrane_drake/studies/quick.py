@@ -45,13 +45,12 @@ def apply_quick(scenario, variant, duration_s: float = QUICK_DURATION_S,
     """
     changes = []
     if scenario.repeatability is not None:
-        moves = repeatability_moves
-        if scenario.repeatability.count > moves:
-            changes.append(f"repeatability.count {scenario.repeatability.count} -> {moves}")
-            scenario.repeatability.count = moves
-        if variant.max_segments is not None and variant.max_segments > moves:
-            changes.append(f"max_segments {variant.max_segments} -> {moves}")
-            variant.max_segments = moves
+        if scenario.repeatability.count > repeatability_moves:
+            changes.append(f"repeatability.count {scenario.repeatability.count} -> {repeatability_moves}")
+            scenario.repeatability.count = repeatability_moves
+        if variant.max_segments is not None and variant.max_segments > repeatability_moves:
+            changes.append(f"max_segments {variant.max_segments} -> {repeatability_moves}")
+            variant.max_segments = repeatability_moves
         # a little past the last settling, so that its final sample is logged
         config = scenario.diagram_config(variant)
         scenario.duration_s = scenario.duration_for(config) + 2 * config.log_period_s
