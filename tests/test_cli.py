@@ -151,6 +151,10 @@ EXPECTED_CODES = {
     "shipcrane sweep run": [0, 1, 2, 4, 130],
     "shipcrane sweep analyse": [0, 2, 4, 130],
     "shipcrane calibrate": [0, 2, 4, 130],
+    "shipcrane hil": [0, 2, 4, 130],
+    "shipcrane hil controller": [0, 2, 3, 4, 130],
+    "shipcrane hil arm": [0, 2, 3, 4, 130],
+    "shipcrane hil run": [0, 1, 2, 3, 4, 130],
 }
 INTERNAL_WORDS = re.compile(r"\bissues?\s?#?\d+|\bsessions?\b|\bso\s+far\b", re.IGNORECASE)
 
@@ -288,7 +292,7 @@ def test_sweep_resume_and_overwrite_together_exit_2(tmp_path, capsys):
 # --------------------------------------------------------------------------
 def test_every_out_has_an_overwrite():
     with_out = [(prog, _options(p)) for prog, p in _parsers() if "--out" in _options(p)]
-    assert len(with_out) == 9  # run report faults generate-urdf diagram gains analyse/design sweep run calibrate
+    assert len(with_out) == 10  # run report faults generate-urdf diagram gains analyse/design sweep run calibrate hil run
     for prog, options in with_out:
         assert "--overwrite" in options, prog
 

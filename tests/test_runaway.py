@@ -161,9 +161,20 @@ def test_nan_in_a_controller_is_caught_before_the_plant_uses_it(monkeypatch):
 def test_nan_reaching_the_controller_model_is_a_clean_stop(monkeypatch):
     """A NaN encoder reading reaches the controller model (which refuses it): still a stop record."""
     nan_from_50_ms(monkeypatch, sensor_faults.EncoderFaultBlock, "_calc", "_q", 4)
-    result = simulate(DiagramConfig(payload="light", faults=FaultConfig(encoder=EncoderFault())), duration_s=0.2)
+    result = simulate(DiagramConfig(payload="light", faults=FaultConfig(encoder=EncoderFault()),
+                                    runaway=RunawayLimits(enabled=False)), duration_s=0.2)
     assert result.stop.reason == "solver_failure" and result.stop.time_s == pytest.approx(0.05)
     assert "joint positions are not finite" in result.stop.message
+
+
+def test_the_monitor_reads_the_encoders_and_names_a_nan_reading(monkeypatch):
+    """The monitor runs on the servo computer (diagram/halves.py): it sees the encoder reading, and a NaN
+    there is its non-finite stop on joint_state, joint 5, before any model is asked to use it."""
+    nan_from_50_ms(monkeypatch, sensor_faults.EncoderFaultBlock, "_calc", "_q", 4)
+    result = simulate(DiagramConfig(payload="light", faults=FaultConfig(encoder=EncoderFault())), duration_s=0.2)
+    stop = result.stop
+    assert (stop.reason, stop.signal, stop.joint) == ("non_finite", "joint_state", 5), stop
+    assert stop.time_s == pytest.approx(0.05) and math.isnan(stop.value)
 
 
 def test_a_diagram_run_twice_gives_the_same_stop_and_logs():

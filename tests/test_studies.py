@@ -139,7 +139,7 @@ def test_the_frictionless_comparison_fails_with_the_torque_loops_miswired(heavy,
     """The guard shown at work: the heavy task's first 4 s with the load-cell torque loops of
     joints 1-3 open (TorqueController enabled=False, the estimators on) fails the comparison
     that the same 4 s of the right wiring pass."""
-    import shipcrane_drake.diagram.builder as builder
+    import shipcrane_drake.diagram.halves as halves
     from shipcrane_drake.systems.torque_controller import TorqueController
 
     def open_loops(*args, **kwargs):
@@ -147,7 +147,7 @@ def test_the_frictionless_comparison_fails_with_the_torque_loops_miswired(heavy,
 
     first_4_s = {name: window(run, 4.0) for name, run in heavy.items()}
     assert compensated_vs_frictionless(first_4_s["compensated"], first_4_s["frictionless"]) == []
-    monkeypatch.setattr(builder, "TorqueController", open_loops)
+    monkeypatch.setattr(halves, "TorqueController", open_loops)
     scenario = load_scenario("heavy-payload")
     scenario.duration_s = 4.0
     miswired = run_study(scenario, scenario.variants[0])

@@ -57,6 +57,7 @@ from shipcrane_drake.cli.arguments import (
 )
 from shipcrane_drake.cli.calibrate import add_calibrate_command
 from shipcrane_drake.cli.faults import add_faults_command
+from shipcrane_drake.cli.hil import add_hil_command
 from shipcrane_drake.cli.gains import add_gains_commands
 from shipcrane_drake.cli.report import add_report_command
 from shipcrane_drake.cli.sweep import add_sweep_command, bare_sweep_as_run, value_options
@@ -275,6 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_faults_command(commands)
     add_sweep_command(commands)
     add_calibrate_command(commands)
+    add_hil_command(commands)
     return parser
 
 

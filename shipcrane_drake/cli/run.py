@@ -191,7 +191,13 @@ def run_scenario_command(args) -> int:
                     visualization=view, realtime_rate=1.0 if live else 0.0)
     written = write_run(run, out)
     written += finish_run_view(view, live, replay, metrics=run.metrics)
-    if not args.no_plots:
+    return finish_run(run, out, written, args.no_plots)
+
+
+def finish_run(run, out: Path, written: list, no_plots: bool, extra_lines=()) -> int:
+    """Draws the figures (unless ``no_plots``), prints the run's table, ``extra_lines`` and what was written;
+    the exit code of ``shipcrane run`` (and ``hil run``)."""
+    if not no_plots:
         # deferred: matplotlib (~0.4 s) only when figures are drawn
         from shipcrane_drake.viz.plots.run_figures import save_run_figures
 
@@ -202,10 +208,11 @@ def run_scenario_command(args) -> int:
                 raise
             print(f"figures of the stopped run failed: {type(error).__name__}: {error}", file=sys.stderr)
     print(metrics_table(run.metrics))
+    for line in extra_lines:
+        print(line)
     print(f"wrote {len(written)} files to {out}/")
     print_warnings(run.run_warnings)  # a shortened run: what it cut (also in metrics.json's input_warnings)
     if not run.result.completed:
-
         print(f"run stopped early: {run.result.stop_reason}; what was computed was written, marked incomplete",
               file=sys.stderr)
         stop = run.result.stop

@@ -37,6 +37,7 @@ CONTROLLER_CHOICES = ("thesis", "model_based")
 # gain tables' KD1 < KD2; "one" sets KD1 = KD2 (beyond the thesis: docs/model.md, "Where the thesis
 # design's tracking error comes from").
 SETPOINT_WEIGHT_CHOICES = ("thesis", "one")
+MAX_TRANSPORT_DELAY_PERIODS = 100  # diagram.transport_delay_periods: 0.1 s at 1 kHz, far past any useful link
 # The Friedland-Park estimator's J_i, "the effective joint inertia" of Eq. 3.18
 # (gains/estimator_loop.py; docs/model.md): "diagonal", diag M(q0), is the
 # documented reading; "apparent", 1/diag(M^-1(q0)), the inertia the joint's
@@ -167,6 +168,12 @@ class DiagramConfig:
             joint's torque moves with the others free (beyond the thesis:
             gains/estimator_loop.py says why it matters).
         runaway: the checks that stop a diverging run (runaway.py).
+        transport_delay_periods: controller periods by which the motor
+            commands reach the arm late, as over a link whose round trip
+            takes that many periods more than one (diagram/cut.py). 0
+            (default): the command computed from the sensors read at t_n
+            acts from t_(n+1), as on a servo computer that answers within
+            its period. Beyond the thesis. An integer in [0, 100].
         faults: sensor and model faults (faults.py); None = none.
         plant_assumptions: the assumptions the thesis leaves open
             (plant_assumptions.py); each None keeps today's value.
@@ -203,6 +210,7 @@ class DiagramConfig:
     setpoint_weight: str = "thesis"
     joystick_noise: Optional[JoystickNoise] = None
     runaway: RunawayLimits = field(default_factory=RunawayLimits)
+    transport_delay_periods: int = 0
     faults: Optional[FaultConfig] = None
     plant_assumptions: PlantAssumptions = field(default_factory=PlantAssumptions)
 
@@ -292,6 +300,10 @@ class DiagramConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or not 0 < value <= 1.0:
                 problems.append(f"{name}: {value} must be in (0, 1] s")
+        delay = self.transport_delay_periods
+        if isinstance(delay, bool) or not isinstance(delay, int) or not 0 <= delay <= MAX_TRANSPORT_DELAY_PERIODS:
+            problems.append(f"transport_delay_periods: {delay!r} must be an integer in "
+                            f"[0, {MAX_TRANSPORT_DELAY_PERIODS}] controller periods")
         if self.singularity_condition_limit <= 1 or not math.isfinite(self.singularity_condition_limit):
             problems.append(
                 f"singularity_condition_limit: {self.singularity_condition_limit} must be a finite number > 1"

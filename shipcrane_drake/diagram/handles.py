@@ -7,6 +7,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram
 
 from shipcrane_drake.config.diagram_config import DiagramConfig
+from shipcrane_drake.diagram.cut import STATUS_SAMPLE, TRANSPORT_DELAY
 from shipcrane_drake.diagram.fault_wiring import prime_sensor_lags
 from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.model.controller_model import ControllerModel
@@ -40,16 +41,20 @@ class DiagramHandles:
     discrete_solver: str = ""  # the plant's discrete contact approximation (e.g. "kSap")
 
     def initialize(self, diagram: Diagram, root_context) -> None:
-        """Puts the plant at rest at q0 and the controllers in steady state there."""
-        plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
-        self.plant.SetPositions(plant_context, self.arm, self.q0)
-        self.plant.SetVelocities(plant_context, self.arm, np.zeros(NUM_JOINTS))
-        if self.deck is not None:
-            self.deck.set_state(self.plant, plant_context, self.config.ship_motion, 0.0)
-        prime_sensor_lags(self.systems, root_context)  # faults.base_sensors.lag_s, if any
-        feedforward = self.systems.get("ModelBasedFeedforward")
-        if feedforward is not None:  # its gyro filter, if any, starts at the (lagged, faulty) reading
-            feedforward.set_initial_state(root_context)
+        """Puts the plant at rest at q0 and the controllers in steady state there.
+
+        Each half is initialized when it is in the diagram: a HIL process
+        (shipcrane_drake/hil/) holds only one.
+        """
+        if self.plant is not None:
+            plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
+            self.plant.SetPositions(plant_context, self.arm, self.q0)
+            self.plant.SetVelocities(plant_context, self.arm, np.zeros(NUM_JOINTS))
+            if self.deck is not None:
+                self.deck.set_state(self.plant, plant_context, self.config.ship_motion, 0.0)
+            prime_sensor_lags(self.systems, root_context)  # faults.base_sensors.lag_s, if any
+        if "GravityShipCompensator" not in self.systems:
+            return
         for name in ("ResolvedRateIK", "JointPidController", "GravityShipCompensator"):
             system = self.systems[name]
             system.set_initial_state(system.GetMyMutableContextFromRoot(root_context), self.q0)
@@ -58,6 +63,18 @@ class DiagramHandles:
         torque_controller.set_initial_state(
             torque_controller.GetMyMutableContextFromRoot(root_context), tau_hold[:torque_controller.num_joints]
         )
+        sampler = self.systems.get(STATUS_SAMPLE)
+        if sampler is not None:  # transport_delay_periods >= 1: the status sampled and in flight at t = 0
+            sampler.prime(root_context)
+            delay = self.systems.get(TRANSPORT_DELAY)
+            if delay is not None:
+                context = delay.GetMyMutableContextFromRoot(root_context)
+                status = delay.get_input_port().Eval(context)
+                state = context.get_mutable_discrete_state_vector()
+                state.SetFromVector(np.tile(status, state.size() // status.size))
+        feedforward = self.systems.get("ModelBasedFeedforward")
+        if feedforward is not None:  # its gyro filter, if any, starts at the (lagged, faulty, sampled) reading
+            feedforward.set_initial_state(root_context)
 
     def release(self) -> None:
         """Lets Python free the built diagram once it is no longer used.

@@ -1,14 +1,15 @@
-"""attach_runaway_monitor: the RunawayMonitor wired into build_diagram's diagram."""
+"""attach_runaway_monitor: the RunawayMonitor wired into the controller half (diagram/halves.py)."""
 
 import numpy as np
 
+from shipcrane_drake.diagram.cut import COMMAND_OUT
 from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
 from shipcrane_drake.systems.runaway_monitor import RunawayMonitor
 
 MONITOR_NAME = "RunawayMonitor"
 
 
-def attach_runaway_monitor(builder, config, arm, controller_model, friction=None):
+def attach_runaway_monitor(builder, config, controller_model, joint_state, friction=None):
     """Adds a RunawayMonitor to ``builder`` when ``config.runaway.enabled``; returns it or None.
 
     ``friction``: the run's ``FrictionParameters`` (default
@@ -17,9 +18,11 @@ def attach_runaway_monitor(builder, config, arm, controller_model, friction=None
     keep their joint-side meaning (twice the holding torque): they are scaled
     by N_yaml / N (Eq. 3.11). Limits given in ``runaway`` are used as given.
 
-    Reads the systems it watches from ``builder`` by name: ``plant`` (the
-    arm's state), ``ResolvedRateIK`` (q_desired, x_reference),
-    ``tau_motor_mux`` (the actuator commands), ``FriedlandParkEstimator``
+    ``joint_state``: the OutputPort of the arm's state as the encoders give
+    it (the monitor runs on the servo computer, so it sees what the
+    controller sees). Reads the other systems it watches from ``builder`` by
+    name: ``ResolvedRateIK`` (q_desired, x_reference), ``tau_motor_mux``
+    (the actuator commands), ``FriedlandParkEstimator``
     (a-hat) and, when present, ``ContactModeSchedule`` (an estimator windup in
     contact says so).
     """
@@ -44,11 +47,11 @@ def attach_runaway_monitor(builder, config, arm, controller_model, friction=None
         check_estimator=config.friction_compensation,
         in_contact=None if schedule is None else schedule.in_contact,
     ))
-    plant, ik = builder.GetSubsystemByName("plant"), builder.GetSubsystemByName("ResolvedRateIK")
-    builder.Connect(plant.get_state_output_port(arm), monitor.GetInputPort("joint_state"))
+    ik = builder.GetSubsystemByName("ResolvedRateIK")
+    builder.Connect(joint_state, monitor.GetInputPort("joint_state"))
     builder.Connect(ik.GetOutputPort("q_desired"), monitor.GetInputPort("q_desired"))
     builder.Connect(ik.GetOutputPort("x_reference"), monitor.GetInputPort("x_reference"))
-    builder.Connect(builder.GetSubsystemByName("tau_motor_mux").get_output_port(0), monitor.GetInputPort("tau_motor"))
+    builder.Connect(builder.GetSubsystemByName(COMMAND_OUT).get_output_port(0), monitor.GetInputPort("tau_motor"))
     builder.Connect(builder.GetSubsystemByName("FriedlandParkEstimator").GetOutputPort("friction_magnitude"),
                     monitor.GetInputPort("friction_magnitude"))
     return monitor

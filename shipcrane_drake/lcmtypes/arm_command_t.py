@@ -13,11 +13,11 @@ class arm_command_t(object):
     actuator commands its digital controller computed from it.
     """
 
-    __slots__ = ["utime", "status_seq", "num_joints", "tau_motor", "mode"]
+    __slots__ = ["utime", "seq", "status_seq", "session_id", "num_joints", "tau_motor", "mode"]
 
-    __typenames__ = ["int64_t", "int64_t", "int32_t", "double", "int8_t"]
+    __typenames__ = ["int64_t", "int64_t", "int64_t", "int64_t", "int32_t", "double", "int8_t"]
 
-    __dimensions__ = [None, None, None, ["num_joints"], None]
+    __dimensions__ = [None, None, None, None, None, ["num_joints"], None]
 
     RUN = 0
     HOLD = 1
@@ -26,18 +26,28 @@ class arm_command_t(object):
     def __init__(self):
         self.utime = 0
         """ LCM Type: int64_t """
-        self.status_seq = 0
+        self.seq = 0
         """
         the utime of the status this command answers, microseconds
         LCM Type: int64_t
         """
 
-        self.num_joints = 0
+        self.status_seq = 0
         """
-        the seq of the status this command answers
-        LCM Type: int32_t
+        1, 2, 3, ... one per command sent
+        LCM Type: int64_t
         """
 
+        self.session_id = 0
+        """
+        the seq of the status this command answers (0: the first command, sent before any)
+        The arm's handshake number, echoed (arm_status_t.session_id): the arm
+        applies only commands that carry its own.
+        LCM Type: int64_t
+        """
+
+        self.num_joints = 0
+        """ LCM Type: int32_t """
         self.tau_motor = []
         """
         The motor commands, the diagram's tau_motor: N m at the motor shaft for
@@ -62,7 +72,7 @@ class arm_command_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qqi", self.utime, self.status_seq, self.num_joints))
+        buf.write(struct.pack(">qqqqi", self.utime, self.seq, self.status_seq, self.session_id, self.num_joints))
         buf.write(struct.pack('>%dd' % self.num_joints, *self.tau_motor[:self.num_joints]))
         buf.write(struct.pack(">b", self.mode))
 
@@ -79,7 +89,7 @@ class arm_command_t(object):
     @staticmethod
     def _decode_one(buf):
         self = arm_command_t()
-        self.utime, self.status_seq, self.num_joints = struct.unpack(">qqi", buf.read(20))
+        self.utime, self.seq, self.status_seq, self.session_id, self.num_joints = struct.unpack(">qqqqi", buf.read(36))
         self.tau_motor = struct.unpack('>%dd' % self.num_joints, buf.read(self.num_joints * 8))
         self.mode = struct.unpack(">b", buf.read(1))[0]
         return self
@@ -87,7 +97,7 @@ class arm_command_t(object):
     @staticmethod
     def _get_hash_recursive(parents):
         if arm_command_t in parents: return 0
-        tmphash = (0xe382f75ae869a1fb) & 0xffffffffffffffff
+        tmphash = (0xbf7a6b080b07fbab) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

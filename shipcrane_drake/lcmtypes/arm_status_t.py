@@ -15,11 +15,11 @@ class arm_status_t(object):
     for the thesis arm: joint 3 is prismatic, so its entries are m and m/s).
     """
 
-    __slots__ = ["utime", "seq", "num_joints", "q", "v", "num_load_cells", "load_cell_force", "load_cell_valid", "base_tilt", "base_angular_velocity", "base_acceleration"]
+    __slots__ = ["utime", "seq", "session_id", "num_joints", "q", "v", "num_load_cells", "load_cell_force", "load_cell_valid", "base_tilt", "base_angular_velocity", "base_acceleration"]
 
-    __typenames__ = ["int64_t", "int64_t", "int32_t", "double", "double", "int32_t", "double", "boolean", "double", "double", "double"]
+    __typenames__ = ["int64_t", "int64_t", "int64_t", "int32_t", "double", "double", "int32_t", "double", "boolean", "double", "double", "double"]
 
-    __dimensions__ = [None, None, None, ["num_joints"], ["num_joints"], None, ["num_load_cells"], ["num_load_cells"], [2], [3], [3]]
+    __dimensions__ = [None, None, None, None, ["num_joints"], ["num_joints"], None, ["num_load_cells"], ["num_load_cells"], [2], [3], [3]]
 
     def __init__(self):
         self.utime = 0
@@ -30,12 +30,16 @@ class arm_status_t(object):
         LCM Type: int64_t
         """
 
-        self.num_joints = 0
+        self.session_id = 0
         """
         1, 2, 3, ... one per status sent; a command echoes the seq it answers
-        LCM Type: int32_t
+        A random number the arm half draws when it starts: the controller echoes
+        it in every command, and the arm drops commands that carry another.
+        LCM Type: int64_t
         """
 
+        self.num_joints = 0
+        """ LCM Type: int32_t """
         self.q = []
         """ LCM Type: double[num_joints] """
         self.v = []
@@ -78,7 +82,7 @@ class arm_status_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qqi", self.utime, self.seq, self.num_joints))
+        buf.write(struct.pack(">qqqi", self.utime, self.seq, self.session_id, self.num_joints))
         buf.write(struct.pack('>%dd' % self.num_joints, *self.q[:self.num_joints]))
         buf.write(struct.pack('>%dd' % self.num_joints, *self.v[:self.num_joints]))
         buf.write(struct.pack(">i", self.num_load_cells))
@@ -101,7 +105,7 @@ class arm_status_t(object):
     @staticmethod
     def _decode_one(buf):
         self = arm_status_t()
-        self.utime, self.seq, self.num_joints = struct.unpack(">qqi", buf.read(20))
+        self.utime, self.seq, self.session_id, self.num_joints = struct.unpack(">qqqi", buf.read(28))
         self.q = struct.unpack('>%dd' % self.num_joints, buf.read(self.num_joints * 8))
         self.v = struct.unpack('>%dd' % self.num_joints, buf.read(self.num_joints * 8))
         self.num_load_cells = struct.unpack(">i", buf.read(4))[0]
@@ -115,7 +119,7 @@ class arm_status_t(object):
     @staticmethod
     def _get_hash_recursive(parents):
         if arm_status_t in parents: return 0
-        tmphash = (0x22dc3646a5e2c62e) & 0xffffffffffffffff
+        tmphash = (0x646ae45679bcfdde) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

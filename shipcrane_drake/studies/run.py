@@ -76,6 +76,7 @@ def run_study(
     progress: Optional[Callable] = None,
     visualization=None,
     realtime_rate: float = 0.0,
+    simulator: Optional[Callable] = None,
 ) -> StudyRun:
     """Simulates ``variant`` (default: the first) of ``scenario`` and measures it.
 
@@ -86,6 +87,9 @@ def run_study(
     there (and in ``StudyRun.run_warnings``): which segments were truncated or
     not run (:func:`truncation_warning`).
     ``visualization`` and ``realtime_rate`` go to ``diagram.simulate.simulate``.
+    ``simulator``: called as ``simulator(config, duration_s)`` in its place,
+    returning a ``SimulationResult`` (the two-process run over LCM,
+    hil/two_process.py); the run is measured the same way.
     """
     problems = instance_problems(scenario) or scenario_problems(scenario)
     if variant is not None:
@@ -97,8 +101,11 @@ def run_study(
     validate_config(config)
     warnings = list(dict.fromkeys(scenario_warnings(scenario) + [f"diagram.{w}" for w in config_warnings(config)]))
     duration = scenario.duration_s if scenario.duration_s is not None else None
-    result = simulate(config, duration_s=duration, progress=progress, visualization=visualization,
-                      realtime_rate=realtime_rate)
+    if simulator is not None:
+        result = simulator(config, duration)
+    else:
+        result = simulate(config, duration_s=duration, progress=progress, visualization=visualization,
+                          realtime_rate=realtime_rate)
     t, translational, orientation = tracking_errors(result)
     errors = {"t": t, "translational_m": translational, "orientation_deg": orientation}
     segments = mark_truncated(segment_metrics(scenario, config, t, translational, orientation), result.sim_time_s)

@@ -194,6 +194,8 @@ class RunawayMonitor(LeafSystem):
     def _tracking_stop(self, context):
         """The end-effector distance check, then find_stop on a failure."""
         q = self._ports["joint_state"].Eval(context)[:6]
+        if not np.isfinite(q).all():  # the model's plant would refuse it (a DRAKE_DEMAND): find_stop names it
+            return self.find_stop(context)
         error = self.model.end_effector_pose(q).translation() - self._ports["x_reference"].Eval(context)[:3]
         if error @ error <= self._tracking_squared:  # NaN fails it: find_stop names it
             return None
