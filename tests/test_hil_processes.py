@@ -207,3 +207,21 @@ def test_allow_network_lifts_the_ttl_refusal_only():
 
     assert url_problems("udpm://239.255.76.67:7667?ttl=1", allow_network=True) == []
     assert url_problems("memq://", allow_network=True)
+
+
+def test_a_realtime_run_accounts_for_every_period(tmp_path):
+    """Paced by the wall clock: whether this machine holds 1 kHz or not, every period is in the record
+    (a status each, a command or a stale period each, an overrun counted, the lag stated)."""
+    code = main(["hil", "run", *SCENARIO, "--duration", "0.3", "--no-plots", "--out", str(tmp_path),
+                 "--clock", "realtime", "--set", "diagram.friedland_park_inertia=apparent"])
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    arm = metrics["transport"]["arm"]
+    assert code in (1, 3), metrics["transport"]  # truncated by --duration (1), or stopped: 1 kHz not held (3)
+    periods = round(metrics["sim_time_s"] / 1e-3)
+    assert periods >= 20, metrics["transport"]
+    # the hello, one per period (and the one it stopped at)
+    assert arm["status_sent"] in (periods + 1, periods + 2), (periods, metrics["transport"])
+    applied = arm["commands_received"]["new"]
+    assert applied >= 1 and arm["stale_periods"] <= periods and 0 <= arm["missed_deadlines"] <= periods
+    assert arm["lag_s"] >= 0.0
+    assert metrics["transport"]["clock"] == "realtime"

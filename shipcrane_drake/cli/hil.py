@@ -180,7 +180,8 @@ def transport_lines(transport: dict) -> list[str]:
              f"lost, {received['duplicate'] + received['repeat']} duplicated, {received['late']} late, "
              f"{received['malformed']} malformed, {received['foreign']} foreign (dropped)",
              f"  arm: {arm['stale_periods']} periods without a new command, {arm['missed_deadlines']} missed 1 ms "
-             "deadlines"]
+             "deadlines" + ("" if arm.get("lag_s") is None else f", {arm['lag_s']:.3f} s behind the wall clock at "
+                                                                 "the end")]
     trip = arm["round_trip"]
     if trip.get("count"):
         lines.append(f"  round trip status -> command: p50 {trip['p50_us']:.0f} us, p99 {trip['p99_us']:.0f} us, "

@@ -141,6 +141,7 @@ class Receiver:
         self.newest = None
         self.newest_wall_s = None
         self._answers = {}  # status_seq -> (message, wall time received)
+        self.on_answer = None  # commands: called (status_seq, wall time) for the first answer to each status
         self.subscription = lcm_object.subscribe(channel, self._handle)
 
     def _handle(self, channel, data):
@@ -160,6 +161,8 @@ class Receiver:
         now = time.perf_counter()
         kind = self.tracker.receive(message.seq)
         if self.type is arm_command_t:
+            if message.status_seq not in self._answers and self.on_answer is not None:
+                self.on_answer(message.status_seq, now)
             self._answers.setdefault(message.status_seq, (message, now))
             if len(self._answers) > 4096:
                 self._answers.pop(min(self._answers))

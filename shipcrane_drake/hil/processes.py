@@ -148,6 +148,16 @@ def _handle(lcm_object, timeout_ms: int) -> None:
         time.sleep(0)
 
 
+def _drain(lcm_object) -> None:
+    """Handles every message already waiting, without blocking."""
+    for _ in range(10000):
+        try:
+            if lcm_object.handle_timeout(0) <= 0:
+                return
+        except OSError:
+            return
+
+
 def _wait(lcm_object, condition, timeout_s: float, on_tick=None, tick_s: float = 0.05) -> bool:
     """Handles messages until ``condition()`` or ``timeout_s``; ``on_tick`` every ``tick_s`` of waiting."""
     deadline = time.perf_counter() + timeout_s
@@ -172,20 +182,25 @@ def run_arm(config, t_end: float, lcm_object, clock: str = LOCKSTEP, timing: Opt
     session = new_session_id()
     commands = Receiver(lcm_object, channel_prefix + COMMAND_CHANNEL, arm_command_t, session_id=session)
     status_channel = channel_prefix + STATUS_CHANNEL
-    sent = {"status": 0, "resent": 0}
+    sent = {"status": 0, "resent": 0, "newest": 0}
     round_trips, stale, missed, stop = [], 0, 0, None
     published_at = {}
+    start = None
 
     def publish(vector, seq):
         lcm_object.publish(status_channel, pack_status(vector, seq, stepper.context.get_time(), session))
-        published_at.setdefault(seq, time.perf_counter())
-        sent["status"] += 1
+        if seq > sent["newest"]:  # a resend is counted by its sender
+            sent["status"], sent["newest"] = sent["status"] + 1, seq
+            published_at[seq] = time.perf_counter()
+            published_at.pop(seq - 10000, None)  # never answered: forgotten
 
-    def answered(seq):
-        found = commands.answer(seq)
-        if found is not None and seq in published_at:
-            round_trips.append(found[1] - published_at[seq])
-        return found
+    def on_answer(seq, wall_s):
+        sent_s = published_at.pop(seq, None)
+        if sent_s is not None:
+            round_trips.append(wall_s - sent_s)
+
+    commands.on_answer = on_answer
+    answered = commands.answer
 
     try:
         hello = stepper.hello_status()
@@ -206,6 +221,7 @@ def run_arm(config, t_end: float, lcm_object, clock: str = LOCKSTEP, timing: Opt
         applied_seq = first.seq
         steps = round(t_end / stepper.period_s)
         start = time.perf_counter()
+        anchor, anchor_n = start, 0  # realtime: the wall-clock schedule's start (moved by an overrun)
         last_new_command = start
         for n in range(steps + 1):
             if not stepper.advance_to_sample():
@@ -232,13 +248,18 @@ def run_arm(config, t_end: float, lcm_object, clock: str = LOCKSTEP, timing: Opt
                     break
                 command, _ = answered(seq)
             else:
-                deadline = start + (n + 1) * stepper.period_s
+                # The period's end on the wall clock. A period whose work ran past it is an overrun,
+                # counted; the schedule then restarts from now, so each overrun is counted once and the
+                # run's total lag (lag_s) is reported, never hidden.
+                deadline = anchor + (n + 1 - anchor_n) * stepper.period_s
+                _drain(lcm_object)
+                now = time.perf_counter()
+                if now > deadline:
+                    missed += 1
+                    anchor, anchor_n = now, n + 1
                 while time.perf_counter() < deadline:
                     _handle(lcm_object, max(0, int(1000 * (deadline - time.perf_counter()))))
-                if time.perf_counter() > deadline + stepper.period_s:
-                    missed += 1
                 command = commands.newest
-                answered(seq)
                 if command is None or command.seq == applied_seq:
                     stale += 1
                     if n >= WARMUP_PERIODS and time.perf_counter() - last_new_command > timing.command_timeout_s:
@@ -259,13 +280,15 @@ def run_arm(config, t_end: float, lcm_object, clock: str = LOCKSTEP, timing: Opt
                 progress(stepper.sample_time(n), t_end, time.perf_counter() - start)
     except KeyboardInterrupt:
         stop = {"reason": "interrupted", "time_s": stepper.context.get_time(), "message": "interrupted"}
-    return _arm_record(stepper, clock, commands, sent, round_trips, stale, missed, stop, record_folder)
+    wall_s = time.perf_counter() - start if start is not None else 0.0
+    return _arm_record(stepper, clock, commands, sent, round_trips, stale, missed, stop, record_folder, wall_s)
 
 
-def _arm_record(stepper, clock, commands, sent, round_trips, stale, missed, stop, folder) -> HalfRecord:
+def _arm_record(stepper, clock, commands, sent, round_trips, stale, missed, stop, folder, wall_s=0.0) -> HalfRecord:
     transport = {"status_sent": sent["status"], "status_resent": sent["resent"],
                  "commands_received": commands.summary(), "round_trip": _percentiles_us(round_trips),
-                 "stale_periods": stale, "missed_deadlines": missed}
+                 "stale_periods": stale, "missed_deadlines": missed,
+                 "lag_s": max(0.0, wall_s - stepper.context.get_time()) if clock == REALTIME else None}
     record = HalfRecord(side="arm", clock=clock, transport=transport, stop=stop,
                         sim_time_s=stepper.context.get_time(), logs=stepper.logs())
     if folder is not None:
