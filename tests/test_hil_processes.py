@@ -225,3 +225,20 @@ def test_a_realtime_run_accounts_for_every_period(tmp_path):
     assert applied >= 1 and arm["stale_periods"] <= periods and 0 <= arm["missed_deadlines"] <= periods
     assert arm["lag_s"] >= 0.0
     assert metrics["transport"]["clock"] == "realtime"
+
+
+def test_a_runaway_stop_over_lcm_is_the_one_process_stop(tmp_path):
+    """The controller's monitor stops the run (a tight joint-error bound, at 0.18 s): it sends BRAKE, the arm
+    ends at the same instant, and the logs and the stop record are the one-process run's."""
+    tight = ["--set", "diagram.runaway.joint_error_limit_deg=0.05"]
+    one = tmp_path / "one"
+    assert main(["run", *SCENARIO, "--duration", "1", "--no-plots", "--out", str(one), *tight,
+                 "--set", "diagram.transport_delay_periods=1"]) == 3
+    two = tmp_path / "two"
+    assert main(["hil", "run", *SCENARIO, "--duration", "1", "--no-plots", "--out", str(two), *tight]) == 3
+    with np.load(one / "timeseries.npz") as data:
+        reference = {name: data[name] for name in data.files if not name.startswith("__")}
+    _assert_same_logs(two, reference)
+    stops = [json.loads((folder / "metrics.json").read_text())["stop"] for folder in (one, two)]
+    assert stops[0] == stops[1] and stops[0]["reason"] == "joint_tracking_error"
+    assert json.loads((two / "hil" / "arm.json").read_text())["stop"]["reason"] == "controller_brake"

@@ -269,6 +269,11 @@ def run_arm(config, t_end: float, lcm_object, clock: str = LOCKSTEP, timing: Opt
                     continue
             last_new_command = time.perf_counter()
             applied_seq = command.seq
+            if command.mode == BRAKE:
+                # The controller's runaway monitor stopped at t_(n+1): the arm's record ends there too, as in
+                # one process, with the last command the controller computed.
+                stepper.set_command(np.asarray(command.tau_motor))
+                stepper.advance_to_sample()
             if command.mode != RUN:
                 stop = {"reason": "controller_brake" if command.mode == BRAKE else "controller_hold",
                         "time_s": stepper.sample_time(n),
