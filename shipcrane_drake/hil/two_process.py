@@ -57,6 +57,9 @@ class TwoProcessSimulator:
     def __call__(self, config, duration_s):
         folder = self.out / RECORD_FOLDER
         folder.mkdir(parents=True, exist_ok=True)
+        for side in ("controller", "arm"):  # an earlier run's records must not pass for this one's
+            for name in (f"{side}.json", f"{side}_logs.npz"):
+                (folder / name).unlink(missing_ok=True)
         environment = {**os.environ, "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "1")}
         start = time.perf_counter()
         children = [subprocess.Popen(self._command(side), env=environment) for side in ("controller", "arm")]
@@ -67,6 +70,10 @@ class TwoProcessSimulator:
                 child.terminate()
             codes = [child.wait() for child in children]
         wall = time.perf_counter() - start
+        for side, code in zip(("controller", "arm"), codes):
+            if not (folder / f"{side}.json").is_file():
+                raise RuntimeError(f"the {side} half ended with exit code {code} and wrote no record in {folder} "
+                                   "(its messages are above)")
         arm, controller = read_record(folder, "arm"), read_record(folder, "controller")
         parts = DiagramParts.of(config)
         handles = DiagramHandles(config=config, plant=None, scene_graph=None, arm=None,
