@@ -127,10 +127,12 @@ class ChannelRecord:
 class Receiver:
     """Every message on one channel, decoded, checked and classified by ``seq``.
 
-    ``accept(message) -> bool`` filters by session (None: accept all and
-    adopt the first one's). Messages kept: the newest new one
-    (:attr:`newest`) and, for commands, each by the status it answers
-    (:meth:`answer`), so that lockstep can wait for a given one.
+    ``session_id``: the only one accepted (the arm's own, for commands);
+    None: the first message's is adopted (the controller adopts the arm's).
+    Messages kept: the newest new one (:attr:`newest`) and, for commands,
+    each by the status it answers (:meth:`answer`, the last 4096), so that
+    lockstep can wait for a given one. ``on_answer(status_seq, wall_s)``, if
+    set, is called for the first answer to each status (round trips).
     """
 
     def __init__(self, lcm_object, channel: str, message_type, session_id=None):
