@@ -24,14 +24,24 @@ from shipcrane_drake.lcmtypes.arm_status_t import arm_status_t
 
 
 
-def _multicast_route() -> bool:
+def _multicast_works() -> bool:
+    """A message published on the default URL comes back to this process (multicast loopback): the two
+    halves can hear each other on this host."""
     try:
-        return subprocess.run(["ip", "route", "get", "239.255.76.67"], capture_output=True).returncode == 0
-    except FileNotFoundError:  # no `ip` to ask: try
-        return True
+        probe, heard = lcm.LCM(DEFAULT_URL), []
+    except Exception:  # noqa: BLE001 - no multicast socket at all
+        return False
+    channel = f"PROBE_{uuid.uuid4().hex}"
+    probe.subscribe(channel, lambda name, data: heard.append(data))
+    for _ in range(20):
+        probe.publish(channel, b"ping")
+        probe.handle_timeout(50)
+        if heard:
+            return True
+    return False
 
 
-pytestmark = pytest.mark.skipif(not _multicast_route(), reason="no multicast route on this machine: `ip route add "
+pytestmark = pytest.mark.skipif(not _multicast_works(), reason="no multicast route on this machine: `ip route add "
                                 "224.0.0.0/4 dev lo` as root adds one (.ci/run does)")
 
 DURATION = "0.6"
