@@ -60,6 +60,19 @@ class _HalfStepper:
             return False
         return True
 
+    def _fixed_input(self, port, size: int, name: str):
+        """A setter of ``port``'s value: the port is fixed once and its vector written in place after that
+        (a new ``FixValue`` each period allocates a value and costs ~50 us on a slow machine)."""
+        fixed = port.FixValue(self.context, np.zeros(size))
+
+        def set_value(values) -> None:
+            values = np.asarray(values, dtype=float)
+            if values.shape != (size,):
+                raise ValueError(f"{name}: shape {values.shape}, expected ({size},)")
+            fixed.GetMutableData().get_mutable_value().SetFromVector(values)
+
+        return set_value
+
     def sample_time(self, n: int) -> float:
         return n * self.period_s
 
@@ -74,10 +87,9 @@ class ArmStepper(_HalfStepper):
 
     def __init__(self, config):
         super().__init__(config)
-        self._command = self.diagram.GetInputPort(COMMAND_PORT)
         self._status = self.diagram.GetOutputPort(STATUS_PORT)
         self.handles.initialize(self.diagram, self.context)
-        self.set_command(np.zeros(COMMAND_SIZE))
+        self.set_command = self._fixed_input(self.diagram.GetInputPort(COMMAND_PORT), COMMAND_SIZE, "command")
 
     def hello_status(self) -> np.ndarray:
         """The sensors at t_0 before any command (the load cells read a zero command): what the controller
@@ -88,12 +100,6 @@ class ArmStepper(_HalfStepper):
         """Sets the controller's first command and initializes (the logs of t_0 are taken with it)."""
         self.set_command(first_command)
         self.simulator.Initialize()
-
-    def set_command(self, command) -> None:
-        command = np.asarray(command, dtype=float)
-        if command.shape != (COMMAND_SIZE,):
-            raise ValueError(f"command: shape {command.shape}, expected ({COMMAND_SIZE},)")
-        self._command.FixValue(self.context, command)
 
     def status(self) -> np.ndarray:
         """The status vector at the present sample time (after :meth:`advance_to_sample`)."""
@@ -120,17 +126,11 @@ class ControllerStepper(_HalfStepper):
 
     def __init__(self, config, first_status):
         super().__init__(config)
-        self._status = self.diagram.GetInputPort(STATUS_PORT)
         self._command = self.diagram.GetOutputPort(COMMAND_PORT)
+        self._set_status = self._fixed_input(self.diagram.GetInputPort(STATUS_PORT), STATUS_SIZE, "status")
         self._set_status(first_status)
         self.handles.initialize(self.diagram, self.context)  # the gyro filter, if any, reads the status
         self.simulator.Initialize()
-
-    def _set_status(self, status) -> None:
-        status = np.asarray(status, dtype=float)
-        if status.shape != (STATUS_SIZE,):
-            raise ValueError(f"status: shape {status.shape}, expected ({STATUS_SIZE},)")
-        self._status.FixValue(self.context, status)
 
     def command(self) -> np.ndarray:
         """The controller's output now: before any step, the first command (the arm holds on it)."""
