@@ -273,7 +273,7 @@ class _Walker:
                 close = difflib.get_close_matches(key, names, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
                 self.report(
-                    child, key_node, f"unknown field{hint}; the fields of {path or 'a scenario'} are {names}"
+                    child, key_node, f"unknown field{hint}; the fields of {path or 'the document'} are {names}"
                 )
                 continue
             value = self.walk(value_node, hints[key], child)

@@ -146,6 +146,7 @@ EXPECTED_CODES = {
     "shipcrane gains": [0, 2, 4, 130],
     "shipcrane gains analyse": [0, 2, 4, 130],
     "shipcrane gains design": [0, 2, 4, 130],
+    "shipcrane gains tune": [0, 2, 3, 4, 130],
     "shipcrane faults": [0, 1, 2, 4, 130],
     "shipcrane sweep": [0, 1, 2, 4, 130],
     "shipcrane sweep run": [0, 1, 2, 4, 130],
@@ -186,7 +187,7 @@ def test_the_help_says_what_run_and_report_exit_with_when_targets_fail(monkeypat
 # --------------------------------------------------------------------------
 # --workers everywhere; --jobs its deprecated alias
 # --------------------------------------------------------------------------
-MANY_RUNS = {"report": [], "faults": [], "sweep run": ["spec.yaml"], "calibrate": ["spec.yaml"]}
+MANY_RUNS = {"report": [], "faults": [], "sweep run": ["spec.yaml"], "calibrate": ["spec.yaml"], "gains tune": ["spec.yaml"]}
 
 
 def test_workers_is_the_one_name_and_jobs_is_its_deprecated_alias(capsys):
@@ -292,7 +293,8 @@ def test_sweep_resume_and_overwrite_together_exit_2(tmp_path, capsys):
 # --------------------------------------------------------------------------
 def test_every_out_has_an_overwrite():
     with_out = [(prog, _options(p)) for prog, p in _parsers() if "--out" in _options(p)]
-    assert len(with_out) == 10  # run report faults generate-urdf diagram gains analyse/design sweep run calibrate hil run
+    assert len(with_out) == 11  # run report faults generate-urdf diagram gains analyse/design/tune sweep run calibrate
+    # hil run
     for prog, options in with_out:
         assert "--overwrite" in options, prog
 

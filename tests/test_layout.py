@@ -29,6 +29,7 @@ LAYERS = (
     ("studies",),  # running a study, its metrics, quick mode
     ("engine",),  # many runs on Dask.distributed: the cluster, the task runner, the progress display
     ("sweeps",),  # sweep specs, designs, one point's run, the results table, the statistics
+    ("tuning",),  # gains tune: tuning specs, parametrisations, the robust search, its stages on the engine
     ("viz",),  # Meshcat view and replays, teleop, plots
     ("report",),  # run files, the report's jobs, documents, findings, the fault study
     ("hil",),  # the controller and the arm as two processes over LCM: the messages

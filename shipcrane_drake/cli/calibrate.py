@@ -25,22 +25,16 @@ from shipcrane_drake.cli.arguments import (
     exit_codes,
     local_workers,
 )
+from shipcrane_drake.cli.staged_outputs import check_staged_out, remove_staged_outputs
 from shipcrane_drake.engine.cluster import open_client
-from shipcrane_drake.errors import UserInputError
-from shipcrane_drake.files import check_out_dir
-from shipcrane_drake.report.outputs import SWEEP_FIGURES, SWEEP_FILES, remove_files
 from shipcrane_drake.sweeps.calibration import READING_FILE, load_calibration_spec, run_calibration
-from shipcrane_drake.sweeps.results import MANIFEST_FILE, POINTS_DIR, RESULTS_CSV, RESULTS_PARQUET, SESSIONS_FILE
 
 EXIT_INTERRUPTED = 130
 
 # What a calibration writes (sweeps/calibration.py): its three files in DIR, and one
-# sweep folder per stage, DIR/<stage>/ (the manifest, the tables, points/NNNNN.json;
-# sweep.md and figures/*.png if `shipcrane sweep analyse` was run on it).
+# sweep folder per stage, DIR/<stage>/ (cli/staged_outputs.py).
 CALIBRATION_OUTPUTS = ("calibration.json", "calibration.md", READING_FILE)
 STAGE_FOLDER = re.compile(r"(design|default|calibrated|refine-[0-9]+)")
-STAGE_FILES = (MANIFEST_FILE, RESULTS_CSV, RESULTS_PARQUET, SESSIONS_FILE) + SWEEP_FILES
-POINT_RECORDS = ("[0-9][0-9][0-9][0-9][0-9]*.json",)
 
 CALIBRATE_EXIT_CODES = exit_codes(
     (0, "done: DIR/calibration.md, calibration.json and reading.yaml written (a stage's failed point is "
@@ -63,45 +57,16 @@ def add_calibrate_command(commands) -> None:
     calibrate.set_defaults(func=run_calibrate_command)
 
 
-def _remove_if_empty(folder: Path) -> None:
-    try:
-        folder.rmdir()
-    except OSError:  # not empty (a user's file), or gone: keep it
-        pass
-
-
 def remove_calibration_outputs(out_dir: Path) -> list[Path]:
     """An earlier calibration's outputs in ``out_dir``, and only those: :data:`CALIBRATION_OUTPUTS`, and in
     each stage folder (:data:`STAGE_FOLDER`) its sweep files, point records and analysis figures. Folders left
     empty are removed; a user's file keeps its folder. Returns the removed files."""
-    out_dir = Path(out_dir)
-    if not out_dir.is_dir():
-        return []
-    removed = remove_files(out_dir, CALIBRATION_OUTPUTS)
-    for folder in sorted(out_dir.iterdir()):
-        if not folder.is_dir() or folder.is_symlink() or not STAGE_FOLDER.fullmatch(folder.name):
-            continue
-        removed += remove_files(folder, STAGE_FILES)
-        for sub, patterns in ((POINTS_DIR, POINT_RECORDS), ("figures", SWEEP_FIGURES)):
-            if (folder / sub).is_dir() and not (folder / sub).is_symlink():
-                removed += remove_files(folder / sub, patterns)
-                _remove_if_empty(folder / sub)
-        _remove_if_empty(folder)
-    return removed
+    return remove_staged_outputs(out_dir, CALIBRATION_OUTPUTS, STAGE_FOLDER)
 
 
 def check_calibration_out(out_dir: Path, resume: bool, overwrite: bool) -> None:
     """``--out`` of a calibration: refused (UserInputError) if it holds files, unless ``--resume`` or ``--overwrite``."""
-    if resume and overwrite:
-        raise UserInputError("--resume and --overwrite: --resume finishes the calibration in --out, --overwrite "
-                             "starts it again; give one")
-    try:
-        check_out_dir(out_dir, overwrite or resume)
-    except UserInputError:
-        if not out_dir.is_dir():
-            raise  # a file, or inside one: check_out_dir's own message
-        raise UserInputError(f"--out {out_dir}: the folder holds files already; pass --resume to finish that "
-                             "calibration, --overwrite to start again, or choose another --out") from None
+    check_staged_out(out_dir, resume, overwrite, "calibration")
 
 
 def run_calibrate_command(args) -> int:

@@ -30,6 +30,7 @@ import numpy as np
 import yaml
 
 from shipcrane_drake.cli.arguments import add_command, add_overwrite_argument, exit_codes
+from shipcrane_drake.cli.tune import add_tune_command
 from shipcrane_drake.errors import PayloadError, UserInputError
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.gains.design import design_gains, design_payload
@@ -239,11 +240,12 @@ DESIGN_EXIT_CODES = exit_codes(
 
 
 def add_gains_commands(commands) -> None:
-    """Registers ``gains analyse`` and ``gains design`` on the CLI's subparsers."""
+    """Registers ``gains analyse``, ``gains design`` and ``gains tune`` (cli/tune.py) on the CLI's subparsers."""
     gains = add_command(commands, "gains", "loop analysis and gain design of the joint PIDs (Sec. 2.4.3)",
-                        exit_codes((0, "done (`shipcrane gains analyse --help` and `gains design --help` list their own codes)"),
+                        exit_codes((0, "done (`shipcrane gains analyse --help`, `gains design --help` and `gains tune --help` "
+                                       "list their own codes)"),
                                    (2, "bad input, or no subcommand given (this help is printed)")))
-    sub = gains.add_subparsers(dest="gains_command", metavar="analyse|design")
+    sub = gains.add_subparsers(dest="gains_command", metavar="analyse|design|tune")
     gains.set_defaults(func=lambda args: (gains.print_help(), 2)[1])
 
     analyse = add_command(sub, "analyse", "poles, damping, bandwidth and margins of every joint loop; "
@@ -282,3 +284,5 @@ def add_gains_commands(commands) -> None:
     design.add_argument("--out", metavar="FILE", help="write the gain file here (default: print it)")
     design.add_argument("--overwrite", action="store_true", help="allow replacing an existing --out FILE")
     design.set_defaults(func=cmd_design)
+
+    add_tune_command(sub)

@@ -22,10 +22,11 @@ shipcrane_drake/data/gains/), and :func:`load_gain_file` reads it into a
 """
 
 import dataclasses
+import json
 import math
 from dataclasses import field
 from pathlib import Path
-from typing import List, Optional, Sequence, Union
+from typing import Dict, List, Optional, Sequence, Union
 
 from pydrake.common.yaml import yaml_load_typed
 
@@ -37,11 +38,13 @@ __all__ = [
     "GAIN_FILE_DIR",
     "GainFile",
     "GainFileDesign",
+    "GainFileTuning",
     "bundled_gain_files",
     "gain_file_text",
     "load_gain_file",
     "read_gain_file",
     "resolve_gain_file",
+    "tuned_gain_file_text",
     "write_gain_file",
 ]
 
@@ -62,6 +65,33 @@ class GainFileDesign:
 
 
 @dataclasses.dataclass
+class GainFileTuning:
+    """Where a tuned gain file comes from (``shipcrane gains tune``; informative): the spec, the draws, what held.
+
+    ``p_search``/``p_held_out``: P(every target holds) on the search draws
+    and on the held-out draws the search never saw, with 95 % Wilson
+    intervals; the margins are per joint, the loop as simulated at pose A,
+    beside the floor the search kept them above.
+    """
+
+    spec: str = ""
+    spec_sha256: str = ""
+    parametrisation: str = ""
+    values: Dict[str, float] = field(default_factory=dict)
+    objective: str = ""
+    search_draws: str = ""
+    held_out_draws: str = ""
+    p_search: float = 0.0
+    p_search_interval: List[float] = field(default_factory=list)
+    p_held_out: float = 0.0
+    p_held_out_interval: List[float] = field(default_factory=list)
+    phase_margin_deg: List[float] = field(default_factory=list)
+    gain_margin: List[float] = field(default_factory=list)
+    floor_phase_margin_deg: List[float] = field(default_factory=list)
+    floor_gain_margin: List[float] = field(default_factory=list)
+
+
+@dataclasses.dataclass
 class GainFile(PidGainValues):
     """A gain file (YAML): Eq. 2.11 gains and Eq. 2.12 limits for joints 1-6.
 
@@ -79,6 +109,7 @@ class GainFile(PidGainValues):
     q: List[float] = field(default_factory=list)
     integral_limits: List[float] = field(default_factory=list)
     design: Optional[GainFileDesign] = None
+    tuning: Optional[GainFileTuning] = None
 
     def validate(self, where: str = "gain_file") -> list[str]:
         """Problems naming ``where.field``: the gains' checks, and 6 limits >= 0 if given."""
@@ -163,6 +194,54 @@ def gain_file_text(design: GainDesign, name: str) -> str:
         f"  derivative_filter: {str(design.derivative_filter).lower()}",
         f"  inertia: {_yaml_list(design.inertia)}",
     ]
+    return "\n".join(lines) + "\n"
+
+
+def _yaml_number(value: float) -> str:
+    value = float(value)
+    if math.isinf(value):
+        return ".inf" if value > 0 else "-.inf"
+    return ".nan" if math.isnan(value) else repr(value)
+
+
+def _yaml_numbers(values: Sequence[float]) -> str:
+    return "[" + ", ".join(_yaml_number(v) for v in values) + "]"
+
+
+def tuned_gain_file_text(gains: JointGains, name: str, payload: str, payload_mass_kg: float, pose: str, q,
+                         tuning: dict) -> str:
+    """The YAML text of a gain file holding tuned ``gains`` (full precision) and their ``tuning`` provenance
+    (the fields of :class:`GainFileTuning`)."""
+    lines = [
+        "# Joint PID gains of Eq. 2.11 (Kp, KI, KD1, KD2) and Eq. 2.12 limits, joints 1-6;",
+        "# units as Tables B.1-B.3 (N m/rad ...; per metre for joint 3).",
+        "# Written by `shipcrane gains tune` (shipcrane_drake/tuning/): NOT the thesis's gains and no default;",
+        "# a scenario runs them with `gains: file` and `gain_file:`. `tuning:` says what they were tuned on.",
+        f"name: {name}",
+        "source: shipcrane gains tune",
+        f"payload: {payload!r}",
+        f"payload_mass_kg: {payload_mass_kg:.6g}",
+        f"pose: {pose!r}",
+        f"q: {_yaml_list(q, 10)}",
+        f"kp: {_yaml_numbers(gains.kp)}",
+        f"ki: {_yaml_numbers(gains.ki)}",
+        f"kd1: {_yaml_numbers(gains.kd1)}",
+        f"kd2: {_yaml_numbers(gains.kd2)}",
+        f"integral_limits: {_yaml_numbers(gains.integral_limits)}",
+        "tuning:",
+    ]
+    defaults = GainFileTuning()
+    for key in (f.name for f in dataclasses.fields(GainFileTuning)):
+        value = tuning.get(key, getattr(defaults, key))
+        if key == "values":
+            text = "{" + ", ".join(f"{k}: {_yaml_number(v)}" for k, v in (value or {}).items()) + "}"
+        elif isinstance(value, (list, tuple)):
+            text = _yaml_numbers(value)
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            text = _yaml_number(value)
+        else:
+            text = json.dumps(str(value or ""))
+        lines.append(f"  {key}: {text}")
     return "\n".join(lines) + "\n"
 
 

@@ -64,6 +64,7 @@ from shipcrane_drake.report.progress import ReportProgress
 from shipcrane_drake.report.repeatability_section import DEFAULT_DRAW_CAUSE, write_repeatability_draws_section
 from shipcrane_drake.report.run_files import load_run
 from shipcrane_drake.report.sea_state_sweeps import write_sea_state_section
+from shipcrane_drake.report.tuning_section import write_tuning_section
 from shipcrane_drake.report.study_page import ESTIMATOR_NOTE_HEADING, study_title, write_study_page
 from shipcrane_drake.report.unknowns_section import (FINDING_QUANTITIES, SUMMARY_QUANTITIES, calibrated_text,
                                                      load_committed_calibration, write_unknowns_section)
@@ -267,6 +268,9 @@ COMMITTED_PAGES = (
     ("beyond-model-based", "Beyond the thesis: the model-based variant",
      "the model-based feed-forward against the thesis's design on the same 200 draws of model error, and its "
      "rate gyros' noise", write_model_based_section),
+    ("beyond-gains-that-hold", "Beyond the thesis: gains that hold",
+     "which gains hold every target under model error: the thesis design, KD1 = KD2, the model-based variant and "
+     "tuned set-point weights on the same held-out draws", write_tuning_section),
     (UNKNOWNS_PAGE, "Which assumptions decide the numbers",
      "every value the thesis leaves unstated, within its plausible bounds, and a calibration to Tables 4.2 and 4.4",
      write_unknowns_section),

@@ -17,8 +17,11 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.files import json_default
+from shipcrane_drake.model.parameters import actuator_limits
 from shipcrane_drake.scenarios.scenario import parse_scenario
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.sweeps.spec import metric_value
@@ -52,6 +55,8 @@ def targets_judged(metrics: dict) -> list[dict]:
             continue
         group = groups.setdefault(segment["target"], {
             "name": segment["target"], "source": segment.get("target_source"), "segments": [],
+            "target_translational_m": segment.get("target_translational_m"),
+            "target_orientation_deg": segment.get("target_orientation_deg"),
             "peak_translational_error_m": 0.0, "peak_orientation_error_deg": 0.0, "judged": []})
         group["segments"].append(segment["name"])
         group["peak_translational_error_m"] = max(group["peak_translational_error_m"],
@@ -66,6 +71,19 @@ def targets_judged(metrics: dict) -> list[dict]:
         group["meets_target"] = all(judged) if judged else None
         out.append(group)
     return out
+
+
+def actuator_use(signals: dict) -> dict:
+    """The largest |tau_motor| / limit over the run (``data/actuator_limits.yaml``'s motor_torque_limits; the
+    logged samples), and its joint (1-6): what a tuning's actuator constraint reads (``actuators.peak_share``)."""
+    if "tau_motor" not in signals or len(signals["tau_motor"][1]) == 0:
+        return {"peak_share": None, "joint": None}
+    share = np.abs(np.asarray(signals["tau_motor"][1], dtype=float)) / np.asarray(
+        actuator_limits().motor_torque_limits, dtype=float)
+    peaks = share.max(axis=0)
+    j = int(np.argmax(peaks))
+    return {"peak_share": float(peaks[j]), "joint": j + 1,
+            "definition": "max over the logged samples and joints of |tau_motor| / motor_torque_limits"}
 
 
 def collect(metrics: dict, keys: list[str]) -> dict:
@@ -83,6 +101,7 @@ def run_point(document: dict, progress=None) -> dict:
     run = run_study(scenario, variant, progress=progress)
     metrics = json.loads(json.dumps(run.metrics, default=json_default, allow_nan=True))
     metrics["targets_judged"] = targets_judged(metrics)
+    metrics["actuators"] = actuator_use(run.result.signals)
     status, error = point_status(metrics)
     return {"metrics_json": metrics, "collected": collect(metrics, document["metrics"]),
             "status": status, "error": error}
