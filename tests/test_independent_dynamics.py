@@ -1,0 +1,102 @@
+"""The arm's dynamics in Drake (Table A.1 DH -> our URDF -> MultibodyPlant) against an independent DH
+implementation: roboticstoolbox-python's DHRobot (its own recursive Newton-Euler, built straight from
+Tables A.1-A.3, never from our URDF). FK, the mass matrix, gravity and inverse dynamics at random
+configurations agree to 1e-9 (relative to the quantity's own scale).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import roboticstoolbox as rtb  # a test dependency (pyproject [test]): missing, the suite fails, never skips
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import MultibodyForces
+
+from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload, tool_for_payload
+from shipcrane_drake.model.parameters import manipulator_parameters
+
+RELATIVE = 1e-9
+GRAVITY = 9.81  # m/s^2, Drake's default magnitude (MultibodyPlant's gravity field)
+
+
+def _combined_link6(mass, com, inertia, payload) -> tuple:
+    """Link 6 with the payload welded at the end effector (DH frame 6, the payload's own frame): one rigid body."""
+    if payload is None:
+        return mass, com, inertia
+    m2, c2 = payload.mass_kg, np.asarray(payload.com_m, dtype=float)
+    i2 = payload.inertia_kgm2.matrix()
+    total = mass + m2
+    c = (mass * com + m2 * c2) / total
+
+    def shifted(m, ci, ii):
+        d = ci - c
+        return ii + m * (d @ d * np.eye(3) - np.outer(d, d))
+
+    return total, c, shifted(mass, com, inertia) + shifted(m2, c2, i2)
+
+
+def dh_robot(payload_name: str):
+    """Tables A.1-A.3 as a roboticstoolbox DHRobot (standard DH, no motor inertia, no friction)."""
+    params = manipulator_parameters()
+    spec = resolve_payload(payload_name)
+    tool = tool_for_payload(spec)
+    links = []
+    for i, (row, link) in enumerate(zip(params.dh.rows, params.links.rows)):
+        mass, com, inertia = link.mass_kg, np.asarray(link.com_m, dtype=float), link.inertia_kgm2.matrix()
+        if i == 5:
+            mass, com, inertia = _combined_link6(mass, com, inertia, spec)
+        a = tool.a6_m if i == 5 else row.a_m
+        common = dict(a=a, alpha=np.radians(row.alpha_deg), m=mass, r=com, I=inertia, Jm=0.0, G=1.0, B=0.0,
+                      Tc=[0.0, 0.0])
+        if row.prismatic:
+            links.append(rtb.PrismaticDH(theta=np.radians(row.theta_deg), offset=row.d_m, **common))
+        else:
+            links.append(rtb.RevoluteDH(d=row.d_m, offset=np.radians(row.theta_deg), **common))
+    robot = rtb.DHRobot(links, name=f"garretson-2005 ({payload_name})")
+    robot.gravity = [0.0, 0.0, -GRAVITY]  # the gravity vector in the base frame (z0, joint 1's axis, up)
+    return robot
+
+
+def drake_plant(payload_name: str):
+    plant = MultibodyPlant(0.0)
+    add_manipulator(plant, payload_name)
+    plant.Finalize()
+    return plant, plant.CreateDefaultContext()
+
+
+def _configurations(rng, n=12):
+    params = manipulator_parameters()
+    lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
+    return [rng.uniform(lo, hi) for _ in range(n)]
+
+
+def _close(ours, theirs, what):
+    scale = max(float(np.max(np.abs(theirs))), 1e-12)
+    error = float(np.max(np.abs(np.asarray(ours) - np.asarray(theirs)))) / scale
+    assert error < RELATIVE, f"{what}: largest relative difference {error:.3g}"
+    return error
+
+
+@pytest.mark.parametrize("payload_name", ["none", "light", "heavy"])
+def test_fk_mass_matrix_gravity_and_inverse_dynamics_match_an_independent_dh_implementation(payload_name, rng):
+    robot = dh_robot(payload_name)
+    plant, context = drake_plant(payload_name)
+    base = plant.GetFrameByName("base")
+    tool = plant.GetFrameByName("end_effector")
+    worst = {}
+    for q in _configurations(rng):
+        qd, qdd = rng.normal(0.0, 0.3, 6), rng.normal(0.0, 0.5, 6)
+        plant.SetPositions(context, q)
+        plant.SetVelocities(context, np.zeros(6))
+        X = plant.CalcRelativeTransform(context, base, tool).GetAsMatrix4()
+        worst["FK"] = max(worst.get("FK", 0), _close(X, robot.fkine(q).A, "FK"))
+        worst["M"] = max(worst.get("M", 0), _close(plant.CalcMassMatrix(context), robot.inertia(q), "M(q)"))
+        # Drake's generalized gravity force is -G(q) of tau = M qdd + C qd + G
+        worst["G"] = max(worst.get("G", 0), _close(-plant.CalcGravityGeneralizedForces(context), robot.gravload(q),
+                                                   "G(q)"))
+        plant.SetVelocities(context, qd)
+        forces = MultibodyForces(plant)
+        plant.CalcForceElementsContribution(context, forces)  # gravity, as an applied force
+        tau = plant.CalcInverseDynamics(context, qdd, forces)
+        worst["ID"] = max(worst.get("ID", 0), _close(tau, robot.rne(q, qd, qdd), "inverse dynamics"))
+    print(f"{payload_name}: largest relative differences {worst}")
