@@ -185,10 +185,14 @@ def write_tuning_section(doc: Document, out_dir: Path) -> dict:
                     f"{m['phase_deg'][j]:.1f} ({base['phase_deg'][j]:.1f})",
                     f"{m['gain_margin'][j]} ({base['gain_margin'][j]})"] for j in range(len(g["kp"]))])
     held = result["held_out"]["tuned"]
+    table = pd.read_csv(directory / HELD_OUT_STAGE / RESULTS_CSV)
+    stops = table[table["status"] == "stopped"].sort_values("sample")
+    why = "; ".join(f"draw {int(r['sample'])}, {str(r['run']).split('@')[0]} task: {r['error']}"
+                    for _, r in stops.iterrows())
     doc.heading(3, "What the tuned gains give up")
     doc.bullets([
-        f"runaway stops on the held-out draws: {held['runaway_stops']} of {held['draws']} (the Friedland-Park "
-        "feed-through divergence the spec's comments describe; no set-point weight removes it)",
+        f"runaway stops on the held-out draws: {held['runaway_stops']} of {held['draws']}"
+        + (f" ({why})" if why else ""),
         f"largest actuator command on the held-out draws that ran to the end: {100 * held['actuator_peak']:.0f} % of "
         "its limit",
         f"largest Friedland-Park feed-through loop gain on those draws: {held['loop_gain_peak']:.2f} (the spec's "

@@ -25,7 +25,7 @@ import yaml
 
 from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.sweeps.plan import check_points, plan_sweep
-from shipcrane_drake.sweeps.results import MANIFEST_FILE, finished_points
+from shipcrane_drake.sweeps.results import MANIFEST_FILE, finished_points, read_sessions
 from shipcrane_drake.sweeps.spec import SweepDesign, SweepRun, SweepSpec, SweepSpecError
 from shipcrane_drake.sweeps.sweep import open_sweep_folder, run_sweep
 from shipcrane_drake.tuning.search import DrawOutcome
@@ -110,7 +110,8 @@ class Stages:
         self.out_dir, self.client, self.resume, self.log = out_dir, client, resume, log
         self.runs_done = 0  # this invocation
         self.runs_total = 0  # every stage's finished runs, earlier invocations' too (--resume)
-        self.wall_time_s = 0.0
+        self.wall_time_s = 0.0  # this invocation's
+        self.total_wall_time_s = 0.0  # every invocation's, from the stages' sessions.json
 
     def sweep_spec(self, stage: str, candidates: List[list], draws) -> SweepSpec:
         """``candidates``: per candidate, per task, its gains' overrides."""
@@ -147,6 +148,7 @@ class Stages:
             raise KeyboardInterrupt
         self.runs_done += summary.ran
         self.wall_time_s += summary.wall_time_s
+        self.total_wall_time_s += sum(float(x.get("elapsed_s", 0.0)) for x in read_sessions(folder))
         finished = finished_points(folder)
         self.runs_total += len(finished)
         by_key: dict = {}

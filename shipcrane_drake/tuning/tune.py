@@ -243,13 +243,16 @@ def _interval(successes: int, n: int) -> list:
 
 
 def _set_summary(outcomes, margin: float) -> dict:
+    """P, its interval and the stops on a set of draws; the actuator and loop-gain peaks over the draws that ran
+    to the end (a stopped run's are the runaway the monitor stopped)."""
     holding = sum(o.holds_with(margin) for o in outcomes)
+    finished = [o for o in outcomes if not o.stopped]
     return {"draws": len(outcomes), "holding": holding, "p": holding / len(outcomes) if outcomes else math.nan,
             "interval": _interval(holding, len(outcomes)), "runaway_stops": sum(o.stopped for o in outcomes),
             "failed": sum(o.failed for o in outcomes),
             "worst_margin": min((o.margin for o in outcomes if math.isfinite(o.margin)), default=math.nan),
-            "actuator_peak": max((o.actuator_peak for o in outcomes if math.isfinite(o.actuator_peak)), default=math.nan),
-            "loop_gain_peak": max((o.loop_gain_peak for o in outcomes if math.isfinite(o.loop_gain_peak)),
+            "actuator_peak": max((o.actuator_peak for o in finished if math.isfinite(o.actuator_peak)), default=math.nan),
+            "loop_gain_peak": max((o.loop_gain_peak for o in finished if math.isfinite(o.loop_gain_peak)),
                                   default=math.nan)}
 
 
@@ -290,7 +293,8 @@ def result_document(spec, spec_path, spec_bytes, problem: TuningProblem, core: d
         "tasks": [{"label": t.label, "scenario": t.scenario, "variant": t.variant, "payload": t.payload_name,
                    "targets": t.targets, "base_gains": t.base.source} for t in problem.tasks],
         "runs": stages.runs_total, "runs_this_invocation": stages.runs_done,
-        "wall_time_s_this_invocation": stages.wall_time_s, "workers": workers,
+        "wall_time_s_this_invocation": stages.wall_time_s, "wall_time_s": stages.total_wall_time_s,
+        "workers": workers,
         "started": started.isoformat(timespec="seconds"),
         "written": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     }
@@ -368,9 +372,10 @@ def tune_markdown(d: dict) -> str:
              f"{p['held_out_draws']['samples']} held-out draws (seed {p['held_out_draws']['seed']}) the search never saw.",
              f"Tasks: " + "; ".join(f"{t['label']} ({t['scenario']}/{t['variant']}, {t['payload']} payload, targets "
                                     f"{', '.join(t['targets'])})" for t in p["tasks"]) + ".",
-             f"Runs: {p['runs']} on the engine ({p['runs_this_invocation']} by the latest invocation, "
-             f"{p['wall_time_s_this_invocation'] / 60:.1f} min on "
-             + (f"{p['workers']} local workers" if p['workers'] else "the cluster's workers") + ").", ""]
+             f"Runs: {p['runs']} on the engine in {p.get('wall_time_s', 0.0) / 3600:.2f} h of wall time in all "
+             f"({p['runs_this_invocation']} runs and {p['wall_time_s_this_invocation'] / 60:.1f} min by the latest "
+             "invocation, on " + (f"{p['workers']} local workers" if p['workers'] else "the cluster's workers") + ").",
+             ""]
     if d["outcome"] != "tuned":
         lines += [f"**{NO_FEASIBLE.capitalize()}**: no gain file is written. The candidates and why each was refused:", ""]
     else:

@@ -18,13 +18,15 @@
 #
 # The draws are model-based-robustness's errors (payload, links, friction, base sensors, deck-sensor
 # lag; the same bounds). The search sees 4 draws of seed 2801; the held-out draws are seed 1503's first
-# 40: the draws model-based-robustness and setpoint-weight-robustness ran, so the thesis design, the
+# 24: the draws model-based-robustness and setpoint-weight-robustness ran, so the thesis design, the
 # model-based variant and KD1 = KD2 are compared with the tuned weights on the same held-out draws from
 # those committed sweeps (validate_baseline is off: the base gains' held-out runs are that sweep's
 # `thesis` rows).
 #
-# Cost: (1 + 6 + 3) candidates x 4 draws x 2 tasks = 80 search runs, then 40 x 2 held-out runs:
-# 160 runs, ~1.2 h on 2 quiet cores at ~130 runs/h.
+# Cost: (1 + 6 + 3) candidates x 4 draws x 2 tasks = 80 search runs, then 24 x 2 held-out runs:
+# 128 runs, ~1 h on 2 quiet cores at ~130 runs/h (2.3 h measured on a slow 2-core machine shared with
+# other work, ~60 runs/h). More held-out draws: raise held_out.samples and --resume (the search's stages
+# are unchanged by it, and its proposal too: the held-out draws never reach the search).
 name: setpoint-weights
 description: "Eq. 2.11's set-point weight (joints 1-3, joints 4-6), searched for P(every Table 4.1/4.3 target holds) under model-based-robustness's model errors"
 runs:
@@ -70,6 +72,6 @@ draws:
     - {name: accel_bias_z_m_s2, path: "faults.base_sensors.acceleration_bias_m_s2[2]", low: -0.05, high: 0.05, unit: m/s^2}
     - {name: sensor_lag_s, path: faults.base_sensors.lag_s, low: 0.02, high: 0.05, unit: s}
   search: {kind: monte_carlo, samples: 4, seed: 2801}
-  held_out: {kind: monte_carlo, samples: 40, seed: 1503}
+  held_out: {kind: monte_carlo, samples: 24, seed: 1503}
 search: {samples: 6, refine: 3, seed: 2802}
 validate_baseline: false
