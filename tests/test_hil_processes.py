@@ -229,8 +229,9 @@ def test_a_realtime_run_accounts_for_every_period(tmp_path):
     assert code in (1, 3), metrics["transport"]  # truncated by --duration (1), or stopped: 1 kHz not held (3)
     periods = round(metrics["sim_time_s"] / 1e-3)
     assert periods >= 20, metrics["transport"]
-    # the hello, one per period (and the one it stopped at)
-    assert arm["status_sent"] in (periods + 1, periods + 2), (periods, metrics["transport"])
+    # the hello, one per period (and the one it stopped at); when the controller stops first, the arm goes on
+    # publishing, one status per period without a new command, until it brakes: those periods are stale ones
+    assert periods + 1 <= arm["status_sent"] <= periods + 2 + arm["stale_periods"], (periods, metrics["transport"])
     applied = arm["commands_received"]["new"]
     assert applied >= 1 and arm["stale_periods"] <= periods and 0 <= arm["missed_deadlines"] <= periods
     assert arm["lag_s"] >= 0.0
