@@ -78,10 +78,9 @@ def _per_draw(table: pd.DataFrame, label: str) -> pd.DataFrame:
     return out.join(rows[[c for c in rows.columns if c.startswith("p:")]])
 
 
-def held_out_table(tuning_dir: Path) -> tuple[dict, list[str]]:
-    """design -> {task: per-draw frame} on the tuning's held-out samples, and the problems met (a design whose
-    draws are not the held-out draws is left out, said)."""
-    held = pd.read_csv(tuning_dir / HELD_OUT_STAGE / RESULTS_CSV)
+def held_out_table(held: pd.DataFrame) -> tuple[dict, list[str]]:
+    """design -> {task: per-draw frame} on the tuning's held-out samples (``held``: its held-out results.csv),
+    and the problems met (a design whose draws are not the held-out draws is left out, said)."""
     tuned = {task: _per_draw(held, f"{task}@c0") for task, _ in TASKS}
     samples = sorted(set(tuned["heavy"].index) & set(tuned["deck"].index))
     designs, problems = {"tuned weights": tuned}, []
@@ -147,7 +146,8 @@ def write_tuning_section(doc: Document, out_dir: Path) -> dict:
         doc.para(f"**No candidate met every hard constraint**: see the committed `tune.md` "
                  f"(`shipcrane_drake/data/tunings/results/{TUNING}/tune.md`).")
         return summary
-    designs, problems = held_out_table(directory)
+    table = pd.read_csv(directory / HELD_OUT_STAGE / RESULTS_CSV)
+    designs, problems = held_out_table(table)
     n = len(next(iter(designs.values()))["heavy"])
     rows = []
     for name, frames in designs.items():
@@ -185,7 +185,6 @@ def write_tuning_section(doc: Document, out_dir: Path) -> dict:
                     f"{m['phase_deg'][j]:.1f} ({base['phase_deg'][j]:.1f})",
                     f"{m['gain_margin'][j]} ({base['gain_margin'][j]})"] for j in range(len(g["kp"]))])
     held = result["held_out"]["tuned"]
-    table = pd.read_csv(directory / HELD_OUT_STAGE / RESULTS_CSV)
     stops = table[table["status"] == "stopped"].sort_values("sample")
     why = "; ".join(f"draw {int(r['sample'])}, {str(r['run']).split('@')[0]} task: {r['error']}"
                     for _, r in stops.iterrows())

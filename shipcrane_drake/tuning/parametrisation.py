@@ -47,7 +47,7 @@ from shipcrane_drake.gains.design import (
 )
 from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, JointGains
 from shipcrane_drake.gains.loop_analysis import analyse_gains
-from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
+from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.tuning.search import TuneParameter
 
 __all__ = ["KINDS", "DESIGN_PARAMETERS", "Parametrisation", "loop_margins", "Margins"]
@@ -151,6 +151,3 @@ def build_parametrisation(kind: str, entries: Sequence) -> Parametrisation:
         gain.append(entry.gain if kind == "table" else None)
     return Parametrisation(kind, tuple(parameters), tuple(joints), tuple(gain) if kind == "table" else ())
 
-
-def all_joints() -> tuple:
-    return tuple(range(1, NUM_JOINTS + 1))
