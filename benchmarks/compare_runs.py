@@ -111,6 +111,8 @@ def list_runs(tree: Path, env: dict) -> list:
         sys.exit(f"compare_runs: 'shipcrane list' failed ({out.returncode}):\n{out.stderr}")
     runs = []
     for line in out.stdout.splitlines():
+        if line.startswith("arms"):  # the arms follow the scenarios (shipcrane list)
+            break
         if not line.strip():
             continue
         match = VARIANTS_RE.search(line)

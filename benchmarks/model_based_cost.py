@@ -23,20 +23,22 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from shipcrane_drake.diagram.simulate import simulate
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.model.ship_frames import thesis_ship_motion
 from shipcrane_drake.scenarios.scenario import Variant, load_scenario
 from shipcrane_drake.systems.model_based_feedforward import ModelBasedFeedforward
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 STEP_S = 1e-3
 
 
 def block_cost_us(steps: int) -> float:
     """(a): us per step of the block alone, fed a new q-dot_d and w every step."""
-    block = ModelBasedFeedforward("heavy", STEP_S, velocity_gains=np.full(6, 1000.0))
+    block = ModelBasedFeedforward(ARM, "heavy", STEP_S, velocity_gains=np.full(6, 1000.0))
     context = block.CreateDefaultContext()
     simulator = Simulator(block, context)
-    q = manipulator_parameters().pose("A")
+    q = ARM.pose("A")
     for name, value in (("q_desired", q), ("v_desired_filtered", np.zeros(6))):
         block.GetInputPort(name).FixValue(context, value)
     v_port, w_port = block.GetInputPort("v_desired"), block.GetInputPort("base_angular_velocity")

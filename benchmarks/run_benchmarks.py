@@ -102,7 +102,7 @@ def _build_plant_alone(config):
 
     from shipcrane_drake import add_manipulator
     from shipcrane_drake.diagram.builder import build_diagram
-    from shipcrane_drake.model.parameters import manipulator_parameters
+    from shipcrane_drake.model.parameters import physical_constants
     from shipcrane_drake.diagram.ship_wiring import connect_ship_motion
     from shipcrane_drake.model.ship_deck import add_ship_deck
 
@@ -112,12 +112,12 @@ def _build_plant_alone(config):
 
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlantSceneGraph(builder, config.plant_time_step_s)
-    deck = add_ship_deck(plant) if config.ship_motion is not None else None
+    deck = add_ship_deck(plant, config.arm_model()) if config.ship_motion is not None else None
     arm = add_manipulator(
-        plant, config.payload_choice(), base_parent_frame=deck.base_frame if deck else None
+        plant, config.arm_model(), config.payload_choice(), base_parent_frame=deck.base_frame if deck else None
     )
     plant.set_discrete_contact_approximation(approximation)
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -manipulator_parameters().gravity_m_s2])
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -physical_constants().gravity_m_s2])
     plant.Finalize()
     q0 = config.start_configuration()
     context = plant.CreateDefaultContext()

@@ -22,7 +22,6 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
 
 from shipcrane_drake.model.manipulator import add_manipulator
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.model.sea_state import SeaStateSpec, WaveSpectrum
 from shipcrane_drake.model.ship_deck import add_ship_deck
 from shipcrane_drake.model.ship_frames import (
@@ -32,15 +31,18 @@ from shipcrane_drake.model.ship_frames import (
     deck_velocities,
     thesis_ship_motion,
 )
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 def blind_spot(spec, seconds: float, payload: str = "heavy", dt: float = 0.5):
     plant = MultibodyPlant(1e-3)
-    deck = add_ship_deck(plant)
-    arm = add_manipulator(plant, payload, base_parent_frame=deck.base_frame)
+    deck = add_ship_deck(plant, ARM)
+    arm = add_manipulator(plant, ARM, payload, base_parent_frame=deck.base_frame)
     plant.Finalize()
     context = plant.CreateDefaultContext()
-    q_arm = manipulator_parameters().pose("A")
+    q_arm = ARM.pose("A")
     plant.SetPositions(context, arm, q_arm)
     plant.SetVelocities(context, arm, np.zeros(6))
     arm_rows = np.array([plant.get_joint(plant.GetJointIndices(arm)[i]).velocity_start()

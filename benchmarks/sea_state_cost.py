@@ -18,6 +18,7 @@ import time
 from pydrake.systems.analysis import Simulator
 
 from shipcrane_drake.diagram.ship_wiring import build_held_arm
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
 from shipcrane_drake.model.sea_state import SeaStateSpec
 from shipcrane_drake.model.ship_frames import ShipMotionSpec, thesis_ship_motion
 from shipcrane_drake.systems.ship_motion_driver import ShipMotionDriver
@@ -45,7 +46,7 @@ def rig_cost(spec, seconds: float, repeats: int) -> float:
     """Best wall time per simulated step of the held-arm rig, s."""
     best = float("inf")
     for _ in range(repeats):
-        rig = build_held_arm(spec, "heavy", TIME_STEP, arm_kp=ARM_KP, arm_kd=ARM_KD)
+        rig = build_held_arm(load_arm(DEFAULT_ARM), spec, "heavy", TIME_STEP, arm_kp=ARM_KP, arm_kd=ARM_KD)
         simulator = Simulator(rig.builder.Build())
         context = rig.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
         rig.plant.SetPositions(context, rig.arm, rig.q)

@@ -21,6 +21,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from shipcrane_drake.diagram.ship_wiring import build_held_arm
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
 from shipcrane_drake.model.ship_frames import thesis_ship_motion
 
 TIME_STEP = 1e-3
@@ -30,7 +31,7 @@ ARM_KP, ARM_KD = 1e8, 1e6  # benchmark fixture: holds the arm still
 
 def build(moving: bool):
     spec = thesis_ship_motion()
-    rig = build_held_arm(spec if moving else None, PAYLOAD, TIME_STEP, arm_kp=ARM_KP, arm_kd=ARM_KD)
+    rig = build_held_arm(load_arm(DEFAULT_ARM), spec if moving else None, PAYLOAD, TIME_STEP, arm_kp=ARM_KP, arm_kd=ARM_KD)
     plant, deck, arm, q_A = rig.plant, rig.deck, rig.arm, rig.q
     simulator = Simulator(rig.builder.Build())
     plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())

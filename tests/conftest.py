@@ -3,20 +3,22 @@ import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
 from shipcrane_drake import add_manipulator
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 def make_plant(payload="heavy", time_step=0.0):
     """A finalized plant with the arm and ``payload``, and a default context."""
     plant = MultibodyPlant(time_step)
-    arm = add_manipulator(plant, payload)
+    arm = add_manipulator(plant, ARM, payload)
     plant.Finalize()
     return plant, arm, plant.CreateDefaultContext()
 
 
 @pytest.fixture
 def params():
-    return manipulator_parameters()
+    return ARM
 
 
 @pytest.fixture

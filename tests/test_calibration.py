@@ -15,13 +15,16 @@ import pytest
 from shipcrane_drake.analysis.feasibility import friction_feasibility
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.plant_assumptions import PlantAssumptions
-from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
+from shipcrane_drake.model.parameters import thesis_results
 from shipcrane_drake.scenarios.thesis_fixed import thesis_source_of
 from shipcrane_drake.sweeps import calibration as cal
 from shipcrane_drake.sweeps.spec import SweepSpecError, load_sweep_spec, parse_sweep_spec
 from shipcrane_drake.sweeps.surrogate import UnitBox, fit_surrogate, minimise
 from shipcrane_drake.scenarios.readings import load_reading
 from shipcrane_drake.scenarios.unknowns import load_unknowns, unknowns_by_name
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 def test_no_unknown_is_a_value_the_thesis_fixes_and_each_default_is_inside_its_bounds():
@@ -39,11 +42,11 @@ def test_no_unknown_is_a_value_the_thesis_fixes_and_each_default_is_inside_its_b
 
 def test_the_table_c2_box_holds_the_heavy_payload_at_pose_a_and_its_edges_are_where_the_check_says():
     u = unknowns_by_name()
-    q = manipulator_parameters().pose("A")
+    q = ARM.pose("A")
 
     def margin(s3, s4):  # joint 4 (the binding one): largest net torque / holding torque - 1
-        fp = PlantAssumptions(table_c2_sigma3_toward_printed=s3, table_c2_sigma4_toward_printed=s4).friction_parameters()
-        report = friction_feasibility("heavy", q, parameters=fp)
+        fp = PlantAssumptions(table_c2_sigma3_toward_printed=s3, table_c2_sigma4_toward_printed=s4).friction_parameters(ARM)
+        report = friction_feasibility(ARM, "heavy", q, parameters=fp)
         return report.net_max["reading"][0] / report.required[3] - 1.0
 
     s3, s4 = u["table_c2_sigma3_toward_printed"].high, u["table_c2_sigma4_toward_printed"].high

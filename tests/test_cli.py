@@ -156,6 +156,9 @@ EXPECTED_CODES = {
     "shipcrane hil controller": [0, 2, 3, 4, 130],
     "shipcrane hil arm": [0, 2, 3, 4, 130],
     "shipcrane hil run": [0, 1, 2, 3, 4, 130],
+    "shipcrane arm": [0, 2, 4, 130],
+    "shipcrane arm check": [0, 2, 4, 130],
+    "shipcrane arm urdf": [0, 2, 4, 130],
 }
 INTERNAL_WORDS = re.compile(r"\bissues?\s?#?\d+|\bsessions?\b|\bso\s+far\b", re.IGNORECASE)
 
@@ -293,7 +296,8 @@ def test_sweep_resume_and_overwrite_together_exit_2(tmp_path, capsys):
 # --------------------------------------------------------------------------
 def test_every_out_has_an_overwrite():
     with_out = [(prog, _options(p)) for prog, p in _parsers() if "--out" in _options(p)]
-    assert len(with_out) == 11  # run report faults generate-urdf diagram gains analyse/design/tune sweep run calibrate
+    assert len(with_out) == 12  # run report faults generate-urdf diagram gains analyse/design/tune sweep run calibrate
+    # arm urdf
     # hil run
     for prog, options in with_out:
         assert "--overwrite" in options, prog

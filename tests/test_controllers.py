@@ -20,14 +20,12 @@ from pydrake.systems.primitives import Adder, LogVectorOutput
 from scipy import signal
 
 from shipcrane_drake.gains.joint_gains import table_gains
-from shipcrane_drake.model.parameters import (
-    controller_parameters,
-    friction_parameters,
-    manipulator_parameters,
-)
 from shipcrane_drake.systems.friedland_park import FriedlandParkEstimator, mean_slope_of_power
 from shipcrane_drake.systems.joint_pid import JointPidController
 from shipcrane_drake.systems.torque_controller import TorqueController
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 T = 1e-3  # s, the servo period
 
@@ -140,8 +138,8 @@ def run(builder, loggers, steps, setup=None, period=T):
 
 
 def heavy_pid(period=T, **overrides):
-    params = controller_parameters()
-    gains = table_gains("heavy")
+    params = ARM.controller
+    gains = table_gains(ARM, "heavy")
     args = dict(kp=gains.kp, ki=gains.ki, kd1=gains.kd1, kd2=gains.kd2,
                 integral_limit=gains.integral_limits,
                 filter_pole_rad_s=params.derivative_filter_rad_s, period_s=period)
@@ -179,11 +177,11 @@ def test_pid_ramp_matches_continuous_eq_2_11_with_saturation():
     trapezoidal integral are exact, so the samples must equal the continuous
     Eq. 2.11/2.12 response to round-off (lsim on a 10x finer grid).
     """
-    params = controller_parameters()
-    g = table_gains("heavy")
+    params = ARM.controller
+    g = table_gains(ARM, "heavy")
     kp, ki, kd1, kd2, S = g.kp, g.ki, g.kd1, g.kd2, g.integral_limits
     a = params.derivative_filter_rad_s
-    q0 = manipulator_parameters().pose("A")
+    q0 = ARM.pose("A")
     vd, vm, t1 = 0.05, 0.02, 0.2  # rad/s (m/s), s
     steps = 1500
     t = np.arange(steps) * T
@@ -223,8 +221,8 @@ def test_pid_step_matches_eq_2_11_within_the_sampling_error():
     -KD1 A (a - (1 - exp(-a T))/T) exp(-a (t - t_s)) (derivative, 4.8 % of
     the kick at 1 ms): the tolerance is that known sampling error, +0.1 %.
     """
-    params = controller_parameters()
-    g = table_gains("heavy")
+    params = ARM.controller
+    g = table_gains(ARM, "heavy")
     kp, ki, kd1 = g.kp, g.ki, g.kd1
     a = params.derivative_filter_rad_s
     A, ks, steps = 1e-3, 20, 200
@@ -256,7 +254,7 @@ def test_pid_step_matches_eq_2_11_within_the_sampling_error():
 
 
 def test_pid_long_error_holds_integral_at_exactly_S_and_unwinds():
-    S, ki = table_gains("heavy").integral_limits, table_gains("heavy").ki
+    S, ki = table_gains(ARM, "heavy").integral_limits, table_gains(ARM, "heavy").ki
     e0, k_rev, steps = 0.02, 1500, 4000
     _, _, integral = run_pid(
         heavy_pid(), lambda k: np.full(6, e0 if k < k_rev else -e0),
@@ -272,7 +270,7 @@ def test_pid_long_error_holds_integral_at_exactly_S_and_unwinds():
 
 
 def test_pid_starting_at_rest_gives_no_derivative_kick():
-    q0 = manipulator_parameters().pose("A")
+    q0 = ARM.pose("A")
     for use_helper in (False, True):
         pid = heavy_pid()
         setup = (lambda d, c: pid.set_initial_state(c, q0)) if use_helper else None
@@ -285,13 +283,13 @@ def test_pid_starting_at_rest_gives_no_derivative_kick():
                         lambda d, c: pid.set_initial_state(c, q0, v_measured=v0,
                                                            v_desired=v0))
     np.testing.assert_allclose(v, np.tile(v0, (20, 1)), rtol=1e-9, atol=1e-15)
-    kd1, kd2 = table_gains("heavy").kd1, table_gains("heavy").kd2
+    kd1, kd2 = table_gains(ARM, "heavy").kd1, table_gains(ARM, "heavy").kd2
     np.testing.assert_allclose(tau, np.tile((kd1 - kd2) * v0, (20, 1)), rtol=1e-9, atol=1e-9)
     # the helper also makes the stored output consistent with an offset
     pid = heavy_pid()
     context = pid.CreateDefaultContext()
     pid.set_initial_state(context, q0, q_desired=q0 + 1e-3)
-    kp = table_gains("heavy").kp
+    kp = table_gains(ARM, "heavy").kp
     np.testing.assert_allclose(pid.GetOutputPort("tau_pid").Eval(context), kp * 1e-3)
 
 
@@ -306,8 +304,8 @@ def test_pid_outputs_are_not_direct_feedthrough():
 # Torque loops, Eq. 3.11-3.14
 # --------------------------------------------------------------------------
 def torque_gains():
-    tp = controller_parameters().torque_pi
-    tr = friction_parameters().transmission
+    tp = ARM.controller.torque_pi
+    tr = ARM.friction.transmission
     return (np.array(tp.kp, dtype=float), np.array(tp.ki, dtype=float),
             tr.joint_ratio(), tr.screw_ratio())
 
@@ -470,7 +468,7 @@ FP_FRICTION = np.array([60.0, 40.0, 15.0])  # N m, the constant Coulomb magnitud
 
 
 def fp_gains():
-    fp = controller_parameters().friedland_park
+    fp = ARM.controller.friedland_park
     return np.array(fp.k, dtype=float), np.array(fp.mu, dtype=float)
 
 
@@ -628,10 +626,10 @@ def test_estimator_and_torque_controller_are_not_direct_feedthrough():
 # Argument checks
 # --------------------------------------------------------------------------
 def _pid_args():
-    g = table_gains("light")
+    g = table_gains(ARM, "light")
     return dict(kp=g.kp, ki=g.ki, kd1=g.kd1, kd2=g.kd2,
                 integral_limit=g.integral_limits,
-                filter_pole_rad_s=controller_parameters().derivative_filter_rad_s, period_s=T)
+                filter_pole_rad_s=ARM.controller.derivative_filter_rad_s, period_s=T)
 
 
 def _tc_args():

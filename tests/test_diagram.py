@@ -16,6 +16,9 @@ from shipcrane_drake.config.commands import CommandSegment
 from shipcrane_drake.model.ship_frames import thesis_ship_motion
 from shipcrane_drake.systems.joystick import JoystickRateSource
 from shipcrane_drake.systems.ship_motion_driver import FixedBase, ShipMotionDriver
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 BLOCKS = [
     JOYSTICK,
@@ -86,7 +89,7 @@ def test_short_cartesian_move_tracks_the_commanded_path():
 
 def test_ik_jacobian_matches_finite_differences_of_the_fk(rng):
     _, handles = build_diagram(DiagramConfig(payload="light"))
-    dh = DhKinematics(arm_tool("light").a6_m)
+    dh = DhKinematics(ARM, arm_tool(ARM, "light").a6_m)
     model = handles.controller_model
     q = handles.q0 + 0.05 * rng.standard_normal(6)
     J = model.jacobian(q)
@@ -171,7 +174,7 @@ def test_contact_mode_switches_without_a_torque_jump():
     from shipcrane_drake.config.diagram_config import ContactConfig
     from shipcrane_drake.analysis.feasibility import table_c2_variant
 
-    sigma = np.array(table_c2_variant("reading")).T.tolist()  # rows: joints 4-6
+    sigma = np.array(table_c2_variant("reading", ARM.friction)).T.tolist()  # rows: joints 4-6
     move = CommandSegment(name="turn", mode="joint", duration_s=3.0, joint_delta=[0, 0, 0, 0.05, 0.1, 0.2])
     config = DiagramConfig(
         payload="light",
@@ -201,14 +204,14 @@ def test_feasibility_check_reports_which_table_c2_reading_can_do_the_task():
     from shipcrane_drake.analysis.feasibility import largest_net_torque, pose_feasibility, table_c2_variant
     from shipcrane_drake.model.friction import torque_dependent_magnitude
 
-    report = pose_feasibility("heavy", "A")
+    report = pose_feasibility(ARM, "heavy", "A")
     assert report.required[3] == pytest.approx(8652, rel=1e-3)
     assert report.feasible["reading"].all()
     assert not report.feasible["as_printed"].any()  # sigma3 = 1.66: nothing moves
     assert not report.feasible["sigma4_as_printed"][0]  # joint 4 cannot hold the heavy payload
     assert report.net_max["sigma4_as_printed"][0] == pytest.approx(2600, rel=0.01)  # seed-notes
     # The closed form equals a brute-force search over Eq. 3.10 at breakaway.
-    s1, s2, s3, s4 = table_c2_variant("sigma4_as_printed")
+    s1, s2, s3, s4 = table_c2_variant("sigma4_as_printed", ARM.friction)
     tau = np.linspace(0, 50000, 200001)
     for j in range(3):
         brute = np.max(tau - torque_dependent_magnitude(1e-12, tau, s1[j], s2[j], s3[j], s4[j]))

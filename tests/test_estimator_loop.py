@@ -21,8 +21,10 @@ from shipcrane_drake.gains.estimator_loop import (
     feedthrough_loop_gain, format_estimator_loop, inertia_ratios, unit_gain_speeds,
 )
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.model.parameters import controller_parameters, manipulator_parameters
 from shipcrane_drake.systems.friedland_park import FriedlandParkEstimator
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 T = 1e-3
 E = list(ESTIMATED_JOINTS)
@@ -30,11 +32,11 @@ E = list(ESTIMATED_JOINTS)
 
 @pytest.fixture(scope="module")
 def heavy_pose_a_mass_matrix():
-    return ControllerModel("heavy").mass_matrix(manipulator_parameters().pose("A"))
+    return ControllerModel(ARM, "heavy").mass_matrix(ARM.pose("A"))
 
 
 def fp_gains():
-    fp = controller_parameters().friedland_park
+    fp = ARM.controller.friedland_park
     return np.array(fp.k, dtype=float), np.array(fp.mu, dtype=float)
 
 

@@ -12,7 +12,6 @@ import scipy.linalg.lapack
 import pytest
 
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.systems.friedland_park import (
     _mean_slope_of_power_scalar,
     mean_slope_of_power,
@@ -22,16 +21,19 @@ from shipcrane_drake.systems.joystick import JoystickRateSource
 from shipcrane_drake.systems._lapack import solve_into
 from shipcrane_drake.systems.resolved_rate_ik import (STEP_INSIDE, STEP_NOT_FINITE, STEP_OUTSIDE_LIMITS, STEP_SINGULAR,
                                                    ResolvedRateIK, _resolved_rate_step, _singular_values)
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 @pytest.fixture(scope="module")
 def model():
-    return ControllerModel("light")
+    return ControllerModel(ARM, "light")
 
 
 def test_controller_model_context_cache_gives_fresh_results(model, rng):
-    fresh = ControllerModel("light")
-    params = manipulator_parameters()
+    fresh = ControllerModel(ARM, "light")
+    params = ARM
     lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
     poses = [lo + (hi - lo) * rng.random(6) for _ in range(5)]
     # Interleaved queries, repeats included, against a model that only ever
@@ -88,7 +90,7 @@ def test_condition_check_decides_as_the_svd(model, rng, margin, monkeypatch):
     """The Weyl bound never changes a refuse/accept decision, even near the limit."""
     import shipcrane_drake.systems.resolved_rate_ik as ik_module
 
-    params = manipulator_parameters()
+    params = ARM
     lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
     q = params.pose("A").copy()
     limit = margin * ResolvedRateIK(model, lower, upper).condition_number(q)
@@ -119,7 +121,7 @@ def test_condition_check_decides_as_the_svd_when_the_step_moves_a_singular_value
     reaches the bound's edge. The limit is then placed just either side of cond(J_new), inside the width
     of the bound (2 ||dJ|| / sigma_min in the condition number); a bound that is not rigorous (e.g. the
     largest singular value widened the wrong way) would accept the step the SVD refuses."""
-    params = manipulator_parameters()
+    params = ARM
     lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
     q_new = params.pose("A").copy()
     q_new[4] = np.deg2rad(3.0)  # near the wrist singularity: sigma_min small, the bound's width large

@@ -26,12 +26,14 @@ from shipcrane_drake.config.faults import (
 )
 from shipcrane_drake.model.friction import apparent_inertia
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
 from shipcrane_drake.scenarios.scenario import ScenarioError, load_scenario
 from shipcrane_drake.diagram.simulate import simulate
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
 from shipcrane_drake.config.commands import CommandSegment
 from shipcrane_drake.systems.wind_disturbance import WindDisturbance
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 FAULT_BLOCKS = {"EncoderFault", "LoadCellFault", "LoadCellFallback", "BaseSensorFault", "WindDisturbance"}
 MOVE = [CommandSegment(name="move", duration_s=0.5, translation_m=[0.0, 0.03, 0.02])]
@@ -81,7 +83,7 @@ def test_load_cell_bias_and_noise():
     _, true = result.signal("load_cell_force")
     assert np.allclose(measured - true, bias, atol=1e-6)
     # Eq. 3.12: the torque loop takes the bias for friction, bias / (2 pi r / L) motor N m.
-    rho = friction_parameters().transmission.screw_ratio()
+    rho = ARM.friction.transmission.screw_ratio()
     _, seen = result.signal("tau_friction_measured")
     clean = run(duration_s=0.3).signal("tau_friction_measured")[1]
     assert np.allclose(np.median(clean - seen, axis=0), np.asarray(bias) / rho, rtol=0.1)
@@ -148,12 +150,12 @@ def test_payload_mass_error_scales_the_payloads_share_of_the_gravity_feedforward
     assert abs(payload_share[1]) > 1e4  # joint 2 holds most of the 1361 kg (N m)
     assert np.allclose(wrong - arm_only, 1.1 * payload_share, rtol=1e-9, atol=1e-6)
     # Only the gravity model is wrong: the IK's model and the plant carry the true payload.
-    spec = resolve_payload("heavy")
-    assert handles.controller_model.total_mass_kg == pytest.approx(ControllerModel(spec).total_mass_kg)
+    spec = resolve_payload(ARM, "heavy")
+    assert handles.controller_model.total_mass_kg == pytest.approx(ControllerModel(ARM, spec).total_mass_kg)
     assert handles.systems["GravityShipCompensator"].model.total_mass_kg == pytest.approx(
-        ControllerModel(spec).total_mass_kg + 0.1 * spec.mass_kg)
+        ControllerModel(ARM, spec).total_mass_kg + 0.1 * spec.mass_kg)
     plant_mass = handles.plant.CalcTotalMass(handles.plant.CreateDefaultContext())
-    assert plant_mass == pytest.approx(ControllerModel(spec).total_mass_kg)
+    assert plant_mass == pytest.approx(ControllerModel(ARM, spec).total_mass_kg)
 
 
 def test_wind_force_has_the_drag_law_mean_and_the_gust_statistics():
@@ -192,8 +194,8 @@ def test_friction_drift_scales_the_plant_friction():
     """Joints sliding at a constant speed: friction after the ramp = final_scale x nominal."""
     def friction_at_end(drift):
         builder = DiagramBuilder()
-        inertia = apparent_inertia(ControllerModel("light").mass_matrix(manipulator_parameters().pose("A")))
-        plant = builder.AddSystem(JointFrictionPlant(period_s=1e-3, joint_inertia=inertia, drift=drift))
+        inertia = apparent_inertia(ControllerModel(ARM, "light").mass_matrix(ARM.pose("A")))
+        plant = builder.AddSystem(JointFrictionPlant(period_s=1e-3, joint_inertia=inertia, drift=drift, parameters=ARM.friction))
         tau = builder.AddSystem(ConstantVectorSource([1.0, 1.0, 1.0, 500.0, 500.0, 500.0]))
         state = builder.AddSystem(ConstantVectorSource(np.r_[np.zeros(6), SPEEDS]))
         builder.Connect(tau.get_output_port(), plant.GetInputPort("tau_motor"))
@@ -209,7 +211,7 @@ def test_friction_drift_scales_the_plant_friction():
     assert np.allclose(drifted[3:] / nominal[3:], 1.5, rtol=1e-6)  # Eq. 3.10 scaled as a whole
     # Eq. 3.9 on joints 1-3 at motor speed N v: its F_load = (tau - m) 2 pi r / L holds the
     # friction m (< tau) itself, so the steady magnitude is m = s (A + B tau) / (1 + s B).
-    parameters = friction_parameters()
+    parameters = ARM.friction
     ld, transmission = parameters.load_dependent, parameters.transmission
     for j in range(3):
         speed = transmission.joint_ratio()[j] * SPEEDS[j]

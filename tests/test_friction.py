@@ -38,8 +38,10 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from shipcrane_drake.model import friction as fr
-from shipcrane_drake.model.parameters import friction_parameters
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 H = 1e-3
 # Effective inertias diag M(q) of the arm at pose A with the heavy payload
@@ -49,7 +51,7 @@ RIG_INERTIA = np.array([6821.0, 5185.0, 2023.0, 1266.0, 1038.0, 208.0])
 RIG_LOAD = np.array([600.0, -300.0, 500.0, -8000.0, 2000.0, -1000.0])
 CREEP_LIMIT = 1e-5  # rad (m for joint 3)
 
-P = friction_parameters()
+P = ARM.friction
 LD = P.load_dependent
 N = np.concatenate([P.transmission.joint_ratio(), np.ones(3)])
 SCREW = P.transmission.screw_ratio()
@@ -221,11 +223,10 @@ def test_coupled_arm_stick_modes_are_stable_with_apparent_inertia():
     """The arm's mass matrix at pose A: apparent inertias keep every coupled
     stick mode inside the conservative (pre-step) margin; diag M does not."""
     from conftest import make_plant
-    from shipcrane_drake.model.parameters import manipulator_parameters
 
     for payload in ("heavy", "light"):
         plant, _, context = make_plant(payload)
-        plant.SetPositions(context, manipulator_parameters().pose("A"))
+        plant.SetPositions(context, ARM.pose("A"))
         mass = plant.CalcMassMatrix(context)
         factor = fr.stick_coupling_factor(mass, fr.apparent_inertia(mass))
         diag_factor = fr.stick_coupling_factor(mass, np.diag(mass))
@@ -256,7 +257,7 @@ def _outputs(system, context):
 
 @pytest.mark.parametrize("sigma_set", ["reading", "as_printed"])
 def test_plant_steady_state_is_eq_3_9_and_3_10(sigma_set):
-    system = JointFrictionPlant(joint_inertia=RIG_INERTIA, period_s=H, sigma_set=sigma_set)
+    system = JointFrictionPlant(joint_inertia=RIG_INERTIA, period_s=H, sigma_set=sigma_set, parameters=ARM.friction)
     sigmas = [table_c2(k, sigma_set) for k in range(3)]
     checked = 0
     for joint_speed in [1e-3, 0.02, 0.3, 2.0]:
@@ -286,7 +287,7 @@ def test_plant_steady_state_is_eq_3_9_and_3_10(sigma_set):
 
 
 def test_plant_outputs_not_feedthrough_from_joint_state():
-    system = JointFrictionPlant(joint_inertia=RIG_INERTIA)
+    system = JointFrictionPlant(joint_inertia=RIG_INERTIA, parameters=ARM.friction)
     tau_in = system.GetInputPort("tau_motor").get_index()
     state_in = system.GetInputPort("joint_state").get_index()
     for k in range(system.num_output_ports()):
@@ -298,7 +299,7 @@ def test_plant_outputs_not_feedthrough_from_joint_state():
 
 
 def test_frictionless_plant():
-    system = JointFrictionPlant(joint_inertia=RIG_INERTIA, friction_enabled=False)
+    system = JointFrictionPlant(joint_inertia=RIG_INERTIA, friction_enabled=False, parameters=ARM.friction)
     tau = np.array([0.5, -0.3, 0.2, 700.0, -150.0, 90.0])
     context = _plant_context(system, tau, np.concatenate([np.zeros(6), np.full(6, 0.4)]))
     simulator = Simulator(system, context)
@@ -337,7 +338,7 @@ def test_frictionless_plant():
     ],
 )
 def test_bad_arguments_raise_value_error_naming_them(kwargs, name):
-    args = {"joint_inertia": RIG_INERTIA, **kwargs}
+    args = {"joint_inertia": RIG_INERTIA, "parameters": ARM.friction, **kwargs}
     with pytest.raises(ValueError, match=f"^{name}:"):
         JointFrictionPlant(**args)
 
@@ -405,7 +406,7 @@ def build_rig(motor_source, approximation=DiscreteContactApproximation.kSap, ine
             )
         plant.AddJointActuator(f"motor{i + 1}", joint)
     plant.Finalize()
-    friction = builder.AddSystem(JointFrictionPlant(joint_inertia=RIG_INERTIA, period_s=H))
+    friction = builder.AddSystem(JointFrictionPlant(joint_inertia=RIG_INERTIA, period_s=H, parameters=ARM.friction))
     source = builder.AddSystem(motor_source)
     builder.Connect(source.get_output_port(), friction.GetInputPort("tau_motor"))
     builder.Connect(plant.get_state_output_port(), friction.GetInputPort("joint_state"))

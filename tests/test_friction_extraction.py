@@ -23,11 +23,13 @@ import pytest
 from shipcrane_drake.analysis import friction_extraction as fx
 from shipcrane_drake.analysis import friction_fit
 from shipcrane_drake.model.friction import torque_dependent_magnitude
-from shipcrane_drake.model.parameters import friction_parameters
 from shipcrane_drake.viz.plots import friction_extraction_plots as fplots
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 SIGMA_J6 = np.array(
-    [s[2] for s in friction_parameters().torque_dependent.sigma_set("reading").as_arrays()]
+    [s[2] for s in ARM.friction.torque_dependent.sigma_set("reading").as_arrays()]
 )
 RATE_HZ = 200.0
 GATE_SPEED = 0.02  # rad/s: speed above which the synthetic estimator runs at full rate

@@ -26,36 +26,39 @@ from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, JointGains, table_gai
 from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.errors import ConfigError
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 @pytest.fixture(scope="module")
 def pose_a():
-    return manipulator_parameters().pose("A")
+    return ARM.pose("A")
 
 
 @pytest.fixture(scope="module")
 def heavy_b1(pose_a):
-    return la.analyse_gains("heavy", pose_a, table_gains("heavy"), pose_label="A")
+    return la.analyse_gains(ARM, "heavy", pose_a, table_gains(ARM, "heavy"), pose_label="A")
 
 
 def _tuned(name):
-    return next(p for p in gs.tuned_designs() if p[1] == name)
+    return next(p for p in gs.tuned_designs(ARM) if p[1] == name)
 
 
 # --------------------------------------------------------------------------
 # The joint-gains type: Tables B.1-B.3, custom gains and gain files into one type
 # --------------------------------------------------------------------------
 def test_tables_b1_b2_load_with_table_b3_limits():
-    ctrl = controller_parameters()
+    ctrl = ARM.controller
     for name, table in (("heavy", "Table B.1"), ("light", "Table B.2")):
-        gains = table_gains(name)
+        gains = table_gains(ARM, name)
         assert isinstance(gains, JointGains) and gains.source == f"{table} ({name})"
         for f in GAIN_FIELDS:
             np.testing.assert_array_equal(getattr(gains, f), getattr(ctrl.gain_set(name), f))
             assert getattr(gains, f).dtype == float and getattr(gains, f).shape == (NUM_JOINTS,)
         np.testing.assert_array_equal(gains.integral_limits, [3000, 3000, 1000, 500, 500, 100])  # Table B.3
-    assert table_gains("heavy").joint(2) == (66500.0, 66000.0, 13000.0, 34000.0)  # joint 3, Table B.1
+    assert table_gains(ARM, "heavy").joint(2) == (66500.0, 66000.0, 13000.0, 34000.0)  # joint 3, Table B.1
 
 
 def test_joint_gains_are_read_only_copies_of_six_values():
@@ -71,14 +74,14 @@ def test_joint_gains_are_read_only_copies_of_six_values():
 
 def test_custom_gains_and_gain_files_convert_into_joint_gains(tmp_path):
     custom = PidGains(kp=[1.0] * 6, ki=[2.0] * 6, kd1=[3.0] * 6, kd2=[4.0] * 6)
-    gains = custom.joint_gains()
+    gains = custom.joint_gains(ARM)
     assert isinstance(gains, JointGains)
     np.testing.assert_array_equal(gains.kd2, [4.0] * 6)
-    np.testing.assert_array_equal(gains.integral_limits, controller_parameters().integral_limits.values)
+    np.testing.assert_array_equal(gains.integral_limits, ARM.controller.integral_limits.values)
     path = tmp_path / "g.yaml"
     path.write_text("name: mine\nkp: [1, 1, 1, 1, 1, 1]\nki: [0, 0, 0, 0, 0, 0]\nkd1: [0, 0, 0, 0, 0, 0]\n"
                     "kd2: [1, 1, 1, 1, 1, 1]\nintegral_limits: [.inf, 1, 1, 1, 1, 1]\n")
-    loaded = gf.load_gain_file(path)
+    loaded = gf.load_gain_file(ARM, path)
     assert isinstance(loaded, JointGains) and loaded.source == "mine"
     np.testing.assert_array_equal(loaded.integral_limits, [math.inf, 1, 1, 1, 1, 1])
     assert custom.validate() == [] and PidGains(kp=[0.0] * 6, ki=[0.0] * 6, kd1=[0.0] * 6, kd2=[0.0] * 6
@@ -111,7 +114,7 @@ def test_table_b1_damping_infinite_gain_margin_and_phase_margins(heavy_b1):
 
 def test_phase_margins_match_the_issues_hand_check(heavy_b1):
     """L = (Kp + KI/s + KD2 s F(s)/s) / (J s^2), crossover found here independently of python-control."""
-    a = controller_parameters().derivative_filter_rad_s
+    a = ARM.controller.derivative_filter_rad_s
     for joint in heavy_b1.joints:
         kp, ki, _, kd2 = joint.gains
         for name, derivative in (("no filter", lambda s: s), ("filter", lambda s: a * s / (s + a))):
@@ -167,7 +170,7 @@ def test_torque_loop_is_about_ten_times_faster(heavy_b1):
 # --------------------------------------------------------------------------
 def _implied_bandwidths(name):
     _, _, inertia, _ = _tuned(name)
-    gains = table_gains(name)
+    gains = table_gains(ARM, name)
     return [gd.closed_loop_bandwidth(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
 
 
@@ -177,16 +180,16 @@ def _percent(designed, table):
 
 @pytest.fixture(scope="module")
 def designed_heavy():
-    return gd.design_gains("heavy", bandwidth_rad_s=_implied_bandwidths("heavy"))
+    return gd.design_gains(ARM, "heavy", bandwidth_rad_s=_implied_bandwidths("heavy"))
 
 
 @pytest.fixture(scope="module")
 def designed_light():
-    return gd.design_gains("light", bandwidth_rad_s=_implied_bandwidths("light"))
+    return gd.design_gains(ARM, "light", bandwidth_rad_s=_implied_bandwidths("light"))
 
 
 def test_design_meets_its_targets(designed_heavy, pose_a):
-    analysis = la.analyse_gains("heavy", pose_a, designed_heavy.gains)
+    analysis = la.analyse_gains(ARM, "heavy", pose_a, designed_heavy.gains)
     for joint, bandwidth in zip(analysis.joints, designed_heavy.bandwidth_rad_s):
         assert joint.design.zeta == pytest.approx(gd.DEFAULT_ZETA, abs=1e-6)
         assert joint.design.bandwidth_rad_s == pytest.approx(bandwidth, rel=1e-6)
@@ -195,8 +198,8 @@ def test_design_meets_its_targets(designed_heavy, pose_a):
 
 
 def test_design_with_the_filter_places_the_filtered_loop(pose_a):
-    design = gd.design_gains("heavy", resonance_hz=5.0, derivative_filter=True)
-    analysis = la.analyse_gains("heavy", pose_a, design.gains)
+    design = gd.design_gains(ARM, "heavy", resonance_hz=5.0, derivative_filter=True)
+    analysis = la.analyse_gains(ARM, "heavy", pose_a, design.gains)
     for joint in analysis.joints:
         assert joint.variants["filter"].zeta == pytest.approx(0.7, abs=1e-6)
         assert joint.variants["filter"].bandwidth_rad_s == pytest.approx(math.pi, rel=1e-6)
@@ -204,7 +207,7 @@ def test_design_with_the_filter_places_the_filtered_loop(pose_a):
 
 def test_design_reproduces_table_b1(designed_heavy):
     """Joints 1, 3, 5, 6 within 15 % (within 6 %); joints 2 and 4 differ only by their third pole."""
-    table = table_gains("heavy")
+    table = table_gains(ARM, "heavy")
     error = _percent(designed_heavy.gains, table)
     for i in (0, 2, 4, 5):
         for f in GAIN_FIELDS:
@@ -232,9 +235,9 @@ def test_table_b2_shape_follows_the_rule_but_not_its_scale(designed_light):
     assert all(0.19 < d.kd1_time_s < 0.22 for d in implied)
     spread = [d.pole_ratio + 2 * d.zeta for d in implied]
     assert max(spread) / min(spread) > 1.15 / 0.85
-    error = _percent(designed_light.gains, table_gains("light"))
+    error = _percent(designed_light.gains, table_gains(ARM, "light"))
     assert all(-70 < e < -25 for e in error["kd2"])  # the rule's r = 10 is too small for every joint
-    heavy, light = table_gains("heavy"), table_gains("light")
+    heavy, light = table_gains(ARM, "heavy"), table_gains(ARM, "light")
     kd2_ratio = light.kd2 / heavy.kd2
     assert kd2_ratio.min() > 0.7 and kd2_ratio.max() < 0.8
     inertia_ratio = inertia_light / _tuned("heavy")[2]
@@ -242,10 +245,10 @@ def test_table_b2_shape_follows_the_rule_but_not_its_scale(designed_light):
 
 
 def test_resonance_model_passes_through_both_tables():
-    f0, m0 = gd.resonance_model()
-    for mass, bandwidth in gd._implied_bandwidths():
-        assert gd.default_resonance_hz(mass) == pytest.approx(10 * bandwidth / (2 * math.pi), rel=1e-9)
-    assert 4.5 < gd.default_resonance_hz(1360.78) < gd.default_resonance_hz(700.0) < gd.default_resonance_hz(156.0)
+    f0, m0 = gd.resonance_model(ARM)
+    for mass, bandwidth in gd._implied_bandwidths(ARM):
+        assert gd.default_resonance_hz(ARM, mass) == pytest.approx(10 * bandwidth / (2 * math.pi), rel=1e-9)
+    assert 4.5 < gd.default_resonance_hz(ARM, 1360.78) < gd.default_resonance_hz(ARM, 700.0) < gd.default_resonance_hz(ARM, 156.0)
     assert f0 > 0 and m0 > 0
 
 
@@ -254,30 +257,30 @@ def test_resonance_model_passes_through_both_tables():
 # --------------------------------------------------------------------------
 def test_schedule_is_exact_at_the_tuned_payloads_and_designed_between(pose_a):
     for name in ("heavy", "light"):
-        scheduled, table = gs.scheduled_gains(name), table_gains(name)
+        scheduled, table = gs.scheduled_gains(ARM, name), table_gains(ARM, name)
         for f in GAIN_FIELDS:
             np.testing.assert_array_equal(getattr(scheduled, f), getattr(table, f))
-    heavy = la.analyse_gains("heavy", pose_a, table_gains("heavy"))
-    light = la.analyse_gains("light", pose_a, table_gains("light"))
+    heavy = la.analyse_gains(ARM, "heavy", pose_a, table_gains(ARM, "heavy"))
+    light = la.analyse_gains(ARM, "light", pose_a, table_gains(ARM, "light"))
     for mass in (0.0, 400.0, 700.0, 1200.0):
-        payload = gd.design_payload(mass)
-        analysis = la.analyse_gains(payload if payload is not None else "none", pose_a, gs.scheduled_gains(mass))
+        payload = gd.design_payload(ARM, mass)
+        analysis = la.analyse_gains(ARM, payload if payload is not None else "none", pose_a, gs.scheduled_gains(ARM, mass))
         for j, h, lt in zip(analysis.joints, heavy.joints, light.joints):
             low, high = sorted((h.design.zeta, lt.design.zeta))
             assert low - 1e-9 <= j.design.zeta <= high + 1e-9, (mass, j.joint)
             assert h.design.bandwidth_rad_s * 0.97 < j.design.bandwidth_rad_s < lt.design.bandwidth_rad_s * 1.03
             assert math.isinf(j.design.gain_margin_upper) and j.implemented.stable
     # Below the light payload: the light table's shape at the payload's own (smaller) inertias.
-    assert np.all(gs.scheduled_gains(0.0).kd2 < table_gains("light").kd2)
+    assert np.all(gs.scheduled_gains(ARM, 0.0).kd2 < table_gains(ARM, "light").kd2)
 
 
 # --------------------------------------------------------------------------
 # Gain files and the configuration
 # --------------------------------------------------------------------------
 def test_gain_file_round_trip(tmp_path):
-    design = gd.design_gains(700.0, resonance_hz=[6.0, 6.0, 6.5, 7.0, 7.0, 7.0])
+    design = gd.design_gains(ARM, 700.0, resonance_hz=[6.0, 6.0, 6.5, 7.0, 7.0, 7.0])
     path = gf.write_gain_file(design, tmp_path / "g.yaml")
-    loaded = gf.load_gain_file(path)
+    loaded = gf.load_gain_file(ARM, path)
     for f in (*GAIN_FIELDS, "integral_limits"):
         np.testing.assert_allclose(getattr(loaded, f), getattr(design.gains, f), rtol=1e-5)
     assert gf.read_gain_file(path).design.resonance_hz == [6.0, 6.0, 6.5, 7.0, 7.0, 7.0]
@@ -288,8 +291,8 @@ def test_bundled_medium_gain_file_is_the_design_of_its_scenario():
     from shipcrane_drake.scenarios.scenario import load_scenario
 
     scenario = load_scenario("medium-payload")
-    design = gd.design_gains(scenario.diagram.custom_payload, resonance_hz=7.5)
-    bundled = gf.load_gain_file(scenario.diagram.gain_file)
+    design = gd.design_gains(ARM, scenario.diagram.custom_payload, resonance_hz=7.5)
+    bundled = gf.load_gain_file(ARM, scenario.diagram.gain_file)
     for f in (*GAIN_FIELDS, "integral_limits"):
         np.testing.assert_allclose(getattr(bundled, f), getattr(design.gains, f), rtol=1e-5)
 
@@ -325,9 +328,9 @@ def test_design_argument_errors_name_the_field():
                           ({"resonance_hz": -1.0}, "resonance_hz"), ({"pole_ratio": 0}, "pole_ratio"),
                           ({"resonance_hz": 500.0, "derivative_filter": True}, "resonance_hz")):
         with pytest.raises(ValueError, match=f"^{field}: "):
-            gd.design_gains("heavy", **kwargs)
+            gd.design_gains(ARM, "heavy", **kwargs)
     with pytest.raises(ValueError, match="^payload"):
-        gd.design_gains(-3.0)
+        gd.design_gains(ARM, -3.0)
 
 
 # --------------------------------------------------------------------------

@@ -22,11 +22,13 @@ from shipcrane_drake.gains.joint_gains import GAIN_FIELDS
 from shipcrane_drake.gains.loop_analysis import analyse_gains
 from shipcrane_drake.gains.selection import joint_gains_of_record, same_gains, select_gains
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.report.document import Document
 from shipcrane_drake.report.findings import gains_summary
 from shipcrane_drake.report.gains_page import gain_sets, write_gain_set
 from shipcrane_drake.scenarios.scenario import load_scenario
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 MEDIUM = load_scenario("medium-payload").diagram.custom_payload  # 700 kg, heavy shape
 CHOICES = {
@@ -43,7 +45,7 @@ CHOICES = {
 
 
 def _select(config: DiagramConfig):
-    return select_gains(config.gains, resolve_payload(config.payload_choice()), config.custom_gains, config.gain_file)
+    return select_gains(ARM, config.gains, resolve_payload(ARM, config.payload_choice()), config.custom_gains, config.gain_file)
 
 
 @pytest.mark.parametrize("case", sorted(CHOICES))
@@ -82,7 +84,7 @@ def test_auto_records_the_schedules_design_parameters():
 def test_a_user_gain_file_is_recorded_by_its_absolute_path(tmp_path):
     path = tmp_path / "mine.yaml"
     path.write_text("name: mine\n" + "".join(f"{k}: [1, 1, 1, 1, 1, 1]\n" for k in GAIN_FIELDS))
-    selection = select_gains("file", gain_file=str(path))
+    selection = select_gains(ARM, "file", gain_file=str(path))
     assert selection.source == f"file: {path.resolve()}"
     assert selection.integral_limits_source == "Table B.3" and selection.design["name"] == "mine"
 
@@ -127,7 +129,7 @@ def test_the_report_shows_the_gains_and_their_loop_analysis_at_the_start_pose():
     results = {v.name: {"metrics": {"gains": record}} for v in scenario.variants}
     summary = gains_summary(scenario, results)
     assert summary["source"] == "Table B.1" and summary["pose"] == "A" and summary["others"] == []
-    expected = analyse_gains("heavy", manipulator_parameters().pose("A"), joint_gains_of_record(record))
+    expected = analyse_gains(ARM, "heavy", ARM.pose("A"), joint_gains_of_record(record))
     for row, joint in zip(summary["joints"], expected.joints):
         for key, variant in (("design", joint.design), ("implemented", joint.implemented)):
             assert row["models"][key]["zeta"] == variant.zeta

@@ -13,7 +13,9 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
 
 from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload, tool_for_payload
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 RELATIVE = 1e-9
 GRAVITY = 9.81  # m/s^2, Drake's default magnitude (MultibodyPlant's gravity field)
@@ -37,9 +39,9 @@ def _combined_link6(mass, com, inertia, payload) -> tuple:
 
 def dh_robot(payload_name: str):
     """Tables A.1-A.3 as a roboticstoolbox DHRobot (standard DH, no motor inertia, no friction)."""
-    params = manipulator_parameters()
-    spec = resolve_payload(payload_name)
-    tool = tool_for_payload(spec)
+    params = ARM
+    spec = resolve_payload(ARM, payload_name)
+    tool = tool_for_payload(ARM, spec)
     links = []
     for i, (row, link) in enumerate(zip(params.dh.rows, params.links.rows)):
         mass, com, inertia = link.mass_kg, np.asarray(link.com_m, dtype=float), link.inertia_kgm2.matrix()
@@ -59,13 +61,13 @@ def dh_robot(payload_name: str):
 
 def drake_plant(payload_name: str):
     plant = MultibodyPlant(0.0)
-    add_manipulator(plant, payload_name)
+    add_manipulator(plant, ARM, payload_name)
     plant.Finalize()
     return plant, plant.CreateDefaultContext()
 
 
 def _configurations(rng, n=12):
-    params = manipulator_parameters()
+    params = ARM
     lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
     return [rng.uniform(lo, hi) for _ in range(n)]
 

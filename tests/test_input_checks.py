@@ -16,6 +16,9 @@ from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.scenarios.checks import check_scenario_text
 from shipcrane_drake.config.commands import CommandSegment
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 def errors_of(text: str) -> list:
@@ -198,18 +201,17 @@ def test_joint_speed_limits_for_joint_and_cartesian_segments():
 
 
 def test_the_joint_speed_limits_follow_their_derivation():
-    """manipulator.yaml's limits: Eq. 3.10's zero-net-torque speed (joints 4-6) and
+    """the arm file's limits: Eq. 3.10's zero-net-torque speed (joints 4-6) and
     3000 rpm through the assumed transmissions (joints 1-3), rounded down."""
     from shipcrane_drake.analysis.feasibility import largest_net_torque, table_c2_variant
-    from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
 
-    limits = np.asarray(manipulator_parameters().joint_speed_limits.values)
-    s1, s2, s3, s4 = table_c2_variant("reading")
+    limits = np.asarray(ARM.joint_speed_limits.values)
+    s1, s2, s3, s4 = table_c2_variant("reading", ARM.friction)
     v = np.deg2rad(limits[3:])
     assert np.all(largest_net_torque(s2, s3, s4, sigma1=s1, speed=v) > 0)  # below: some torque left
     assert np.all(largest_net_torque(s2, s3, s4, sigma1=s1, speed=v + np.deg2rad(0.2)) < 0)  # just above: none
     motor = 3000 * 2 * np.pi / 60
-    top = motor / friction_parameters().transmission.joint_ratio()
+    top = motor / ARM.friction.transmission.joint_ratio()
     assert np.deg2rad(limits[:2]) == pytest.approx(top[:2], rel=0.01) and limits[2] == pytest.approx(top[2])
     assert np.all(np.deg2rad(limits[:2]) <= top[:2])
 
@@ -347,7 +349,7 @@ def test_the_replay_follows_the_ik():
     scenario = load_scenario("light-payload")
     config = scenario.diagram_config(scenario.variants[0])
     commands = config.commands[:1] + config.commands[4:]  # the two Cartesian moves
-    ours = replay(config.start_configuration(), commands, 0.508, 100.0).q_end
+    ours = replay(config.start_configuration(), commands, 0.508, 100.0, ARM).q_end
     ik = replay_commands(config, commands)
     assert np.rad2deg(ours - ik)[[0, 1, 3, 4, 5]] == pytest.approx(np.zeros(5), abs=0.01)
     assert ours[2] == pytest.approx(ik[2], abs=1e-4)
@@ -377,9 +379,9 @@ def test_payload_api_arguments_name_the_field():
     from shipcrane_drake import PayloadError, add_manipulator
 
     with pytest.raises(PayloadError, match=r"payload.inertia_kgm2.ixx: 'heavy' is not a number"):
-        add_manipulator(MultibodyPlant(0.0), {"name": "box", "mass_kg": 10.0, "inertia_kgm2": {"ixx": "heavy"}})
+        add_manipulator(MultibodyPlant(0.0), ARM, {"name": "box", "mass_kg": 10.0, "inertia_kgm2": {"ixx": "heavy"}})
     with pytest.raises(PayloadError, match=r"payload.mass_kg: '10' is not a number"):
-        add_manipulator(MultibodyPlant(0.0), {"name": "box", "mass_kg": "10"})
+        add_manipulator(MultibodyPlant(0.0), ARM, {"name": "box", "mass_kg": "10"})
 
 
 def test_yaml_load_typed_errors_are_translated_to_field_and_line():

@@ -33,7 +33,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from shipcrane_drake.model.kinematics import DhKinematics
-from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
+from shipcrane_drake.model.parameters import thesis_results
 from shipcrane_drake.report.findings import _ratio as findings_ratio
 from shipcrane_drake.report.findings import measure_findings, misses_a_target, step_fraction, summary_rows
 from shipcrane_drake.report.run_files import load_run, write_run
@@ -42,6 +42,9 @@ from shipcrane_drake.studies.metrics import mark_truncated, peak_joint_error_deg
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.sweeps.paired import paired_comparison
 from shipcrane_drake.sweeps.statistics import analyse_sweep, target_probability, wilson_interval
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 DEG = 180.0 / math.pi
 EXACT = dict(rtol=1e-12, atol=0.0)  # the same samples, the same arithmetic up to rounding
@@ -131,9 +134,9 @@ def resolution():
 
 
 def _dh():
-    params = manipulator_parameters()
+    params = ARM
     assert params.tool("standard").a6_m == 0.508
-    return DhKinematics(params.tool("standard").a6_m)
+    return DhKinematics(ARM, params.tool("standard").a6_m)
 
 
 def recomputed_errors(result):
@@ -286,7 +289,7 @@ def test_a_run_stopped_before_its_first_sample_has_nan_joint_errors():
     class Stopped:  # a run's logs with no sample in them
         signals = {"q_desired": (np.zeros(0), np.zeros((0, 6))), "joint_state": (np.zeros(0), np.zeros((0, 12)))}
 
-    errors = peak_joint_error_deg(Stopped())
+    errors = peak_joint_error_deg(Stopped(), ARM)
     assert len(errors) == 6 and all(math.isnan(e) for e in errors)
 
 

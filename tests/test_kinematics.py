@@ -5,9 +5,12 @@ import pytest
 from pydrake.math import RotationMatrix
 
 from shipcrane_drake.model.kinematics import DhKinematics
-from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 from conftest import make_plant
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 TOLERANCE_M = 1e-9
 TOLERANCE_RAD = 1e-9
@@ -17,7 +20,7 @@ TOOL_CASES = [("light", "standard"), ("heavy", "heavy")]
 
 
 def random_configurations(rng, count):
-    params = manipulator_parameters()
+    params = ARM
     lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
     return lower + (upper - lower) * rng.random((count, NUM_JOINTS))
 
@@ -28,9 +31,9 @@ def rotation_angle_between(R1, R2):
 
 @pytest.mark.parametrize("payload, tool_name", TOOL_CASES)
 def test_fk_matches_dh_table_at_random_configurations(payload, tool_name, rng):
-    params = manipulator_parameters()
+    params = ARM
     plant, arm, context = make_plant(payload)
-    dh = DhKinematics(params.tool(tool_name).a6_m)
+    dh = DhKinematics(ARM, params.tool(tool_name).a6_m)
     frames = [plant.GetFrameByName(f"dh_frame_{i}", arm) for i in range(NUM_JOINTS + 1)]
     end_effector = plant.GetFrameByName("end_effector", arm)
     worst_p, worst_r = 0.0, 0.0
@@ -76,9 +79,9 @@ def test_joint_types_and_limits_match_table_a1(params):
 def test_jacobian_matches_dh_geometric_jacobian(rng):
     from pydrake.multibody.tree import JacobianWrtVariable
 
-    params = manipulator_parameters()
+    params = ARM
     plant, arm, context = make_plant("light")
-    dh = DhKinematics(params.tool("standard").a6_m)
+    dh = DhKinematics(ARM, params.tool("standard").a6_m)
     ee = plant.GetFrameByName("end_effector", arm)
     for q in random_configurations(rng, 20):
         plant.SetPositions(context, arm, q)
@@ -92,7 +95,7 @@ def test_pose_a_is_the_thesis_description(params):
     """Pose A: boom horizontal, joint 5 at 30 deg (Sec. 4.3.1)."""
     q = params.pose("A")
     assert np.isclose(np.rad2deg(q[4]), 30.0)
-    X = DhKinematics(params.tool("heavy").a6_m).frames(q)
+    X = DhKinematics(ARM, params.tool("heavy").a6_m).frames(q)
     boom_axis = X[2][:3, 2]  # joint 3 slides along z2
     assert abs(boom_axis[2]) < 1e-12  # horizontal
     wrist_yaw_axis = X[4][:3, 2]  # joint 5 turns about z4
@@ -101,11 +104,11 @@ def test_pose_a_is_the_thesis_description(params):
 
 def test_dh_kinematics_rejects_bad_shape():
     with pytest.raises(ValueError, match="6 entries"):
-        DhKinematics(0.5).frames(np.zeros(5))
+        DhKinematics(ARM, 0.5).frames(np.zeros(5))
 
 
 def test_dh_rotations_are_orthonormal(rng):
-    dh = DhKinematics(0.508)
+    dh = DhKinematics(ARM, 0.508)
     for X in dh.frames(random_configurations(rng, 1)[0]):
         np.testing.assert_allclose(X[:3, :3].T @ X[:3, :3], np.eye(3), atol=1e-12)
         assert np.isclose(np.linalg.det(X[:3, :3]), 1.0)

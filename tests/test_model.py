@@ -7,9 +7,12 @@ from pydrake.multibody.tree import BodyIndex
 from shipcrane_drake import PayloadError, add_manipulator
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.manipulator import arm_tool
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS, physical_constants
 
 from conftest import make_plant
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 @pytest.mark.parametrize("payload", ["heavy", "light", "none"])
@@ -36,10 +39,10 @@ def first_principles_gravity_force(payload, q):
 
     Table A.2 COMs are in DH frame i; payload COMs (Table A.3) in frame 6.
     """
-    params = manipulator_parameters()
-    tool = arm_tool(payload)
-    dh = DhKinematics(tool.a6_m)
-    g = np.array([0.0, 0.0, -params.gravity_m_s2])
+    params = ARM
+    tool = arm_tool(ARM, payload)
+    dh = DhKinematics(ARM, tool.a6_m)
+    g = np.array([0.0, 0.0, -physical_constants().gravity_m_s2])
     force = np.zeros(NUM_JOINTS)
     for row in params.links.rows:
         force += row.mass_kg * dh.point_jacobian(q, row.link, row.com_m).T @ g
@@ -62,7 +65,7 @@ def test_gravity_at_pose_a_equals_first_principles_sum(params, payload):
 
 
 def test_gravity_equals_first_principles_at_random_poses(rng):
-    params = manipulator_parameters()
+    params = ARM
     plant, arm, context = make_plant("heavy")
     lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
     for q in lower + (upper - lower) * rng.random((10, NUM_JOINTS)):
@@ -81,7 +84,7 @@ def test_table_b1_gains_were_tuned_at_pose_a(params):
     plant.SetPositions(context, arm, params.pose("A"))
     inertia = np.diag(plant.CalcMassMatrix(context))
     np.testing.assert_allclose(inertia, [6821, 5185, 2023, 1266, 1038, 208], rtol=2e-3)  # seed-notes, rounded
-    ratio = np.asarray(controller_parameters().gain_set("heavy").kp) / inertia
+    ratio = np.asarray(ARM.controller.gain_set("heavy").kp) / inertia
     assert np.all((ratio > 20) & (ratio < 50)), ratio
 
 
@@ -95,25 +98,25 @@ def test_user_payload_is_welded_at_the_end_effector():
         "inertia_kgm2": {"ixx": 40.0, "iyy": 50.0, "izz": 60.0},
     }
     plant = MultibodyPlant(0.0)
-    arm = add_manipulator(plant, spec)
+    arm = add_manipulator(plant, ARM, spec)
     plant.Finalize()
     context = plant.CreateDefaultContext()
     body = plant.GetBodyByName("payload")
     assert body.default_mass() == 500.0
-    assert arm_tool(spec).name == "standard"  # 500 kg = 1102 lb <= 1500 lb (Table A.1)
-    plant.SetPositions(context, arm, manipulator_parameters().pose("A"))
+    assert arm_tool(ARM, spec).name == "standard"  # 500 kg = 1102 lb <= 1500 lb (Table A.1)
+    plant.SetPositions(context, arm, ARM.pose("A"))
     X_ee = plant.GetFrameByName("end_effector", arm).CalcPoseInWorld(context)
     X_payload = body.EvalPoseInWorld(context)
     assert X_ee.IsNearlyEqualTo(X_payload, 1e-12)
 
 
 def test_tool_switches_above_1500_lb():
-    params = manipulator_parameters()
-    heavy_enough = 1500 * params.lb_to_kg + 1.0
+    params = ARM
+    heavy_enough = 1500 * physical_constants().lb_to_kg + 1.0
     spec = {"name": "pallet", "mass_kg": heavy_enough, "inertia_kgm2": {"ixx": 1, "iyy": 1, "izz": 1}}
-    assert arm_tool(spec).name == "heavy"
-    assert arm_tool("heavy").a6_m == params.tool("heavy").a6_m
-    assert arm_tool("none").name == "standard"
+    assert arm_tool(ARM, spec).name == "heavy"
+    assert arm_tool(ARM, "heavy").a6_m == params.tool("heavy").a6_m
+    assert arm_tool(ARM, "none").name == "standard"
 
 
 @pytest.mark.parametrize(
@@ -135,6 +138,6 @@ def test_bad_payloads_are_refused_with_the_field_named(payload, field):
     from pydrake.multibody.plant import MultibodyPlant
 
     with pytest.raises(PayloadError, match=field.replace("(", r"\(").replace(")", r"\)")) as info:
-        add_manipulator(MultibodyPlant(0.0), payload)
+        add_manipulator(MultibodyPlant(0.0), ARM, payload)
     if isinstance(payload, str):
         assert "['heavy', 'light', 'none']" in str(info.value)

@@ -25,7 +25,6 @@ from shipcrane_drake.diagram.ship_wiring import build_held_arm
 from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.model.controller_model import ControllerModel, ModelError
 from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.model.ship_frames import thesis_ship_motion
 from shipcrane_drake.scenarios.checks import scenario_problems
 from shipcrane_drake.scenarios.scenario import Variant, load_scenario, parse_scenario
@@ -34,6 +33,9 @@ from shipcrane_drake.sweeps.plan import plan_sweep
 from shipcrane_drake.sweeps.spec import load_sweep_spec
 from shipcrane_drake.systems.model_based_feedforward import ModelBasedFeedforward
 from shipcrane_drake.systems.sensor_faults import GyroFaultBlock
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 H = 1e-3
 
@@ -56,7 +58,7 @@ def _free_base_inverse_dynamics(payload, q, v, vdot, w, alpha):
     plant = MultibodyPlant(0.0)
     base = plant.AddRigidBody("base_body", SpatialInertia(1.0, np.zeros(3), UnitInertia.SolidSphere(1.0)))
     plant.AddJoint(QuaternionFloatingJoint("free", plant.world_frame(), base.body_frame()))
-    add_manipulator(plant, payload, base_parent_frame=base.body_frame())
+    add_manipulator(plant, ARM, payload, base_parent_frame=base.body_frame())
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     plant.Finalize()
     context = plant.CreateDefaultContext()
@@ -69,14 +71,14 @@ def _free_base_inverse_dynamics(payload, q, v, vdot, w, alpha):
 @pytest.mark.parametrize("payload", ["heavy", "light"])
 def test_tau_ff_is_the_inverse_dynamics_of_the_desired_motion(payload):
     """A q-dot_d ramp (known q-ddot) on a fixed base: tau_ff = M(q_d) q-ddot + C(q_d, q-dot_d) q-dot_d, to 1e-9."""
-    q = manipulator_parameters().pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
+    q = ARM.pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
     qdd = np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
     v0 = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06])
     samples = [v0 + qdd * H * k for k in range(5)]
-    block = ModelBasedFeedforward(payload, H)
+    block = ModelBasedFeedforward(ARM, payload, H)
     tau, qdd_read = _feedforward_output(block, q, samples, [np.zeros(3)] * 5)
     np.testing.assert_allclose(qdd_read, qdd, rtol=1e-9)
-    model = ControllerModel(payload)
+    model = ControllerModel(ARM, payload)
     context = model.plant.CreateDefaultContext()
     model.plant.SetPositions(context, q)
     model.plant.SetVelocities(context, samples[-1])
@@ -86,31 +88,31 @@ def test_tau_ff_is_the_inverse_dynamics_of_the_desired_motion(payload):
 
 def test_tau_ff_adds_the_decks_rotation_terms():
     """w and alpha of the base: tau_ff equals a free-floating base's inverse dynamics (1e-9), and they matter."""
-    q = manipulator_parameters().pose("A")
+    q = ARM.pose("A")
     v = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06])
     alpha = np.array([0.04, -0.03, 0.02])
     w0 = np.array([0.05, 0.08, -0.01])
     ws = [w0 + alpha * H * k for k in range(5)]
-    tau, _ = _feedforward_output(ModelBasedFeedforward("heavy", H), q, [v] * 5, ws)
+    tau, _ = _feedforward_output(ModelBasedFeedforward(ARM, "heavy", H), q, [v] * 5, ws)
     expected = _free_base_inverse_dynamics("heavy", q, v, np.zeros(6), ws[-1], alpha)
     assert np.linalg.norm(tau - expected) <= 1e-9 * np.linalg.norm(expected)
-    fixed, _ = _feedforward_output(ModelBasedFeedforward("heavy", H), q, [v] * 5, [np.zeros(3)] * 5)
+    fixed, _ = _feedforward_output(ModelBasedFeedforward(ARM, "heavy", H), q, [v] * 5, [np.zeros(3)] * 5)
     assert np.linalg.norm(tau - fixed) > 100.0  # N m: the deck's rotation is not negligible for 3000 lb
 
 
 def test_velocity_feedforward_is_kd2_minus_kd1_times_the_filtered_desired_velocity():
-    q = manipulator_parameters().pose("A")
+    q = ARM.pose("A")
     gains = np.array([70000.0, 65000, 21000, 10300, 10800, 2200])
     vf = np.array([0.01, -0.02, 0.03, 0.04, -0.05, 0.06])
     zeros = [np.zeros(6)] * 3
-    with_v, _ = _feedforward_output(ModelBasedFeedforward("heavy", H, velocity_gains=gains), q, zeros,
+    with_v, _ = _feedforward_output(ModelBasedFeedforward(ARM, "heavy", H, velocity_gains=gains), q, zeros,
                                     [np.zeros(3)] * 3, vf)
-    without, _ = _feedforward_output(ModelBasedFeedforward("heavy", H), q, zeros, [np.zeros(3)] * 3, vf)
+    without, _ = _feedforward_output(ModelBasedFeedforward(ARM, "heavy", H), q, zeros, [np.zeros(3)] * 3, vf)
     np.testing.assert_allclose(with_v - without, gains * vf, rtol=1e-12)
 
 
 def test_rate_gyros_read_the_decks_angular_velocity_in_base_coordinates():
-    rig = build_held_arm(thesis_ship_motion(), "light", H, arm_kp=1e8, arm_kd=1e6)
+    rig = build_held_arm(ARM, thesis_ship_motion(), "light", H, arm_kp=1e8, arm_kd=1e6)
     gyro_log = LogVectorOutput(rig.driver.GetOutputPort("base_angular_velocity"), rig.builder, 0.05)
     diagram = rig.builder.Build()
     simulator = Simulator(diagram)
@@ -239,8 +241,8 @@ def test_loop_analysis_the_exact_feedforward_removes_the_ramp_lag_and_an_error_s
     from shipcrane_drake.gains.joint_gains import table_gains
     from shipcrane_drake.gains.loop_analysis import analyse_gains, tracking_lags
 
-    gains = table_gains("heavy")
-    analysis = analyse_gains("heavy", manipulator_parameters().pose("A"), gains)
+    gains = table_gains(ARM, "heavy")
+    analysis = analyse_gains(ARM, "heavy", ARM.pose("A"), gains)
     joint5 = analysis.joints[4]  # direct drive: no torque loop, so the exact numerator is zero
     speed = np.deg2rad(10.0)  # C-D: 60 deg in 8 s, trapezoid
     exact = {lag.case: lag for lag in tracking_lags(joint5, speed, 2.0, 0.0)}
@@ -279,13 +281,13 @@ def _believed_inertias(payload, links=LINK_ERRORS, payload_error=PAYLOAD_ERROR, 
     """body name -> (mass, COM, rotational inertia about the body origin), body frame: the believed
     links (Table A.2 x (1 + e)) and payload (mass and central inertia x (1 + e), COM + d), from the
     plant's defaults and the payload's Table A.3 entries, in numpy."""
-    model = ControllerModel(payload)
+    model = ControllerModel(ARM, payload)
     believed = {}
     for i, error in enumerate(links, start=1):
         M = model.plant.GetBodyByName(f"link_{i}").default_spatial_inertia()
         believed[f"link_{i}"] = ((1 + error) * M.get_mass(), M.get_com(),
                                  (1 + error) * M.CalcRotationalInertia().CopyToFullMatrix3())
-    spec = resolve_payload(payload)
+    spec = resolve_payload(ARM, payload)
     mass, com = (1 + payload_error) * spec.mass_kg, np.add(spec.com_m, offset)
     central = (1 + payload_error) * spec.inertia_kgm2.matrix()
     believed["payload"] = (mass, com, central + mass * (com @ com * np.eye(3) - np.outer(com, com)))
@@ -321,10 +323,10 @@ def _model_error():
 
 def test_the_independent_newton_euler_sum_is_the_exact_models_inverse_dynamics():
     """The test's own model checked: with no error it gives M q-ddot + C q-dot of the controller's plant."""
-    q = manipulator_parameters().pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
+    q = ARM.pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
     v, qdd = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06]), np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
     tau = _newton_euler("light", q, v, qdd, links=[0.0] * 6, payload_error=0.0, offset=[0.0] * 3)
-    model = ControllerModel("light")
+    model = ControllerModel(ARM, "light")
     context = model.plant.CreateDefaultContext()
     model.plant.SetPositions(context, q)
     model.plant.SetVelocities(context, v)
@@ -336,25 +338,25 @@ def test_the_independent_newton_euler_sum_is_the_exact_models_inverse_dynamics()
 def test_tau_ff_of_an_erroneous_model_is_that_models_inverse_dynamics(payload):
     """Links x (1 + e_i), payload mass x 0.9 and COM + d: tau_ff equals the believed bodies' Newton-Euler
     sum to 1e-9, and differs from the exact model's by more than 2 %."""
-    q = manipulator_parameters().pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
+    q = ARM.pose("A") + np.array([0.1, -0.05, 0.2, 0.3, -0.2, 0.4])
     qdd = np.array([0.3, -0.2, 0.05, 0.5, -0.4, 0.8])
     v0 = np.array([0.02, 0.01, -0.03, 0.05, 0.04, -0.06])
     samples = [v0 + qdd * H * k for k in range(5)]
-    tau, _ = _feedforward_output(ModelBasedFeedforward(payload, H, model_error=_model_error()), q, samples,
+    tau, _ = _feedforward_output(ModelBasedFeedforward(ARM, payload, H, model_error=_model_error()), q, samples,
                                  [np.zeros(3)] * 5)
     expected = _newton_euler(payload, q, samples[-1], qdd)
     assert np.linalg.norm(tau - expected) <= 1e-9 * np.linalg.norm(expected)
-    exact, _ = _feedforward_output(ModelBasedFeedforward(payload, H), q, samples, [np.zeros(3)] * 5)
+    exact, _ = _feedforward_output(ModelBasedFeedforward(ARM, payload, H), q, samples, [np.zeros(3)] * 5)
     assert np.linalg.norm(tau - exact) > 0.02 * np.linalg.norm(exact)
 
 
 def test_a_heavier_belief_than_3000_lb_is_possible():
     """+10 % of the 3000 lb payload: no plant of it could be built (validate_payload), the parameters can."""
     error = ModelError(payload_mass_error=0.1)
-    model = ControllerModel("heavy", error)
-    assert model.total_mass_kg == pytest.approx(ControllerModel("heavy").total_mass_kg
-                                                + 0.1 * resolve_payload("heavy").mass_kg, rel=1e-12)
-    ModelBasedFeedforward("heavy", H, model_error=error)  # builds
+    model = ControllerModel(ARM, "heavy", error)
+    assert model.total_mass_kg == pytest.approx(ControllerModel(ARM, "heavy").total_mass_kg
+                                                + 0.1 * resolve_payload(ARM, "heavy").mass_kg, rel=1e-12)
+    ModelBasedFeedforward(ARM, "heavy", H, model_error=error)  # builds
 
 
 def test_faults_reach_the_gravity_model_and_the_feedforward_alike():
@@ -390,7 +392,7 @@ def test_faults_reach_the_gravity_model_and_the_feedforward_alike():
     tau = inverse_dynamics.get_output_port_generalized_force().Eval(id_context)[3:]
     reference = _newton_euler("light", q, np.zeros(6), qdd)
     assert np.linalg.norm(tau - reference) <= 1e-9 * np.linalg.norm(reference)
-    truth = ControllerModel("light")
+    truth = ControllerModel(ARM, "light")
     assert handles.controller_model.total_mass_kg == truth.total_mass_kg
     assert handles.plant.CalcTotalMass(handles.plant.CreateDefaultContext()) == pytest.approx(truth.total_mass_kg)
 
@@ -468,7 +470,7 @@ def test_the_robustness_sweep_gives_both_architectures_the_same_erroneous_models
     assert len({tuple(p["overrides"][-len(spec.parameters):]) for p in first}) == 1
     values = first[0]["values"]
     links = [values[f"link_{i}_inertia_error"] for i in range(1, 7)]
-    truth = {payload: ControllerModel(payload) for payload in ("heavy", "light")}
+    truth = {payload: ControllerModel(ARM, payload) for payload in ("heavy", "light")}
     for point in first:
         scenario, _, problems = parse_scenario(point["scenario_text"], point["source"], point["overrides"],
                                                point["base_dir"])
@@ -477,7 +479,7 @@ def test_the_robustness_sweep_gives_both_architectures_the_same_erroneous_models
         _, handles = build_diagram(config, logging=False)
         model = truth[config.payload]
         link_masses = [model.plant.GetBodyByName(f"link_{i}").default_mass() for i in range(1, 7)]
-        expected = (model.total_mass_kg + values["payload_mass_error"] * resolve_payload(config.payload).mass_kg
+        expected = (model.total_mass_kg + values["payload_mass_error"] * resolve_payload(ARM, config.payload).mass_kg
                     + np.dot(links, link_masses))
         assert handles.systems["GravityShipCompensator"].model.total_mass_kg == pytest.approx(expected, rel=1e-12)
         assert ("ModelBasedFeedforward" in handles.systems) == point["variant"].startswith("model-based")
@@ -496,7 +498,7 @@ def _alpha_of_white_gyro_noise(gyro_filter_s, sigma=0.01, steps=20000):
     from pydrake.systems.primitives import Gain, RandomSource
 
     builder = DiagramBuilder()
-    feedforward = builder.AddSystem(ModelBasedFeedforward("light", H, gyro_filter_s=gyro_filter_s))
+    feedforward = builder.AddSystem(ModelBasedFeedforward(ARM, "light", H, gyro_filter_s=gyro_filter_s))
     noise = builder.AddSystem(RandomSource(RandomDistribution.kGaussian, 3, sampling_interval_sec=H))
     scale = builder.AddSystem(Gain(sigma, 3))
     builder.Connect(noise.get_output_port(), scale.get_input_port())

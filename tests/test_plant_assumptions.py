@@ -22,21 +22,24 @@ from shipcrane_drake.diagram.builder import build_diagram
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.friction import apparent_inertia, torque_dependent_magnitude
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.model.parameters import friction_parameters, friction_parameters_with, manipulator_parameters
+from shipcrane_drake.model.parameters import friction_parameters_with
 from shipcrane_drake.scenarios.checks import scenario_problems
 from shipcrane_drake.scenarios.scenario import StartFrom, load_scenario, start_configuration_after
 from shipcrane_drake.studies.run import extraction_true_sigma, run_study
 from shipcrane_drake.systems.joint_friction_plant import JointFrictionPlant
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 SHORT = ("duration_s=0.3",)
 SPEEDS = np.array([0.05, 0.05, 0.005, 0.05, 0.05, 0.05])  # rad/s (m/s for joint 3)
 TAU = [1.0, 1.0, 1.0, 500.0, 500.0, 500.0]  # motor torques, N m
 
 
-def plant_friction_log(parameters=None, drift=None, duration_s=0.5):
+def plant_friction_log(parameters=ARM.friction, drift=None, duration_s=0.5):
     """(t, tau_friction) of a JointFrictionPlant whose joints slide at SPEEDS under TAU."""
     builder = DiagramBuilder()
-    inertia = apparent_inertia(ControllerModel("light").mass_matrix(manipulator_parameters().pose("A")))
+    inertia = apparent_inertia(ControllerModel(ARM, "light").mass_matrix(ARM.pose("A")))
     plant = builder.AddSystem(JointFrictionPlant(period_s=1e-3, joint_inertia=inertia, parameters=parameters,
                                                  drift=drift))
     tau = builder.AddSystem(ConstantVectorSource(TAU))
@@ -76,7 +79,7 @@ def test_no_section_an_empty_one_and_all_none_give_bit_identical_logs_and_metric
             k: v for k, v in base.metrics.items() if k not in drop}
     config = DiagramConfig(payload="light")
     assert effective_config(config) is config
-    assert config.friction_parameters() is friction_parameters()
+    assert config.friction_parameters() is ARM.friction
 
 
 def test_metrics_record_the_assumptions_that_were_set():
@@ -96,31 +99,31 @@ def test_transmission_reaches_the_plant_the_torque_loops_and_eq_3_9():
     torque = handles.systems["TorqueController"]
     assert np.allclose(torque._joint_ratio, N) and np.allclose(torque._screw_ratio, rho)
     # Eq. 3.9 with the new transmission (its steady state at constant slip).
-    parameters = friction_parameters_with(gear_ratio_r=10, screw_lead_m=0.02, lever_arm_m=0.5)
+    parameters = friction_parameters_with(ARM.friction, gear_ratio_r=10, screw_lead_m=0.02, lever_arm_m=0.5)
     _, friction = plant_friction_log(parameters)
     _, nominal = plant_friction_log()
     for j in range(3):
         assert abs(friction[-1, j]) == pytest.approx(screw_friction(parameters, j), rel=1e-3)
-        assert abs(nominal[-1, j]) == pytest.approx(screw_friction(friction_parameters(), j), rel=1e-3)
+        assert abs(nominal[-1, j]) == pytest.approx(screw_friction(ARM.friction, j), rel=1e-3)
     assert not np.allclose(friction[-1, :3], nominal[-1, :3], rtol=0.05)
     # The runaway checks' default motor torque limits keep their joint-side meaning.
     _, default = build_diagram(load_scenario("light-payload").diagram_config(scenario.variants[0]), logging=False)
     new, old = (h.systems["RunawayMonitor"].limits.motor_torque for h in (handles, default))
-    assert np.allclose(new[:3] * N, old[:3] * friction_parameters().transmission.joint_ratio())
+    assert np.allclose(new[:3] * N, old[:3] * ARM.friction.transmission.joint_ratio())
     assert np.array_equal(new[3:], old[3:])
 
 
 def test_table_c2_scale_is_logarithmic_between_the_reading_and_the_print():
-    table = friction_parameters().torque_dependent
+    table = ARM.friction.torque_dependent
     read, printed = table.reading, table.as_printed
-    at = lambda s: friction_parameters_with(sigma3_toward_printed=s, sigma4_toward_printed=s).torque_dependent.reading  # noqa: E731
+    at = lambda s: friction_parameters_with(ARM.friction, sigma3_toward_printed=s, sigma4_toward_printed=s).torque_dependent.reading  # noqa: E731
     assert at(0.0).sigma3 == read.sigma3 and at(0.0).sigma4 == read.sigma4
     assert at(1.0).sigma3 == printed.sigma3 and at(1.0).sigma4 == printed.sigma4
     assert np.allclose(at(0.5).sigma3, np.sqrt(np.multiply(read.sigma3, printed.sigma3)), rtol=1e-12)
     assert np.allclose(at(0.5).sigma4, np.sqrt(np.multiply(read.sigma4, printed.sigma4)), rtol=1e-12)
-    assert friction_parameters().torque_dependent.reading.sigma3 == read.sigma3  # the cached tables untouched
+    assert ARM.friction.torque_dependent.reading.sigma3 == read.sigma3  # the cached tables untouched
     # The plant's Eq. 3.10 with sigma3 halfway (log) and sigma4 as printed.
-    parameters = friction_parameters_with(sigma3_toward_printed=0.5, sigma4_toward_printed=1.0)
+    parameters = friction_parameters_with(ARM.friction, sigma3_toward_printed=0.5, sigma4_toward_printed=1.0)
     _, friction = plant_friction_log(parameters)
     s1, s2, s3, s4 = parameters.torque_dependent.reading.as_arrays()
     expected = torque_dependent_magnitude(SPEEDS[3:], np.asarray(TAU[3:]), s1, s2, s3, s4)
@@ -175,7 +178,7 @@ def test_profile_reaches_every_segment_and_the_random_moves_keep_their_peak_spee
 def test_pose_a_q3_reaches_the_start_state_and_start_from_replays():
     config = DiagramConfig(payload="light", plant_assumptions=PlantAssumptions(pose_a_q3_m=1.0))
     _, handles = build_diagram(config, logging=False)
-    pose_a = manipulator_parameters().pose("A")
+    pose_a = ARM.pose("A")
     assert handles.q0[2] == 1.0 and np.array_equal(np.delete(handles.q0, 2), np.delete(pose_a, 2))
     # A start_from replay starts its other scenario at the same pose A (and is cached per q3).
     start = StartFrom("heavy-payload", "C-D")
@@ -219,12 +222,12 @@ def test_payload_com_offset_moves_the_feedforward_as_the_gravity_model_of_a_shif
     faults = FaultConfig(payload_model=PayloadModelError(mass_error=-0.1, com_offset_m=offset))
     _, handles = build_diagram(DiagramConfig(payload="heavy", faults=faults), logging=False)
     compensator = handles.systems["GravityShipCompensator"]
-    spec = resolve_payload("heavy")
+    spec = resolve_payload(ARM, "heavy")
     believed = dataclasses.replace(spec, name="believed", com_m=list(np.add(spec.com_m, offset)),
                                    mass_kg=0.9 * spec.mass_kg)
     field = compensator.field_in_base((0.0, 0.0), (0.0, 0.0, 0.0))
     for q in (handles.q0, handles.q0 + np.array([0.3, 0.2, 0.05, -0.4, 0.5, 0.7])):
-        expected = -ControllerModel(believed).gravity_matrix(q) @ field
+        expected = -ControllerModel(ARM, believed).gravity_matrix(q) @ field
         assert np.allclose(compensator.feedforward(q), expected, rtol=1e-9, atol=1e-6)
     true = -handles.controller_model.gravity_matrix(handles.q0) @ field
     assert np.max(np.abs(compensator.feedforward(handles.q0) - true)) > 1e3  # N m: the offset matters
@@ -240,7 +243,7 @@ def test_friction_drift_can_be_a_constant_scale_from_the_first_step():
     assert FrictionDrift(1.3, 2.0, 1.0).validate("d")  # reversed is still refused
     # The plant with Eq. 3.9's alpha1-3 and Eq. 3.10's sigma2-4 times 1.3 in its tables:
     # the drift from t = 0 gives its friction at every step, the first included.
-    tables = copy.deepcopy(friction_parameters())
+    tables = copy.deepcopy(ARM.friction)
     for group, names in ((tables.load_dependent, ("alpha1", "alpha2", "alpha3")),
                          (tables.torque_dependent.reading, ("sigma2", "sigma3", "sigma4"))):
         for name in names:
@@ -252,4 +255,4 @@ def test_friction_drift_can_be_a_constant_scale_from_the_first_step():
     assert np.allclose(scaled, expected, rtol=1e-12, atol=1e-9)
     assert np.allclose(scaled[-1, 3:] / nominal[-1, 3:], 1.3, rtol=1e-9)  # Eq. 3.10 sliding: 1.3 x
     for j in range(3):  # Eq. 3.9 at its steady state
-        assert abs(scaled[-1, j]) == pytest.approx(screw_friction(friction_parameters(), j, 1.3), rel=1e-3)
+        assert abs(scaled[-1, j]) == pytest.approx(screw_friction(ARM.friction, j, 1.3), rel=1e-3)

@@ -34,10 +34,12 @@ from shipcrane_drake.config.runaway import RunawayLimits
 from shipcrane_drake.diagram.builder import build_diagram
 from shipcrane_drake.diagram.simulate import simulate
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.model.parameters import actuator_limits, manipulator_parameters
 from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK, orientation_error
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
 
-PARAMS = manipulator_parameters()
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
+
+PARAMS = ARM
 LOWER, UPPER = PARAMS.joint_lower_limits(), PARAMS.joint_upper_limits()
 H = 1e-3  # the IK's period in these rigs (DiagramConfig's controller period)
 LIMIT = 100.0  # DiagramConfig.singularity_condition_limit
@@ -46,7 +48,7 @@ GAIN = 10.0  # DiagramConfig.ik_path_correction_gain
 
 @pytest.fixture(scope="module")
 def model():
-    return ControllerModel("light")
+    return ControllerModel(ARM, "light")
 
 
 def condition(model, q) -> float:
@@ -229,7 +231,7 @@ def run_monitor(model, changes, limits=None, duration_s=0.5, check_period_s=0.02
     builder = DiagramBuilder()
     source = builder.AddSystem(Signals(model, q, changes, **signals))
     monitor = builder.AddSystem(RunawayMonitor(
-        (limits or RunawayLimits()).resolved(), lower=LOWER, upper=UPPER, prismatic=PARAMS.is_prismatic(),
+        (limits or RunawayLimits()).resolved(ARM), lower=LOWER, upper=UPPER, prismatic=PARAMS.is_prismatic(),
         controller_model=model, check_period_s=check_period_s, check_estimator=check_estimator,
         in_contact=in_contact))
     for name in Signals.SIZES:
@@ -265,7 +267,7 @@ def step(index, new, t0):
     return change
 
 
-DEFAULTS = actuator_limits()
+DEFAULTS = ARM.actuators
 
 
 def test_runaway_monitor_lets_a_run_within_every_bound_finish(model):
@@ -488,7 +490,7 @@ def contact_run():
     Table C.2's (read) model as the fitted one; logged every controller period."""
     from shipcrane_drake.analysis.feasibility import table_c2_variant
 
-    sigma = np.array(table_c2_variant("reading")).T  # rows: joints 4-6
+    sigma = np.array(table_c2_variant("reading", ARM.friction)).T  # rows: joints 4-6
     config = DiagramConfig(payload="light", log_period_s=H, commands=[
         CommandSegment(name="turn", mode="joint", duration_s=3.0, joint_delta=[0, 0, 0, 0.05, 0.1, 0.2])],
         contact=ContactConfig(intervals_s=[list(CONTACT_S)], fitted_sigma=sigma.tolist(), include_torque_loops=True))
@@ -534,12 +536,11 @@ def test_contact_mode_hands_the_estimate_over_to_the_fitted_model(contact_run):
 def test_contact_mode_holds_the_torque_loops_compensation(contact_run):
     """include_torque_loops: joints 1-3's command is tau_d/N plus the compensation of the last
     sample before contact, held (no feed-forward to those loops); out of contact the loops move it."""
-    from shipcrane_drake.model.parameters import friction_parameters
 
     result, _ = contact_run
     _, tau_motor = result.signals["tau_motor"]
     _, tau_desired = result.signals["tau_desired"]
-    compensation = tau_motor[1:, :3] - tau_desired[:-1, :3] / friction_parameters().transmission.joint_ratio()
+    compensation = tau_motor[1:, :3] - tau_desired[:-1, :3] / ARM.friction.transmission.joint_ratio()
     k_on, k_off = (int(round(s / H)) for s in CONTACT_S)
     np.testing.assert_allclose(compensation[k_on:k_off], np.tile(compensation[k_on - 1], (k_off - k_on, 1)),
                                rtol=0, atol=1e-12)

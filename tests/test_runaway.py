@@ -13,7 +13,6 @@ from shipcrane_drake.cli.main import main
 from shipcrane_drake.config.diagram_config import DiagramConfig, PidGains
 from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, table_gains
 from shipcrane_drake.report.run_files import load_run, write_run
-from shipcrane_drake.model.parameters import actuator_limits, manipulator_parameters
 from shipcrane_drake.analysis.holding_torques import workspace_holding_torques
 from shipcrane_drake.config.faults import EncoderFault, FaultConfig, LoadCellFault
 from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY, RunawayLimits
@@ -24,6 +23,9 @@ from shipcrane_drake.systems import sensor_faults
 from shipcrane_drake.systems.runaway_monitor import TRACKING_CHECK_PERIOD_S, event_due
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.config.commands import CommandSegment
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 def heavy_study(duration_s=0.6, **runaway):
@@ -51,7 +53,7 @@ def assert_partial_results_written(run, tmp_path, stop_time):
 
 
 def test_torque_limit_stop_names_the_joint_and_writes_partial_results(tmp_path):
-    limits = list(actuator_limits().motor_torque_limits)
+    limits = list(ARM.actuators.motor_torque_limits)
     limits[1] = 20.0  # joint 2 holds the heavy payload at pose A with 31.9 N m (motor side)
     run = run_study(heavy_study(motor_torque_limits=limits))
     stop = run.result.stop
@@ -91,7 +93,7 @@ def test_estimator_windup_stops_the_run(tmp_path):
 
 def test_joint_limit_stop():
     """Joint 4 driven from 100 deg towards its 105 deg end (Table A.1); a soft limit 2 deg inside."""
-    params = manipulator_parameters()
+    params = ARM
     pose_a = params.pose("A")
     q0 = np.where(params.is_prismatic(), pose_a, np.rad2deg(pose_a))
     q0[3] = 100.0
@@ -110,7 +112,7 @@ def test_joint_limit_stop():
 
 def unstable_config(**runaway) -> DiagramConfig:
     """Light payload with K_P 1e8 times Table B.2's: diverges within 20 ms."""
-    gains = table_gains("light")
+    gains = table_gains(ARM, "light")
     custom = PidGains(**{k: (getattr(gains, k) * (1e8 if k == "kp" else 1.0)).tolist() for k in GAIN_FIELDS})
     config = DiagramConfig(payload="light", gains="custom", custom_gains=custom, commands=[
         CommandSegment(name="m", duration_s=0.5, translation_m=[0.0, 0.05, 0.0])])
@@ -262,8 +264,8 @@ def test_cli_exit_codes_and_existing_output_is_kept(tmp_path, monkeypatch, capsy
 
 
 def test_actuator_limits_are_twice_the_workspace_holding_torques():
-    """data/actuator_limits.yaml: 2x the heavy payload's holding torque anywhere (tilt <= 13 deg)."""
-    limits = np.asarray(actuator_limits().motor_torque_limits)
-    holding = workspace_holding_torques("heavy", samples=400, seed=1)
+    """data/arms/garretson-2005.yaml (actuators): 2x the heavy payload's holding torque anywhere (tilt <= 13 deg)."""
+    limits = np.asarray(ARM.actuators.motor_torque_limits)
+    holding = workspace_holding_torques(ARM, "heavy", samples=400, seed=1)
     assert np.all(limits >= 2.0 * holding)
     assert np.all(limits <= 2.0 * np.array([12.84, 41.56, 6.25, 12889, 4424, 4476]) * 1.02)  # the 20000-sample maxima

@@ -4,13 +4,15 @@ import numpy as np
 import pytest
 
 from shipcrane_drake.model.controller_model import ControllerModel, ModelError
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 MODELS = {
-    "heavy": lambda: ControllerModel("heavy"),
-    "light": lambda: ControllerModel("light"),
-    "none": lambda: ControllerModel("none"),
-    "believed": lambda: ControllerModel("heavy", ModelError(link_scales=(1.1, 0.9, 1.05, 0.95, 1.02, 0.97),
+    "heavy": lambda: ControllerModel(ARM, "heavy"),
+    "light": lambda: ControllerModel(ARM, "light"),
+    "none": lambda: ControllerModel(ARM, "none"),
+    "believed": lambda: ControllerModel(ARM, "heavy", ModelError(link_scales=(1.1, 0.9, 1.05, 0.95, 1.02, 0.97),
                                                             payload_mass_error=0.08,
                                                             payload_com_offset_m=(0.03, -0.04, 0.05))),
 }
@@ -20,7 +22,7 @@ MODELS = {
 def test_pose_jacobian_and_gravity_matrix_equal_drakes_to_1e_12(name):
     model = MODELS[name]()
     chain = model.chain
-    limits = manipulator_parameters()
+    limits = ARM
     rng = np.random.default_rng(17)
     lower, upper = limits.joint_lower_limits(), limits.joint_upper_limits()
     for _ in range(50):

@@ -11,14 +11,16 @@ from shipcrane_drake.diagram.builder import build_diagram
 from shipcrane_drake.errors import ConfigError
 from shipcrane_drake.gains.joint_gains import table_gains, with_setpoint_weight
 from shipcrane_drake.gains.selection import select_gains
-from shipcrane_drake.model.parameters import actuator_limits
 from shipcrane_drake.report.design_costs import design_variants, run_costs
 from shipcrane_drake.scenarios.scenario import Variant, load_scenario
 from shipcrane_drake.studies.run import run_study
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 def test_weight_one_sets_kd1_to_kd2_and_changes_nothing_else():
-    thesis = table_gains("heavy")
+    thesis = table_gains(ARM, "heavy")
     one = with_setpoint_weight(thesis, "one")
     np.testing.assert_array_equal(one.kd1, thesis.kd2)
     assert np.all(thesis.kd1 < thesis.kd2)  # Table B.1's KD1 < KD2: the weight is below 1 on every joint
@@ -31,8 +33,8 @@ def test_weight_one_sets_kd1_to_kd2_and_changes_nothing_else():
 
 def test_the_diagrams_pid_and_the_record_both_run_kd1_equal_kd2():
     _, handles = build_diagram(DiagramConfig(gains="heavy", setpoint_weight="one"), logging=False)
-    np.testing.assert_array_equal(handles.gains.kd1, table_gains("heavy").kd2)
-    selection = select_gains("heavy", setpoint_weight="one")
+    np.testing.assert_array_equal(handles.gains.kd1, table_gains(ARM, "heavy").kd2)
+    selection = select_gains(ARM, "heavy", setpoint_weight="one")
     assert "KD1 = KD2" in selection.source and "not the thesis" in selection.source
     record = selection.record(handles.gains)
     assert record["kd1"] == record["kd2"]
@@ -97,7 +99,7 @@ def test_costs_are_the_hand_computed_overshoot_actuator_share_and_rate():
     q[:, 3] += np.radians(0.3) * np.exp(-((t - 1.5) / 0.1) ** 2)
     q[:, 2] += 0.001 * np.exp(-((t - 2.0) / 0.1) ** 2)
     q[:, 1] = np.radians(5.0)  # never moved by its desired position: no overshoot of joint 2 whatever its error
-    limits = np.asarray(actuator_limits().motor_torque_limits, dtype=float)
+    limits = np.asarray(ARM.actuators.motor_torque_limits, dtype=float)
     tau = 0.1 * limits * np.ones((t.size, n))
     tau[150, 4] = 0.6 * limits[4]
     metrics = {"segments": [{"name": "move", "start_s": 0.0, "end_s": 3.0}],

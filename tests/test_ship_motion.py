@@ -23,7 +23,8 @@ from shipcrane_drake.diagram.ship_wiring import build_held_arm, connect_ship_mot
 from shipcrane_drake.errors import ShipMotionError
 from shipcrane_drake.model import ship_frames as frames
 from shipcrane_drake.model.ship_deck import add_ship_deck, default_deck_gains
-from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model.parameters import physical_constants, ship_motion_parameters
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
 from shipcrane_drake.systems.ship_motion_driver import ShipMotionDriver
 
 TIME_STEP = 1e-3
@@ -33,7 +34,7 @@ TOLERANCE = 0.01  # of the amplitude
 
 
 def g():
-    return manipulator_parameters().gravity_m_s2
+    return physical_constants().gravity_m_s2
 
 
 # --------------------------------------------------------------------------
@@ -121,7 +122,7 @@ def test_rotations_follow_the_spec_and_eq_4_1():
 
 def test_deck_frame_is_the_rotation_about_the_base_origin():
     plant = MultibodyPlant(TIME_STEP)
-    deck = add_ship_deck(plant)
+    deck = add_ship_deck(plant, load_arm(DEFAULT_ARM))
     plant.Finalize()
     context = plant.CreateDefaultContext()
     spec = frames.thesis_ship_motion()
@@ -140,7 +141,7 @@ def test_deck_frame_is_the_rotation_about_the_base_origin():
 
 def test_add_ship_deck_needs_a_discrete_plant():
     with pytest.raises(ValueError, match="discrete"):
-        add_ship_deck(MultibodyPlant(0.0))
+        add_ship_deck(MultibodyPlant(0.0), load_arm(DEFAULT_ARM))
 
 
 BAD_SPECS = [
@@ -189,7 +190,7 @@ def test_validate_accepts_zero_and_off_components():
 # Closed loop: the arm on the moving deck
 # --------------------------------------------------------------------------
 def build_arm_on_deck(spec, payload="heavy", time_step=TIME_STEP):
-    rig = build_held_arm(spec, payload, time_step, arm_kp=ARM_KP, arm_kd=ARM_KD)
+    rig = build_held_arm(load_arm(DEFAULT_ARM), spec, payload, time_step, arm_kp=ARM_KP, arm_kd=ARM_KD)
     builder, plant, deck, arm, driver = rig.builder, rig.plant, rig.deck, rig.arm, rig.driver
     logs = {
         name: LogVectorOutput(driver.GetOutputPort(name), builder, time_step)
@@ -302,7 +303,8 @@ def test_sensors_read_the_plant_not_the_command():
     spec = frames.thesis_ship_motion()
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(TIME_STEP))
-    deck = add_ship_deck(plant, gains=default_deck_gains(natural_frequency_hz=0.5))
+    arm = load_arm(DEFAULT_ARM)
+    deck = add_ship_deck(plant, arm, gains=default_deck_gains(arm, natural_frequency_hz=0.5))
     plant.Finalize()
     driver = connect_ship_motion(builder, plant, deck, spec, weight_feedforward=False)
     diagram = builder.Build()

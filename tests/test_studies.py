@@ -12,6 +12,9 @@ from shipcrane_drake.report.run_files import load_run, write_run
 from shipcrane_drake.model.parameters import thesis_results
 from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.studies.run import run_study
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 REQUIRED_KEYS = {
     "scenario", "variant", "payload_kg", "sim_time_s", "wall_time_s", "realtime_factor",
@@ -378,7 +381,6 @@ def test_heavy_task_runs_close_to_the_estimator_loop_limit(heavy):
     import numpy as np
 
     from shipcrane_drake.gains.estimator_loop import feedthrough_gain_matrix
-    from shipcrane_drake.model.parameters import controller_parameters
 
     run = heavy["compensated"]
     loop = run.metrics["friedland_park_loop_gain"]
@@ -388,7 +390,7 @@ def test_heavy_task_runs_close_to_the_estimator_loop_limit(heavy):
     t, state = run.result.signals["joint_state"]
     i = int(np.searchsorted(t, loop["t_s"]))
     model = run.result.handles.controller_model
-    fp = controller_parameters().friedland_park
+    fp = ARM.controller.friedland_park
     J = np.diag(model.mass_matrix(run.result.handles.q0))[3:]
     G = feedthrough_gain_matrix(model.mass_matrix(state[i, :6]), J, fp.k, fp.mu, state[i, 9:12],
                                 run.config.controller_period_s)

@@ -16,6 +16,9 @@ from shipcrane_drake.tuning.search import Constraints, DrawOutcome, TuneParamete
 from shipcrane_drake.tuning.spec import TuneSpecError, load_tune_spec, parse_tune_spec
 from shipcrane_drake.tuning.stages import candidate_overrides, draw_outcomes
 from shipcrane_drake.tuning.tune import TuningProblem, read_tasks, tune
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 # --------------------------------------------------------------------------
 # A one-joint plant with a known optimum
@@ -262,8 +265,8 @@ def _record(run, status, meets=1.0, peak=0.01, target=0.02, loop=0.5, share=0.3)
 def test_a_draw_is_judged_over_every_task_together():
     from shipcrane_drake.tuning.stages import TaskRun
 
-    tasks = [TaskRun("a", "s", "v", [], "heavy", "heavy", 0.0, table_gains("heavy"), ["t"]),
-             TaskRun("b", "s", "v", [], "heavy", "heavy", 0.0, table_gains("heavy"), ["t"])]
+    tasks = [TaskRun("a", "s", "v", [], "heavy", "heavy", 0.0, table_gains(ARM, "heavy"), ["t"], ARM),
+             TaskRun("b", "s", "v", [], "heavy", "heavy", 0.0, table_gains(ARM, "heavy"), ["t"], ARM)]
     ok = draw_outcomes([_record("a@c0", "ok"), _record("b@c0", "ok", peak=0.015, loop=0.9, share=0.7)], tasks)
     assert ok.holds and ok.margin == pytest.approx(0.25) and ok.loop_gain_peak == 0.9 and ok.actuator_peak == 0.7
     missed = draw_outcomes([_record("a@c0", "ok"), _record("b@c0", "targets_missed", meets=0.0, peak=0.03)], tasks)
@@ -274,7 +277,7 @@ def test_a_draw_is_judged_over_every_task_together():
 
 
 def test_a_tuned_gain_file_reads_back_with_its_provenance(tmp_path):
-    gains = table_gains("heavy")
+    gains = table_gains(ARM, "heavy")
     text = tuned_gain_file_text(gains, "w-heavy", "heavy", 1360.8, "A", np.zeros(6),
                                 {"spec": "w.yaml", "values": {"weight_1": 0.9}, "p_held_out": 0.55,
                                  "p_held_out_interval": [0.4, 0.7], "gain_margin": [math.inf] * 6})
@@ -282,7 +285,7 @@ def test_a_tuned_gain_file_reads_back_with_its_provenance(tmp_path):
     path.write_text(text)
     read = read_gain_file(path)
     for name in ("kp", "ki", "kd1", "kd2"):
-        np.testing.assert_array_equal(getattr(read.joint_gains(), name), getattr(gains, name))
+        np.testing.assert_array_equal(getattr(read.joint_gains(ARM), name), getattr(gains, name))
     assert read.tuning.values == {"weight_1": 0.9} and read.tuning.p_held_out == 0.55
     assert read.tuning.gain_margin == [math.inf] * 6
 
@@ -291,10 +294,10 @@ def test_the_candidate_overrides_run_exactly_its_gains():
     from shipcrane_drake.scenarios.scenario import load_scenario
     from shipcrane_drake.gains.selection import select_gains
 
-    gains = dataclasses.replace(table_gains("heavy"), kd1=np.array(table_gains("heavy").kd2) * 0.812345678901)
+    gains = dataclasses.replace(table_gains(ARM, "heavy"), kd1=np.array(table_gains(ARM, "heavy").kd2) * 0.812345678901)
     scenario = load_scenario("heavy-payload", candidate_overrides(gains))
     config = scenario.diagram_config(scenario.variant("compensated"))
-    ran = select_gains(config.gains, None, config.custom_gains, config.gain_file, config.setpoint_weight).gains
+    ran = select_gains(ARM, config.gains, None, config.custom_gains, config.gain_file, config.setpoint_weight).gains
     for name in ("kp", "ki", "kd1", "kd2", "integral_limits"):
         np.testing.assert_array_equal(getattr(ran, name), getattr(gains, name))
 

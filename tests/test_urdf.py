@@ -7,10 +7,13 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
 from shipcrane_drake.model.urdf import REPO_URDF_DIR, URDF_PACKAGE_NAME, generated_files
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+
+ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
 
 
 def test_committed_urdf_files_equal_the_generator_output():
-    files = generated_files()
+    files = generated_files(ARM)
     stale = [name for name, text in files.items() if (REPO_URDF_DIR / name).read_text() != text]
     assert not stale, f"run `shipcrane generate-urdf`: stale files {stale}"
     extra = {p.name for p in REPO_URDF_DIR.iterdir()} - set(files)

@@ -80,11 +80,35 @@ def test_the_wheel_is_what_runs(installed):
     assert Path(where).is_relative_to(python.parent.parent), where
 
 
-def test_list_shows_every_bundled_scenario(installed):
+def test_list_shows_every_bundled_scenario_and_arm(installed):
     result = _shipcrane(installed, "list")
     assert result.returncode == 0, result.stderr
-    listed = [line.split()[0] for line in result.stdout.splitlines() if line.strip()]
+    scenarios, _, arms = result.stdout.partition("\narms")
+    listed = [line.split()[0] for line in scenarios.splitlines() if line.strip()]
     assert listed == sorted(bundled_scenarios()) and len(listed) == 7
+    assert [line.split()[0] for line in arms.splitlines()[1:] if line.strip()] == ["garretson-2005"]
+
+
+def test_an_arm_file_written_here_runs_a_scenario_from_the_wheel(installed):
+    """An arm of the user's own (the thesis's with a 50 kg heavier link 6), checked and run by the installed CLI."""
+    python, work = installed
+    data = subprocess.check_output(
+        [str(python), "-c", "from shipcrane_drake.model.arm import ARM_DIR; print(ARM_DIR)"],
+        cwd=work, text=True, env=CLEAN_ENV).strip()
+    text = (Path(data) / "garretson-2005.yaml").read_text()
+    mine = work / "my-arm.yaml"
+    mine.write_text(text.replace("name: garretson-2005", "name: my-arm", 1).replace("mass_kg: 191.266", "mass_kg: 241.266", 1))
+    checked = _shipcrane(installed, "arm", "check", str(mine))
+    assert checked.returncode == 0 and "arm my-arm: RRPRRR" in checked.stdout, checked.stderr
+    assert "arm 796.52" in checked.stdout  # Table A.2's 746.52 kg + 50 kg
+    result = _shipcrane(installed, "run", "light-payload", "--no-plots", "--set", "duration_s=1.0",
+                        "--set", f"diagram.arm={mine}", "--out", "my-arm-run")
+    assert result.returncode == 1, result.stderr  # 1 s of the task: not complete (as the run below)
+    metrics = json.loads((work / "my-arm-run" / "metrics.json").read_text())
+    assert metrics["arm"]["name"] == "my-arm" and metrics["complete"] is False and metrics["stop"] is None
+    mine.write_text(text.replace("mass_kg: 191.266", "mass_kg: -1", 1))
+    refused = _shipcrane(installed, "arm", "check", str(mine))
+    assert refused.returncode == 2 and "links.rows[5].mass_kg (line" in refused.stderr, refused.stderr
 
 
 def test_validate_a_bundled_file_of_the_installed_package(installed):

@@ -29,21 +29,21 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
 from shipcrane_drake.model.manipulator import PayloadLike, add_manipulator
-from shipcrane_drake.model.parameters import NUM_JOINTS, friction_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 # The Table C.2 variants compared: our reading, the printed table, and the
 # printed sigma4 with only sigma3 read as a percentage (docs/model.md).
 TABLE_C2_SETS = ("reading", "sigma4_as_printed", "as_printed")
 
 
-def table_c2_variant(name: str, parameters=None):
+def table_c2_variant(name: str, parameters):
     """(sigma1, sigma2, sigma3, sigma4) arrays of a Table C.2 variant.
 
-    ``parameters``: the ``FrictionParameters`` whose table to read (default
-    ``friction_parameters()``; a run's is ``DiagramConfig.friction_parameters()``,
+    ``parameters``: the ``FrictionParameters`` whose table to read (an arm's
+    ``Arm.friction``; a run's is ``DiagramConfig.friction_parameters()``,
     whose reading may be moved toward the print by ``plant_assumptions``).
     """
-    table = (parameters or friction_parameters()).torque_dependent
+    table = parameters.torque_dependent
     if name == "sigma4_as_printed":
         s1, s2, s3, _ = table.sigma_set("reading").as_arrays()
         return s1, s2, s3, table.sigma_set("as_printed").as_arrays()[3]
@@ -91,23 +91,23 @@ class FeasibilityReport:
         return "\n".join(lines)
 
 
-def friction_feasibility(payload: PayloadLike, configurations, speed_rad_s: float = 0.0,
+def friction_feasibility(arm, payload: PayloadLike, configurations, speed_rad_s: float = 0.0,
                          parameters=None) -> FeasibilityReport:
-    """Checks each joint against Table C.1/C.2 along ``configurations`` (n x 6, SI).
+    """Checks each joint of ``arm`` against Table C.1/C.2 along ``configurations`` (n x 6, SI).
 
-    ``parameters``: the friction tables and transmission (default
-    ``friction_parameters()``; e.g. ``DiagramConfig.friction_parameters()``).
+    ``parameters``: the friction tables and transmission (default the arm's,
+    ``arm.friction``; e.g. ``DiagramConfig.friction_parameters()``).
     """
     q_all = np.atleast_2d(np.asarray(configurations, dtype=float))
     plant = MultibodyPlant(0.0)
-    arm = add_manipulator(plant, payload)
+    instance = add_manipulator(plant, arm, payload)
     plant.Finalize()
     context = plant.CreateDefaultContext()
     required = np.zeros(NUM_JOINTS)
     for q in q_all:
-        plant.SetPositions(context, arm, q)
+        plant.SetPositions(context, instance, q)
         required = np.maximum(required, np.abs(plant.CalcGravityGeneralizedForces(context)))
-    fric = parameters or friction_parameters()
+    fric = parameters or arm.friction
     net_max, feasible = {}, {}
     for name in TABLE_C2_SETS:
         s1, s2, s3, s4 = table_c2_variant(name, fric)
@@ -132,5 +132,5 @@ def friction_feasibility(payload: PayloadLike, configurations, speed_rad_s: floa
     )
 
 
-def pose_feasibility(payload: PayloadLike = "heavy", pose: str = "A", speed_rad_s: float = 0.0):
-    return friction_feasibility(payload, manipulator_parameters().pose(pose), speed_rad_s)
+def pose_feasibility(arm, payload: PayloadLike = "heavy", pose: str = "A", speed_rad_s: float = 0.0):
+    return friction_feasibility(arm, payload, arm.pose(pose), speed_rad_s)

@@ -18,7 +18,7 @@ from pydrake.multibody.tree import BodyIndex
 
 from shipcrane_drake.gains.joint_gains import table_gains
 from shipcrane_drake.model.manipulator import add_manipulator, arm_tool, resolve_payload
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS, physical_constants
 
 
 @dataclasses.dataclass
@@ -36,20 +36,20 @@ class ModelSummary:
     kp_over_inertia: np.ndarray  # (rad/s)^2
 
 
-def _default_gain_set(payload: str) -> str:
-    """The Appendix B set tuned for the payload nearest in mass (Sec. 2.4.2)."""
-    params = manipulator_parameters()
-    spec = resolve_payload(payload)
+def _default_gain_set(arm, payload: str) -> str:
+    """The gain table of ``arm`` (Appendix B) tuned for the payload nearest in mass (Sec. 2.4.2)."""
+    params = arm
+    spec = resolve_payload(params, payload)
     mass = 0.0 if spec is None else spec.mass_kg
-    sets = controller_parameters().gain_sets
+    sets = arm.controller.gain_sets
     return min(sets, key=lambda g: abs(params.payload(g.payload).mass_kg - mass)).name
 
 
-def summarize(payload: str = "heavy", pose: str = "A", gain_set: str | None = None) -> ModelSummary:
-    """Builds a plant with ``payload`` and evaluates it at ``pose``."""
-    params = manipulator_parameters()
+def summarize(arm, payload: str = "heavy", pose: str = "A", gain_set: str | None = None) -> ModelSummary:
+    """Builds a plant of ``arm`` with ``payload`` and evaluates it at ``pose``."""
+    params = arm
     plant = MultibodyPlant(0.0)
-    add_manipulator(plant, payload)
+    add_manipulator(plant, params, payload)
     plant.Finalize()
     context = plant.CreateDefaultContext()
     q = params.pose(pose)
@@ -61,9 +61,9 @@ def summarize(payload: str = "heavy", pose: str = "A", gain_set: str | None = No
             continue
         masses[body.name()] = body.default_mass()
     inertia = np.diag(plant.CalcMassMatrix(context)).copy()
-    gain_set = gain_set or _default_gain_set(payload)
-    kp = table_gains(gain_set).kp
-    tool = arm_tool(payload)
+    gain_set = gain_set or _default_gain_set(arm, payload)
+    kp = table_gains(arm, gain_set).kp
+    tool = arm_tool(params, payload)
     return ModelSummary(
         payload=payload,
         tool=tool.name,
@@ -79,10 +79,10 @@ def summarize(payload: str = "heavy", pose: str = "A", gain_set: str | None = No
     )
 
 
-def format_summary(summaries: list[ModelSummary]) -> str:
-    """A plain-text report of several summaries (one per payload)."""
-    params = manipulator_parameters()
-    lines = ["shipcrane_drake model summary (Garretson 2005, Appendix A-B)", ""]
+def format_summary(arm, summaries: list[ModelSummary]) -> str:
+    """A plain-text report of several summaries of ``arm`` (one per payload)."""
+    params = arm
+    lines = [f"shipcrane_drake model summary: arm {arm.name} ({arm.dh.source}, {arm.links.source}, {arm.payloads.source})", ""]
     q = summaries[0].q
     q_text = ", ".join(
         f"{v:.3f} m" if params.dh.rows[i].prismatic else f"{np.rad2deg(v):.1f} deg"
@@ -93,7 +93,7 @@ def format_summary(summaries: list[ModelSummary]) -> str:
         payload_mass = s.body_masses_kg.get("payload", 0.0)
         lines += [
             "",
-            f"Payload '{s.payload}' ({payload_mass:.2f} kg = {payload_mass / params.lb_to_kg:.0f} lb), "
+            f"Payload '{s.payload}' ({payload_mass:.2f} kg = {payload_mass / physical_constants().lb_to_kg:.0f} lb), "
             f"tool '{s.tool}' (a6 = {s.a6_m} m), total moving mass {s.total_mass_kg:.1f} kg",
             "  bodies (kg): " + ", ".join(f"{k} {v:.3f}" for k, v in s.body_masses_kg.items()),
             f"  {'joint':>6} {'-G(q)':>12} {'J_i = M_ii':>12} {'Kp/J_i':>10}   (gains: {s.gain_set})",
@@ -107,7 +107,7 @@ def format_summary(summaries: list[ModelSummary]) -> str:
     return "\n".join(lines)
 
 
-def payloads_for_summary() -> list[str]:
-    return manipulator_parameters().payload_names() + ["none"]
+def payloads_for_summary(arm) -> list[str]:
+    return arm.payload_names() + ["none"]
 
 

@@ -25,7 +25,7 @@ from shipcrane_drake.checks.motion import check_commands, start_singularity
 from shipcrane_drake.config.commands import looks_like_radians
 from shipcrane_drake.errors import ConfigError, PayloadError, ShipMotionError
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
-from shipcrane_drake.model.parameters import PRISMATIC_JOINT_INDEX, manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model.parameters import PRISMATIC_JOINT_INDEX, ship_motion_parameters
 from shipcrane_drake.model.sea_state import wave_energy_outside_rao
 from shipcrane_drake.model.ship_frames import MAX_TILT_AMPLITUDE_DEG, ROTATION_NAMES
 from shipcrane_drake.schema import instance_problems
@@ -156,16 +156,17 @@ def config_problems(config):
         errors += ship_errors
         warnings += ship_warnings
     try:
-        tool = tool_for_payload(resolve_payload(config.payload_choice()))
+        arm = config.arm_model()
+        tool = tool_for_payload(arm, resolve_payload(arm, config.payload_choice()))
         q0 = config.start_configuration()
     except (PayloadError, ValueError):
         return errors, warnings  # reported by DiagramConfig.problems()
-    params = manipulator_parameters()
+    params = arm
     if q0.shape != (6,) or not np.all(np.isfinite(q0)) or np.any(q0 < params.joint_lower_limits() - 1e-12) \
             or np.any(q0 > params.joint_upper_limits() + 1e-12):
         return errors, warnings  # start outside Table A.1: reported by DiagramConfig.problems(), nothing to replay from
     limit = config.singularity_condition_limit
-    singular = start_singularity(q0, tool.a6_m, limit)
+    singular = start_singularity(q0, tool.a6_m, limit, arm)
     if singular is not None:
         field_name = "start_q" if config.start_q else "start_pose"
         first = config.commands[0].mode if config.commands else None
@@ -178,7 +179,7 @@ def config_problems(config):
     warnings += _unit_warnings(config)
     if any(segment.validate() for segment in config.commands):
         return errors, warnings  # bad segments: reported by DiagramConfig.problems(), not replayable
-    path_errors, limit_stops = check_commands(q0, config.commands, tool.a6_m, limit)
+    path_errors, limit_stops = check_commands(q0, config.commands, tool.a6_m, limit, arm)
     if config.allow_joint_limit_stops:
         warnings += [f"{text} (allowed by allow_joint_limit_stops)" for text in limit_stops]
     else:

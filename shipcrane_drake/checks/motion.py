@@ -6,7 +6,7 @@ dynamics, as the ResolvedRateIK would integrate them if tracked perfectly.
 Along the way it finds, per segment and with the time:
 
 * the joint speeds the segment needs, against ``joint_speed_limits``
-  (manipulator.yaml; joint segments: exactly |delta| times the profile's
+  (the arm file; joint segments: exactly |delta| times the profile's
   peak; Cartesian segments: |J^-1 D| s(t) sampled along the path);
 * a Cartesian path that reaches a singularity (the q5 = 0 wrist singularity,
   Sec. 2.3.3): the Jacobian's condition number above
@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from shipcrane_drake.model.kinematics import DhKinematics
-from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 from shipcrane_drake.config.commands import CommandSegment, peak_speed, profile_scale
 from shipcrane_drake.systems.resolved_rate_ik import orientation_error, rotation_exp
 
@@ -47,19 +47,19 @@ WRIST_JOINT = 4  # 0-based index of q5
 WRIST_NEAR_DEG = 10.0  # a singular pose with |q5| below this is "the q5 = 0 wrist singularity"
 
 
-def joint_speed_limits_si() -> np.ndarray:
-    """manipulator.yaml's joint speed limits in rad/s (m/s for joint 3)."""
-    params = manipulator_parameters()
+def joint_speed_limits_si(arm) -> np.ndarray:
+    """``arm``'s joint speed limits (the arm file's ``joint_speed_limits``) in rad/s (m/s for a prismatic joint)."""
+    params = arm
     values = np.asarray(params.joint_speed_limits.values, dtype=float)
     return np.where(params.is_prismatic(), values, np.deg2rad(values))
 
 
-def _unit(j: int) -> str:
-    return "m" if manipulator_parameters().dh.rows[j].prismatic else "deg"
+def _unit(arm, j: int) -> str:
+    return "m" if arm.dh.rows[j].prismatic else "deg"
 
 
-def _shown(j: int, value_si: float) -> float:
-    return value_si if manipulator_parameters().dh.rows[j].prismatic else math.degrees(value_si)
+def _shown(arm, j: int, value_si: float) -> float:
+    return value_si if arm.dh.rows[j].prismatic else math.degrees(value_si)
 
 
 @dataclasses.dataclass
@@ -105,12 +105,12 @@ def singular_text(q, condition: float, limit: float) -> str:
     )
 
 
-def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
-    """Replays ``commands`` from q0 (SI); see the module docstring."""
-    params = manipulator_parameters()
+def replay(q0, commands, a6_m: float, condition_limit: float, arm) -> ReplayResult:
+    """Replays ``commands`` from q0 (SI) on ``arm`` (``model.arm.Arm``); see the module docstring."""
+    params = arm
     lower, upper = params.joint_lower_limits(), params.joint_upper_limits()
     tolerance = 1e-9
-    kin = DhKinematics(a6_m)
+    kin = DhKinematics(arm, a6_m)
     q = np.asarray(q0, dtype=float).copy()
     segments, problems, warnings = [], [], []
     t = 0.0
@@ -132,9 +132,9 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
                 row = params.dh.rows[j]
                 warnings.append((
                     k,
-                    f"{label}.{'joint_delta_deg' if segment.joint_delta_deg else 'joint_delta'}: takes joint {j + 1} from {_shown(j, q[j]):.3f} to "
-                    f"{_shown(j, q_end[j]):.3f} {_unit(j)}, outside Table A.1's range "
-                    f"[{row.lower:g}, {row.upper:g}] {_unit(j)}; it reaches the limit at t = {when:.2f} s "
+                    f"{label}.{'joint_delta_deg' if segment.joint_delta_deg else 'joint_delta'}: takes joint {j + 1} from {_shown(arm, j, q[j]):.3f} to "
+                    f"{_shown(arm, j, q_end[j]):.3f} {_unit(arm, j)}, outside {arm.dh.source}'s range "
+                    f"[{row.lower:g}, {row.upper:g}] {_unit(arm, j)}; it reaches the limit at t = {when:.2f} s "
                     "and stops there (the rest of the move is lost)",
                 ))
             q = np.clip(q_end, lower, upper)
@@ -188,8 +188,8 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
                     row = params.dh.rows[j]
                     limit_hit = True
                     stop = (k, (
-                        f"{label}: the Cartesian path takes joint {j + 1} to {_shown(j, q_new[j]):.3f} "
-                        f"{_unit(j)}, outside Table A.1's range [{row.lower:g}, {row.upper:g}] {_unit(j)}, "
+                        f"{label}: the Cartesian path takes joint {j + 1} to {_shown(arm, j, q_new[j]):.3f} "
+                        f"{_unit(arm, j)}, outside {arm.dh.source}'s range [{row.lower:g}, {row.upper:g}] {_unit(arm, j)}, "
                         f"at t = {ends[i]:.2f} s ({ends[i] - t:.2f} s into the segment); the IK stops the move there "
                         "(the rest of the segment is lost)"
                     ))
@@ -211,9 +211,9 @@ def replay(q0, commands, a6_m: float, condition_limit: float) -> ReplayResult:
     return ReplayResult(segments, problems, warnings, q)
 
 
-def speed_problems(result: ReplayResult, commands) -> list:
-    """(segment index, message) for every segment whose joint speeds exceed the limits."""
-    limits = joint_speed_limits_si()
+def speed_problems(result: ReplayResult, commands, arm) -> list:
+    """(segment index, message) for every segment whose joint speeds exceed ``arm``'s limits."""
+    limits = joint_speed_limits_si(arm)
     out = []
     for seg in result.segments:
         over = np.flatnonzero(seg.peak_rates > limits * (1 + 1e-9))
@@ -223,17 +223,17 @@ def speed_problems(result: ReplayResult, commands) -> list:
         label = f"commands[{seg.index}] ({seg.name!r})" if seg.name else f"commands[{seg.index}]"
         parts = []
         for j in over:
-            unit = "m/s" if manipulator_parameters().dh.rows[j].prismatic else "deg/s"
+            unit = "m/s" if arm.dh.rows[j].prismatic else "deg/s"
             parts.append(
-                f"joint {j + 1} at {_shown(j, seg.peak_rates[j]):.3g} {unit} (t = {seg.peak_times_s[j]:.2f} s), "
-                f"beyond its speed limit {_shown(j, limits[j]):.3g} {unit}"
+                f"joint {j + 1} at {_shown(arm, j, seg.peak_rates[j]):.3g} {unit} (t = {seg.peak_times_s[j]:.2f} s), "
+                f"beyond its speed limit {_shown(arm, j, limits[j]):.3g} {unit}"
             )
         needed = command.duration_s * float(np.max(seg.peak_rates / limits))
         out.append((
             seg.index,
             f"{label}.duration_s: {command.duration_s:g} s is too fast: the {seg.mode} move needs "
             + "; ".join(parts)
-            + f" (joint_speed_limits, manipulator.yaml); allowed is duration_s >= {math.ceil(needed * 100) / 100:g} s",
+            + f" (the arm file's joint_speed_limits); allowed is duration_s >= {math.ceil(needed * 100) / 100:g} s",
         ))
     return out
 
@@ -241,24 +241,25 @@ def speed_problems(result: ReplayResult, commands) -> list:
 _CHECKED: dict = {}  # content key -> (errors, warnings); build_diagram re-checks the same config
 
 
-def check_commands(q0, commands, a6_m: float, condition_limit: float):
-    """(errors, joint-limit stops) of the commands from q0 (SI), cached by their content."""
+def check_commands(q0, commands, a6_m: float, condition_limit: float, arm):
+    """(errors, joint-limit stops) of the commands from q0 (SI) on ``arm``, cached by their content."""
     commands = list(commands)
     q0 = np.asarray(q0, dtype=float)
-    key = repr((q0.tolist(), [dataclasses.astuple(c) for c in commands], a6_m, condition_limit))
+    # load_arm gives one object per file and content, so its id names the arm's content
+    key = repr((q0.tolist(), [dataclasses.astuple(c) for c in commands], a6_m, condition_limit, id(arm)))
     if key not in _CHECKED:
         if len(_CHECKED) >= 64:
             _CHECKED.clear()
-        result = replay(q0, commands, a6_m, condition_limit)
-        errors = [m for _, m in result.problems] + [m for _, m in speed_problems(result, commands)]
+        result = replay(q0, commands, a6_m, condition_limit, arm)
+        errors = [m for _, m in result.problems] + [m for _, m in speed_problems(result, commands, arm)]
         _CHECKED[key] = (errors, [m for _, m in result.warnings])
     errors, warnings = _CHECKED[key]
     return list(errors), list(warnings)
 
 
-def start_singularity(q0, a6_m: float, condition_limit: float):
-    """(condition number, message) when the start pose is singular, else None."""
-    _, J = DhKinematics(a6_m).pose_and_jacobian(np.asarray(q0, dtype=float))
+def start_singularity(q0, a6_m: float, condition_limit: float, arm):
+    """(condition number, message) when the start pose of ``arm`` is singular, else None."""
+    _, J = DhKinematics(arm, a6_m).pose_and_jacobian(np.asarray(q0, dtype=float))
     condition = condition_number(J)
     if condition > condition_limit:
         return condition, singular_text(np.asarray(q0, dtype=float), condition, condition_limit)

@@ -12,19 +12,18 @@ from pydrake.systems.framework import DiagramBuilder
 
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.systems.joystick import JoystickRateSource
 from shipcrane_drake.systems.resolved_rate_ik import ResolvedRateIK
 
 
 def replay_commands(config: DiagramConfig, commands) -> np.ndarray:
     """q_desired (SI) after ``commands`` from ``config``'s start pose."""
-    params = manipulator_parameters()
+    params = config.arm_model()
     builder = DiagramBuilder()
     joystick = builder.AddSystem(JoystickRateSource(list(commands)))
     ik = builder.AddSystem(
         ResolvedRateIK(
-            ControllerModel(config.payload_choice()),
+            ControllerModel(params, config.payload_choice()),
             params.joint_lower_limits(),
             params.joint_upper_limits(),
             period_s=config.controller_period_s,

@@ -12,6 +12,7 @@ import textwrap
 
 from shipcrane_drake.engine.cluster import check_scheduler_address, worker_count
 from shipcrane_drake.errors import UserInputError
+from shipcrane_drake.model.arm import DEFAULT_ARM, Arm, load_arm
 
 EXIT_CODES_HEADING = "exit codes:"
 
@@ -76,6 +77,22 @@ def add_workers_argument(parser) -> None:
                         help="worker processes of the local cluster (default: one per core)")
     parser.add_argument("--jobs", dest="workers", type=int, metavar="N", default=argparse.SUPPRESS,
                         action=DeprecatedAlias, replacement="--workers", help="deprecated: use --workers")
+
+
+def add_arm_argument(parser) -> None:
+    """``--arm NAME|FILE``: a bundled arm (``shipcrane list``) or an arm file (docs/arms.md)."""
+    parser.add_argument("--arm", default=DEFAULT_ARM, metavar="NAME|FILE",
+                        help=f"the arm: a bundled name (`shipcrane list`) or an arm file, docs/arms.md "
+                             f"(default: {DEFAULT_ARM}, the thesis's)")
+
+
+def arm_of(args) -> Arm:
+    """The arm ``--arm`` names; a bad name or file is a UserInputError naming ``--arm``."""
+    try:
+        return load_arm(args.arm)
+    except UserInputError as error:
+        problems = getattr(error, "problems", None) or [str(error)]
+        raise UserInputError(f"--arm {args.arm}: " + str(error).removeprefix("arm: "), problems) from None
 
 
 def add_overwrite_argument(parser, what: str = "an earlier run's outputs there are removed first, and only those "

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from shipcrane_drake.cli.arguments import add_command, add_overwrite_argument, exit_codes
+from shipcrane_drake.cli.arguments import add_arm_argument, add_command, add_overwrite_argument, arm_of, exit_codes
 from shipcrane_drake.cli.tune import add_tune_command
 from shipcrane_drake.errors import PayloadError, UserInputError
 from shipcrane_drake.config.diagram_config import DiagramConfig
@@ -42,7 +42,7 @@ from shipcrane_drake.gains.loop_analysis import analyse_gains, format_analysis, 
 from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.manipulator import resolve_payload, tool_for_payload
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 from shipcrane_drake.files import check_file_path, check_folder_path, check_out_dir
 from shipcrane_drake.scenarios.scenario import load_scenario
 
@@ -70,9 +70,9 @@ def parse_payload(text: str):
     return text
 
 
-def parse_pose(tokens):
-    """(q in SI units, label) from ``--pose NAME`` or six numbers (deg; m for joint 3)."""
-    params = manipulator_parameters()
+def parse_pose(arm, tokens):
+    """(q in SI units, label) from ``--pose NAME`` or six numbers (deg; m for joint 3) of ``arm``."""
+    params = arm
     tokens = tokens or ["A"]
     if len(tokens) == 1:
         try:
@@ -92,19 +92,19 @@ def parse_pose(tokens):
     lo, hi = params.joint_lower_limits(), params.joint_upper_limits()
     for i in np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12)):
         row = params.dh.rows[i]
-        raise UserInputError(f"--pose: joint {i + 1} at {values[i]:g} is outside Table A.1's range "
+        raise UserInputError(f"--pose: joint {i + 1} at {values[i]:g} is outside {params.dh.source}'s range "
                            f"[{row.lower}, {row.upper}] {'m' if row.prismatic else 'deg'}")
     return q, ""
 
 
-def _resolve_gains(choice: str, payload) -> JointGains:
-    """``--gains``: auto (the schedule), a Table B.1/B.2 set name, or a gain file."""
-    names = [g.name for g in controller_parameters().gain_sets]
+def _resolve_gains(arm, choice: str, payload) -> JointGains:
+    """``--gains``: auto (the schedule), one of the arm's gain tables (Table B.1/B.2), or a gain file."""
+    names = [g.name for g in arm.controller.gain_sets]
     if choice == "auto":
-        return scheduled_gains(payload)
+        return scheduled_gains(arm, payload)
     if choice in names:
-        return table_gains(choice)
-    return load_gain_file(choice)
+        return table_gains(arm, choice)
+    return load_gain_file(arm, choice)
 
 
 def cmd_analyse(args) -> int:
@@ -112,11 +112,12 @@ def cmd_analyse(args) -> int:
         check_folder_path(args.out, "--out")
         if not args.no_plots:  # the four figures have fixed names: --overwrite replaces them, and only them
             check_out_dir(Path(args.out), args.overwrite)
+    arm = arm_of(args)
     try:
-        payload = design_payload(parse_payload(args.payload))
-        q, pose_label = parse_pose(args.pose)
-        gains = _resolve_gains(args.gains, payload)
-        analysis = analyse_gains(payload if payload is not None else "none", q, gains, pose_label=pose_label)
+        payload = design_payload(arm, parse_payload(args.payload))
+        q, pose_label = parse_pose(arm, args.pose)
+        gains = _resolve_gains(arm, args.gains, payload)
+        analysis = analyse_gains(arm, payload if payload is not None else "none", q, gains, pose_label=pose_label)
     except (PayloadError, ValueError) as error:
         raise UserInputError(_argument_name(str(error))) from error
     print(format_analysis(analysis))
@@ -124,8 +125,8 @@ def cmd_analyse(args) -> int:
     speeds, ramps = task_peak_speeds(task)
     print(format_tracking(analysis, speeds, ramps, (0.0, args.model_error),
                           source=f"the peak joint speeds of {task}'s commands (kinematic replay)"))
-    fp = controller_parameters().friedland_park
-    loop = estimator_loop(ControllerModel(payload if payload is not None else "none").mass_matrix(q),
+    fp = arm.controller.friedland_park
+    loop = estimator_loop(ControllerModel(arm, payload if payload is not None else "none").mass_matrix(q),
                           fp.k, fp.mu, DiagramConfig().controller_period_s, speeds[list(ESTIMATED_JOINTS)])
     print(format_estimator_loop(loop, source=f"each joint at its peak speed in {task}, all at once, at this pose"))
     if args.out and not args.no_plots:
@@ -157,15 +158,16 @@ def check_new_file(path, overwrite: bool, flag: str = "--out") -> Path:
 def cmd_design(args) -> int:
     if args.out:
         check_new_file(args.out, args.overwrite)
+    arm = arm_of(args)
     try:
         payload_arg = parse_payload(args.payload)
-        q, pose_label = parse_pose(args.pose)
-        design = design_gains(payload_arg, q, pose=pose_label or "A", zeta=args.zeta,
+        q, pose_label = parse_pose(arm, args.pose)
+        design = design_gains(arm, payload_arg, q, pose=pose_label or "A", zeta=args.zeta,
                               resonance_hz=args.resonance_hz, pole_ratio=args.pole_ratio,
                               kd1_time_s=args.kd1_time, derivative_filter=args.with_filter)
         design.pose = pose_label
-        payload = design_payload(payload_arg)
-        analysis = analyse_gains(payload if payload is not None else "none", q, design.gains, pose_label=pose_label)
+        payload = design_payload(arm, payload_arg)
+        analysis = analyse_gains(arm, payload if payload is not None else "none", q, design.gains, pose_label=pose_label)
     except (PayloadError, ValueError) as error:
         raise UserInputError(_argument_name(str(error))) from error
     print(_design_table(design), flush=True)
@@ -217,7 +219,8 @@ def task_peak_speeds(name: str):
         raise UserInputError(f"--speeds-from: {error}") from None
     config = scenario.diagram_config(scenario.variants[0])
     result = replay(config.start_configuration(), config.commands,
-                    tool_for_payload(resolve_payload(config.payload_choice())).a6_m, config.singularity_condition_limit)
+                    tool_for_payload(config.arm_model(), resolve_payload(config.arm_model(), config.payload_choice())).a6_m,
+                    config.singularity_condition_limit, config.arm_model())
     speeds, ramps = np.zeros(NUM_JOINTS), np.ones(NUM_JOINTS)
     for row in result.segments:
         segment = config.commands[row.index]
@@ -250,6 +253,7 @@ def add_gains_commands(commands) -> None:
 
     analyse = add_command(sub, "analyse", "poles, damping, bandwidth and margins of every joint loop; "
                                           "Bode/step/root-locus PNGs", ANALYSE_EXIT_CODES, aliases=["analyze"])
+    add_arm_argument(analyse)
     analyse.add_argument("--payload", default="heavy",
                          help="heavy, light, none, a mass in kg, or a payload/scenario YAML (default: heavy)")
     analyse.add_argument("--pose", nargs="+", metavar="NAME|q",
@@ -268,6 +272,7 @@ def add_gains_commands(commands) -> None:
 
     design = add_command(sub, "design", "gains for a payload: damping target, bandwidth a decade below resonance",
                          DESIGN_EXIT_CODES)
+    add_arm_argument(design)
     design.add_argument("--payload", required=True,
                         help="heavy, light, a mass in kg, or a payload/scenario YAML")
     design.add_argument("--pose", nargs="+", metavar="NAME|q", help="design pose (default: A, the thesis's)")

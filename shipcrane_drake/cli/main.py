@@ -51,21 +51,25 @@ from shipcrane_drake.cli.arguments import (
     BAD_INPUT,
     INTERNAL,
     HelpFormatter,
+    add_arm_argument,
     add_command,
     add_overwrite_argument,
+    arm_of,
     exit_codes,
 )
 from shipcrane_drake.cli.calibrate import add_calibrate_command
 from shipcrane_drake.cli.faults import add_faults_command
 from shipcrane_drake.cli.hil import add_hil_command
+from shipcrane_drake.cli.arm import add_arm_commands
 from shipcrane_drake.cli.gains import add_gains_commands
 from shipcrane_drake.cli.report import add_report_command
 from shipcrane_drake.cli.sweep import add_sweep_command, bare_sweep_as_run, value_options
-from shipcrane_drake.cli.run import check_file, list_scenarios, overrides_of, print_warnings, run_scenario_command
+from shipcrane_drake.cli.run import check_file, list_arms, list_scenarios, overrides_of, print_warnings, run_scenario_command
 from shipcrane_drake.cli.view import teleop_command
 from shipcrane_drake.diagram.export import DIAGRAM_NAME, REPO_DIAGRAM_DIR, write_diagrams
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.files import check_out_dir
+from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
 from shipcrane_drake.model.urdf import REPO_URDF_DIR, write_urdf_dir
 from shipcrane_drake.report.outputs import remove_files
 from shipcrane_drake.version import __version__
@@ -75,12 +79,13 @@ EXIT_INTERNAL = 4  # an unexpected error (a bug): 1 is "targets missed", 3 a run
 
 
 def _cmd_summary(args) -> int:
-    payloads = args.payload or payloads_for_summary()
+    arm = arm_of(args)
+    payloads = args.payload or payloads_for_summary(arm)
     try:
-        summaries = [summarize(p, pose=args.pose) for p in payloads]
+        summaries = [summarize(arm, p, pose=args.pose) for p in payloads]
     except ValueError as error:  # an unknown pose name is a plain ValueError
         raise UserInputError(str(error)) from error
-    print(format_summary(summaries))
+    print(format_summary(arm, summaries))
     return 0
 
 
@@ -102,7 +107,8 @@ def _out_or_source_folder(args, folder: Path, command: str) -> Path:
 
 
 def _cmd_generate_urdf(args) -> int:
-    for path in write_urdf_dir(_out_or_source_folder(args, REPO_URDF_DIR, "generate-urdf")):
+    # the repository's urdf/ holds the thesis arm's files (tests/test_urdf.py)
+    for path in write_urdf_dir(load_arm(DEFAULT_ARM), _out_or_source_folder(args, REPO_URDF_DIR, "generate-urdf")):
         print(f"wrote {path}")
     return 0
 
@@ -124,9 +130,10 @@ def _cmd_diagram(args) -> int:
 
 
 def _cmd_feasibility(args) -> int:
+    arm = arm_of(args)
     try:
-        for payload in args.payload or ["heavy", "light"]:
-            print(pose_feasibility(payload, args.pose, args.speed).text())
+        for payload in args.payload or arm.payload_names():
+            print(pose_feasibility(arm, payload, args.pose, args.speed).text())
             print()
     except ValueError as error:  # an unknown pose name is a plain ValueError
         raise UserInputError(str(error)) from error
@@ -135,6 +142,8 @@ def _cmd_feasibility(args) -> int:
 
 def _cmd_list(args) -> int:
     print(list_scenarios())
+    print()
+    print(list_arms())
     return 0
 
 
@@ -203,6 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="payload name (heavy, light, none); repeat for several (default: all)",
     )
     summary.add_argument("--pose", default="A", help="named pose (default: A)")
+    add_arm_argument(summary)
     summary.set_defaults(func=_cmd_summary)
 
     listing = add_command(commands, "list", "the bundled scenarios, one line each", exit_codes(PRINTED))
@@ -267,12 +277,14 @@ def build_parser() -> argparse.ArgumentParser:
     feasibility = add_command(
         commands, "feasibility", "largest net joint torque vs the gravity load, per Table C.2 reading",
         exit_codes(PRINTED, (2, "bad input: an unknown payload or pose name")))
-    feasibility.add_argument("--payload", action="append", help="payload (default: heavy and light)")
+    add_arm_argument(feasibility)
+    feasibility.add_argument("--payload", action="append", help="payload (default: the arm's, heavy and light)")
     feasibility.add_argument("--pose", default="A", help="named pose (default: A)")
     feasibility.add_argument("--speed", type=float, default=0.0, help="joint speed, rad/s (default 0: breakaway)")
     feasibility.set_defaults(func=_cmd_feasibility)
 
     add_gains_commands(commands)
+    add_arm_commands(commands)
     add_faults_command(commands)
     add_sweep_command(commands)
     add_calibrate_command(commands)

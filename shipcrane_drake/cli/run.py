@@ -12,6 +12,7 @@ from pathlib import Path
 from shipcrane_drake.checks.config_checks import MAX_SIMULATED_S
 from shipcrane_drake.cli.view import check_replay_path, finish_run_view, run_view
 from shipcrane_drake.config.runaway import EXIT_INTERRUPTED, EXIT_RUNAWAY
+from shipcrane_drake.model.arm import bundled_arms, load_arm
 from shipcrane_drake.errors import UserInputError
 from shipcrane_drake.report.outputs import remove_run_outputs
 from shipcrane_drake.files import check_out_dir
@@ -38,6 +39,16 @@ def list_scenarios() -> str:
             variants.append(variant.name if own == main else f"{variant.name} {own:.0f} s")
         lines.append(f"{name:<22} {scenario.study:<11} {main:>4.0f} s  {scenario.description}  "
                      f"[variants: {', '.join(variants)}]")
+    return "\n".join(lines)
+
+
+def list_arms() -> str:
+    """The bundled arms after a heading line ``arms ...``: name, joints, description (``--arm``, ``diagram.arm``)."""
+    lines = ["arms (`diagram.arm: NAME|FILE`, `--arm`; docs/arms.md):"]
+    for name in bundled_arms():
+        arm = load_arm(name)
+        joints = "".join("P" if p else "R" for p in arm.is_prismatic())
+        lines.append(f"{name:<22} {joints:<11} {arm.description}")
     return "\n".join(lines)
 
 

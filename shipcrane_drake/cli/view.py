@@ -84,8 +84,8 @@ def teleop_command(args) -> int:
     if args.duration is not None and not args.duration > 0:
         raise UserInputError(f"--duration {args.duration}: must be > 0 (s)")
     try:
-        resolve_payload(args.payload)
         config = teleop_config(args.payload, args.ship_motion)
+        resolve_payload(config.arm_model(), args.payload)
         validate_config(config)
     except ValueError as error:  # a user error, or a plain ValueError of teleop_config
         raise UserInputError(str(error)) from error

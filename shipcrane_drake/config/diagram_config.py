@@ -15,14 +15,15 @@ from typing import List, Optional
 
 import numpy as np
 
-from shipcrane_drake.errors import PayloadError
+from shipcrane_drake.errors import PayloadError, UserInputError
 from shipcrane_drake.model.manipulator import resolve_payload
 from shipcrane_drake.schema import instance_problems
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.config.plant_assumptions import PlantAssumptions, pose_a_with_q3
 from shipcrane_drake.gains.files import read_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains
-from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, PidGainValues, manipulator_parameters
+from shipcrane_drake.model.arm import DEFAULT_ARM, Arm, load_arm
+from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, PidGainValues
 from shipcrane_drake.config.runaway import RunawayLimits
 from shipcrane_drake.model.ship_frames import ShipMotionSpec
 from shipcrane_drake.config.commands import CommandSegment, JoystickNoise
@@ -57,9 +58,9 @@ class PidGains(PidGainValues):
     def validate(self, where: str = "custom_gains") -> list[str]:
         return super().validate(where)
 
-    def joint_gains(self) -> JointGains:
-        """These gains with Table B.3's integral limits (Eq. 2.12)."""
-        return JointGains.from_values(self, source="custom gains")
+    def joint_gains(self, arm) -> JointGains:
+        """These gains with ``arm``'s integral limits (Eq. 2.12; Table B.3 for the thesis's arm)."""
+        return JointGains.from_values(self, arm, source="custom gains")
 
 
 @dataclasses.dataclass
@@ -97,7 +98,9 @@ class DiagramConfig:
     """Everything that selects the plant, the controller and the switches.
 
     Attributes:
-        payload: "heavy", "light" (Table A.3) or "none"; ignored when
+        arm: the arm, a bundled name (``shipcrane list``) or an arm file
+            (docs/arms.md); default the thesis's, ``garretson-2005``.
+        payload: one of the arm's payloads ("heavy", "light": Table A.3) or "none"; ignored when
             ``custom_payload`` is given.
         custom_payload: a user payload (mass, COM, inertia in link-6 frame).
         gains: "auto" (gain schedule by payload, Sec. 2.4.2; gains/schedule.py),
@@ -106,7 +109,7 @@ class DiagramConfig:
         custom_gains: PID gains for joints 1-6 when gains is "custom".
         gain_file: a gain file (``shipcrane gains design``) when gains is
             "file": a path, or the name of one in shipcrane_drake/data/gains/.
-        start_pose: a named pose of manipulator.yaml (e.g. "A"), used when
+        start_pose: a named pose of the arm file (e.g. "A"), used when
             ``start_q`` is empty.
         start_q: start joint positions, deg (m for joint 3).
         commands: the operator's segments (JoystickRateSource).
@@ -178,9 +181,10 @@ class DiagramConfig:
         plant_assumptions: the assumptions the thesis leaves open
             (plant_assumptions.py); each None keeps today's value.
             ``effective_config`` resolves them into the fields above,
-            ``friction_parameters()`` into the friction tables.
+            the arm's friction tables into those the run simulates.
     """
 
+    arm: str = DEFAULT_ARM
     payload: str = "heavy"
     custom_payload: Optional[PayloadSpec] = None
     gains: str = "auto"
@@ -219,27 +223,31 @@ class DiagramConfig:
         """What to pass to ``add_manipulator``."""
         return self.custom_payload if self.custom_payload is not None else self.payload
 
+    def arm_model(self) -> Arm:
+        """The loaded arm (``model.arm.load_arm``; read once per file)."""
+        return load_arm(self.arm)
+
     def start_configuration(self) -> np.ndarray:
         """q0 in SI units (rad, m for joint 3); pose A with ``plant_assumptions.pose_a_q3_m``."""
-        params = manipulator_parameters()
+        params = self.arm_model()
         if self.start_q:
             values = np.asarray(self.start_q, dtype=float)
             return np.where(params.is_prismatic(), values, np.deg2rad(values))
         if self.start_pose == "A" and self._assumptions().pose_a_q3_m is not None:
-            return pose_a_with_q3(self._assumptions().pose_a_q3_m)
+            return pose_a_with_q3(params, self._assumptions().pose_a_q3_m)
         return params.pose(self.start_pose)
 
     def _assumptions(self) -> PlantAssumptions:
         return self.plant_assumptions if self.plant_assumptions is not None else PlantAssumptions()
 
     def friction_parameters(self):
-        """Tables C.1-C.2 and the transmission this run simulates (``plant_assumptions``'s)."""
-        return self._assumptions().friction_parameters()
+        """The arm's friction tables and transmission this run simulates (``plant_assumptions``'s)."""
+        return self._assumptions().friction_parameters(self.arm_model())
 
     def plant_assumption_problems(self) -> list[str]:
         """``plant_assumptions``' problems, with the fields they depend on."""
-        return self._assumptions().problems("plant_assumptions", self.friction_table, self.plant_time_step_s,
-                                            self.log_period_s)
+        return self._assumptions().problems(self.arm_model(), "plant_assumptions", self.friction_table,
+                                            self.plant_time_step_s, self.log_period_s)
 
     def _gain_file_problems(self) -> list[str]:
         if self.gains != "file":
@@ -261,12 +269,16 @@ class DiagramConfig:
         the start pose's singularity, the commands' kinematic replay) are
         ``checks.config_checks.validate_config``, which ``build_diagram`` runs.
         """
-        params = manipulator_parameters()
         problems = instance_problems(self)
         if problems:  # wrong types (API arguments): the checks below would not get far
             return problems
         try:
-            resolve_payload(self.payload_choice())
+            params = self.arm_model()
+        except UserInputError as error:
+            return [f"arm: {text}" if not text.startswith("arm") else text
+                    for text in getattr(error, "problems", [str(error)])]
+        try:
+            resolve_payload(params, self.payload_choice())
         except PayloadError as error:
             for text in getattr(error, "problems", [str(error)]):
                 if self.custom_payload is not None and text.startswith("payload"):
@@ -323,7 +335,7 @@ class DiagramConfig:
                     row = params.dh.rows[i]
                     unit = "m" if row.prismatic else "deg"
                     problems.append(
-                        f"start_q[{i}]: joint {i + 1} at {self.start_q[i]} {unit} is outside Table A.1's "
+                        f"start_q[{i}]: joint {i + 1} at {self.start_q[i]} {unit} is outside {params.dh.source}'s "
                         f"range [{row.lower}, {row.upper}] {unit}"
                     )
         else:

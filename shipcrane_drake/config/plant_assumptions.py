@@ -1,13 +1,13 @@
 """The assumptions the thesis leaves to us, as scenario options (the ``plant_assumptions:`` section).
 
-Each is fixed by default in ``data/*.yaml`` or the code (docs/model.md, "Plant
+Each is fixed by default in the arm file (``data/arms/garretson-2005.yaml``) or the code (docs/model.md, "Plant
 assumptions reachable from a scenario"); a field left at None (the default)
 keeps that value, so a run without the section is the run it always was.
 Every field is a scalar, so a sweep sets it by its path
 (``--set plant_assumptions.gear_ratio_r=8``):
 
 * ``gear_ratio_r``, ``screw_lead_m``, ``lever_arm_m``: the transmission of
-  joints 1-3 (Eq. 3.11; data/friction.yaml ``transmission``), one value for
+  joints 1-3 (Eq. 3.11; the arm file's ``friction.transmission``), one value for
   every joint (the lever: joints 1-2);
 * ``table_c2_sigma3_toward_printed``, ``table_c2_sigma4_toward_printed``:
   Table C.2's sigma3, sigma4 between our reading (0) and the print (1), in
@@ -17,7 +17,7 @@ Every field is a scalar, so a sweep sets it by its path
 * ``bristle_stiffness_number``, ``bristle_damping_ratio``: the stick/slip
   element's numbers (``DiagramConfig`` fields of the same names);
 * ``controller_period_s``: the servo period (``DiagramConfig.controller_period_s``);
-* ``pose_a_q3_m``: pose A's joint 3 (data/manipulator.yaml ``poses``).
+* ``pose_a_q3_m``: pose A's joint 3 (the arm file's ``poses``).
 
 ``DiagramConfig.plant_assumptions`` holds them; ``config.diagram_config.effective_config``
 resolves them into the configuration's fields and
@@ -32,12 +32,7 @@ import numpy as np
 
 from shipcrane_drake.config.commands import PROFILES
 from shipcrane_drake.model import friction as fr
-from shipcrane_drake.model.parameters import (
-    PRISMATIC_JOINT_INDEX,
-    friction_parameters,
-    friction_parameters_with,
-    manipulator_parameters,
-)
+from shipcrane_drake.model.parameters import PRISMATIC_JOINT_INDEX, friction_parameters_with
 
 # Plausible ranges of the transmission (ours; the thesis gives none): an
 # intermediate reduction of 1:1 to 50:1, a roller-screw lead of 1 to 50 mm, an
@@ -79,7 +74,7 @@ class PlantAssumptions:
 
     Attributes:
         gear_ratio_r: intermediate transmission r of joints 1-3 (Eq. 3.11);
-            today 5 (friction.yaml).
+            today 5 (the arm file's friction).
         screw_lead_m: roller-screw lead L of joints 1-3, m; today 0.010.
         lever_arm_m: equivalent lever of joints 1-2 (joint torque per screw
             force), m; today 0.3.
@@ -117,9 +112,10 @@ class PlantAssumptions:
         """name -> value of the fields that are set (what metrics.json records)."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None}
 
-    def friction_parameters(self):
-        """Appendix C and the transmission with these assumptions (``friction_parameters_with``)."""
+    def friction_parameters(self, arm):
+        """``arm``'s friction and transmission with these assumptions (``friction_parameters_with``)."""
         return friction_parameters_with(
+            arm.friction,
             gear_ratio_r=self.gear_ratio_r,
             screw_lead_m=self.screw_lead_m,
             lever_arm_m=self.lever_arm_m,
@@ -127,21 +123,22 @@ class PlantAssumptions:
             sigma4_toward_printed=self.table_c2_sigma4_toward_printed,
         )
 
-    def problems(self, where: str = "plant_assumptions", friction_table: str = "reading",
+    def problems(self, arm, where: str = "plant_assumptions", friction_table: str = "reading",
                  plant_time_step_s: float = 1e-3, log_period_s: float = 0.01) -> list[str]:
         """Every problem, each naming ``where.field``, its value and the allowed range.
 
-        ``friction_table``, ``plant_time_step_s``, ``log_period_s``: the
-        configuration's, which the C.2 scale and the servo period depend on.
+        ``arm``: the arm the run simulates. ``friction_table``,
+        ``plant_time_step_s``, ``log_period_s``: the configuration's, which the
+        C.2 scale and the servo period depend on.
         """
         problems = []
-        transmission = friction_parameters().transmission
+        transmission = arm.friction.transmission
         for name, (lo, hi, unit) in TRANSMISSION_RANGES.items():
             value = getattr(self, name)
             if value is not None and (not _number(value) or not lo <= value <= hi):
                 today = getattr(transmission, name)[0]
                 problems.append(f"{where}.{name}: {value} must be in [{lo:g}, {hi:g}] ({unit}; "
-                                f"data/friction.yaml, Eq. 3.11: {today:g})")
+                                f"the arm's friction.transmission, Eq. 3.11: {today:g})")
         for name in ("table_c2_sigma3_toward_printed", "table_c2_sigma4_toward_printed"):
             value = getattr(self, name)
             if value is None:
@@ -159,11 +156,11 @@ class PlantAssumptions:
         problems += self._bristle_problems(where)
         problems += self._period_problems(where, plant_time_step_s, log_period_s)
         if self.pose_a_q3_m is not None:
-            row = manipulator_parameters().dh.rows[PRISMATIC_JOINT_INDEX]
+            row = arm.dh.rows[PRISMATIC_JOINT_INDEX]
             if not _number(self.pose_a_q3_m) or not row.lower <= self.pose_a_q3_m <= row.upper:
                 problems.append(f"{where}.pose_a_q3_m: {self.pose_a_q3_m} must be in Table A.1's joint-3 range "
                                 f"[{row.lower:g}, {row.upper:g}] m (pose A today: "
-                                f"{manipulator_parameters().pose('A')[PRISMATIC_JOINT_INDEX]:g} m)")
+                                f"{arm.pose('A')[PRISMATIC_JOINT_INDEX]:g} m)")
         return problems
 
     def _bristle_problems(self, where):
@@ -196,9 +193,9 @@ class PlantAssumptions:
                 f"{MAX_CONTROLLER_PERIOD_S:g} s: one of [{allowed}] ms"]
 
 
-def pose_a_with_q3(q3_m: Optional[float]) -> np.ndarray:
-    """Pose A in SI units (rad, m for joint 3) with joint 3 at ``q3_m`` (None: data/manipulator.yaml's)."""
-    q = manipulator_parameters().pose("A")
+def pose_a_with_q3(arm, q3_m: Optional[float]) -> np.ndarray:
+    """``arm``'s pose A in SI units (rad, m for joint 3) with joint 3 at ``q3_m`` (None: the arm file's)."""
+    q = arm.pose("A")
     if q3_m is not None:
         q = q.copy()
         q[PRISMATIC_JOINT_INDEX] = float(q3_m)

@@ -8,7 +8,7 @@ between checks) and requests termination of the simulation when
 * a joint is beyond its Table A.1 range by more than a tolerance
   (``joint_limit``),
 * an actuator is commanded beyond its limit (``torque_limit``; the limits
-  are ours, ``data/actuator_limits.yaml``),
+  are ours, ``data/arms/garretson-2005.yaml`` (``actuators``)),
 * a Friedland-Park estimate |a-hat| of joints 4-6 exceeds a bound
   (``estimator_windup``; by default the joint's actuator limit: an estimate
   the motor cannot deliver has wound up, e.g. against a contact, Sec. 3.7),
@@ -23,7 +23,7 @@ up to then; ``run_study`` writes it to metrics.json as ``"stop"`` with
 ``"complete": false``.
 
 This module holds the bounds (``DiagramConfig.runaway``); the defaults are
-``data/actuator_limits.yaml`` (``model.parameters.actuator_limits``).
+the arm file's ``actuators`` (``data/arms/garretson-2005.yaml`` for the thesis's arm).
 """
 
 
@@ -34,7 +34,7 @@ from typing import List, Optional
 
 import numpy as np
 
-from shipcrane_drake.model.parameters import NUM_JOINTS, actuator_limits, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 EXIT_RUNAWAY = 3  # CLI exit code of a run stopped by a runaway check
 EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT)
@@ -60,7 +60,7 @@ class RunawayLimits:
     """The runaway checks of a run (``DiagramConfig.runaway``).
 
     Every bound left at None (or an empty list) takes the value of
-    ``data/actuator_limits.yaml``.
+    ``data/arms/garretson-2005.yaml`` (``actuators``).
 
     Attributes:
         enabled: check at all (off: no monitor block in the diagram).
@@ -108,10 +108,10 @@ class RunawayLimits:
                 problems.append(f"{where}.{name}: {value} must be a number (negative: stop before the limit)")
         return problems
 
-    def resolved(self):
-        """The bounds in SI units (rad, m), defaults filled in."""
-        defaults = actuator_limits()
-        prismatic = manipulator_parameters().is_prismatic()
+    def resolved(self, arm):
+        """The bounds in SI units (rad, m), defaults filled in from ``arm.actuators``."""
+        defaults = arm.actuators
+        prismatic = arm.is_prismatic()
 
         def pick(value, default):
             return default if value is None else value

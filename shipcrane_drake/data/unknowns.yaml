@@ -19,7 +19,7 @@ unknowns:
     default: 5.0
     unit: "-"
     studies: [heavy-payload, light-payload, resolution, repeatability, friction-extraction, ship-motion]
-    source: "Eq. 3.11 (no r, L given); roller-screw catalogues; data/manipulator.yaml joint_speed_limits"
+    source: "Eq. 3.11 (no r, L given); roller-screw catalogues; data/arms/garretson-2005.yaml joint_speed_limits"
     reason: >-
       The screw ratio rho = 2 pi r / L (L stays 10 mm: only r / L enters the model) sets the
       friction share alpha1 rho of Table C.1 and so the screw efficiency 1 / (1 + alpha1 rho),
@@ -36,7 +36,7 @@ unknowns:
     default: 0.3
     unit: m
     studies: [heavy-payload, light-payload, resolution, repeatability, friction-extraction, ship-motion]
-    source: "the linkage of joints 1-2 (not given); data/manipulator.yaml joint_speed_limits"
+    source: "the linkage of joints 1-2 (not given); data/arms/garretson-2005.yaml joint_speed_limits"
     reason: >-
       Joints 1-2's joint-to-motor ratio is N = rho x lever. At the default rho (3142 1/m) the
       bounds give N in [471, 1885]: a 1500-6000 rpm motor at the joints' 19 deg/s speed limit
@@ -57,7 +57,7 @@ unknowns:
       moves the joint). The breakaway check (analysis/feasibility.py, heavy payload held at
       pose A) allows s3 up to 0.724 alone, but the thesis's arm also did the heavy task: the
       committed grid table-c2-task-feasibility runs it at ramps 0.1 and 0.25, and joint 4's
-      command passes its 26 kN m motor limit (data/actuator_limits.yaml) at s3 = 0.3 with
+      command passes its 26 kN m motor limit (data/arms/garretson-2005.yaml (actuators)) at s3 = 0.3 with
       s4 >= 0.08, and at s3 = 0.2 with s4 >= 0.12. Every grid point of [0, 0.2] x [0, 0.08]
       does the task (sigma3 up to 4.17e-2, 2.5x our reading).
   - name: table_c2_sigma4_toward_printed

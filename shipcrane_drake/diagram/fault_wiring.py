@@ -165,7 +165,7 @@ class FaultWiring:
         error = self.model_error()
         if error is None:
             return controller_model
-        return ControllerModel(controller_model.payload, error)
+        return ControllerModel(controller_model.arm_description, controller_model.payload, error)
 
     def friction_drift(self):
         """The JointFrictionPlant's drift (a FrictionDrift or None)."""

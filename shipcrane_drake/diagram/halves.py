@@ -58,7 +58,7 @@ from shipcrane_drake.gains.schedule import scheduled_gains
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.friction import apparent_inertia
 from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS, physical_constants
 from shipcrane_drake.model.ship_deck import add_ship_deck
 from shipcrane_drake.systems.contact_mode import ContactModeSchedule, FittedFrictionFeedforward
 from shipcrane_drake.systems.friedland_park import FriedlandParkEstimator
@@ -81,14 +81,15 @@ def _named(builder, system, name):
 
 def _gains(config: DiagramConfig, payload_spec) -> JointGains:
     """The joint PID's gains and Eq. 2.12 limits that ``config.gains`` selects, with ``config.setpoint_weight``."""
+    arm = config.arm_model()
     if config.gains == "custom":
-        gains = config.custom_gains.joint_gains()
+        gains = config.custom_gains.joint_gains(arm)
     elif config.gains == "file":
-        gains = load_gain_file(config.gain_file)
+        gains = load_gain_file(arm, config.gain_file)
     elif config.gains == "auto":
-        gains = scheduled_gains(payload_spec)
+        gains = scheduled_gains(arm, payload_spec)
     else:
-        gains = table_gains(config.gains)
+        gains = table_gains(arm, config.gains)
     return with_setpoint_weight(gains, config.setpoint_weight)
 
 
@@ -107,11 +108,11 @@ class DiagramParts:
     def of(cls, config: DiagramConfig) -> "DiagramParts":
         """``config`` must be resolved (``effective_config``) and valid (``validate_config``)."""
         q0 = config.start_configuration()
-        controller_model = ControllerModel(config.payload_choice())
+        controller_model = ControllerModel(config.arm_model(), config.payload_choice())
         return cls(config=config, q0=q0, controller_model=controller_model,
                    mass_matrix_q0=controller_model.mass_matrix(q0),
                    effective_inertia=controller_model.effective_inertia(q0),
-                   gains=_gains(config, resolve_payload(config.payload_choice())))
+                   gains=_gains(config, resolve_payload(config.arm_model(), config.payload_choice())))
 
 
 @dataclasses.dataclass
@@ -147,7 +148,7 @@ def unbundle_status(builder, port) -> dict:
 def add_arm_half(builder, parts: DiagramParts, faults: FaultWiring) -> ArmHalf:
     """Adds the simulated arm, its base, its sensors and their faults to ``builder``."""
     config = parts.config
-    params = manipulator_parameters()
+    params = config.arm_model()
     fric = config.friction_parameters()
     payload = config.payload_choice()
 
@@ -155,13 +156,13 @@ def add_arm_half(builder, parts: DiagramParts, faults: FaultWiring) -> ArmHalf:
     plant.set_name("plant")
     deck = None
     if config.ship_motion is not None:
-        deck = add_ship_deck(plant)
-        arm = add_manipulator(plant, payload, base_parent_frame=deck.base_frame)
+        deck = add_ship_deck(plant, params)
+        arm = add_manipulator(plant, params, payload, base_parent_frame=deck.base_frame)
         # TAMSI silently ignores PD-controlled actuators; the deck needs SAP.
         plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
     else:
-        arm = add_manipulator(plant, payload)
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.gravity_m_s2])
+        arm = add_manipulator(plant, params, payload)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -physical_constants().gravity_m_s2])
     plant.Finalize()
 
     friction_plant = _named(
@@ -228,8 +229,8 @@ def add_controller_half(builder, parts: DiagramParts, faults: FaultWiring, statu
     ``config.commands``).
     """
     config = parts.config
-    params = manipulator_parameters()
-    ctrl = controller_parameters()
+    params = config.arm_model()
+    ctrl = params.controller
     fric = config.friction_parameters()
     h_ctrl = config.controller_period_s
     controller_model, gains = parts.controller_model, parts.gains
@@ -263,7 +264,7 @@ def add_controller_half(builder, parts: DiagramParts, faults: FaultWiring, statu
         builder,
         GravityShipCompensator(
             faults.gravity_model(controller_model),
-            params.gravity_m_s2,
+            physical_constants().gravity_m_s2,
             period_s=h_ctrl,
             ship_compensation=config.ship_compensation,
         ),
@@ -315,7 +316,7 @@ def add_controller_half(builder, parts: DiagramParts, faults: FaultWiring, statu
         feedforward = _named(
             builder,
             ModelBasedFeedforward(
-                controller_model.payload, h_ctrl,
+                controller_model.arm_description, controller_model.payload, h_ctrl,
                 velocity_gains=gains.kd2 - gains.kd1 if config.velocity_feedforward else None,
                 model_error=faults.model_error(), gyro_filter_s=config.gyro_filter_s),
             "ModelBasedFeedforward",

@@ -3,7 +3,6 @@
 import numpy as np
 
 from shipcrane_drake.diagram.cut import COMMAND_OUT
-from shipcrane_drake.model.parameters import friction_parameters, manipulator_parameters
 from shipcrane_drake.systems.runaway_monitor import RunawayMonitor
 
 MONITOR_NAME = "RunawayMonitor"
@@ -12,8 +11,8 @@ MONITOR_NAME = "RunawayMonitor"
 def attach_runaway_monitor(builder, config, controller_model, joint_state, friction=None):
     """Adds a RunawayMonitor to ``builder`` when ``config.runaway.enabled``; returns it or None.
 
-    ``friction``: the run's ``FrictionParameters`` (default
-    ``friction_parameters()``). With another transmission than friction.yaml's
+    ``friction``: the run's ``FrictionParameters`` (default: the arm's,
+    ``config.arm_model().friction``). With another transmission than the arm file's
     (``plant_assumptions``), the default motor torque limits of joints 1-3
     keep their joint-side meaning (twice the holding torque): they are scaled
     by N_yaml / N (Eq. 3.11). Limits given in ``runaway`` are used as given.
@@ -29,12 +28,12 @@ def attach_runaway_monitor(builder, config, controller_model, joint_state, frict
     limits = config.runaway
     if limits is None or not limits.enabled:
         return None
-    params = manipulator_parameters()
+    params = config.arm_model()
     schedule = (builder.GetSubsystemByName("ContactModeSchedule")
                 if builder.HasSubsystemNamed("ContactModeSchedule") else None)
-    resolved = limits.resolved()
+    resolved = limits.resolved(params)
     if friction is not None and not limits.motor_torque_limits:
-        scale = friction_parameters().transmission.joint_ratio() / friction.transmission.joint_ratio()
+        scale = params.friction.transmission.joint_ratio() / friction.transmission.joint_ratio()
         if np.any(scale != 1.0):
             resolved.motor_torque[:3] = resolved.motor_torque[:3] * scale
     monitor = builder.AddNamedSystem(MONITOR_NAME, RunawayMonitor(

@@ -13,7 +13,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from shipcrane_drake.model.manipulator import add_manipulator
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.parameters import physical_constants
 from shipcrane_drake.model.ship_deck import ShipDeck, add_ship_deck
 from shipcrane_drake.model.ship_frames import ShipMotionSpec
 from shipcrane_drake.systems.gravity_ship_compensator import FixedPoseHolding
@@ -71,9 +71,9 @@ class HeldArm(NamedTuple):
     q: np.ndarray  # the pose held, pose A
 
 
-def build_held_arm(spec: Optional[ShipMotionSpec], payload, time_step: float, *, arm_kp: float,
+def build_held_arm(arm_description, spec: Optional[ShipMotionSpec], payload, time_step: float, *, arm_kp: float,
                    arm_kd: float) -> HeldArm:
-    """The arm and ``payload`` held still at pose A on the deck moved by ``spec`` (None: a welded base).
+    """The arm (``model.arm.Arm``) and ``payload`` held still at pose A on the deck moved by ``spec`` (None: a welded base).
 
     Stiff PD-controlled arm actuators (gains ``arm_kp``, ``arm_kd`` on every
     joint, SAP: N m/rad, N m s/rad, per metre for joint 3) track pose A at
@@ -85,24 +85,24 @@ def build_held_arm(spec: Optional[ShipMotionSpec], payload, time_step: float, *,
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(time_step))
     plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)  # PD-controlled actuators
-    deck = None if spec is None else add_ship_deck(plant)
-    arm = add_manipulator(plant, payload, base_parent_frame=None if deck is None else deck.base_frame)
+    deck = None if spec is None else add_ship_deck(plant, arm_description)
+    arm = add_manipulator(plant, arm_description, payload, base_parent_frame=None if deck is None else deck.base_frame)
     for i in range(plant.num_actuators()):
         actuator = plant.get_joint_actuator(JointActuatorIndex(i))
         if actuator.model_instance() == arm:
             actuator.set_controller_gains(PdControllerGains(p=arm_kp, d=arm_kd))
     plant.Finalize()
-    q = manipulator_parameters().pose("A")
+    q = arm_description.pose("A")
     hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q, np.zeros(6)])))
     builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(arm))
     if deck is None:
         driver = None
-        upright = builder.AddSystem(ConstantVectorSource([0.0, 0.0, -manipulator_parameters().gravity_m_s2]))
+        upright = builder.AddSystem(ConstantVectorSource([0.0, 0.0, -physical_constants().gravity_m_s2]))
         field = upright.get_output_port()
     else:
         driver = connect_ship_motion(builder, plant, deck, spec)
         field = driver.GetOutputPort("gravity_in_base")
-    holding = builder.AddSystem(FixedPoseHolding(payload, q))
+    holding = builder.AddSystem(FixedPoseHolding(arm_description, payload, q))
     builder.Connect(field, holding.get_input_port())
     builder.Connect(holding.get_output_port(), plant.get_actuation_input_port(arm))
     return HeldArm(builder, plant, deck, arm, driver, q)

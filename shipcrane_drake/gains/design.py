@@ -53,7 +53,7 @@ from shipcrane_drake.gains.joint_gains import JointGains, table_gains, table_int
 from shipcrane_drake.gains.loop_analysis import dominant_pair, joint_loop_transfer_functions, python_control
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec
 
 __all__ = [
     "DEFAULT_ZETA",
@@ -167,8 +167,8 @@ def design_joint(inertia: float, bandwidth_rad_s: float, zeta: float = DEFAULT_Z
 # --------------------------------------------------------------------------
 # Payloads, tables and the resonance model
 # --------------------------------------------------------------------------
-def design_payload(payload) -> Optional[PayloadSpec]:
-    """A payload spec from a Table A.3 name, "none", a mass (kg), a spec or mapping.
+def design_payload(arm, payload) -> Optional[PayloadSpec]:
+    """A payload spec of ``arm`` from a payload name (Table A.3), "none", a mass (kg), a spec or mapping.
 
     A bare mass is the Table A.3 payload nearest in mass, scaled to that mass
     (same COM, inertia proportional to mass: the same shape, denser).
@@ -177,9 +177,9 @@ def design_payload(payload) -> Optional[PayloadSpec]:
         return None
     if isinstance(payload, bool):
         raise ValueError(f"payload: expected a name, a mass in kg or a specification, got {payload!r}")
+    params = arm
     if isinstance(payload, (int, float, np.floating, np.integer)):
         mass = float(payload)
-        params = manipulator_parameters()
         if not math.isfinite(mass) or mass < 0:
             raise ValueError(f"payload: mass must be finite and >= 0 kg, got {payload!r}")
         if mass == 0:
@@ -190,8 +190,8 @@ def design_payload(payload) -> Optional[PayloadSpec]:
             nearest.inertia_kgm2, **{k: v * scale for k, v in dataclasses.asdict(nearest.inertia_kgm2).items()})
         spec = dataclasses.replace(nearest, name=f"{nearest.name}_scaled_{mass:.0f}kg", mass_kg=mass,
                                    inertia_kgm2=inertia, tool="")
-        return resolve_payload(spec)
-    return resolve_payload(payload)
+        return resolve_payload(params, spec)
+    return resolve_payload(params, payload)
 
 
 def payload_mass_kg(spec: Optional[PayloadSpec]) -> float:
@@ -200,44 +200,44 @@ def payload_mass_kg(spec: Optional[PayloadSpec]) -> float:
 
 
 @functools.lru_cache(maxsize=None)
-def tuned_tables() -> tuple:
-    """((mass kg, gain-set name, J at pose A), ...) of Tables B.2 and B.1, lightest first.
+def tuned_tables(arm) -> tuple:
+    """((mass kg, gain-set name, J at pose A), ...) of ``arm``'s gain tables (B.2 and B.1), lightest first.
 
     J = diag M(q) of the arm with the payload the set was tuned for (Eq. 2.15),
     kg m^2 (kg for joint 3).
     """
-    params = manipulator_parameters()
+    params = arm
     q = params.pose(DESIGN_POSE)
     points = []
-    for gain_set in controller_parameters().gain_sets:
+    for gain_set in arm.controller.gain_sets:
         spec = params.payload(gain_set.payload)
-        inertia = ControllerModel(spec).effective_inertia(q)
+        inertia = ControllerModel(params, spec).effective_inertia(q)
         points.append((float(spec.mass_kg), gain_set.name, inertia))
     return tuple(sorted(points, key=lambda p: p[0]))
 
 
 @functools.lru_cache(maxsize=None)
-def _implied_bandwidths() -> tuple:
-    """((mass, mean -3 dB bandwidth of the table at pose A, rad/s), ...)."""
+def _implied_bandwidths(arm) -> tuple:
+    """((mass, mean -3 dB bandwidth of the table at pose A, rad/s), ...) of ``arm``'s gain tables."""
     out = []
-    for mass, name, inertia in tuned_tables():
-        gains = table_gains(name)
+    for mass, name, inertia in tuned_tables(arm):
+        gains = table_gains(arm, name)
         bw = [closed_loop_bandwidth(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
         out.append((mass, float(np.mean(bw))))
     return tuple(out)
 
 
-def resonance_model() -> tuple[float, float]:
-    """(f0 Hz, m0 kg) of f(m) = f0 / sqrt(1 + m/m0), fitted to Appendix B's bandwidths."""
-    (m_l, bw_l), (m_h, bw_h) = _implied_bandwidths()[0], _implied_bandwidths()[-1]
+def resonance_model(arm) -> tuple[float, float]:
+    """(f0 Hz, m0 kg) of f(m) = f0 / sqrt(1 + m/m0), fitted to ``arm``'s gain tables' bandwidths (Appendix B)."""
+    (m_l, bw_l), (m_h, bw_h) = _implied_bandwidths(arm)[0], _implied_bandwidths(arm)[-1]
     f_l, f_h = 10 * bw_l / (2 * math.pi), 10 * bw_h / (2 * math.pi)
     rho = (f_l / f_h) ** 2
     m0 = (m_h - rho * m_l) / (rho - 1)
     return f_l * math.sqrt(1 + m_l / m0), m0
 
 
-def default_resonance_hz(mass_kg: float) -> float:
-    f0, m0 = resonance_model()
+def default_resonance_hz(arm, mass_kg: float) -> float:
+    f0, m0 = resonance_model(arm)
     return f0 / math.sqrt(1 + mass_kg / m0)
 
 
@@ -271,10 +271,10 @@ def _per_joint(name: str, value, *, positive=True) -> np.ndarray:
     return np.broadcast_to(array, (NUM_JOINTS,)).copy()
 
 
-def design_gains(payload="heavy", q=None, *, pose: str = DESIGN_POSE, zeta: float = DEFAULT_ZETA,
+def design_gains(arm, payload="heavy", q=None, *, pose: str = DESIGN_POSE, zeta: float = DEFAULT_ZETA,
                  resonance_hz=None, bandwidth_rad_s=None, pole_ratio: float = DEFAULT_POLE_RATIO,
                  kd1_time_s: float = DEFAULT_KD1_TIME_S, derivative_filter: bool = False) -> GainDesign:
-    """Gains of the thesis's structure for ``payload`` at ``q`` (default: ``pose``).
+    """Gains of the thesis's structure for ``arm`` with ``payload`` at ``q`` (default: ``pose``).
 
     ``resonance_hz``: the lowest structural resonance, one value or one per
     joint (default: :func:`resonance_model` at the payload's mass); the
@@ -286,19 +286,19 @@ def design_gains(payload="heavy", q=None, *, pose: str = DESIGN_POSE, zeta: floa
     for name, value in (("pole_ratio", pole_ratio), ("kd1_time_s", kd1_time_s)):
         if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
-    spec = design_payload(payload)
+    spec = design_payload(arm, payload)
     mass = payload_mass_kg(spec)
-    params = manipulator_parameters()
+    params = arm
     pose_label = pose if q is None else ""
     q = params.pose(pose) if q is None else np.asarray(q, dtype=float)
-    inertia = ControllerModel(spec if spec is not None else "none").effective_inertia(q)
+    inertia = ControllerModel(params, spec if spec is not None else "none").effective_inertia(q)
     if bandwidth_rad_s is not None:
         bandwidth = _per_joint("bandwidth_rad_s", bandwidth_rad_s)
         resonance = 10 * bandwidth / (2 * math.pi)
     else:
-        resonance = _per_joint("resonance_hz", default_resonance_hz(mass) if resonance_hz is None else resonance_hz)
+        resonance = _per_joint("resonance_hz", default_resonance_hz(arm, mass) if resonance_hz is None else resonance_hz)
         bandwidth = 2 * math.pi * resonance / 10
-    a = controller_parameters().derivative_filter_rad_s if derivative_filter else None
+    a = arm.controller.derivative_filter_rad_s if derivative_filter else None
     rows = []
     for i in range(NUM_JOINTS):
         try:
@@ -308,7 +308,7 @@ def design_gains(payload="heavy", q=None, *, pose: str = DESIGN_POSE, zeta: floa
             raise ValueError(f"{field_name}: joint {i + 1}: {str(error).split(': ', 1)[-1]}") from None
     kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
     label = "none" if spec is None else spec.name
-    gains = JointGains(kp, ki, kd1, kd2, integral_limits=table_integral_limits(),
+    gains = JointGains(kp, ki, kd1, kd2, integral_limits=table_integral_limits(arm),
                        source=f"designed for {label} (zeta {zeta}, bandwidth {np.round(bandwidth, 2).tolist()} rad/s)")
     return GainDesign(gains, label, mass, pose_label, q, inertia, float(zeta),
                       resonance, bandwidth, float(pole_ratio), float(kd1_time_s), bool(derivative_filter))

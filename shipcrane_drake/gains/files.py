@@ -122,9 +122,9 @@ class GainFile(PidGainValues):
                 out.append(f"{where}.integral_limits: {values} must be >= 0 (inf: no limit)")
         return out
 
-    def joint_gains(self) -> JointGains:
-        """The file's gains and limits (Table B.3's if none), source: its name."""
-        return JointGains.from_values(self, self.integral_limits, source=self.name or self.source)
+    def joint_gains(self, arm) -> JointGains:
+        """The file's gains and limits (``arm``'s, Table B.3, if none), source: its name."""
+        return JointGains.from_values(self, arm, self.integral_limits, source=self.name or self.source)
 
 
 def resolve_gain_file(path: Union[str, Path]) -> Path:
@@ -157,9 +157,9 @@ def read_gain_file(path: Union[str, Path]) -> GainFile:
     return data
 
 
-def load_gain_file(path: Union[str, Path]) -> JointGains:
-    """The gains of a gain file (:func:`read_gain_file`), source: its name."""
-    return read_gain_file(path).joint_gains()
+def load_gain_file(arm, path: Union[str, Path]) -> JointGains:
+    """The gains of a gain file (:func:`read_gain_file`) for ``arm``, source: its name."""
+    return read_gain_file(path).joint_gains(arm)
 
 
 def _yaml_list(values: Sequence[float], digits: int = 6) -> str:

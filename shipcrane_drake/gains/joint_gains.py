@@ -9,8 +9,8 @@ from it.
 
 YAML writes the four gains as ``model.parameters.PidGainValues`` (lists, with
 their field checks); :meth:`JointGains.from_values` is the one conversion.
-It lives here, not in ``model/parameters.py``: the parameter loader reads
-controller.yaml as the file is laid out (Tables B.1/B.2 rows without limits,
+It lives here, not in ``model/arm.py``: the arm loader reads
+the arm file's controller as the file is laid out (Tables B.1/B.2 rows without limits,
 Table B.3 once for all payloads), and joining a row with Table B.3 into a
 complete set is this layer's job, done once here.
 """
@@ -20,7 +20,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from shipcrane_drake.model.parameters import NUM_JOINTS, PidGainValues, controller_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS, PidGainValues
 
 __all__ = ["GAIN_FIELDS", "JointGains", "table_gains", "table_integral_limits"]
 
@@ -74,25 +74,26 @@ class JointGains:
         return float(self.kp[i]), float(self.ki[i]), float(self.kd1[i]), float(self.kd2[i])
 
     @classmethod
-    def from_values(cls, values: PidGainValues, integral_limits: Optional[Sequence[float]] = None,
+    def from_values(cls, values: PidGainValues, arm, integral_limits: Optional[Sequence[float]] = None,
                     source: str = "") -> "JointGains":
         """The gains of YAML ``values`` (checked by ``values.validate``), with ``integral_limits``.
 
-        ``integral_limits`` None or empty: Table B.3's.
+        ``integral_limits`` None or empty: ``arm``'s (Table B.3 for the thesis's arm).
         """
-        limits = table_integral_limits() if integral_limits is None or len(integral_limits) == 0 else integral_limits
+        limits = (table_integral_limits(arm) if integral_limits is None or len(integral_limits) == 0
+                  else integral_limits)
         return cls(*(getattr(values, name) for name in GAIN_FIELDS), integral_limits=limits, source=source)
 
 
-def table_integral_limits() -> np.ndarray:
-    """Table B.3: S_i of Eq. 2.12 for all payloads, N m (N for joint 3)."""
-    return np.asarray(controller_parameters().integral_limits.values, dtype=float)
+def table_integral_limits(arm) -> np.ndarray:
+    """``arm``'s S_i of Eq. 2.12 for all payloads (Table B.3), N m (N for a prismatic joint)."""
+    return np.asarray(arm.controller.integral_limits.values, dtype=float)
 
 
-def table_gains(name: str) -> JointGains:
-    """Table B.1 ("heavy") or B.2 ("light") with Table B.3's limits."""
-    gain_set = controller_parameters().gain_set(name)
-    return JointGains.from_values(gain_set, source=f"{gain_set.source} ({gain_set.name})")
+def table_gains(arm, name: str) -> JointGains:
+    """One of ``arm``'s gain tables (Table B.1 "heavy" or B.2 "light") with its integral limits (Table B.3)."""
+    gain_set = arm.controller.gain_set(name)
+    return JointGains.from_values(gain_set, arm, source=f"{gain_set.source} ({gain_set.name})")
 
 
 def with_setpoint_weight(gains: JointGains, weight: str) -> JointGains:

@@ -51,13 +51,12 @@ import numpy as np
 from shipcrane_drake.gains.joint_gains import JointGains
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 __all__ = [
     "LoopVariant",
     "JointLoopAnalysis",
     "LoopAnalysis",
-    "TORQUE_LOOP_JOINTS",
     "joint_loop_transfer_functions",
     "torque_loop_transfer_function",
     "torque_loop_bandwidths",
@@ -67,7 +66,6 @@ __all__ = [
     "format_analysis",
 ]
 
-TORQUE_LOOP_JOINTS = (0, 1, 2)  # joints 1-3 have the load-cell loops (Sec. 3.5)
 
 
 def python_control():
@@ -233,11 +231,10 @@ class JointLoopAnalysis:
         return self.torque_loop_pole_rad_s / self.design.bandwidth_rad_s
 
 
-def analyse_joint(joint: int, inertia: float, gains: tuple, integral_limit: float = math.inf,
-                  filter_pole_rad_s: Optional[float] = None, torque_loop=None) -> JointLoopAnalysis:
-    """All loop models of joint ``joint`` (1..6); ``torque_loop`` = (Kp', Ki') or None."""
-    if filter_pole_rad_s is None:
-        filter_pole_rad_s = controller_parameters().derivative_filter_rad_s
+def analyse_joint(joint: int, inertia: float, gains: tuple, integral_limit: float,
+                  filter_pole_rad_s: float, torque_loop=None) -> JointLoopAnalysis:
+    """All loop models of joint ``joint`` (1..6); ``filter_pole_rad_s``: Eq. 2.10's a (the arm's
+    ``controller.derivative_filter_rad_s``); ``torque_loop`` = (Kp', Ki') or None."""
     variants = {
         "no filter": loop_variant("no filter", inertia, gains),
         "filter": loop_variant("filter", inertia, gains, filter_pole_rad_s),
@@ -254,9 +251,9 @@ def analyse_joint(joint: int, inertia: float, gains: tuple, integral_limit: floa
 # --------------------------------------------------------------------------
 # The arm
 # --------------------------------------------------------------------------
-def effective_inertia(payload, q) -> np.ndarray:
-    """J_i = diag M(q) of the arm with ``payload`` (Eq. 2.15), from Drake's plant."""
-    return ControllerModel(payload).effective_inertia(q)
+def effective_inertia(arm, payload, q) -> np.ndarray:
+    """J_i = diag M(q) of ``arm`` with ``payload`` (Eq. 2.15), from Drake's plant."""
+    return ControllerModel(arm, payload).effective_inertia(q)
 
 
 @dataclasses.dataclass
@@ -269,18 +266,24 @@ class LoopAnalysis:
     q: np.ndarray
     gains_source: str
     joints: list  # JointLoopAnalysis, joints 1..6
+    prismatic: tuple = ()  # per joint: is it prismatic (its units per metre)
 
 
-def analyse_gains(payload, q, gains: JointGains, *, payload_label: str = "", pose_label: str = "") -> LoopAnalysis:
-    """Analyses ``gains`` (Eq. 2.11, Eq. 2.12 limits) on the arm with ``payload`` at joint positions ``q``."""
-    ctrl = controller_parameters()
-    spec = resolve_payload(payload)
-    inertia = effective_inertia(payload, q)
+def analyse_gains(arm, payload, q, gains: JointGains, *, payload_label: str = "", pose_label: str = "") -> LoopAnalysis:
+    """Analyses ``gains`` (Eq. 2.11, Eq. 2.12 limits) on ``arm`` with ``payload`` at joint positions ``q``.
+
+    The joints of ``arm.structure.torque_loop_joints`` (the thesis's 1-3, Sec. 3.5) get their load-cell
+    loop (Eq. 3.14, Table B.4)."""
+    ctrl = arm.controller
+    spec = resolve_payload(arm, payload)
+    inertia = effective_inertia(arm, payload, q)
+    torque_loops = {int(j): k for k, j in enumerate(arm.structure.torque_loop_index())}
     joints = []
     for i in range(NUM_JOINTS):
         torque_loop = None
-        if i in TORQUE_LOOP_JOINTS:
-            torque_loop = (float(ctrl.torque_pi.kp[i]), float(ctrl.torque_pi.ki[i]))
+        if i in torque_loops:
+            k = torque_loops[i]
+            torque_loop = (float(ctrl.torque_pi.kp[k]), float(ctrl.torque_pi.ki[k]))
         joints.append(analyse_joint(i + 1, inertia[i], gains.joint(i), gains.integral_limits[i],
                                     ctrl.derivative_filter_rad_s, torque_loop))
     return LoopAnalysis(
@@ -290,6 +293,7 @@ def analyse_gains(payload, q, gains: JointGains, *, payload_label: str = "", pos
         q=np.asarray(q, dtype=float),
         gains_source=gains.source,
         joints=joints,
+        prismatic=tuple(bool(p) for p in arm.is_prismatic()),
     )
 
 
@@ -311,9 +315,8 @@ def _poles_text(poles) -> str:
 
 def format_analysis(analysis: LoopAnalysis) -> str:
     """A readable table of ``analysis`` (one block of rows per joint)."""
-    params = manipulator_parameters()
     q_text = ", ".join(
-        f"{v:.3f} m" if params.dh.rows[i].prismatic else f"{math.degrees(v):.1f} deg"
+        f"{v:.3f} m" if analysis.prismatic[i] else f"{math.degrees(v):.1f} deg"
         for i, v in enumerate(analysis.q)
     )
     lines = [
@@ -445,7 +448,6 @@ def tracking_lags(joint: JointLoopAnalysis, speed: float, ramp_s: float, model_e
 
 def format_tracking(analysis: LoopAnalysis, speeds, ramps_s, model_errors=(0.0, 0.1), source: str = "") -> str:
     """The tracking table: per joint and feed-forward case, the ramp lags at ``speeds`` (SI, per joint)."""
-    params = manipulator_parameters()
     lines = [
         "",
         "Tracking a smooth ramp (the commands' raised-cosine rise to the peak speed, then held), per feed-forward:",
@@ -461,7 +463,7 @@ def format_tracking(analysis: LoopAnalysis, speeds, ramps_s, model_errors=(0.0, 
     for joint, speed, ramp in zip(analysis.joints, speeds, ramps_s):
         if speed < 1e-4:  # the joint does not move in the task (rad/s, m/s)
             continue
-        prismatic = params.dh.rows[joint.joint - 1].prismatic
+        prismatic = analysis.prismatic[joint.joint - 1]
         scale, unit = (1000.0, "mm") if prismatic else (180.0 / math.pi, "deg")
         speed_text = f"{speed:.3f} m/s" if prismatic else f"{math.degrees(speed):.2f} deg/s"
         for eps in model_errors:

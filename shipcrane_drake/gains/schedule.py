@@ -36,20 +36,20 @@ from shipcrane_drake.gains.design import (
 )
 from shipcrane_drake.gains.joint_gains import JointGains, table_gains, table_integral_limits
 from shipcrane_drake.model.controller_model import ControllerModel
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 __all__ = ["ScheduledDesign", "schedule_design", "scheduled_gains", "tuned_designs"]
 
 
 @functools.lru_cache(maxsize=None)
-def tuned_designs() -> tuple:
-    """((mass, set name, J at pose A, [DesignParameters per joint]), ...) lightest first.
+def tuned_designs(arm) -> tuple:
+    """((mass, set name, J at pose A, [DesignParameters per joint]), ...) of ``arm``'s tables, lightest first.
 
     The design parameters each table implies at pose A (``design.implied_design``).
     """
     points = []
-    for mass, name, inertia in tuned_tables():
-        gains = table_gains(name)
+    for mass, name, inertia in tuned_tables(arm):
+        gains = table_gains(arm, name)
         implied = [implied_design(inertia[i], gains.joint(i)) for i in range(NUM_JOINTS)]
         points.append((mass, name, inertia, implied))
     return tuple(points)
@@ -83,29 +83,30 @@ class ScheduledDesign:
     joints: tuple
 
 
-def _tuned_table(spec) -> str:
-    """The gain set ("heavy"/"light") tuned for exactly this payload spec, else ""."""
-    params = manipulator_parameters()
-    for gain_set in controller_parameters().gain_sets:
+def _tuned_table(arm, spec) -> str:
+    """The gain set of ``arm`` ("heavy"/"light") tuned for exactly this payload spec, else ""."""
+    params = arm
+    for gain_set in arm.controller.gain_sets:
         if spec == params.payload(gain_set.payload):
             return gain_set.name
     return ""
 
 
-def schedule_design(payload) -> ScheduledDesign:
-    """The gain schedule's design for ``payload`` (what ``design.design_payload`` takes)."""
-    spec = design_payload(payload)
-    params = manipulator_parameters()
-    points = tuned_designs()
+def schedule_design(arm, payload) -> ScheduledDesign:
+    """The gain schedule's design of ``arm`` for ``payload`` (what ``design.design_payload`` takes)."""
+    spec = design_payload(arm, payload)
+    params = arm
+    points = tuned_designs(arm)
     mass = payload_mass_kg(spec)
     masses = [p[0] for p in points]
-    w = float(np.clip((mass - masses[0]) / (masses[-1] - masses[0]), 0.0, 1.0))
+    span = masses[-1] - masses[0]
+    w = float(np.clip((mass - masses[0]) / span, 0.0, 1.0)) if span > 0 else 0.0
     label = "none" if spec is None else spec.name
-    table = _tuned_table(spec)
+    table = _tuned_table(arm, spec)
     if table:
         _, _, inertia, implied = next(p for p in points if p[1] == table)
         return ScheduledDesign(label, mass, DESIGN_POSE, inertia, table, w, tuple(implied))
-    inertia = ControllerModel(spec if spec is not None else "none").effective_inertia(params.pose(DESIGN_POSE))
+    inertia = ControllerModel(params, spec if spec is not None else "none").effective_inertia(params.pose(DESIGN_POSE))
     joints = []
     for i in range(NUM_JOINTS):
         low, high = points[0][3][i], points[-1][3][i]
@@ -114,19 +115,19 @@ def schedule_design(payload) -> ScheduledDesign:
     return ScheduledDesign(label, mass, DESIGN_POSE, inertia, "", w, tuple(joints))
 
 
-def scheduled_gains(payload) -> JointGains:
-    """The gain schedule (module docstring): tables at the tuned payloads, designs elsewhere.
+def scheduled_gains(arm, payload) -> JointGains:
+    """``arm``'s gain schedule (module docstring): tables at the tuned payloads, designs elsewhere.
 
     ``payload``: what ``design.design_payload`` takes. Integral limits:
     Table B.3 ("all payloads"). The design behind it: :func:`schedule_design`.
     """
-    table = _tuned_table(design_payload(payload))
+    table = _tuned_table(arm, design_payload(arm, payload))
     if table:
-        return table_gains(table)
-    design = schedule_design(payload)
+        return table_gains(arm, table)
+    design = schedule_design(arm, payload)
     rows = [gains_from_poles(design.inertia[i], p.zeta, p.natural_frequency_rad_s, p.pole_ratio, p.kd1_time_s)
             for i, p in enumerate(design.joints)]
     kp, ki, kd1, kd2 = (np.array(column) for column in zip(*rows))
-    return JointGains(kp, ki, kd1, kd2, table_integral_limits(),
+    return JointGains(kp, ki, kd1, kd2, table_integral_limits(arm),
                       source=f"gain schedule for {design.payload_mass_kg:g} kg "
                              "(designs interpolated between Tables B.2 and B.1)")

@@ -23,7 +23,7 @@ import numpy as np
 from shipcrane_drake.gains.files import GAIN_FILE_DIR, read_gain_file, resolve_gain_file
 from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, JointGains, table_gains, with_setpoint_weight
 from shipcrane_drake.gains.schedule import schedule_design, scheduled_gains, tuned_designs
-from shipcrane_drake.model.parameters import NUM_JOINTS, controller_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 __all__ = ["GAIN_UNITS", "GainSelection", "select_gains", "same_gains", "joint_gains_of_record"]
 
@@ -83,15 +83,15 @@ def joint_gains_of_record(record: dict) -> JointGains:
                       source=record.get("description", ""))
 
 
-def _table_source(name: str) -> str:
-    return controller_parameters().gain_set(name).source
+def _table_source(arm, name: str) -> str:
+    return arm.controller.gain_set(name).source
 
 
-def _schedule_record(payload) -> tuple[str, dict]:
-    design = schedule_design(payload)
-    masses = {name: mass for mass, name, _, _ in tuned_designs()}
-    low, high = tuned_designs()[0][1], tuned_designs()[-1][1]
-    source = _table_source(design.table) if design.table else DESIGNED_AUTO
+def _schedule_record(arm, payload) -> tuple[str, dict]:
+    design = schedule_design(arm, payload)
+    masses = {name: mass for mass, name, _, _ in tuned_designs(arm)}
+    low, high = tuned_designs(arm)[0][1], tuned_designs(arm)[-1][1]
+    source = _table_source(arm, design.table) if design.table else DESIGNED_AUTO
     record = {
         "rule": "gain schedule (Sec. 2.4.2; gains/schedule.py): the table at the payload it was tuned for, "
                 "else pole placement (gains/design.py) at the payload's own J, with the tables' design "
@@ -99,10 +99,10 @@ def _schedule_record(payload) -> tuple[str, dict]:
         "payload": design.payload,
         "payload_mass_kg": design.payload_mass_kg,
         "pose": design.pose,
-        "tuned_table": _table_source(design.table) if design.table else None,
+        "tuned_table": _table_source(arm, design.table) if design.table else None,
         "weight": design.weight,
-        "weight_meaning": f"0: {_table_source(low)}'s design parameters ({masses[low]:g} kg), "
-                          f"1: {_table_source(high)}'s ({masses[high]:g} kg)",
+        "weight_meaning": f"0: {_table_source(arm, low)}'s design parameters ({masses[low]:g} kg), "
+                          f"1: {_table_source(arm, high)}'s ({masses[high]:g} kg)",
         "inertia": [float(v) for v in design.inertia],
     }
     for field in dataclasses.fields(type(design.joints[0])):
@@ -125,20 +125,21 @@ def _file_label(path) -> str:
     return str(resolved)
 
 
-def _file_record(path) -> tuple:
-    """(JointGains, source, integral limits' source, design record) of a gain file."""
+def _file_record(arm, path) -> tuple:
+    """(JointGains, source, integral limits' source, design record) of a gain file for ``arm``."""
     data = read_gain_file(path)
     label = f"file: {_file_label(resolve_gain_file(path))}"
     record = {"name": data.name, "written_by": data.source, "payload": data.payload,
               "payload_mass_kg": data.payload_mass_kg, "pose": data.pose, "q": list(data.q)}
     if data.design is not None:
         record.update(dataclasses.asdict(data.design))
-    return data.joint_gains(), label, label if data.integral_limits else "Table B.3", record
+    limits_source = label if data.integral_limits else arm.controller.integral_limits.source
+    return data.joint_gains(arm), label, limits_source, record
 
 
-def select_gains(choice: str, payload=None, custom_gains=None, gain_file: str = "",
+def select_gains(arm, choice: str, payload=None, custom_gains=None, gain_file: str = "",
                  setpoint_weight: str = "thesis") -> GainSelection:
-    """The gains ``choice`` selects (those ``build_diagram`` gives the PID), with their source.
+    """The gains ``choice`` selects for ``arm`` (those ``build_diagram`` gives the PID), with their source.
 
     ``payload``: the payload (``gains: auto``; what ``design.design_payload``
     takes); ``custom_gains``: PidGainValues (``gains: custom``); ``gain_file``:
@@ -146,20 +147,23 @@ def select_gains(choice: str, payload=None, custom_gains=None, gain_file: str = 
     ``diagram.setpoint_weight`` ("one": KD1 = KD2, said in the source). Raises
     ValueError for an unknown table or a gain file that does not read.
     """
-    selection = _select(choice, payload, custom_gains, gain_file)
+    selection = _select(arm, choice, payload, custom_gains, gain_file)
     if setpoint_weight == "thesis":
         return selection
     return dataclasses.replace(selection, gains=with_setpoint_weight(selection.gains, setpoint_weight),
                                source=f"{selection.source}, KD1 = KD2 (set-point weight 1; not the thesis)")
 
 
-def _select(choice: str, payload, custom_gains, gain_file: str) -> GainSelection:
+def _select(arm, choice: str, payload, custom_gains, gain_file: str) -> GainSelection:
     if choice == "custom":
-        return GainSelection(JointGains.from_values(custom_gains, source="custom gains"), choice, CUSTOM)
+        return GainSelection(JointGains.from_values(custom_gains, arm, source="custom gains"), choice, CUSTOM,
+                             arm.controller.integral_limits.source)
     if choice == "file":
-        gains, source, limits_source, record = _file_record(gain_file)
+        gains, source, limits_source, record = _file_record(arm, gain_file)
         return GainSelection(gains, choice, source, limits_source, record)
     if choice == "auto":
-        source, record = _schedule_record(payload)
-        return GainSelection(scheduled_gains(payload), choice, source, design=record)
-    return GainSelection(table_gains(choice), choice, _table_source(choice))
+        source, record = _schedule_record(arm, payload)
+        return GainSelection(scheduled_gains(arm, payload), choice, source, arm.controller.integral_limits.source,
+                             design=record)
+    return GainSelection(table_gains(arm, choice), choice, _table_source(arm, choice),
+                         arm.controller.integral_limits.source)

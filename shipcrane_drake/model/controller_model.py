@@ -80,16 +80,18 @@ class ControllerModel:
     """Jacobian, end-effector pose and gravity matrix of the arm + payload.
 
     Args:
+        arm: the arm (``model.arm.Arm``).
         payload: as for ``add_manipulator``.
         model_error: a :class:`ModelError` the model believes (its masses
             and inertias; kinematics are unchanged), or None: the truth.
     """
 
-    def __init__(self, payload: PayloadLike, model_error: ModelError | None = None):
+    def __init__(self, arm, payload: PayloadLike, model_error: ModelError | None = None):
+        self.arm_description = arm
         self.payload = payload
         self.model_error = model_error
         self.plant = MultibodyPlant(0.0)
-        self.arm = add_manipulator(self.plant, payload)
+        self.arm = add_manipulator(self.plant, arm, payload)
         self.plant.Finalize()
         self._context = self.plant.CreateDefaultContext()
         self._ee = self.plant.GetFrameByName("end_effector", self.arm)
@@ -159,7 +161,7 @@ _BASE_MASS_KG = 1.0
 BASE_ROTATION_JOINT = "base_rotation"
 
 
-def rotating_base_plant(payload: PayloadLike) -> MultibodyPlant:
+def rotating_base_plant(arm, payload: PayloadLike) -> MultibodyPlant:
     """The controller's arm + ``payload`` on a base that turns, without gravity (model-based feed-forward).
 
     A finalized, continuous ``MultibodyPlant``: a body ``base_body`` on a
@@ -180,7 +182,7 @@ def rotating_base_plant(payload: PayloadLike) -> MultibodyPlant:
     base = plant.AddRigidBody(
         "base_body", SpatialInertia(_BASE_MASS_KG, np.zeros(3), UnitInertia.SolidSphere(1.0)))
     plant.AddJoint(BallRpyJoint(BASE_ROTATION_JOINT, plant.world_frame(), base.body_frame()))
-    add_manipulator(plant, payload, base_parent_frame=base.body_frame())
+    add_manipulator(plant, arm, payload, base_parent_frame=base.body_frame())
     plant.mutable_gravity_field().set_gravity_vector(np.zeros(3))
     plant.Finalize()
     return plant

@@ -3,7 +3,7 @@ stick/slip element that simulates them.
 
 Everything here is a pure, vectorised numpy function (arrays broadcast; no
 parameters are stored here: read them from
-:func:`shipcrane_drake.model.parameters.friction_parameters`).
+an arm's ``friction`` tables, ``model.arm.Arm.friction``).
 
 The thesis's models (steady-state curves, signed, ``sgn(0) = 0``)
 -----------------------------------------------------------------

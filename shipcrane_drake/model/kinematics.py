@@ -1,4 +1,4 @@
-"""Explicit standard-DH kinematics of Table A.1, in numpy.
+"""Explicit standard-DH kinematics of an arm (Table A.1 for the thesis's), in numpy.
 
 This is the thesis's own description of the arm (Sec. 2.3.2, Appendix A),
 written independently of Drake so that the URDF and the ``MultibodyPlant`` can
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shipcrane_drake.model.parameters import NUM_JOINTS, manipulator_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS
 
 
 def rot_x(angle: float) -> np.ndarray:
@@ -51,14 +51,15 @@ def dh_transform(alpha: float, a: float, theta: float, d: float) -> np.ndarray:
 
 
 class DhKinematics:
-    """Forward kinematics and geometric Jacobians from Table A.1.
+    """Forward kinematics and geometric Jacobians from an arm's DH table.
 
     Args:
-        a6_m: the tool length of Table A.1's link-6 row (0.508 m or 0.381 m).
+        arm: the arm (``model.arm.Arm``).
+        a6_m: the tool length, the last DH row's a (Table A.1: 0.508 m or 0.381 m).
     """
 
-    def __init__(self, a6_m: float):
-        params = manipulator_parameters()
+    def __init__(self, arm, a6_m: float):
+        params = arm
         self.alpha, self.a, self.theta, self.d = params.dh_arrays(a6_m)
         self.prismatic = params.is_prismatic()
 

@@ -1,10 +1,11 @@
-"""Adds the manipulator and its payload to a Drake ``MultibodyPlant``.
+"""Adds an arm and its payload to a Drake ``MultibodyPlant``.
 
-``add_manipulator(plant, payload)`` is the one entry point: it picks the tool
-length of Table A.1 from the payload's mass, parses the arm's URDF (the
-committed file in ``urdf/``, or the generator's text when the package is
-installed without the repository), welds ``base`` to a parent frame (the world
-by default) and welds the payload body to ``end_effector``.
+``add_manipulator(plant, arm, payload)`` is the one entry point: it picks the
+tool length from the payload's mass (Table A.1's rule for the thesis's arm),
+parses the arm's URDF as ``model/urdf.py`` generates it from the arm file (the
+thesis arm's text is the repository's ``urdf/``, tests/test_urdf.py), welds
+``base`` to a parent frame (the world by default) and welds the payload body to
+``end_effector``.
 """
 
 from __future__ import annotations
@@ -27,14 +28,14 @@ from pydrake.multibody.tree import (
 from shipcrane_drake.model import urdf
 from shipcrane_drake.errors import PayloadError
 from shipcrane_drake.schema import instance_problems
-from shipcrane_drake.model.parameters import MASS_TOLERANCE_KG, InertiaEntries, PayloadSpec, manipulator_parameters
+from shipcrane_drake.model.parameters import MASS_TOLERANCE_KG, InertiaEntries, PayloadSpec, physical_constants
 
 PayloadLike = Union[str, PayloadSpec, Mapping]
 NO_PAYLOAD = "none"
 
 
-def valid_payload_names() -> list[str]:
-    return manipulator_parameters().payload_names() + [NO_PAYLOAD]
+def valid_payload_names(arm) -> list[str]:
+    return arm.payload_names() + [NO_PAYLOAD]
 
 
 def _payload_from_mapping(data: Mapping) -> PayloadSpec:
@@ -63,13 +64,13 @@ def _payload_from_mapping(data: Mapping) -> PayloadSpec:
     return PayloadSpec(**fields)
 
 
-def resolve_payload(payload: PayloadLike) -> PayloadSpec | None:
-    """Turns a payload name, mapping or spec into a checked spec (None: no payload).
+def resolve_payload(arm, payload: PayloadLike) -> PayloadSpec | None:
+    """Turns a payload name of ``arm``, a mapping or a spec into a checked spec (None: no payload).
 
     Raises:
         PayloadError: naming the bad field and what is allowed.
     """
-    params = manipulator_parameters()
+    params = arm
     if isinstance(payload, str):
         if payload == NO_PAYLOAD:
             return None
@@ -78,7 +79,7 @@ def resolve_payload(payload: PayloadLike) -> PayloadSpec | None:
         else:
             raise PayloadError(
                 f"payload: unknown payload {payload!r}; valid payloads are "
-                f"{valid_payload_names()} or a payload specification "
+                f"{valid_payload_names(arm)} or a payload specification "
                 "(name, mass_kg, com_m, inertia_kgm2, tool)"
             )
     elif isinstance(payload, PayloadSpec):
@@ -87,10 +88,10 @@ def resolve_payload(payload: PayloadLike) -> PayloadSpec | None:
         spec = _payload_from_mapping(payload)
     else:
         raise PayloadError(
-            f"payload: expected a name {valid_payload_names()}, a PayloadSpec or a "
+            f"payload: expected a name {valid_payload_names(arm)}, a PayloadSpec or a "
             f"mapping, got {type(payload).__name__}"
         )
-    validate_payload(spec)
+    validate_payload(arm, spec)
     return spec
 
 
@@ -101,14 +102,15 @@ def payload_spatial_inertia(spec: PayloadSpec) -> SpatialInertia:
     return SpatialInertia.MakeFromCentralInertia(spec.mass_kg, np.asarray(spec.com_m), rot)
 
 
-def validate_payload(spec: PayloadSpec) -> None:
-    """Checks mass, COM and inertia of a payload; raises PayloadError listing every problem."""
+def validate_payload(arm, spec: PayloadSpec) -> None:
+    """Checks mass, COM and inertia of a payload for ``arm``; raises PayloadError listing every problem."""
     types = instance_problems(spec, path="payload")
     if types:  # wrong types (API arguments): the checks below would not get far
         error = PayloadError("; ".join(types))
         error.problems = types
         raise error
-    params = manipulator_parameters()
+    params = arm
+    lb_to_kg = physical_constants().lb_to_kg
     max_kg = params.max_payload_kg()
     problems = []
     if not spec.name or not spec.name.replace("_", "").replace("-", "").isalnum():
@@ -119,7 +121,7 @@ def validate_payload(spec: PayloadSpec) -> None:
     if not mass_ok:
         problems.append(
             f"payload.mass_kg: {spec.mass_kg} is outside the allowed range "
-            f"(0, {max_kg:.2f}] kg (0-{params.payloads.max_payload_lb:g} lb, Sec. 2.2)"
+            f"(0, {max_kg:.2f}] kg (0-{params.payloads.max_payload_lb:g} lb, {params.payloads.max_payload_source or 'the arm file'})"
         )
     com = np.asarray(spec.com_m, dtype=float)
     if com.shape != (3,) or not np.all(np.isfinite(com)):
@@ -149,10 +151,10 @@ def validate_payload(spec: PayloadSpec) -> None:
         except ValueError as error:
             problems.append(str(error).replace("tool:", "payload.tool:", 1))
         else:
-            if mass_ok and spec.mass_kg > tool.max_payload_lb * params.lb_to_kg + MASS_TOLERANCE_KG:
+            if mass_ok and spec.mass_kg > tool.max_payload_lb * lb_to_kg + MASS_TOLERANCE_KG:
                 problems.append(
                     f"payload.tool: tool {tool.name!r} carries at most {tool.max_payload_lb:g} lb; "
-                    f"the payload is {spec.mass_kg / params.lb_to_kg:.0f} lb"
+                    f"the payload is {spec.mass_kg / lb_to_kg:.0f} lb"
                 )
     if problems:
         error = PayloadError("; ".join(problems))
@@ -160,9 +162,9 @@ def validate_payload(spec: PayloadSpec) -> None:
         raise error
 
 
-def tool_for_payload(spec: PayloadSpec | None):
-    """Table A.1: a6 = 0.508 m up to 1500 lb, 0.381 m from 1500 to 3000 lb."""
-    params = manipulator_parameters()
+def tool_for_payload(arm, spec: PayloadSpec | None):
+    """The tool that carries ``spec`` (Table A.1: a6 = 0.508 m up to 1500 lb, 0.381 m from 1500 to 3000 lb)."""
+    params = arm
     if spec is None:
         return params.tool_for_mass(0.0)
     if spec.tool:
@@ -170,20 +172,9 @@ def tool_for_payload(spec: PayloadSpec | None):
     return params.tool_for_mass(spec.mass_kg)
 
 
-def _arm_urdf_text(tool_name: str) -> tuple[str, str | None]:
-    """(text, path) of the arm URDF: the committed file of a source checkout, else generated.
-
-    An installed wheel has no urdf/ folder; the generator writes the same text
-    (tests/test_urdf.py keeps the committed files equal to it).
-    """
-    path = urdf.REPO_URDF_DIR / urdf.arm_urdf_filename(tool_name)
-    if (urdf.REPO_URDF_DIR / "package.xml").is_file() and path.exists():
-        return path.read_text(), str(path)
-    return urdf.generate_arm_urdf(tool_name), None
-
-
 def add_manipulator(
     plant: MultibodyPlant,
+    arm,
     payload: PayloadLike = "heavy",
     *,
     base_parent_frame: Frame | None = None,
@@ -194,7 +185,8 @@ def add_manipulator(
 
     Args:
         plant: a MultibodyPlant not yet finalized.
-        payload: "heavy", "light" (Table A.3), "none", a ``PayloadSpec`` or a
+        arm: the arm (``model.arm.Arm``, from ``model.arm.load_arm``).
+        payload: one of the arm's payloads (the thesis's: "heavy", "light", Table A.3), "none", a ``PayloadSpec`` or a
             mapping with its fields (mass_kg, com_m, inertia_kgm2 in link-6
             coordinates about the COM, optional name and tool).
         base_parent_frame: where ``base`` is welded (default: the world frame);
@@ -209,9 +201,9 @@ def add_manipulator(
     Raises:
         PayloadError: for an unknown payload name or an invalid payload.
     """
-    spec = resolve_payload(payload)
-    tool = tool_for_payload(spec)
-    text, _ = _arm_urdf_text(tool.name)
+    spec = resolve_payload(arm, payload)
+    tool = tool_for_payload(arm, spec)
+    text = urdf.generate_arm_urdf(arm, tool.name)
     parser = Parser(plant)
     if model_name is not None:
         parser.SetAutoRenaming(False)
@@ -237,6 +229,6 @@ def add_manipulator(
     return arm
 
 
-def arm_tool(payload: PayloadLike):
-    """The Table A.1 tool (name, a6) that ``add_manipulator`` picks for a payload."""
-    return tool_for_payload(resolve_payload(payload))
+def arm_tool(arm, payload: PayloadLike):
+    """The tool (name, a6) that ``add_manipulator`` picks for a payload."""
+    return tool_for_payload(arm, resolve_payload(arm, payload))

@@ -1,15 +1,14 @@
-"""The thesis's numbers, read once from the YAML files in ``data/``.
+"""The tables of an arm and of the thesis, as typed dataclasses.
 
-Every parameter of Garretson (2005) that the code uses is in one of
-``data/manipulator.yaml`` (Appendix A), ``data/controller.yaml`` (Appendix B),
-``data/friction.yaml`` (Appendix C and the transmission assumptions) and
-``data/ship_motion.yaml`` (Tables 4.6-4.7), each beside its table number. This
-module turns them into typed dataclasses (``pydrake.common.yaml.yaml_load_typed``)
-and a few derived quantities in SI units (radians, metres). Nothing else in the
-package types a number of the thesis.
-
-Use :func:`manipulator_parameters`, :func:`controller_parameters`,
-:func:`friction_parameters` and :func:`ship_motion_parameters`; each is cached.
+The dataclasses here are the parts of an arm file (``model/arm.py``,
+docs/arms.md): the DH table (Table A.1 for the thesis's arm), link and payload
+inertia (Tables A.2-A.3), gain tables (Appendix B), friction (Appendix C) and
+actuator limits. The thesis's arm is ``data/arms/garretson-2005.yaml``, each
+number beside its table. What is not an arm's is loaded here:
+``data/constants.yaml`` (:func:`physical_constants`), ``data/ship_motion.yaml``
+(Tables 4.6-4.7, :func:`ship_motion_parameters`) and
+``data/thesis_results.yaml`` (Chapter 4's targets and results,
+:func:`thesis_results`); each is cached.
 """
 
 
@@ -26,6 +25,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 
+# The joints the diagram wires (diagram/builder.py); an arm file must have this many (model/arm.py).
 NUM_JOINTS = 6
 # Table A.3 rounds 3000 lb to 1360.78 kg (3000 lb = 1360.777 kg): mass limits in
 # lb are compared with this tolerance.
@@ -62,7 +62,15 @@ class Tool:
 
 @dataclasses.dataclass
 class DhTable:
+    """The DH rows of an arm (Table A.1 for the thesis's) and its tools.
+
+    ``convention``: "standard" DH [Niku 2001],
+    T_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i) for a revolute joint,
+    T_i = Rz(theta_i) Tz(d_i + q_i) Tx(a_i) Rx(alpha_i) for a prismatic one.
+    """
+
     source: str = ""
+    convention: str = "standard"
     rows: List[DhRow] = field(default_factory=list)
     tools: List[Tool] = field(default_factory=list)
 
@@ -132,6 +140,7 @@ class PayloadTable:
     source: str = ""
     rows: List[PayloadSpec] = field(default_factory=list)
     max_payload_lb: float = 0.0
+    max_payload_source: str = ""  # where the rated payload comes from
 
 
 @dataclasses.dataclass
@@ -148,82 +157,6 @@ class JointValues:
 
     source: str = ""
     values: List[float] = field(default_factory=list)
-
-
-@dataclasses.dataclass
-class ManipulatorParameters:
-    dh: DhTable = field(default_factory=DhTable)
-    links: LinkTable = field(default_factory=LinkTable)
-    payloads: PayloadTable = field(default_factory=PayloadTable)
-    poses: List[NamedPose] = field(default_factory=list)
-    gravity_m_s2: float = 0.0
-    lb_to_kg: float = 0.0
-    # Largest joint speeds, deg/s (m/s for joint 3): our assumption (manipulator.yaml).
-    joint_speed_limits: JointValues = field(default_factory=JointValues)
-
-    # ---- derived quantities, SI units ------------------------------------
-    def is_prismatic(self) -> np.ndarray:
-        return np.array([row.prismatic for row in self.dh.rows])
-
-    def _to_si(self, values_deg_or_m) -> np.ndarray:
-        values = np.asarray(values_deg_or_m, dtype=float)
-        return np.where(self.is_prismatic(), values, np.deg2rad(values))
-
-    def joint_lower_limits(self) -> np.ndarray:
-        """Table A.1 ranges, rad (m for joint 3)."""
-        return self._to_si([row.lower for row in self.dh.rows])
-
-    def joint_upper_limits(self) -> np.ndarray:
-        return self._to_si([row.upper for row in self.dh.rows])
-
-    def tool(self, name: str) -> Tool:
-        for tool in self.dh.tools:
-            if tool.name == name:
-                return tool
-        raise ValueError(
-            f"tool: unknown tool {name!r}; valid tools are "
-            f"{[t.name for t in self.dh.tools]}"
-        )
-
-    def tool_for_mass(self, mass_kg: float) -> Tool:
-        """Table A.1's rule: the shortest-capacity tool that carries the mass."""
-        for tool in sorted(self.dh.tools, key=lambda t: t.max_payload_lb):
-            if mass_kg <= tool.max_payload_lb * self.lb_to_kg + MASS_TOLERANCE_KG:
-                return tool
-        raise ValueError(
-            f"payload mass {mass_kg:.1f} kg exceeds the largest rated payload "
-            f"({self.max_payload_kg():.1f} kg = {self.payloads.max_payload_lb:g} lb, Sec. 2.2)"
-        )
-
-    def max_payload_kg(self) -> float:
-        return self.payloads.max_payload_lb * self.lb_to_kg
-
-    def dh_arrays(self, a6_m: float):
-        """(alpha rad, a m, theta rad, d m) arrays of Table A.1 with tool a6."""
-        alpha = np.deg2rad([row.alpha_deg for row in self.dh.rows])
-        a = np.array([row.a_m for row in self.dh.rows], dtype=float)
-        a[5] = a6_m
-        theta = np.deg2rad([row.theta_deg for row in self.dh.rows])
-        d = np.array([row.d_m for row in self.dh.rows], dtype=float)
-        return alpha, a, theta, d
-
-    def payload(self, name: str) -> PayloadSpec:
-        for payload in self.payloads.rows:
-            if payload.name == name:
-                return payload
-        raise KeyError(name)
-
-    def payload_names(self) -> List[str]:
-        return [p.name for p in self.payloads.rows]
-
-    def pose(self, name: str) -> np.ndarray:
-        """A named pose in SI units (rad, m for joint 3)."""
-        for pose in self.poses:
-            if pose.name == name:
-                return self._to_si(pose.q)
-        raise ValueError(
-            f"pose: unknown pose {name!r}; valid poses are {[p.name for p in self.poses]}"
-        )
 
 
 # --------------------------------------------------------------------------
@@ -248,13 +181,14 @@ class PidGainValues:
     kd1: List[float] = field(default_factory=list)
     kd2: List[float] = field(default_factory=list)
 
-    def validate(self, where: str) -> list[str]:
-        """Problems, each naming ``where.field``: 6 values, finite, >= 0, and kp > 0."""
+    def validate(self, where: str, num_joints: int = NUM_JOINTS) -> list[str]:
+        """Problems, each naming ``where.field``: one value per joint, finite, >= 0, and kp > 0."""
         problems = []
         for name in ("kp", "ki", "kd1", "kd2"):
             values = getattr(self, name)
-            if len(values) != NUM_JOINTS:
-                problems.append(f"{where}.{name}: {len(values)} values given, {NUM_JOINTS} needed (joints 1-6)")
+            if len(values) != num_joints:
+                problems.append(f"{where}.{name}: {len(values)} values given, {num_joints} needed "
+                                f"(joints 1-{num_joints})")
             elif not all(math.isfinite(v) and v >= 0 for v in values):
                 problems.append(f"{where}.{name}: {values} must be finite and >= 0")
         if not problems and not all(v > 0 for v in self.kp):
@@ -412,22 +346,18 @@ def _load(schema, filename):
     return yaml_load_typed(schema=schema, filename=str(DATA_DIR / filename))
 
 
-@functools.lru_cache(maxsize=None)
-def manipulator_parameters() -> ManipulatorParameters:
-    """Appendix A (Tables A.1-A.3) and the named poses."""
-    return _load(ManipulatorParameters, "manipulator.yaml")
+@dataclasses.dataclass
+class PhysicalConstants:
+    """data/constants.yaml: the world's, not an arm's."""
+
+    gravity_m_s2: float = 0.0
+    lb_to_kg: float = 0.0
 
 
 @functools.lru_cache(maxsize=None)
-def controller_parameters() -> ControllerParameters:
-    """Appendix B (Tables B.1-B.5) and the Eq. 2.10 filter pole."""
-    return _load(ControllerParameters, "controller.yaml")
-
-
-@functools.lru_cache(maxsize=None)
-def friction_parameters() -> FrictionParameters:
-    """Appendix C (Tables C.1-C.2) and the assumed transmissions."""
-    return _load(FrictionParameters, "friction.yaml")
+def physical_constants() -> PhysicalConstants:
+    """Gravity (Eq. 4.1-4.2 use 9.81 m/s^2) and the pound."""
+    return _load(PhysicalConstants, "constants.yaml")
 
 
 def table_c2_toward_printed(reading, printed, s: float) -> list:
@@ -440,25 +370,26 @@ def table_c2_toward_printed(reading, printed, s: float) -> list:
 
 
 def friction_parameters_with(
+    base: "FrictionParameters",
     gear_ratio_r: Optional[float] = None,
     screw_lead_m: Optional[float] = None,
     lever_arm_m: Optional[float] = None,
     sigma3_toward_printed: Optional[float] = None,
     sigma4_toward_printed: Optional[float] = None,
 ) -> FrictionParameters:
-    """``friction_parameters()`` with the assumptions the thesis leaves open replaced.
+    """An arm's friction tables ``base`` with the assumptions the thesis leaves open replaced.
 
     ``gear_ratio_r``, ``screw_lead_m`` (joints 1-3) and ``lever_arm_m``
     (joints 1-2): the transmission of Eq. 3.11, one value for every joint.
     ``sigma3_toward_printed``, ``sigma4_toward_printed`` in [0, 1]: Table
     C.2's ``reading`` set moved toward the printed values
-    (:func:`table_c2_toward_printed`). None keeps friction.yaml's value; with
-    every argument None this is ``friction_parameters()`` itself.
+    (:func:`table_c2_toward_printed`). None keeps the arm's value; with
+    every argument None this is ``base`` itself.
     """
     if all(v is None for v in (gear_ratio_r, screw_lead_m, lever_arm_m, sigma3_toward_printed,
                                sigma4_toward_printed)):
-        return friction_parameters()
-    out = copy.deepcopy(friction_parameters())
+        return base
+    out = copy.deepcopy(base)
     transmission = out.transmission
     for name, value in (("gear_ratio_r", gear_ratio_r), ("screw_lead_m", screw_lead_m),
                         ("lever_arm_m", lever_arm_m)):
@@ -481,12 +412,12 @@ def ship_motion_parameters() -> ShipMotionParameters:
 
 
 # --------------------------------------------------------------------------
-# Actuator limits and runaway bounds (data/actuator_limits.yaml): ours, the
-# thesis gives none (docs/model.md, "Runaway stops")
+# Actuator limits and runaway bounds (an arm file's `actuators`): for the
+# thesis's arm ours, the thesis gives none (docs/model.md, "Runaway stops")
 # --------------------------------------------------------------------------
 @dataclasses.dataclass
 class ActuatorLimits:
-    """data/actuator_limits.yaml (our choices; see that file and docs/model.md)."""
+    """An arm's command limits and the runaway checks' default bounds (docs/arms.md)."""
 
     motor_torque_limits: List[float] = field(default_factory=list)
     tracking_error_limit_m: float = 0.0
@@ -494,12 +425,6 @@ class ActuatorLimits:
     joint_error_limit_m: float = 0.0
     joint_limit_tolerance_deg: float = 0.0
     joint_limit_tolerance_m: float = 0.0
-
-
-@functools.lru_cache(maxsize=None)
-def actuator_limits() -> ActuatorLimits:
-    """The actuators' command limits and the runaway checks' default bounds."""
-    return _load(ActuatorLimits, "actuator_limits.yaml")
 
 
 # --------------------------------------------------------------------------

@@ -42,7 +42,7 @@ import numpy as np
 
 from shipcrane_drake.errors import ShipMotionError
 from shipcrane_drake.model import sea_spectra
-from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model.parameters import physical_constants, ship_motion_parameters
 
 SOURCES = ("motion_spectra", "wave_spectrum")
 MAX_COMPONENTS = 5000
@@ -285,7 +285,7 @@ def _components(spec: SeaStateSpec) -> DeckComponents:
     n = spec.components
     if spec.source == "wave_spectrum":
         return _wave_components(spec, n)
-    g = manipulator_parameters().gravity_m_s2
+    g = physical_constants().gravity_m_s2
     shape = (len(sea_spectra.DOF_NAMES), n)
     amplitude, frequency = np.zeros(shape), np.zeros(shape)
     # one draw for all DOFs: DOF j's phases are row j
@@ -356,7 +356,7 @@ def target_spectrum(spec: SeaStateSpec, joint: int, w) -> np.ndarray:
         s = sea_spectra.motion_spectrum(w, amp, getattr(ms, f"{dof}_peak_period_s"), spec.gamma)
         if dof in ("pitch", "roll"):
             return s * (math.pi / 180.0) ** 2
-        g = manipulator_parameters().gravity_m_s2
+        g = physical_constants().gravity_m_s2
         return s * (g / np.maximum(w, 1e-9) ** 2) ** 2
     hs, tp = spec.wave.hs_tp()
     rao = _rao_table(spec.wave.rao_file).at(w, spec.wave.heading_deg)[joint]

@@ -29,7 +29,6 @@ from pydrake.multibody.tree import (
     UnitInertia,
 )
 
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.model.ship_frames import (
     DECK_JOINT_NAMES,
     ShipMotionSpec,
@@ -67,11 +66,12 @@ class DeckGains:
 
 
 def default_deck_gains(
+    arm,
     natural_frequency_hz: float = DECK_NATURAL_FREQUENCY_HZ,
     damping_ratio: float = DECK_DAMPING_RATIO,
 ) -> DeckGains:
-    """Kp = M wn^2, Kd = 2 zeta wn M with the carried-mass bounds above."""
-    params = manipulator_parameters()
+    """Kp = M wn^2, Kd = 2 zeta wn M with the carried-mass bounds above, for ``arm`` and its largest payload."""
+    params = arm
     arm_mass = sum(row.mass_kg for row in params.links.rows)
     mass = len(DECK_BODY_NAMES) * DECK_BODY_MASS_KG + arm_mass + params.max_payload_kg()
     inertia = (
@@ -161,6 +161,7 @@ def _register_deck_visuals(plant: MultibodyPlant, deck) -> None:
 
 def add_ship_deck(
     plant: MultibodyPlant,
+    arm,
     *,
     gains: Optional[DeckGains] = None,
     model_name: str = SHIP_MODEL_NAME,
@@ -170,7 +171,7 @@ def add_ship_deck(
     Chain: world -prismatic x-> -prismatic y-> -prismatic z-> -revolute pitch
     (about y)-> -revolute roll (about x)-> ``deck``; the deck frame is the base
     origin and centre of rotation. One actuator per joint, with PD gains
-    ``gains`` (default :func:`default_deck_gains`), so the plant must be
+    ``gains`` (default :func:`default_deck_gains` for ``arm``, the arm it carries), so the plant must be
     discrete and use SAP; this function sets the SAP approximation (TAMSI
     silently ignores PD gains and the deck falls).
 
@@ -188,7 +189,7 @@ def add_ship_deck(
             "driven by PD-controlled actuators, which need the SAP solver"
         )
     plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
-    gains = gains or default_deck_gains()
+    gains = gains or default_deck_gains(arm)
     instance = plant.AddModelInstance(model_name)
     inertia = SpatialInertia(
         DECK_BODY_MASS_KG,

@@ -93,7 +93,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from shipcrane_drake.errors import ShipMotionError
-from shipcrane_drake.model.parameters import manipulator_parameters, ship_motion_parameters
+from shipcrane_drake.model.parameters import physical_constants, ship_motion_parameters
 from shipcrane_drake.model.sea_state import DeckComponents, SeaStateSpec, sea_state_components
 
 # --------------------------------------------------------------------------
@@ -208,7 +208,7 @@ def thesis_ship_motion() -> ShipMotionSpec:
 
 
 def _gravity() -> float:
-    return manipulator_parameters().gravity_m_s2
+    return physical_constants().gravity_m_s2
 
 
 # --------------------------------------------------------------------------

@@ -13,7 +13,7 @@ shown with what it took:
   ``max sign(dq_d) (q - q_d,stop)``; the largest over the run, in deg
   (revolute joints) and mm (joint 3) separately;
 - **actuator peaks**: ``max |tau_motor_j| / limit_j`` over the run and the
-  joints (``data/actuator_limits.yaml``'s ``motor_torque_limits``: motor-shaft
+  joints (``data/arms/garretson-2005.yaml`` (``actuators``)'s ``motor_torque_limits``: motor-shaft
   N m for joints 1-3, joint N m for 4-6);
 - **actuator rates**: ``max |d tau_motor_j / dt| / limit_j``, in full scales
   per second, and per joint its rms over the run (what a noisy joystick
@@ -29,7 +29,7 @@ from typing import Optional
 
 import numpy as np
 
-from shipcrane_drake.model.parameters import actuator_limits, manipulator_parameters
+from shipcrane_drake.model.arm import arm_of_record
 
 __all__ = ["design_variants", "design_costs", "run_costs", "MOVE_THRESHOLD"]
 
@@ -79,9 +79,9 @@ def run_costs(metrics: dict, series) -> Optional[dict]:
     """The costs of one run (module docstring), or None without the logs they need."""
     if series is None or not {"joint_state", "q_desired", "tau_motor"} <= set(series):
         return None
-    params = manipulator_parameters()
+    params = arm_of_record(metrics)
     prismatic = np.asarray(params.is_prismatic())
-    limits = np.asarray(actuator_limits().motor_torque_limits, dtype=float)
+    limits = np.asarray(params.actuators.motor_torque_limits, dtype=float)
     tau, t = series["tau_motor"], series["tau_motor__t"]
     share = np.abs(tau) / limits
     j_peak = int(np.argmax(share.max(axis=0)))

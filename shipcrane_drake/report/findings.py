@@ -29,7 +29,8 @@ import numpy as np
 
 from shipcrane_drake.gains.loop_analysis import analyse_gains
 from shipcrane_drake.gains.selection import joint_gains_of_record
-from shipcrane_drake.model.parameters import manipulator_parameters, thesis_results
+from shipcrane_drake.model.arm import arm_of_record
+from shipcrane_drake.model.parameters import thesis_results
 from shipcrane_drake.report.document import fmt_cm, fmt_deg, fmt_list, fmt_mm, fmt_ratio, is_finite
 from shipcrane_drake.scenarios.scenario import SCENARIO_TARGET_SOURCE
 from shipcrane_drake.studies.metrics import axis_track, step_response_fractions, unit
@@ -165,7 +166,7 @@ def _where_worse(row: dict, base_record, mb_record) -> Optional[dict]:
     if not inside.any():
         return None
     t_peak = float(te[inside][np.argmax(et[inside])])
-    revolute = np.flatnonzero(~np.asarray(manipulator_parameters().is_prismatic()))
+    revolute = np.flatnonzero(~np.asarray(arm_of_record(getattr(base_record, "metrics", None) or {}).is_prismatic()))
 
     def joint_error(s):  # rad, one column per joint
         return s["q_desired"] - s["joint_state"][:, :s["q_desired"].shape[1]]
@@ -415,7 +416,7 @@ def measure_findings(scenario, results_by_variant: dict, records: dict) -> list[
         else:
             joints = base.get("peak_joint_error_deg") or []  # deg, metres for the prismatic joint 3
             if joints:
-                prismatic = manipulator_parameters().is_prismatic()
+                prismatic = arm_of_record(base).is_prismatic()
                 value, joint = max((v, j + 1) for j, v in enumerate(joints) if not prismatic[j])
                 per_joint = ", ".join(
                     f"q{j + 1} {1000 * v:.2f} mm" if prismatic[j] else f"q{j + 1} {v:.2f} deg"
@@ -576,7 +577,7 @@ def gains_summary(scenario, results_by_variant: dict) -> Optional[dict]:
         pose = f"where {scenario.start_from.scenario} leaves the arm after {scenario.start_from.through_segment}"
     else:
         pose = "start_q" if config.start_q else config.start_pose
-    analysis = analyse_gains(config.payload_choice(), q0, joint_gains_of_record(record), pose_label=pose)
+    analysis = analyse_gains(config.arm_model(), config.payload_choice(), q0, joint_gains_of_record(record), pose_label=pose)
     joints = []
     for joint in analysis.joints:
         models = {"design": _loop_numbers(joint.design), "implemented": _loop_numbers(joint.implemented)}
@@ -590,4 +591,4 @@ def gains_summary(scenario, results_by_variant: dict) -> Optional[dict]:
             "description": record["description"], "integral_limits_source": record["integral_limits_source"],
             "table": table, "units": record["units"], "design": record["design"],
             "payload": analysis.payload, "payload_mass_kg": analysis.payload_mass_kg, "pose": pose,
-            "q": [float(v) for v in q0], "joints": joints, "others": others}
+            "q": [float(v) for v in q0], "prismatic": list(analysis.prismatic), "joints": joints, "others": others}

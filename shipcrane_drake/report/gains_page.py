@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.report.document import Document, fmt_gain_margin, fmt_list, fmt_number
 from shipcrane_drake.report.pages import GAINS_PAGE
 
@@ -112,7 +111,7 @@ def write_gain_set(doc: Document, gain_set: GainSet, titles: dict) -> None:
     )
     doc.para("Units: Kp " + units["kp"] + "; KI " + units["ki"] + "; KD1, KD2 " + units["kd1"] + "; S "
              + units["integral_limits"].split(";")[0] + ".")
-    prismatic = manipulator_parameters().is_prismatic()
+    prismatic = gains["prismatic"]
     q_text = ", ".join(f"{v:.3f} m" if prismatic[j] else f"{math.degrees(v):.1f} deg" for j, v in enumerate(gains["q"]))
     doc.para(f"Loop analysis at the start pose ({gains['pose']}: {q_text}) with the payload "
              f"{gains['payload']} ({gains['payload_mass_kg']:g} kg), as `shipcrane gains analyse` computes it:")

@@ -25,7 +25,7 @@ from shipcrane_drake.model import sea_spectra
 from shipcrane_drake.model.sea_state import sea_state_components
 from shipcrane_drake.report.committed_sweeps import copy_and_analyse, not_committed_sentence
 from shipcrane_drake.report.document import Document
-from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters
+from shipcrane_drake.model.parameters import DATA_DIR, physical_constants
 from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.sweeps.statistics import wilson_interval
 
@@ -66,7 +66,7 @@ def deck_motion(code: int, heading_deg: float) -> tuple:
     m0 = 0.5 * np.sum(c.amplitude**2, axis=1)
     m0_acceleration = 0.5 * np.sum((c.amplitude * c.frequency**2) ** 2, axis=1)
     roll = math.degrees(sea_spectra.significant_amplitude(float(m0[4])))
-    g = manipulator_parameters().gravity_m_s2
+    g = physical_constants().gravity_m_s2
     vertical = sea_spectra.significant_amplitude(float(m0_acceleration[2])) / g
     return roll, vertical
 

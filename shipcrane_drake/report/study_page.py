@@ -220,7 +220,7 @@ def _design_costs_table(doc: Document, costs: dict) -> None:
     doc.para("What each design costs, from its run's logs (report/design_costs.py; the variants other than the "
              "first depart from the thesis): the largest overshoot of a joint past where its desired position "
              "stops at a segment's end; the largest actuator command as a share of its limit "
-             "(data/actuator_limits.yaml); the largest rate of an actuator command in full scales per second, and "
+             "(data/arms/garretson-2005.yaml (actuators)); the largest rate of an actuator command in full scales per second, and "
              "each joint's rms rate, "
              f"from samples {1000 * costs['designs'][0][1]['log_period_s']:.0f} ms apart (a lower bound of the "
              "1 ms servo's own rate); the estimators' peak feed-through loop gain (Eq. 3.18).")

@@ -40,7 +40,7 @@ from shipcrane_drake.config.diagram_config import DiagramConfig, effective_confi
 from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.config.plant_assumptions import PlantAssumptions
 from shipcrane_drake.errors import ScenarioError
-from shipcrane_drake.model.parameters import DATA_DIR, manipulator_parameters, thesis_results
+from shipcrane_drake.model.parameters import DATA_DIR, thesis_results
 from shipcrane_drake.model.sea_state import SeaStateSpec
 from shipcrane_drake.model.ship_frames import ShipMotionSpec, thesis_ship_motion
 from shipcrane_drake.scenarios.generators import generator_problems, repeatability_commands, square_wave_commands
@@ -364,13 +364,13 @@ def _start_configuration_cached(scenario: str, through_segment: str, pose_a_q3_m
         config.plant_assumptions = dataclasses.replace(config.plant_assumptions or PlantAssumptions(),
                                                        pose_a_q3_m=pose_a_q3_m)
     q = replay_commands(config, commands[:keep])
-    return tuple(q.tolist())
+    return tuple(q.tolist()), tuple(bool(p) for p in config.arm_model().is_prismatic())
 
 
 def start_configuration_after(start: StartFrom, pose_a_q3_m: Optional[float] = None) -> list[float]:
     """start_q (deg, m for joint 3) where ``start`` says the arm is (pose A's q3: ``pose_a_q3_m``)."""
-    q = np.asarray(_start_configuration_cached(start.scenario, start.through_segment, pose_a_q3_m))
-    prismatic = manipulator_parameters().is_prismatic()
+    q, prismatic = _start_configuration_cached(start.scenario, start.through_segment, pose_a_q3_m)
+    q = np.asarray(q)
     return np.where(prismatic, q, np.rad2deg(q)).tolist()
 
 
@@ -478,12 +478,18 @@ def _parsed(path: Path, data: bytes, overrides: tuple) -> Scenario:
 
 
 def resolve_relative_files(scenario: Scenario, base_dir) -> Scenario:
-    """Makes a relative ``diagram.gain_file`` (or sea-state ``rao_file``) that lies beside the scenario file absolute.
+    """Makes a relative ``diagram.arm`` file, ``diagram.gain_file`` (or sea-state ``rao_file``) that lies beside the
+    scenario file absolute.
 
     A scenario's own file names are relative to its folder, so it runs from
     any working directory; a name found relative to the working directory,
     or a bundled gain file's bare name, is left as it is (as before).
     """
+    arm = scenario.diagram.arm
+    if arm and arm.endswith((".yaml", ".yml")) and not Path(arm).is_absolute() and not Path(arm).is_file():
+        beside = Path(base_dir) / arm
+        if beside.is_file():
+            scenario.diagram.arm = str(beside.resolve())
     gain_file = scenario.diagram.gain_file
     if gain_file and not Path(gain_file).is_absolute() and not Path(gain_file).is_file():
         beside = Path(base_dir) / gain_file

@@ -29,7 +29,7 @@ import numpy as np
 from shipcrane_drake.config.diagram_config import DiagramConfig
 from shipcrane_drake.gains.estimator_loop import ESTIMATED_JOINTS, estimator_inertia, loop_gain_along
 from shipcrane_drake.diagram.simulate import end_effector_poses
-from shipcrane_drake.model.parameters import controller_parameters, manipulator_parameters, thesis_results
+from shipcrane_drake.model.parameters import thesis_results
 from shipcrane_drake.scenarios.scenario import Scenario
 
 
@@ -168,7 +168,7 @@ def estimator_loop_metrics(config: DiagramConfig, result) -> dict:
     """
     t, state = result.signals["joint_state"]
     model = result.handles.controller_model
-    fp = controller_parameters().friedland_park
+    fp = config.arm_model().controller.friedland_park
     inertia = estimator_inertia(config.friedland_park_inertia,
                                 model.mass_matrix(result.handles.q0))[list(ESTIMATED_JOINTS)]
     rho = loop_gain_along(model.mass_matrix, state[:, :6], state[:, 6:12], inertia, fp.k, fp.mu,
@@ -241,13 +241,13 @@ def peak(values) -> float:
     return float(values.max()) if values.size else float("nan")
 
 
-def peak_joint_error_deg(result) -> list:
-    """Per joint, the peak |desired - actual| (deg; metres for the prismatic joint 3)."""
+def peak_joint_error_deg(result, arm) -> list:
+    """Per joint of ``arm``, the peak |desired - actual| (deg; metres for a prismatic joint)."""
     _, q_desired = result.signals["q_desired"]
     _, state = result.signals["joint_state"]
     n = min(len(q_desired), len(state))
     if n == 0:
         return [float("nan")] * 6
     error = np.abs(q_desired[:n] - state[:n, :6]).max(axis=0)
-    prismatic = manipulator_parameters().is_prismatic()
+    prismatic = arm.is_prismatic()
     return [float(e) if p else float(np.rad2deg(e)) for e, p in zip(error, prismatic)]

@@ -39,7 +39,8 @@ from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.gains.selection import same_gains, select_gains
 from shipcrane_drake.model.friction import torque_dependent_magnitude
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.model.parameters import controller_parameters, thesis_results
+from shipcrane_drake.model.arm import DEFAULT_ARM, arm_record
+from shipcrane_drake.model.parameters import thesis_results
 from shipcrane_drake.scenarios.checks import scenario_problems, scenario_warnings
 from shipcrane_drake.scenarios.scenario import Scenario, Variant
 from shipcrane_drake.schema import instance_problems
@@ -117,7 +118,7 @@ def run_study(
         run_warnings.append(truncation_warning(result.sim_time_s, segments, not_run))
     warnings += run_warnings
     payload = config.payload_choice()
-    spec = resolve_payload(payload)
+    spec = resolve_payload(config.arm_model(), payload)
     metrics = {
         "scenario": scenario.name,
         "variant": variant.name,
@@ -143,11 +144,13 @@ def run_study(
         "peak_translational_error_m": peak(translational),
         "mean_translational_error_m": float(translational.mean()) if translational.size else float("nan"),
         "peak_orientation_error_deg": peak(orientation),
-        "peak_joint_error_deg": peak_joint_error_deg(result),
+        "peak_joint_error_deg": peak_joint_error_deg(result, config.arm_model()),
         "segments": segments,
         "orientation_error_definition": "angle of R_ref^T R (the rotation between commanded and actual end-effector orientation), degrees",
         "translational_error_definition": "distance between the end-effector and the commanded Cartesian path (integral of the operator's command), metres",
     }
+    if config.arm != DEFAULT_ARM:  # recorded only for another arm (a thesis run writes what it always did)
+        metrics["arm"] = arm_record(config.arm_model())
     assumed = config.plant_assumptions.given() if config.plant_assumptions is not None else {}
     if assumed:  # only then: a run without plant_assumptions writes the metrics it always did
         metrics["plant_assumptions"] = assumed
@@ -216,7 +219,7 @@ def gains_record(config: DiagramConfig, payload_spec, gains) -> dict:
     the choice ``build_diagram`` made); a selection that differs from the
     gains that ran is an internal error, never a wrong record.
     """
-    selection = select_gains(config.gains, payload_spec, config.custom_gains, config.gain_file,
+    selection = select_gains(config.arm_model(), config.gains, payload_spec, config.custom_gains, config.gain_file,
                              config.setpoint_weight)
     if not same_gains(selection.gains, gains):
         raise RuntimeError(f"internal: the gains recorded as {selection.source!r} are not the gains that ran "
@@ -261,7 +264,7 @@ def _friction_extraction(scenario, result):
     from shipcrane_drake.analysis.friction_extraction import TooFewSamples, extract_friction_model
 
     arrays = extraction_arrays(scenario, result)
-    fp = controller_parameters().friedland_park
+    fp = result.handles.config.arm_model().controller.friedland_park
     joint = scenario.friction_extraction.joint
     try:
         return extract_friction_model(**arrays, estimator_gains=(fp.k[joint - 4], fp.mu[joint - 4]))

@@ -21,7 +21,6 @@ import numpy as np
 
 from shipcrane_drake.errors import ScenarioError
 from shipcrane_drake.files import json_default
-from shipcrane_drake.model.parameters import actuator_limits
 from shipcrane_drake.scenarios.scenario import parse_scenario
 from shipcrane_drake.studies.run import run_study
 from shipcrane_drake.sweeps.spec import metric_value
@@ -73,13 +72,13 @@ def targets_judged(metrics: dict) -> list[dict]:
     return out
 
 
-def actuator_use(signals: dict) -> dict:
-    """The largest |tau_motor| / limit over the run (``data/actuator_limits.yaml``'s motor_torque_limits; the
-    logged samples), and its joint (1-6): what a tuning's actuator constraint reads (``actuators.peak_share``)."""
+def actuator_use(signals: dict, arm) -> dict:
+    """The largest |tau_motor| / limit over the run (``arm.actuators.motor_torque_limits``; the logged
+    samples), and its joint (1-6): what a tuning's actuator constraint reads (``actuators.peak_share``)."""
     if "tau_motor" not in signals or len(signals["tau_motor"][1]) == 0:
         return {"peak_share": None, "joint": None}
     share = np.abs(np.asarray(signals["tau_motor"][1], dtype=float)) / np.asarray(
-        actuator_limits().motor_torque_limits, dtype=float)
+        arm.actuators.motor_torque_limits, dtype=float)
     peaks = share.max(axis=0)
     j = int(np.argmax(peaks))
     return {"peak_share": float(peaks[j]), "joint": j + 1,
@@ -101,7 +100,7 @@ def run_point(document: dict, progress=None) -> dict:
     run = run_study(scenario, variant, progress=progress)
     metrics = json.loads(json.dumps(run.metrics, default=json_default, allow_nan=True))
     metrics["targets_judged"] = targets_judged(metrics)
-    metrics["actuators"] = actuator_use(run.result.signals)
+    metrics["actuators"] = actuator_use(run.result.signals, run.result.handles.config.arm_model())
     status, error = point_status(metrics)
     return {"metrics_json": metrics, "collected": collect(metrics, document["metrics"]),
             "status": status, "error": error}

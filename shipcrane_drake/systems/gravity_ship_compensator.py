@@ -140,10 +140,10 @@ class FixedPoseHolding(LeafSystem):
         tau (6): N m (N, joint 3).
     """
 
-    def __init__(self, payload, q):
+    def __init__(self, arm, payload, q):
         super().__init__()
         plant = MultibodyPlant(0.0)
-        add_manipulator(plant, payload)
+        add_manipulator(plant, arm, payload)
         plant.Finalize()
         context = plant.CreateDefaultContext()
         plant.SetPositions(context, q)

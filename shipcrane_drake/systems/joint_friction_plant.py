@@ -19,7 +19,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, Demultiplexer, Gain
 
 from shipcrane_drake.model import friction as fr
-from shipcrane_drake.model.parameters import NUM_JOINTS, FrictionParameters, friction_parameters
+from shipcrane_drake.model.parameters import NUM_JOINTS, FrictionParameters
 
 _NUM_SCREW = 3  # joints 1-3 are driven through roller screws
 _SIGMA_SETS = ("reading", "as_printed")
@@ -99,7 +99,8 @@ class JointFrictionPlant(Diagram):
       elastic_ratio: z_ba / z_ss of the stick region, in (1/3, 1).
       stiffness_number: c = sqrt(sigma0 / J) h, in (0, 0.5].
       damping_ratio: zeta of the bristle, in [0, 2].
-      parameters: a ``FrictionParameters`` (default: ``friction_parameters()``).
+      parameters: the arm's ``FrictionParameters`` (``Arm.friction``, or a run's
+        ``DiagramConfig.friction_parameters()``).
       drift: optional friction drift during the run (``faults.FrictionDrift``,
         Sec. 1.2.1): every friction magnitude (Eq. 3.9, 3.10) times
         ``drift.scale(t)``; None (default) keeps the tables' values.
@@ -115,7 +116,7 @@ class JointFrictionPlant(Diagram):
         elastic_ratio=fr.DEFAULT_ELASTIC_RATIO,
         stiffness_number=fr.DEFAULT_STIFFNESS_NUMBER,
         damping_ratio=fr.DEFAULT_DAMPING_RATIO,
-        parameters: FrictionParameters | None = None,
+        parameters: FrictionParameters,
         drift=None,
     ):
         Diagram.__init__(self)
@@ -176,8 +177,6 @@ class JointFrictionPlant(Diagram):
                 f"{damping_ratio}) make the sampled stick loop unstable even at "
                 f"the nominal inertia (spectral radius {radius:.3f} >= 1); lower either"
             )
-        if parameters is None:
-            parameters = friction_parameters()
         if not isinstance(parameters, FrictionParameters):
             raise ValueError(
                 f"parameters: expected a FrictionParameters, got {type(parameters).__name__}"
@@ -188,7 +187,7 @@ class JointFrictionPlant(Diagram):
         self.sigma_set = sigma_set
         self.elastic_ratio = elastic_ratio
 
-        # ---- parameters, all read from friction.yaml ----------------------
+        # ---- parameters, all read from the arm's friction tables ------------
         ld = parameters.load_dependent
         self._alpha1, self._alpha2, self._alpha3 = (
             [float(x) for x in ld.alpha1],

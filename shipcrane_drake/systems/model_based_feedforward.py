@@ -83,6 +83,7 @@ class ModelBasedFeedforward(Diagram):
         base_angular_acceleration (3): rad/s^2, base coordinates.
 
     Args:
+        arm: the arm (``model.arm.Arm``).
         payload: the payload the controller was told (as for add_manipulator).
         period_s: the controller period T, s.
         velocity_gains: KD2 - KD1 per joint (Tables B.1/B.2), or None.
@@ -90,13 +91,13 @@ class ModelBasedFeedforward(Diagram):
         gyro_filter_s: tau of ``gyro_filter``, s; 0: no filter.
     """
 
-    def __init__(self, payload, period_s: float, velocity_gains=None, model_error=None, gyro_filter_s: float = 0.0):
+    def __init__(self, arm, payload, period_s: float, velocity_gains=None, model_error=None, gyro_filter_s: float = 0.0):
         super().__init__()
         period_s = positive_scalar_argument("period_s", period_s)
         if not (math.isfinite(gyro_filter_s) and gyro_filter_s >= 0.0):
             raise ValueError(f"ModelBasedFeedforward: gyro_filter_s = {gyro_filter_s} must be >= 0 (s)")
         n, b = NUM_JOINTS, _BASE_DOFS
-        self._plant = rotating_base_plant(payload)  # outlives the InverseDynamics (held here)
+        self._plant = rotating_base_plant(arm, payload)  # outlives the InverseDynamics (held here)
         plant_context = None  # the plant's default context: the exact model
         if model_error is not None:
             plant_context = self._plant.CreateDefaultContext()

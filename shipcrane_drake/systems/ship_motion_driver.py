@@ -43,7 +43,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Multiplexer, PassThrough, Sine
 
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.parameters import physical_constants
 from shipcrane_drake.model.ship_frames import DECK_JOINT_NAMES, ShipMotionSpec, deck_components, deck_sinusoids
 
 
@@ -159,7 +159,7 @@ class BaseAccelerometers(LeafSystem):
     def __init__(self):
         super().__init__()
         n = len(DECK_JOINT_NAMES)
-        self._g = manipulator_parameters().gravity_m_s2
+        self._g = physical_constants().gravity_m_s2
         self._state = self.DeclareVectorInputPort("deck_state", 2 * n)
         self._accel = self.DeclareVectorInputPort("deck_acceleration", n)
         # Separate calculations: the feed-forward pulls base_acceleration every

@@ -116,7 +116,7 @@ class TorqueController(DiscreteJointController):
         kp, ki: Table B.4 gains, n values, finite and >= 0 (dimensionless;
             1/s for ki).
         joint_ratio: N, joint effort per motor torque, n values > 0
-            (``friction_parameters().transmission.joint_ratio()``).
+            (``Arm.friction.transmission.joint_ratio()``).
         screw_ratio: rho = 2 pi r / L, screw force per motor torque, 1/m, n
             values > 0 (``...transmission.screw_ratio()``).
         period_s: sampling period T, s (> 0, finite).

@@ -47,7 +47,6 @@ from shipcrane_drake.gains.design import (
 )
 from shipcrane_drake.gains.joint_gains import GAIN_FIELDS, JointGains
 from shipcrane_drake.gains.loop_analysis import analyse_gains
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.tuning.search import TuneParameter
 
 __all__ = ["KINDS", "DESIGN_PARAMETERS", "Parametrisation", "loop_margins", "Margins"]
@@ -74,10 +73,10 @@ class Margins:
                 "gain_margin": [float(v) if math.isfinite(v) else "inf" for v in self.gain]}
 
 
-def loop_margins(payload, gains: JointGains, q=None) -> Margins:
-    """The margins of the loop as simulated (filter, torque loop on joints 1-3) at ``q`` (default pose A)."""
-    q = manipulator_parameters().pose(DESIGN_POSE) if q is None else q
-    analysis = analyse_gains(payload, q, gains)
+def loop_margins(arm, payload, gains: JointGains, q=None) -> Margins:
+    """The margins of the loop as simulated (filter, torque loops) on ``arm`` at ``q`` (default pose A)."""
+    q = arm.pose(DESIGN_POSE) if q is None else q
+    analysis = analyse_gains(arm, payload, q, gains)
     return Margins(np.array([j.implemented.phase_margin_deg for j in analysis.joints]),
                    np.array([j.implemented.gain_margin_upper for j in analysis.joints]))
 
@@ -111,14 +110,14 @@ class Parametrisation:
             out[p.name] = float(np.clip(weight, p.low, p.high))
         return out
 
-    def gains(self, values: dict, base: JointGains, payload) -> JointGains:
-        """The gains these values give on ``base`` (``payload``: the run's, for ``design``)."""
+    def gains(self, values: dict, base: JointGains, payload, arm) -> JointGains:
+        """The gains these values give on ``base`` (``payload``, ``arm``: the run's, for ``design``)."""
         if self.kind == "design":
             settings = {name: start for name, (start, _) in DESIGN_PARAMETERS.items()}
             settings.update({name: float(values[name]) for name in self.names()})
-            spec = design_payload(payload)
-            bandwidth = settings["bandwidth_scale"] * 2 * math.pi * default_resonance_hz(payload_mass_kg(spec)) / 10
-            designed = design_gains(payload, zeta=settings["zeta"], pole_ratio=settings["pole_ratio"],
+            spec = design_payload(arm, payload)
+            bandwidth = settings["bandwidth_scale"] * 2 * math.pi * default_resonance_hz(arm, payload_mass_kg(spec)) / 10
+            designed = design_gains(arm, payload, zeta=settings["zeta"], pole_ratio=settings["pole_ratio"],
                                     kd1_time_s=settings["kd1_time_s"], bandwidth_rad_s=bandwidth).gains
             return dataclasses.replace(designed, integral_limits=np.array(base.integral_limits),
                                        source=f"tuned design ({_text(values)})")

@@ -83,7 +83,7 @@ class DrawOutcome:
     ``margin``: the smallest ``1 - peak / target`` over the judged targets of
     every run (-1 if a run stopped; NaN if a run failed or judged nothing);
     ``holds``: every judged target held; ``actuator_peak``: the largest
-    |command| / limit over the runs (``data/actuator_limits.yaml``);
+    |command| / limit over the runs (``data/arms/garretson-2005.yaml`` (``actuators``));
     ``loop_gain_peak``: the largest Friedland-Park feed-through loop gain
     (Eq. 3.18; NaN where no estimator runs).
     """

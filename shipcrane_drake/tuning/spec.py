@@ -125,7 +125,7 @@ class TuneConstraints:
     Attributes:
         margin_floor: the loop margins (checked before a candidate is run).
         actuator_peak_max: the largest |command| / limit on any search draw
-            (``data/actuator_limits.yaml``; 1: the limits).
+            (``data/arms/garretson-2005.yaml`` (``actuators``); 1: the limits).
         loop_gain_below: the Friedland-Park feed-through loop gain bound
             (Eq. 3.18; gains/estimator_loop.py): must stay below it.
         allow_runaway_stops: false (default): a runaway stop on a search draw

@@ -51,6 +51,7 @@ class TaskRun:
     payload_mass_kg: float
     base: JointGains
     targets: List[str]
+    arm: object  # the run's arm (model.arm.Arm)
 
 
 def _numbers(values) -> str:

@@ -38,7 +38,6 @@ from shipcrane_drake.gains.files import tuned_gain_file_text
 from shipcrane_drake.gains.joint_gains import JointGains, table_integral_limits
 from shipcrane_drake.gains.selection import select_gains
 from shipcrane_drake.model.manipulator import resolve_payload
-from shipcrane_drake.model.parameters import manipulator_parameters
 from shipcrane_drake.gains.design import DESIGN_POSE
 from shipcrane_drake.scenarios.scenario import parse_scenario
 from shipcrane_drake.sweeps.plan import resolve_runs
@@ -76,9 +75,9 @@ def read_tasks(spec: TuneSpec, spec_dir: Path) -> List[TaskRun]:
             continue
         config = scenario.diagram_config(scenario.variant(run.variant))
         payload = config.payload_choice()
-        spec_payload = resolve_payload(payload)
+        spec_payload = resolve_payload(config.arm_model(), payload)
         try:
-            base = select_gains(config.gains, spec_payload, config.custom_gains, config.gain_file,
+            base = select_gains(config.arm_model(), config.gains, spec_payload, config.custom_gains, config.gain_file,
                                 config.setpoint_weight).gains
         except ValueError as error:
             problems.append(f"runs[{i}]: its gains do not read: {error}")
@@ -86,13 +85,13 @@ def read_tasks(spec: TuneSpec, spec_dir: Path) -> List[TaskRun]:
         if not run.target_names:
             problems.append(f"runs[{i}].scenario: {run.scenario} judges no target (segment_targets); a tuning holds "
                             "targets, so each task needs one")
-        if not np.array_equal(np.asarray(base.integral_limits), table_integral_limits()):
+        if not np.array_equal(np.asarray(base.integral_limits), table_integral_limits(config.arm_model())):
             problems.append(f"runs[{i}]: its gains' integral limits are not Table B.3's; a candidate runs as custom "
                             "gains, which take Table B.3's")
         tasks.append(TaskRun(label=label, scenario=run.scenario, variant=run.variant, set=list(spec.runs[i].set),
                              payload=payload, payload_name=spec_payload.name if spec_payload is not None else "none",
                              payload_mass_kg=0.0 if spec_payload is None else float(spec_payload.mass_kg),
-                             base=base, targets=list(run.target_names)))
+                             base=base, targets=list(run.target_names), arm=config.arm_model()))
     by_payload: dict = {}
     for i, task in enumerate(tasks):
         first = by_payload.setdefault(task.payload_name, (i, task))
@@ -120,7 +119,7 @@ def margin_floors(spec: TuneSpec, tasks: List[TaskRun]) -> dict:
     """payload name -> (floor Margins, base Margins) (module docstring, 2)."""
     out = {}
     for name, task in payload_tasks(tasks).items():
-        base = loop_margins(task.payload, task.base)
+        base = loop_margins(task.arm, task.payload, task.base)
         floor = spec.constraints.margin_floor
         phase = base.phase_deg if floor.phase_deg is None else np.full(len(base.phase_deg), floor.phase_deg)
         gain = base.gain if floor.gain_margin is None else np.full(len(base.gain), floor.gain_margin)
@@ -142,13 +141,15 @@ class TuningProblem:
 
     def gains(self, values: dict) -> dict:
         """payload name -> the candidate's gains."""
-        return {name: self.parametrisation.gains(values, t.base, t.payload) for name, t in payload_tasks(self.tasks).items()}
+        return {name: self.parametrisation.gains(values, t.base, t.payload, t.arm)
+                for name, t in payload_tasks(self.tasks).items()}
 
     def margins(self, payload_name: str, gains: JointGains) -> Margins:
         # KD1 multiplies only q_desired: it moves no loop margin, so it is not part of the key
         key = (payload_name,) + tuple(tuple(np.round(getattr(gains, f), 12)) for f in ("kp", "ki", "kd2"))
         if key not in self._margins:
-            self._margins[key] = loop_margins(payload_tasks(self.tasks)[payload_name].payload, gains)
+            task = payload_tasks(self.tasks)[payload_name]
+            self._margins[key] = loop_margins(task.arm, task.payload, gains)
         return self._margins[key]
 
     def analytic(self, values: dict) -> list[str]:
@@ -315,7 +316,7 @@ def result_document(spec, spec_path, spec_bytes, problem: TuningProblem, core: d
     document["start_search"] = _set_summary(start.outcomes, margin) if start.ran else None
     document["start_is_base"] = all(_same(g, payload_tasks(problem.tasks)[name].base)
                                     for name, g in problem.gains(start.values).items())
-    pose_q = manipulator_parameters().pose(DESIGN_POSE)
+    pose_q = problem.tasks[0].arm.pose(DESIGN_POSE)
     for name, gains in problem.gains(best.values).items():
         task = payload_tasks(problem.tasks)[name]
         floor, base_margins = problem.floors[name]

@@ -1,6 +1,6 @@
 # Issue 14: which Table C.2 readings let the arm do the thesis's heavy task. The breakaway check
 # (`shipcrane feasibility`: the payload held still at pose A) bounds sigma3/sigma4 loosely; in
-# motion the compensated joint 4 needs more than its motor limit (data/actuator_limits.yaml:
+# motion the compensated joint 4 needs more than its motor limit (data/arms/garretson-2005.yaml (actuators):
 # 26 kN m, twice the heaviest holding torque) for much of that box, and the run stops. The thesis's
 # arm did the task, so a plausible reading must let it: this grid finds where, at the operator's
 # sharpest plausible ramp (0.1) and the default (0.25), the other unknowns at their defaults.

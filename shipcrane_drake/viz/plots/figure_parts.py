@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.arm import arm_of_record
 
 DPI = 110
 
@@ -173,9 +173,9 @@ def save(fig: Figure, out_dir: Path, name: str) -> Path:
     return path
 
 
-def prismatic_joints() -> np.ndarray:
-    """bool per joint: prismatic (joint 3, Table A.1)."""
-    return manipulator_parameters().is_prismatic()
+def prismatic_joints(metrics: dict) -> np.ndarray:
+    """bool per joint of the run's arm (metrics.json): prismatic (the thesis's joint 3, Table A.1)."""
+    return arm_of_record(metrics).is_prismatic()
 
 
 def joint_units(values: np.ndarray, prismatic: np.ndarray, metres_scale=1.0):

@@ -39,7 +39,7 @@ from typing import Optional
 import numpy as np
 from matplotlib.figure import Figure
 
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.parameters import physical_constants
 from shipcrane_drake.studies.metrics import settled_sample
 from shipcrane_drake.studies.run import extraction_arrays
 from shipcrane_drake.viz.plots.figure_parts import (
@@ -262,7 +262,7 @@ def _joint_panels(view: RunView, height: float):
         axes.set_xlim(t[0], t[n - 1])
     for axes in grid[-1]:
         axes.set_xlabel("time (s)")
-    return t[:n], state[:n, :6], q_desired[:n], prismatic_joints(), fig, list(grid.flat)
+    return t[:n], state[:n, :6], q_desired[:n], prismatic_joints(view.metrics), fig, list(grid.flat)
 
 
 def figure_joint_positions(view: RunView) -> Figure:
@@ -303,7 +303,7 @@ def figure_ship_motion(view: RunView) -> Figure:
     top.set_ylabel("base tilt (deg)")
     legend_outside(top)
     t, acceleration = view.signal("base_acceleration")
-    g = manipulator_parameters().gravity_m_s2
+    g = physical_constants().gravity_m_s2
     for k, name in enumerate(("x (longitudinal)", "y (transverse)", "z (vertical)")):
         bottom.plot(t, acceleration[:, k] / g, label=name)
     bottom.set_ylabel("base acceleration (g)")

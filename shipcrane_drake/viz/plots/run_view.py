@@ -19,7 +19,7 @@ import numpy as np
 
 from shipcrane_drake.diagram.simulate import end_effector_poses
 from shipcrane_drake.model.kinematics import DhKinematics
-from shipcrane_drake.model.parameters import manipulator_parameters
+from shipcrane_drake.model.arm import arm_of_record
 from shipcrane_drake.scenarios.scenario import load_scenario
 from shipcrane_drake.studies.metrics import axis_track, settled_sample, step_response_fractions, unit
 
@@ -95,8 +95,9 @@ def view_of_record(record, axis=None) -> RunView:
         for key in ("translational_m", "orientation_deg", "axis_error_m"):
             if f"error__{key}" in series:
                 errors[key] = series[f"error__{key}"]
-    tool = manipulator_parameters().tool_for_mass(float(record.metrics.get("payload_kg", 0.0)))
-    kinematics = DhKinematics(tool.a6_m)
+    arm = arm_of_record(record.metrics)
+    tool = arm.tool_for_mass(float(record.metrics.get("payload_kg", 0.0)))
+    kinematics = DhKinematics(arm, tool.a6_m)
 
     def positions(q):
         q = np.asarray(q, dtype=float)
