@@ -60,8 +60,6 @@ MUTATIONS = {
                                       'prismatic: false, lower: -95.0,  upper: -25.0',
                                       '"Base pitch",    alpha_deg: -90, a_m: 0.2951, theta_deg: 0, d_m: 0.0,    '
                                       'prismatic: true, lower: 0.5,  upper: 1.0'), "dh.rows"),
-    "joint 3 revolute": (_mutated("prismatic: true,  lower: 0.921,  upper: 1.327",
-                                  "prismatic: false,  lower: 0.921,  upper: 1.327"), "dh.rows"),
     "a missing joint": (_mutated('    - {joint: 6, axis_name: "Roll"', '    # - {joint: 6, axis_name: "Roll"'),
                         "dh.rows"),
     "another DH convention": (_mutated('  source: "Table A.1"\n', '  source: "Table A.1"\n  convention: modified\n'),
@@ -83,9 +81,6 @@ MUTATIONS = {
                                             "friction.load_dependent.alpha2"),
     "a screw lead of zero": (_mutated("screw_lead_m: [0.010, 0.010, 0.010]", "screw_lead_m: [0.010, 0.0, 0.010]"),
                              "friction.transmission.screw_lead_m"),
-    "a structure the diagram cannot wire": (_mutated("torque_loop_joints: [1, 2, 3]\n  estimator_joints: [4, 5, 6]",
-                                                     "torque_loop_joints: [1, 2]\n  estimator_joints: [3, 4, 5, 6]"),
-                                            "structure"),
     "a joint in both loops": (_mutated("estimator_joints: [4, 5, 6]", "estimator_joints: [3, 5, 6]"), "structure"),
     "a speed limit of zero": (_mutated("values: [19.0, 19.0, 0.100, 34.7, 34.6, 34.6]",
                                        "values: [19.0, 0.0, 0.100, 34.7, 34.6, 34.6]"), "joint_speed_limits.values"),
@@ -106,6 +101,31 @@ def test_a_mutated_arm_file_is_refused_naming_its_field(name):
         parse_arm(text, "mutated.yaml")
     problems = raised.value.problems
     assert any(p.startswith(field) for p in problems), problems
+
+
+LEVERS = ("lever_arm_m: [0.3, 0.3]  ", "lever_arm_m: [0.3, 0.3, 0.3]")  # a third revolute torque-loop joint
+UNWIRED = {
+    # consistent arm files (every list as long as its joints) that the diagram cannot wire
+    "a structure the diagram cannot wire": (
+        _mutated("torque_loop_joints: [1, 2, 3]\n  estimator_joints: [4, 5, 6]",
+                 "torque_loop_joints: [1, 2, 4]\n  estimator_joints: [3, 5, 6]").replace(*LEVERS), "structure"),
+    "joint 3 revolute": (
+        _mutated("prismatic: true,  lower: 0.921,  upper: 1.327", "prismatic: false,  lower: 0.0,  upper: 90.0")
+        .replace("q: [0.0, -90.0, 1.1, 90.0, 30.0, 0.0]", "q: [0.0, -90.0, 60.0, 90.0, 30.0, 0.0]")
+        .replace(*LEVERS), "dh.rows"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(UNWIRED))
+def test_an_arm_the_diagram_cannot_wire_is_valid_but_refused_by_the_config(name, tmp_path):
+    text, field = UNWIRED[name]
+    path = tmp_path / "unwired.yaml"
+    path.write_text(text)
+    arm = load_arm(str(path))  # a valid arm: arm check, gains design and the dynamics take it
+    assert arm.num_joints == 6
+    problems = DiagramConfig(arm=str(path)).problems()
+    assert problems and all(p.startswith(f"arm: {path}: ") for p in problems), problems
+    assert any(p.startswith(f"arm: {path}: {field}") for p in problems), problems
 
 
 def test_the_refusal_names_the_yaml_line():

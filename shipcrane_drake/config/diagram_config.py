@@ -22,7 +22,7 @@ from shipcrane_drake.config.faults import FaultConfig
 from shipcrane_drake.config.plant_assumptions import PlantAssumptions, pose_a_with_q3
 from shipcrane_drake.gains.files import read_gain_file
 from shipcrane_drake.gains.joint_gains import JointGains
-from shipcrane_drake.model.arm import DEFAULT_ARM, Arm, load_arm
+from shipcrane_drake.model.arm import DEFAULT_ARM, Arm, diagram_problems, load_arm
 from shipcrane_drake.model.parameters import NUM_JOINTS, PayloadSpec, PidGainValues
 from shipcrane_drake.config.runaway import RunawayLimits
 from shipcrane_drake.model.ship_frames import ShipMotionSpec
@@ -277,6 +277,9 @@ class DiagramConfig:
         except UserInputError as error:
             return [f"arm: {text}" if not text.startswith("arm") else text
                     for text in getattr(error, "problems", [str(error)])]
+        unwired = diagram_problems(params)
+        if unwired:
+            return [f"arm: {self.arm}: {text}" for text in unwired]
         try:
             resolve_payload(params, self.payload_choice())
         except PayloadError as error:

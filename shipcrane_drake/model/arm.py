@@ -240,19 +240,15 @@ def arm_problems(arm: Arm) -> list[str]:
     """Every problem of a built arm, each starting with its field path."""
     problems: list[str] = []
     n = arm.num_joints
-    if not arm.name:
-        pass  # the loader names it after its file
     if arm.dh.convention not in DH_CONVENTIONS:
         problems.append(f"dh.convention: {arm.dh.convention!r} is not supported; allowed are {list(DH_CONVENTIONS)}")
     if n != SUPPORTED_JOINTS:
-        problems.append(f"dh.rows: {n} joints given; the diagram supports exactly {SUPPORTED_JOINTS} "
+        problems.append(f"dh.rows: {n} joints given; the tool's models have exactly {SUPPORTED_JOINTS} "
                         "(docs/arms.md, \"What the tool assumes of an arm\")")
     prismatic = [row.joint for row in arm.dh.rows if row.prismatic]
-    if prismatic != [SUPPORTED_PRISMATIC_JOINT]:
-        problems.append(
-            f"dh.rows: joints {prismatic} are prismatic; the diagram's screw transmissions (Eq. 3.11) drive joint "
-            f"{SUPPORTED_PRISMATIC_JOINT} as the one prismatic joint, so exactly joint {SUPPORTED_PRISMATIC_JOINT} "
-            "must be (docs/arms.md, \"What the tool assumes of an arm\")")
+    if len(prismatic) > 1:
+        problems.append(f"dh.rows: joints {prismatic} are prismatic; at most one prismatic joint is supported "
+                        "(docs/arms.md, \"What the tool assumes of an arm\")")
     for i, row in enumerate(arm.dh.rows):
         where = f"dh.rows[{i}]"
         if row.joint != i + 1:
@@ -327,7 +323,25 @@ def _structure_problems(arm: Arm) -> list[str]:
     both = sorted(set(s.torque_loop_joints) & set(s.estimator_joints))
     if both:
         problems.append(f"structure: joint(s) {both} are in both torque_loop_joints and estimator_joints")
-    if not problems and (sorted(s.torque_loop_joints), sorted(s.estimator_joints)) != SUPPORTED_STRUCTURE:
+    return problems
+
+
+def diagram_problems(arm: Arm) -> list[str]:
+    """What keeps the control diagram from running ``arm`` (a valid arm file may still have these).
+
+    The diagram wires the thesis's structure (``diagram/halves.py``): load-cell torque loops on joints
+    1-3 with the screws of Eq. 3.11, which turn joints 1-2 through a lever and drive the prismatic
+    joint 3, and Friedland-Park estimators on joints 4-6.
+    """
+    problems = []
+    s = arm.structure
+    prismatic = [row.joint for row in arm.dh.rows if row.prismatic]
+    if prismatic != [SUPPORTED_PRISMATIC_JOINT]:
+        problems.append(
+            f"dh.rows: joints {prismatic} are prismatic; the diagram's screw transmissions (Eq. 3.11) drive joint "
+            f"{SUPPORTED_PRISMATIC_JOINT} as the one prismatic joint, so exactly joint {SUPPORTED_PRISMATIC_JOINT} "
+            "must be (docs/arms.md, \"What the tool assumes of an arm\")")
+    if (sorted(s.torque_loop_joints), sorted(s.estimator_joints)) != SUPPORTED_STRUCTURE:
         problems.append(
             f"structure: torque loops on {s.torque_loop_joints} and estimators on {s.estimator_joints}; the "
             f"diagram wires torque loops on joints {SUPPORTED_STRUCTURE[0]} and estimators on "
