@@ -250,3 +250,25 @@ def test_load_arm_needs_an_arm():
         load_arm()  # noqa: the loader has no default arm
     with pytest.raises(UserInputError, match="not a file and not a bundled arm"):
         load_arm("garretson-2006")
+
+
+def test_gains_design_and_analyse_take_the_arm(tmp_path, capsys):
+    """--arm reaches the design: the gains are placed on the J = diag M(q) of that arm at pose A (Eq. 2.15);
+    the tracking table needs a task of that arm, and the thesis's tasks are refused."""
+    path = _heavier_arm(tmp_path)
+
+    def designed_inertia(arguments):
+        assert main(["gains", "design", "--payload", "light", *arguments]) == 0
+        line = next(line for line in capsys.readouterr().out.splitlines() if line.strip().startswith("inertia:"))
+        return np.array(json.loads(line.split(":", 1)[1]))
+
+    heavier = load_arm(str(path))
+    for arm, arguments in ((ARM, []), (heavier, ["--arm", str(path)])):
+        expected = ControllerModel(arm, "light").effective_inertia(arm.pose("A"))
+        np.testing.assert_allclose(designed_inertia(arguments), expected, rtol=1e-5)
+    assert ControllerModel(heavier, "light").effective_inertia(ARM.pose("A"))[0] > \
+        ControllerModel(ARM, "light").effective_inertia(ARM.pose("A"))[0] + 100.0  # 50 kg at ~1.6 m from axis 1
+    assert main(["gains", "analyse", "--arm", str(path), "--payload", "light"]) == 0
+    assert "No tracking table: the task light-payload runs arm garretson-2005" in capsys.readouterr().out
+    assert main(["gains", "analyse", "--arm", str(path), "--payload", "light", "--speeds-from", "light-payload"]) == 2
+    assert "the task runs arm garretson-2005, not heavier-wrist" in capsys.readouterr().err

@@ -122,13 +122,21 @@ def cmd_analyse(args) -> int:
         raise UserInputError(_argument_name(str(error))) from error
     print(format_analysis(analysis))
     task = args.speeds_from or ("heavy-payload" if analysis.payload == "heavy" else "light-payload")
-    speeds, ramps = task_peak_speeds(task)
+    if not args.speeds_from and _task_config(task).arm_model() is not arm:
+        print(f"\nNo tracking table: the task {task} runs arm {_task_config(task).arm_model().name}; give "
+              f"--speeds-from SCENARIO, a task of arm {arm.name}.")
+        return _loop_figures(args, analysis)
+    speeds, ramps = task_peak_speeds(task, arm)
     print(format_tracking(analysis, speeds, ramps, (0.0, args.model_error),
                           source=f"the peak joint speeds of {task}'s commands (kinematic replay)"))
     fp = arm.controller.friedland_park
     loop = estimator_loop(ControllerModel(arm, payload if payload is not None else "none").mass_matrix(q),
                           fp.k, fp.mu, DiagramConfig().controller_period_s, speeds[list(ESTIMATED_JOINTS)])
     print(format_estimator_loop(loop, source=f"each joint at its peak speed in {task}, all at once, at this pose"))
+    return _loop_figures(args, analysis)
+
+
+def _loop_figures(args, analysis) -> int:
     if args.out and not args.no_plots:
         # matplotlib and python-control take ~1 s to import: only for the figures.
         from shipcrane_drake.viz.plots.loop_plots import save_loop_figures
@@ -211,13 +219,21 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def task_peak_speeds(name: str):
-    """(peak speed per joint, SI; the raised-cosine rise time of the segment where it peaks, s) of a scenario's commands."""
+def _task_config(name: str):
+    """The main variant's DiagramConfig of the scenario ``--speeds-from`` names."""
     try:
         scenario = load_scenario(name)
     except UserInputError as error:
         raise UserInputError(f"--speeds-from: {error}") from None
-    config = scenario.diagram_config(scenario.variants[0])
+    return scenario.diagram_config(scenario.variants[0])
+
+
+def task_peak_speeds(name: str, arm=None):
+    """(peak speed per joint, SI; the raised-cosine rise time of the segment where it peaks, s) of a scenario's
+    commands; ``arm``: the arm the speeds are for (refused if the scenario runs another)."""
+    config = _task_config(name)
+    if arm is not None and config.arm_model() is not arm:
+        raise UserInputError(f"--speeds-from {name}: the task runs arm {config.arm_model().name}, not {arm.name}")
     result = replay(config.start_configuration(), config.commands,
                     tool_for_payload(config.arm_model(), resolve_payload(config.arm_model(), config.payload_choice())).a6_m,
                     config.singularity_condition_limit, config.arm_model())
