@@ -1,7 +1,8 @@
-"""The arm's dynamics in Drake (Table A.1 DH -> our URDF -> MultibodyPlant) against an independent DH
+"""An arm's dynamics in Drake (the arm file's DH -> our URDF -> MultibodyPlant) against an independent DH
 implementation: roboticstoolbox-python's DHRobot (its own recursive Newton-Euler, built straight from
-Tables A.1-A.3, never from our URDF). FK, the mass matrix, gravity and inverse dynamics at random
-configurations agree to 1e-9 (relative to the quantity's own scale).
+the arm file's tables, Tables A.1-A.3 for the thesis's, never from our URDF). FK, the mass matrix,
+gravity and inverse dynamics at random configurations agree to 1e-9 (relative to the quantity's own
+scale), for the thesis's arm and for one with motor rotors (reflected inertia Jm G^2).
 """
 
 from __future__ import annotations
@@ -13,9 +14,20 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
 
 from shipcrane_drake.model.manipulator import add_manipulator, resolve_payload, tool_for_payload
-from shipcrane_drake.model.arm import DEFAULT_ARM, load_arm
+from shipcrane_drake.model.arm import ARM_DIR, DEFAULT_ARM, load_arm
 
 ARM = load_arm(DEFAULT_ARM)  # the thesis's arm (data/arms/garretson-2005.yaml)
+# The thesis's arm with motor rotors (the thesis gives none: a test arm), written beside the test's other files.
+ROTORS = {"rotor_inertia_kgm2": [2e-4, 2e-4, 2e-4, 3.3e-5, 3.3e-5, 3.3e-5], "gear_ratio": [-62.6, 107.8, -53.7, 76.0, 71.9, 76.7]}
+
+
+def rotor_arm(tmp_path_factory):
+    text = (ARM_DIR / f"{DEFAULT_ARM}.yaml").read_text()
+    lines = "".join(f"  {k}: {v}\n" for k, v in ROTORS.items())
+    path = tmp_path_factory.mktemp("arms") / "with-rotors.yaml"
+    path.write_text(text.replace("name: garretson-2005", "name: with-rotors", 1)
+                    .replace("  motor_torque_limits: [", lines + "  motor_torque_limits: [", 1))
+    return load_arm(str(path))
 
 RELATIVE = 1e-9
 GRAVITY = 9.81  # m/s^2, Drake's default magnitude (MultibodyPlant's gravity field)
@@ -37,31 +49,33 @@ def _combined_link6(mass, com, inertia, payload) -> tuple:
     return total, c, shifted(mass, com, inertia) + shifted(m2, c2, i2)
 
 
-def dh_robot(payload_name: str):
-    """Tables A.1-A.3 as a roboticstoolbox DHRobot (standard DH, no motor inertia, no friction)."""
-    params = ARM
-    spec = resolve_payload(ARM, payload_name)
-    tool = tool_for_payload(ARM, spec)
+def dh_robot(arm, payload_name: str):
+    """The arm file's tables as a roboticstoolbox DHRobot (standard DH, its motor rotors, no friction)."""
+    params = arm
+    spec = resolve_payload(arm, payload_name)
+    tool = tool_for_payload(arm, spec)
+    rotor = arm.actuators.rotor_inertia_kgm2 or [0.0] * arm.num_joints
+    ratio = arm.actuators.gear_ratio or [1.0] * arm.num_joints
     links = []
     for i, (row, link) in enumerate(zip(params.dh.rows, params.links.rows)):
         mass, com, inertia = link.mass_kg, np.asarray(link.com_m, dtype=float), link.inertia_kgm2.matrix()
         if i == 5:
             mass, com, inertia = _combined_link6(mass, com, inertia, spec)
         a = tool.a6_m if i == 5 else row.a_m
-        common = dict(a=a, alpha=np.radians(row.alpha_deg), m=mass, r=com, I=inertia, Jm=0.0, G=1.0, B=0.0,
+        common = dict(a=a, alpha=np.radians(row.alpha_deg), m=mass, r=com, I=inertia, Jm=rotor[i], G=ratio[i], B=0.0,
                       Tc=[0.0, 0.0])
         if row.prismatic:
             links.append(rtb.PrismaticDH(theta=np.radians(row.theta_deg), offset=row.d_m, **common))
         else:
             links.append(rtb.RevoluteDH(d=row.d_m, offset=np.radians(row.theta_deg), **common))
-    robot = rtb.DHRobot(links, name=f"garretson-2005 ({payload_name})")
+    robot = rtb.DHRobot(links, name=f"{arm.name} ({payload_name})")
     robot.gravity = [0.0, 0.0, -GRAVITY]  # the gravity vector in the base frame (z0, joint 1's axis, up)
     return robot
 
 
-def drake_plant(payload_name: str):
+def drake_plant(arm, payload_name: str):
     plant = MultibodyPlant(0.0)
-    add_manipulator(plant, ARM, payload_name)
+    add_manipulator(plant, arm, payload_name)
     plant.Finalize()
     return plant, plant.CreateDefaultContext()
 
@@ -79,10 +93,13 @@ def _close(ours, theirs, what):
     return error
 
 
-@pytest.mark.parametrize("payload_name", ["none", "light", "heavy"])
-def test_fk_mass_matrix_gravity_and_inverse_dynamics_match_an_independent_dh_implementation(payload_name, rng):
-    robot = dh_robot(payload_name)
-    plant, context = drake_plant(payload_name)
+@pytest.mark.parametrize("arm_name, payload_name", [(DEFAULT_ARM, "none"), (DEFAULT_ARM, "light"),
+                                                    (DEFAULT_ARM, "heavy"), ("with-rotors", "heavy")])
+def test_fk_mass_matrix_gravity_and_inverse_dynamics_match_an_independent_dh_implementation(
+        arm_name, payload_name, rng, tmp_path_factory):
+    arm = ARM if arm_name == DEFAULT_ARM else rotor_arm(tmp_path_factory)
+    robot = dh_robot(arm, payload_name)
+    plant, context = drake_plant(arm, payload_name)
     base = plant.GetFrameByName("base")
     tool = plant.GetFrameByName("end_effector")
     worst = {}
@@ -101,4 +118,15 @@ def test_fk_mass_matrix_gravity_and_inverse_dynamics_match_an_independent_dh_imp
         plant.CalcForceElementsContribution(context, forces)  # gravity, as an applied force
         tau = plant.CalcInverseDynamics(context, qdd, forces)
         worst["ID"] = max(worst.get("ID", 0), _close(tau, robot.rne(q, qd, qdd), "inverse dynamics"))
-    print(f"{payload_name}: largest relative differences {worst}")
+    print(f"{arm_name}, {payload_name}: largest relative differences {worst}")
+
+
+def test_the_rotors_reflected_inertia_adds_jm_g_squared_to_the_mass_matrix_diagonal(tmp_path_factory):
+    with_rotors, q = rotor_arm(tmp_path_factory), ARM.pose("A")
+    matrices = []
+    for arm in (with_rotors, ARM):
+        plant, context = drake_plant(arm, "heavy")
+        plant.SetPositions(context, q)
+        matrices.append(plant.CalcMassMatrix(context))
+    reflected = np.array(ROTORS["rotor_inertia_kgm2"]) * np.array(ROTORS["gear_ratio"]) ** 2
+    np.testing.assert_allclose(matrices[0] - matrices[1], np.diag(reflected), rtol=1e-12, atol=1e-9)

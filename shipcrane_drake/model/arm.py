@@ -304,6 +304,13 @@ def arm_problems(arm: Arm) -> list[str]:
     problems += _friction_problems(arm)
     problems += _list_problem("actuators.motor_torque_limits", arm.actuators.motor_torque_limits, n, positive=True,
                               per="one per joint (motor N m on torque-loop joints, joint N m or N on the others)")
+    rotor, ratio = arm.actuators.rotor_inertia_kgm2, arm.actuators.gear_ratio
+    if rotor or ratio:
+        problems += _list_problem("actuators.rotor_inertia_kgm2", rotor, n, positive=False,
+                                  per="one per joint (kg m^2 at the motor), given with gear_ratio")
+        if len(ratio) != n or not all(_finite([v]) and v != 0 for v in ratio):
+            problems.append(f"actuators.gear_ratio: {ratio} must be {n} finite numbers other than 0, one per joint, "
+                            "given with rotor_inertia_kgm2")
     for name in ("tracking_error_limit_m", "joint_error_limit_deg", "joint_error_limit_m",
                  "joint_limit_tolerance_deg", "joint_limit_tolerance_m"):
         value = getattr(arm.actuators, name)

@@ -208,7 +208,7 @@ def add_manipulator(
     if model_name is not None:
         parser.SetAutoRenaming(False)
         text = text.replace(
-            f'<robot name="{urdf.ARM_MODEL_NAME}">', f'<robot name="{model_name}">', 1
+            f'<robot name="{urdf.ARM_MODEL_NAME}"', f'<robot name="{model_name}"', 1
         )
     (arm,) = parser.AddModelsFromString(text, "urdf")
     parent = base_parent_frame if base_parent_frame is not None else plant.world_frame()

@@ -420,6 +420,10 @@ class ActuatorLimits:
     """An arm's command limits and the runaway checks' default bounds (docs/arms.md)."""
 
     motor_torque_limits: List[float] = field(default_factory=list)
+    # The motors' rotor inertia (kg m^2, at the motor) and gear ratio (joint speed x ratio = motor speed): the
+    # reflected inertia rotor_inertia_kgm2 * gear_ratio^2 adds to diag M(q). Empty: none (the thesis gives none).
+    rotor_inertia_kgm2: List[float] = field(default_factory=list)
+    gear_ratio: List[float] = field(default_factory=list)
     tracking_error_limit_m: float = 0.0
     joint_error_limit_deg: float = 0.0
     joint_error_limit_m: float = 0.0
