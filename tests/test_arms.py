@@ -147,7 +147,7 @@ def test_arm_check_refuses_a_bad_file_with_exit_2_and_prints_a_good_one(tmp_path
     out = capsys.readouterr().out
     # Table A.2's masses, the heavy payload's holding torque at pose A (Eq. 3.1: joint 2 carries it all),
     # and the q5 = 0 wrist singularity the IK refuses (Sec. 2.3.3)
-    assert "arm 746.52" in out and "RRPRRR" in out
+    assert "arm 746.52" in out and "RRPRRR" in out and "runs in the control diagram: yes" in out
     tau = -(ControllerModel(ARM, "heavy").gravity_matrix(ARM.pose("A")) @ np.array([0.0, 0.0, -9.81]))
     assert f"pose A, payload heavy: 0 N m, {tau[1]:.0f} N m" in out
     assert re.search(r"joint 5 = 0 deg \(\d+ % of them within 10 deg\)", out)
@@ -330,13 +330,15 @@ def test_the_published_puma_560_set_is_refused_for_two_non_physical_links():
     assert any("triangle inequality" in p for p in raised.value.problems if p.startswith("links.rows[2]"))
 
 
-def test_a_6r_arm_loads_and_the_diagram_refuses_it(tmp_path):
+def test_a_6r_arm_loads_and_the_diagram_refuses_it(tmp_path, capsys):
     """With link 1 and link 3 read as valid bodies, the PUMA 560 is a valid arm file (six revolute joints, motor
     rotors, no torque loops); the diagram, which wires the thesis's structure, refuses it by field."""
     path = tmp_path / "puma.yaml"
     path.write_text(_puma_arm_text(link_1=(1.0, [0.175, 0.35, 0.175]), link_3=(4.8, [0.066, 0.086, 0.0200])))
     arm = load_arm(str(path))
     assert not arm.is_prismatic().any() and arm.structure.torque_loop_joints == []
+    assert main(["arm", "check", str(path)]) == 0  # a valid arm: its report, which says the diagram cannot run it
+    assert "runs in the control diagram: no, dh.rows: joints [] are prismatic" in capsys.readouterr().out
     problems = DiagramConfig(arm=str(path), payload="none").problems()
     assert any("dh.rows: joints [] are prismatic" in p for p in problems), problems
     assert any("structure: torque loops on []" in p for p in problems), problems

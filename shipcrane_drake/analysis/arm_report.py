@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from shipcrane_drake.checks.motion import condition_number
+from shipcrane_drake.model.arm import diagram_problems
 from shipcrane_drake.model.controller_model import ControllerModel
 from shipcrane_drake.model.kinematics import DhKinematics
 from shipcrane_drake.model.manipulator import NO_PAYLOAD
@@ -43,6 +44,7 @@ class ArmReport:
     singular_joints: list  # (joint 1-based, value deg or m, share of the singular samples near it)
     condition_limit: float
     structure: tuple  # (torque-loop joints, estimator joints)
+    unwired: list  # what keeps the control diagram from running the arm (model.arm.diagram_problems)
 
     def text(self) -> str:
         units = ["m" if c == "P" else "deg" for c in self.joints]
@@ -50,6 +52,8 @@ class ArmReport:
         lines = [f"arm {self.name}: {self.joints}, {len(self.joints)} joints ({self.source})",
                  f"  load-cell torque loops (Eq. 3.13) on joints {self.structure[0]}, Friedland-Park estimators "
                  f"(Eq. 3.18-3.20) on joints {self.structure[1]}",
+                 "  runs in the control diagram: " + ("yes" if not self.unwired else
+                                                     "no, " + "; ".join(self.unwired)),
                  "",
                  "Masses (kg): links " + ", ".join(f"{m:g}" for m in self.link_masses_kg)
                  + f"; arm {sum(self.link_masses_kg):g}"]
@@ -137,4 +141,5 @@ def arm_report(arm, condition_limit: float = DEFAULT_CONDITION_LIMIT) -> ArmRepo
         singular_share=float(np.mean(singular)), singular_joints=_near_values(samples[singular], prismatic),
         condition_limit=condition_limit,
         structure=(list(arm.structure.torque_loop_joints), list(arm.structure.estimator_joints)),
+        unwired=diagram_problems(arm),
     )
