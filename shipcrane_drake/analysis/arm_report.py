@@ -107,19 +107,13 @@ def arm_report(arm, condition_limit: float = DEFAULT_CONDITION_LIMIT) -> ArmRepo
     lower, upper = arm.joint_lower_limits(), arm.joint_upper_limits()
     rng = np.random.default_rng(SEED)
     samples = rng.uniform(lower, upper, size=(SAMPLES, arm.num_joints))
-    reach, conditions = {}, None
+    reach = {}
     for tool in arm.dh.tools:
         kinematics = DhKinematics(arm, tool.a6_m)
-        distances, tool_conditions = [], []
-        for q in samples:
-            X, J = kinematics.pose_and_jacobian(q)
-            distances.append(float(np.linalg.norm(X[:3, 3])))
-            tool_conditions.append(condition_number(J))
-        reach[tool.name] = max(distances)
-        conditions = tool_conditions if conditions is None else conditions
-    conditions = np.asarray(conditions)
-    singular = conditions > condition_limit
+        reach[tool.name] = max(float(np.linalg.norm(kinematics.end_effector_pose(q)[:3, 3])) for q in samples)
+    # the singular set with the first tool (the IK's condition check, Sec. 2.3.3)
     standard = DhKinematics(arm, arm.dh.tools[0].a6_m)
+    singular = np.array([condition_number(standard.pose_and_jacobian(q)[1]) for q in samples]) > condition_limit
     g = np.array([0.0, 0.0, -physical_constants().gravity_m_s2])
     holding, margins, poses_condition = {}, {}, {}
     for payload in arm.payload_names() + [NO_PAYLOAD]:
